@@ -1,0 +1,16 @@
+# Google Benchmark programs: bench/bench_<name>.cpp -> bench_<name>.
+find_package(benchmark REQUIRED)
+file(GLOB bench_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cpp)
+get_filename_component(PJ_SHARED_DATA "${PROJECT_SOURCE_DIR}/../shared/data" ABSOLUTE)
+foreach(f ${bench_srcs})
+  get_filename_component(stem ${f} NAME_WE)
+  add_executable(${stem} ${f})
+  target_link_libraries(${stem} PRIVATE pointjet benchmark::benchmark)
+  target_include_directories(${stem} PRIVATE ${PROJECT_SOURCE_DIR}/src)
+  target_compile_definitions(${stem} PRIVATE PJ_SHARED_DATA_DIR="${PJ_SHARED_DATA}")
+  target_compile_options(${stem} PRIVATE ${PJ_WARNINGS})
+endforeach()
+# The CGAL / PCL peer comparison, built only when they are found.
+if(POINTJET_BUILD_PEERS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/peers/CMakeLists.txt)
+  add_subdirectory(peers)
+endif()

@@ -1,0 +1,47 @@
+// k nearest neighbours on the CPU (nanoflann) and the sampling distance s_d (SPEC 0, R1).
+#pragma once
+#include <pointjet/params.hpp>
+#include <pointjet/types.hpp>
+
+#include <cstddef>
+#include <vector>
+
+namespace pointjet {
+
+// N x k table of neighbour indices, row-major. Row i is N_k(i): the point itself first,
+// then the others sorted by (distance, index), so that ties are reproducible.
+struct NeighborTable {
+  std::size_t n = 0;
+  int k = 0;
+  std::vector<Index> index;      // n * k
+  std::vector<float> distance;   // n * k, Euclidean distance to row's point (0 first)
+
+  const Index* row(std::size_t i) const { return index.data() + i * std::size_t(k); }
+  const float* row_distance(std::size_t i) const { return distance.data() + i * std::size_t(k); }
+};
+
+// Throws InputError for an empty cloud, k < 3, fewer points than k, or a non-finite
+// coordinate (the message names the first bad index).
+void validate_points(const Points& points, int k);
+
+// Removes points with a NaN or Inf coordinate; returns how many were dropped.
+std::size_t drop_non_finite(Points& points);
+
+// Builds the table with a KD-tree; queries run on `threads` threads (0 = all cores).
+// Complexity O(N k log N). Deterministic for any thread count.
+NeighborTable build_neighbors(const Points& points, int k, int threads = 0,
+                              const ProgressCallback& progress = {});
+
+// SPEC 0: mean over points of the mean distance to the 6 nearest other points
+// (all k-1 others when k < 7).
+double sampling_distance(const NeighborTable& table);
+
+// R1: the same in each point's PCA tangent plane, median over points; noise does not
+// inflate it.
+double tangent_sampling_distance(const Points& points, const NeighborTable& table, int threads = 0);
+
+// A permutation that sorts points along a Hilbert curve: order[r] = original index of
+// the point at rank r. Sorting first makes k-NN and the gather kernels cache-friendly.
+std::vector<Index> spatial_order(const Points& points);
+
+}  // namespace pointjet

@@ -1,0 +1,12 @@
+// Everything pointjet offers, in one include.
+#pragma once
+#include <pointjet/backend.hpp>
+#include <pointjet/cloud.hpp>
+#include <pointjet/errors.hpp>
+#include <pointjet/filters.hpp>
+#include <pointjet/jets.hpp>
+#include <pointjet/neighbors.hpp>
+#include <pointjet/params.hpp>
+#include <pointjet/progress.hpp>
+#include <pointjet/shapes.hpp>
+#include <pointjet/types.hpp>

@@ -1,0 +1,11 @@
+# The `pointjet` command line: one file per command, a thin user of the library.
+find_path(CLI11_INCLUDE_DIR CLI/CLI.hpp REQUIRED)
+file(GLOB tool_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+if(tool_srcs)
+  add_executable(pointjet_cli ${tool_srcs})
+  set_target_properties(pointjet_cli PROPERTIES OUTPUT_NAME pointjet)
+  target_include_directories(pointjet_cli PRIVATE ${CLI11_INCLUDE_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(pointjet_cli PRIVATE pointjet)
+  target_compile_options(pointjet_cli PRIVATE ${PJ_WARNINGS})
+  install(TARGETS pointjet_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+endif()
