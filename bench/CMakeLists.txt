@@ -1,6 +1,7 @@
-# Google Benchmark programs: bench/bench_<name>.cpp -> bench_<name>.
+# Programs in bench/: bench_<name>.cpp are Google Benchmark programs; others (sweeps) plain.
 find_package(benchmark REQUIRED)
-file(GLOB bench_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cpp)
+# Every bench/*.cpp is one program (Google Benchmark programs are named bench_*).
+file(GLOB bench_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 get_filename_component(PJ_SHARED_DATA "${PROJECT_SOURCE_DIR}/../shared/data" ABSOLUTE)
 foreach(f ${bench_srcs})
   get_filename_component(stem ${f} NAME_WE)

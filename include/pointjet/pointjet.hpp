@@ -10,3 +10,4 @@
 #include <pointjet/progress.hpp>
 #include <pointjet/shapes.hpp>
 #include <pointjet/types.hpp>
+#include <pointjet/pipeline.hpp>

@@ -1,0 +1,49 @@
+// One pass (SPEC 5) and the presets denoise / smooth / enhance / jets, written once over
+// the Backend interface. OWNER: filters/pipeline work (issue 3).
+#pragma once
+#include <pointjet/backend.hpp>
+#include <pointjet/cloud.hpp>
+#include <pointjet/filters.hpp>
+#include <pointjet/params.hpp>
+
+#include <string>
+#include <vector>
+
+namespace pointjet {
+
+// All parameters of a preset. Defaults are the documented ones (docs/sweep.md).
+struct PresetParams {
+  NeighborParams neighbors;
+  JetParams jets;
+  FilterParams filters;
+  int passes = 1;           // smooth: number of non-drifting passes
+  int iterations = 20;      // enhance: passes, s0 ramps 0 -> s0_max
+  double s0_max = 400.0;    // enhance: shock formation control (SPEC 6)
+  bool filter_jets = false; // jets preset: also run curvature + normal filters (SPEC 5 steps 3-5)
+};
+
+// Seconds spent in one stage, summed over passes.
+struct StageTime {
+  std::string stage;  // "knn", "jets", "curvature", "normals", "points", ...
+  double seconds = 0;
+};
+
+// What a preset did: SPEC 7 counts and the scales it measured.
+struct Report {
+  std::string backend;        // the backend that ran, and the auto-selection note
+  std::size_t points = 0;
+  int passes = 0;
+  double sd = 0;              // sampling distance of the first pass (world units)
+  double sigma_n = 0;         // first pass noise estimate (robust), world units
+  std::size_t degenerate = 0, underflowed = 0, missed_rays = 0;  // summed over passes
+  std::vector<StageTime> timings;
+};
+
+// Each preset replaces the cloud's positions (except `jets`) and sets normals, k1, k2,
+// d1 and quality. On Cancelled or any error the cloud is left untouched.
+Report denoise(Cloud& cloud, const PresetParams& params = {}, const BackendOptions& backend = {});
+Report smooth(Cloud& cloud, const PresetParams& params = {}, const BackendOptions& backend = {});
+Report enhance(Cloud& cloud, const PresetParams& params = {}, const BackendOptions& backend = {});
+Report compute_jets(Cloud& cloud, const PresetParams& params = {}, const BackendOptions& backend = {});
+
+}  // namespace pointjet
