@@ -1,0 +1,52 @@
+// R1: the sampling distance measured in each point's tangent plane, so that noise (which
+// moves points mostly along the normal) does not inflate it.
+#include <pointjet/errors.hpp>
+#include <pointjet/neighbors.hpp>
+
+#include "core/local_pca.hpp"
+#include "core/parallel.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace pointjet {
+
+double tangent_sampling_distance(const Points& points, const NeighborTable& table, int threads) {
+  if (table.n == 0 || table.k < 3 || points.size() != table.n)
+    throw InputError("tangent_sampling_distance: the table does not match the points");
+  const int k = table.k;
+  const int others = std::min(6, k - 1);
+  std::vector<double> spacing(table.n);
+
+  detail::parallel_for(table.n, threads, [&](std::size_t begin, std::size_t end) {
+    std::vector<Vec3> u(std::size_t(k), Vec3::Zero());
+    std::vector<double> w(std::size_t(k), 0.0), planar(std::size_t(k - 1), 0.0);
+    for (std::size_t i = begin; i < end; ++i) {
+      const Index* row = table.row(i);
+      const Vec3& p = points[i];
+      double r = 0;
+      for (int m = 0; m < k; ++m) r = std::max(r, (points[std::size_t(row[m])] - p).norm());
+      if (!(r > 0)) {  // all neighbours coincide: no spacing here
+        spacing[i] = 0;
+        continue;
+      }
+      for (int m = 0; m < k; ++m) {
+        u[m] = (points[std::size_t(row[m])] - p) / r;
+        w[m] = detail::gaussian_weight(u[m].squaredNorm());
+      }
+      // The same weighted PCA plane as the jets' initial frame (SPEC 1.2).
+      const Vec3 n = detail::weighted_pca(u.data(), w.data(), k).frame.col(2);
+      for (int m = 1; m < k; ++m) planar[m - 1] = (u[m] - u[m].dot(n) * n).norm() * r;
+      // The 6 nearest others *in the plane*: noise reorders 3D distances.
+      std::partial_sort(planar.begin(), planar.begin() + others, planar.end());
+      double s = 0;
+      for (int j = 0; j < others; ++j) s += planar[j];
+      spacing[i] = s / others;
+    }
+  });
+  const auto mid = spacing.begin() + std::ptrdiff_t(spacing.size() / 2);
+  std::nth_element(spacing.begin(), mid, spacing.end());
+  return *mid;
+}
+
+}  // namespace pointjet
