@@ -1,0 +1,138 @@
+// The command line itself: --help lists every option with the library's defaults, and
+// exit codes separate usage errors (2) from bad input (1).
+#include "cli_runner.hpp"
+
+#include <pointjet/pipeline.hpp>
+
+#include <gtest/gtest.h>
+
+#include <sstream>
+
+namespace {
+
+using pjtest::run_cli;
+using pjtest::TempDir;
+
+// The help line of `option` (the text from the option to the end of its line).
+std::string help_line(const std::string& help, const std::string& option) {
+  std::istringstream in(help);
+  for (std::string line; std::getline(in, line);) {
+    const auto at = line.find(option);
+    if (at != std::string::npos &&
+        (at + option.size() == line.size() || line[at + option.size()] == ' ' ||
+         line[at + option.size()] == ','))
+      return line;
+  }
+  return {};
+}
+
+// How CLI11 prints a default: the value streamed, as CLI11's to_string does.
+template <class T>
+std::string shown(const T& v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
+TEST(CliUsage, TopLevelHelpListsEveryCommand) {
+  TempDir dir;
+  const auto r = run_cli({"--help"}, dir);
+  EXPECT_EQ(r.code, 0) << r.err;
+  for (const char* cmd : {"denoise", "smooth", "enhance", "jets", "merge", "sample", "eval", "info"})
+    EXPECT_NE(r.out.find(cmd), std::string::npos) << "missing command " << cmd << "\n" << r.out;
+}
+
+TEST(CliUsage, FilterHelpShowsTheLibraryDefaults) {
+  TempDir dir;
+  const pointjet::PresetParams d;
+  const pointjet::BackendOptions b;
+  const std::vector<std::pair<std::string, std::string>> expected = {
+      {"--neighbors", shown(d.neighbors.k)},
+      {"--frame-iterations", shown(d.jets.frame_iterations)},
+      {"--robust-c", shown(d.jets.robust_c)},
+      {"--sigma-f", shown(d.filters.sigma_f)},
+      {"--sigma-theta", shown(d.filters.sigma_theta_deg)},
+      {"--sigma-position", shown(d.filters.sigma_position)},
+      {"--sigma-curvature", shown(d.filters.sigma_curvature)},
+      {"--normal-iterations", shown(d.filters.normal_iterations)},
+      {"--sigma-g-curvature", shown(d.filters.sigma_g_curvature)},
+      {"--sigma-g-normal", shown(d.filters.sigma_g_normal)},
+      {"--sigma-g-point", shown(d.filters.sigma_g_point)},
+      {"--use-quality", d.filters.use_quality ? "true" : "false"},
+      {"--filter-curvature", d.filters.filter_curvature ? "true" : "false"},
+      {"--profile", pointjet::to_string(d.jets.profile)},
+      {"--backend", pointjet::to_string(b.kind)},
+      {"--threads", shown(b.threads)},
+  };
+  const auto r = run_cli({"denoise", "--help"}, dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  for (const auto& [option, value] : expected) {
+    const std::string line = help_line(r.out, option);
+    ASSERT_FALSE(line.empty()) << option << " not in help:\n" << r.out;
+    EXPECT_NE(line.find("[" + value + "]"), std::string::npos)
+        << option << " should show default " << value << ": " << line;
+  }
+  for (const char* flag : {"--quiet", "--ascii", "--directions", "--output"})
+    EXPECT_FALSE(help_line(r.out, flag).empty()) << flag;
+
+  const auto smooth = run_cli({"smooth", "--help"}, dir);
+  EXPECT_NE(help_line(smooth.out, "--passes").find("[" + shown(d.passes) + "]"), std::string::npos)
+      << smooth.out;
+  const auto enhance = run_cli({"enhance", "--help"}, dir);
+  EXPECT_NE(help_line(enhance.out, "--iterations").find("[" + shown(d.iterations) + "]"),
+            std::string::npos)
+      << enhance.out;
+  EXPECT_NE(help_line(enhance.out, "--s0-max").find("[" + shown(d.s0_max) + "]"),
+            std::string::npos)
+      << enhance.out;
+}
+
+TEST(CliUsage, EveryCommandHasHelp) {
+  TempDir dir;
+  for (const char* cmd : {"denoise", "smooth", "enhance", "jets", "merge", "sample", "eval", "info"}) {
+    const auto r = run_cli({cmd, "--help"}, dir);
+    EXPECT_EQ(r.code, 0) << cmd << ": " << r.err;
+    EXPECT_NE(r.out.find("--quiet"), std::string::npos) << cmd;
+  }
+}
+
+TEST(CliUsage, UsageErrorsExitWith2) {
+  TempDir dir;
+  const std::string in = dir / "in.xyz";
+  { std::ofstream(in) << "0 0 0\n1 0 0\n0 1 0\n"; }
+  const std::vector<std::vector<std::string>> bad = {
+      {},                                              // no command
+      {"frobnicate"},                                  // unknown command
+      {"denoise", in},                                 // no -o
+      {"denoise", in, "-o", dir / "o.ply", "--bogus"}, // unknown option
+      {"denoise", in, "-o", dir / "o.ply", "--backend", "gpu"},
+      {"denoise", in, "-o", dir / "o.ply", "--profile", "fancy"},
+      {"denoise", in, "-o", dir / "o.ply", "--threads", "-1"},
+      {"denoise", in, "-o", dir / "o.ply", "-k", "two"},
+      {"sample", "sphere", "-o", dir / "o.ply", "-n", "-5"},
+  };
+  for (const auto& args : bad) {
+    const auto r = run_cli(args, dir);
+    std::string joined;
+    for (const auto& a : args) joined += a + " ";
+    EXPECT_EQ(r.code, 2) << joined << "\n" << r.err;
+    EXPECT_FALSE(r.err.empty()) << joined;
+  }
+  EXPECT_FALSE(std::filesystem::exists(dir / "o.ply"));
+}
+
+TEST(CliUsage, MissingInputFileExitsWith1AndNamesIt) {
+  TempDir dir;
+  const std::string missing = dir / "no_such_cloud.ply";
+  for (const std::vector<std::string>& args :
+       {std::vector<std::string>{"denoise", missing, "-o", dir / "o.ply"},
+        std::vector<std::string>{"info", missing},
+        std::vector<std::string>{"eval", missing, "sphere"},
+        std::vector<std::string>{"merge", dir / "no_such.conf", "-o", dir / "o.ply"}}) {
+    const auto r = run_cli(args, dir);
+    EXPECT_EQ(r.code, 1) << args[0] << ": " << r.err;
+    EXPECT_NE(r.err.find("no_such"), std::string::npos) << args[0] << ": " << r.err;
+  }
+}
+
+}  // namespace

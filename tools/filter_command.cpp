@@ -1,0 +1,206 @@
+// `denoise`, `smooth`, `enhance` and `jets`: one command shape over the presets of
+// pipeline.hpp. Every option is bound to a field of a default-constructed PresetParams /
+// BackendOptions, so --help shows the library's own defaults and no number is repeated.
+#include "cli_support.hpp"
+#include "cloud_files.hpp"
+#include "commands.hpp"
+
+#include <pointjet/errors.hpp>
+#include <pointjet/io.hpp>
+#include <pointjet/pipeline.hpp>
+
+#include <chrono>
+#include <cstdio>
+#include <memory>
+#include <string>
+
+namespace pointjet::cli {
+
+namespace {
+
+using Preset = Report (*)(Cloud&, const PresetParams&, const BackendOptions&);
+
+// Everything one filter command reads from its command line.
+struct FilterOptions {
+  std::string input, output;
+  std::string profile;
+  std::string backend;
+  PresetParams params;
+  BackendOptions backend_options;
+  OutputOptions write;
+};
+
+void add_common_options(CLI::App* sub, FilterOptions& o) {
+  sub->add_option("input", o.input, "Input point cloud (.ply, .xyz, .off, .pcd)")
+      ->required();
+  sub->add_option("-o,--output", o.output, "Output point cloud; the format follows the extension")
+      ->required();
+
+  o.profile = to_string(o.params.jets.profile);
+  sub->add_option("--profile", o.profile,
+                  "paper: the paper read literally (SPEC 0-7); robust: SPEC 10")
+      ->check(CLI::IsMember({"paper", "robust"}));
+
+  o.backend = to_string(o.backend_options.kind);
+  sub->add_option("--backend", o.backend,
+                  "auto: OpenCL when a device exists, else the CPU reference path")
+      ->check(CLI::IsMember({"auto", "opencl", "cpu"}))
+      ->group("Backend");
+  sub->add_option("--threads", o.backend_options.threads,
+                  "Threads of the CPU reference path and the k-NN (0 = all cores)")
+      ->check(CLI::NonNegativeNumber)
+      ->group("Backend");
+  sub->add_option("--opencl-device", o.backend_options.opencl_device,
+                  "OpenCL device: \"\" = first GPU else first CPU, or PLATFORM:DEVICE "
+                  "indices (environment POINTJET_OPENCL_DEVICE when empty)")
+      ->group("Backend");
+
+  sub->add_option("-k,--neighbors", o.params.neighbors.k,
+                  "Neighbourhood size, the point itself included")
+      ->check(CLI::Range(3, 1000))
+      ->group("Jets");
+  sub->add_option("--frame-iterations", o.params.jets.frame_iterations,
+                  "Jet fit + frame refinement rounds (SPEC 1 steps 3-4)")
+      ->check(CLI::Range(1, 100))
+      ->group("Jets");
+  sub->add_option("--robust-c", o.params.jets.robust_c,
+                  "Welsch constant of the robust jet weights, in sigma_n (R3)")
+      ->check(CLI::PositiveNumber)
+      ->group("Jets");
+
+  add_output_options(sub, o.write);
+}
+
+void add_filter_options(CLI::App* sub, FilterParams& f) {
+  const char* group = "Filters";
+  sub->add_option("--sigma-f", f.sigma_f,
+                  "Spatial width (paper: k sigma_f s_d^2; robust: sigma_f r_i)")
+      ->check(CLI::PositiveNumber)->group(group);
+  sub->add_option("--sigma-theta", f.sigma_theta_deg,
+                  "Normal range width in degrees (robust)")
+      ->check(CLI::PositiveNumber)->group(group);
+  sub->add_option("--sigma-position", f.sigma_position,
+                  "Position range width in sigma_n (robust)")
+      ->check(CLI::PositiveNumber)->group(group);
+  sub->add_option("--sigma-curvature", f.sigma_curvature,
+                  "Curvature range width in median ||dGamma|| (robust)")
+      ->check(CLI::PositiveNumber)->group(group);
+  sub->add_option("--normal-iterations", f.normal_iterations,
+                  "Rounds of the normal filter per pass (R7)")
+      ->check(CLI::Range(1, 1000))->group(group);
+  sub->add_option("--sigma-g-curvature", f.sigma_g_curvature,
+                  "Curvature influence width (paper)")
+      ->check(CLI::PositiveNumber)->group(group);
+  sub->add_option("--sigma-g-normal", f.sigma_g_normal, "Normal influence width (paper)")
+      ->check(CLI::PositiveNumber)->group(group);
+  sub->add_option("--sigma-g-point", f.sigma_g_point, "Point influence width (paper)")
+      ->check(CLI::PositiveNumber)->group(group);
+  sub->add_option("--use-quality", f.use_quality, "Weight neighbours by their jet quality q_j")
+      ->group(group);
+  sub->add_option("--filter-curvature", f.filter_curvature,
+                  "Run the curvature filter (SPEC 5 stage 3)")
+      ->group(group);
+}
+
+std::string stage_times(const Report& report, double read_s, double write_s) {
+  std::string s = format("read %.3g s", read_s);
+  double total = read_s + write_s;
+  for (const StageTime& t : report.timings) {
+    s += format(", %s %.3g s", t.stage.c_str(), t.seconds);
+    total += t.seconds;
+  }
+  s += format(", write %.3g s; total %.3g s", write_s, total);
+  return s;
+}
+
+void print_summary(const char* command, const FilterOptions& o, const Cloud& cloud,
+                   const Report& r, double read_s, double write_s) {
+  std::printf("%s: %zu points -> %s\n", command, cloud.size(), o.output.c_str());
+  std::printf("  backend        %s\n", r.backend.c_str());
+  std::printf("  profile        %s, k = %d, passes %d\n", o.profile.c_str(), o.params.neighbors.k,
+              r.passes);
+  std::printf("  s_d            %.6g (sampling distance, first pass)\n", r.sd);
+  if (r.sd > 0 && r.sigma_n > 0)
+    std::printf("  sigma_n / s_d  %.3g (noise level of the input)\n", r.sigma_n / r.sd);
+  std::printf("  degenerate     %zu neighbourhoods (fell back to a plane, q = 0)\n", r.degenerate);
+  std::printf("  underflowed    %zu points (weights underflowed: kept their input)\n",
+              r.underflowed);
+  std::printf("  missed rays    %zu (non-drifting rays that missed a jet)\n", r.missed_rays);
+  std::printf("  time           %s\n", stage_times(r, read_s, write_s).c_str());
+}
+
+int run_filter(const char* command, Preset preset, FilterOptions& o, const GlobalOptions& global) {
+  refuse_overwrite(o.input, o.output);
+  file_format_from_path(o.output);  // an unknown output extension fails before the work
+  const Profile profile = profile_from_string(o.profile.c_str());
+  o.params.jets.profile = profile;
+  o.params.filters.profile = profile;
+  o.backend_options.kind = backend_from_string(o.backend.c_str());
+
+  ProgressLine progress(global.quiet);
+  progress.step("reading " + o.input);
+  auto t0 = std::chrono::steady_clock::now();
+  Cloud cloud = load_cloud(o.input);
+  const double read_s = seconds_since(t0);
+  throw_if_interrupted();
+
+  o.backend_options.progress = progress.callback();
+  const Report report = preset(cloud, o.params, o.backend_options);
+  throw_if_interrupted();  // a Ctrl-C during the last stage: still write nothing
+
+  progress.step("writing " + o.output);
+  t0 = std::chrono::steady_clock::now();
+  save_cloud(cloud, o.output, o.write, {o.input});
+  const double write_s = seconds_since(t0);
+  progress.finish();
+  print_summary(command, o, cloud, report, read_s, write_s);
+  return kExitOk;
+}
+
+// One subcommand; `extra` adds the preset's own options.
+template <class AddExtra>
+void register_one(CLI::App& app, CommandRegistry& registry, GlobalOptions& global,
+                  const char* name, const char* description, Preset preset, bool filters,
+                  AddExtra add_extra) {
+  auto options = std::make_shared<FilterOptions>();
+  CLI::App* sub = app.add_subcommand(name, description);
+  add_common_options(sub, *options);
+  if (filters) add_filter_options(sub, options->params.filters);
+  add_extra(sub, options->params);
+  add_quiet_flag(sub, global);
+  registry.add(sub, [name, preset, options, &global] {
+    return run_filter(name, preset, *options, global);
+  });
+}
+
+}  // namespace
+
+void register_filter_commands(CLI::App& app, CommandRegistry& registry, GlobalOptions& global) {
+  register_one(app, registry, global, "denoise",
+               "Denoise a raw, noisy scan: a drifting pass, then a non-drifting pass (SPEC 5)",
+               &denoise, true, [](CLI::App*, PresetParams&) {});
+  register_one(app, registry, global, "smooth",
+               "Smooth less noisy data: non-drifting passes (points move along their normal)",
+               &smooth, true, [](CLI::App* sub, PresetParams& p) {
+                 sub->add_option("--passes", p.passes, "Number of non-drifting passes")
+                     ->check(CLI::Range(1, 1000));
+               });
+  register_one(app, registry, global, "enhance",
+               "Sharpen rounded edges into creases: passes with shock formation control (SPEC 6)",
+               &enhance, true, [](CLI::App* sub, PresetParams& p) {
+                 sub->add_option("--iterations", p.iterations,
+                                 "Passes; s0 ramps from 0 to --s0-max")
+                     ->check(CLI::Range(1, 1000));
+                 sub->add_option("--s0-max", p.s0_max, "Shock formation control at the last pass")
+                     ->check(CLI::NonNegativeNumber);
+               });
+  register_one(app, registry, global, "jets",
+               "Estimate per-point normals, principal curvatures and directions, and quality; "
+               "positions are kept",
+               &compute_jets, true, [](CLI::App* sub, PresetParams& p) {
+                 sub->add_option("--filter-jets", p.filter_jets,
+                                 "Also run the curvature and normal filters (SPEC 5 steps 3-5)");
+               });
+}
+
+}  // namespace pointjet::cli

@@ -1,0 +1,55 @@
+// `merge`: the scans of a Stanford .conf file, posed into one frame, as one cloud.
+#include "cli_support.hpp"
+#include "cloud_files.hpp"
+#include "commands.hpp"
+
+#include <pointjet/io.hpp>
+
+#include <chrono>
+#include <cstdio>
+#include <memory>
+
+namespace pointjet::cli {
+
+namespace {
+struct MergeOptions {
+  std::string conf, output;
+  OutputOptions write;
+};
+
+int run_merge(const MergeOptions& o, const GlobalOptions& global) {
+  refuse_overwrite(o.conf, o.output);
+  file_format_from_path(o.output);  // an unknown output extension fails before the work
+  ProgressLine progress(global.quiet);
+  progress.step("reading " + o.conf);
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::size_t scans = read_stanford_conf(o.conf).size();
+  const Cloud cloud = merge_stanford_conf(o.conf);
+  const double read_s = seconds_since(t0);
+  throw_if_interrupted();
+  progress.step("writing " + o.output);
+  const auto t1 = std::chrono::steady_clock::now();
+  save_cloud(cloud, o.output, o.write, {o.conf});
+  const double write_s = seconds_since(t1);
+  progress.finish();
+  std::printf("merge: %zu scans, %zu points -> %s\n", scans, cloud.size(), o.output.c_str());
+  std::printf("  time           read + pose %.3g s, write %.3g s\n", read_s, write_s);
+  return kExitOk;
+}
+}  // namespace
+
+void register_merge_command(CLI::App& app, CommandRegistry& registry, GlobalOptions& global) {
+  auto o = std::make_shared<MergeOptions>();
+  CLI::App* sub = app.add_subcommand(
+      "merge",
+      "Merge the range scans of a Stanford .conf file (bmesh FILE tx ty tz qx qy qz qw) into "
+      "one cloud: each scan's pose p' = R p + t applied");
+  sub->add_option("conf", o->conf, "The .conf file; scan paths are relative to its folder")
+      ->required();
+  sub->add_option("-o,--output", o->output, "Output point cloud")->required();
+  add_output_options(sub, o->write);
+  add_quiet_flag(sub, global);
+  registry.add(sub, [o, &global] { return run_merge(*o, global); });
+}
+
+}  // namespace pointjet::cli
