@@ -1,15 +1,26 @@
 // The bilateral filters with jet predictors (SPEC 3-4, R5-R7), reference path.
 // OWNER: filters/pipeline work (issue 3). Others read it; extend it there.
+//
+// Every filter is the one equation of SPEC 3:
+//   X'(i) = sum_j W_ij Pi_j(i) / sum_j W_ij,
+//   W_ij  = q_j * exp(-(spatial + range + shock)),
+// the three exponents summed before one exp (SPEC 6: products of small weights must
+// not underflow term by term). Only the predictor Pi_j(i), the influence distance and
+// the widths change from filter to filter and from profile to profile.
 #pragma once
 #include <pointjet/jets.hpp>
 #include <pointjet/params.hpp>
+
+#include <cstddef>
 
 namespace pointjet {
 
 enum class NormalFilter { Noisy, LessNoisy };     // SPEC 4: influence 1-|n.n'| / distance
 enum class PointFilter { Drifting, NonDrifting };  // SPEC 4: vertical projection / ray
 
-// Widths and switches of the filters. Defaults are the documented sweep results.
+// Widths and switches of the filters. Defaults are the documented sweep results
+// (docs/sweep.md). Widths of the `paper` profile are the sigma_g_*; those of `robust`
+// are sigma_theta_deg / sigma_position / sigma_curvature.
 struct FilterParams {
   Profile profile = Profile::Robust;
   double sigma_f = 1.0;              // spatial width (paper: k sigma_f s_d^2; robust: sigma_f r_i)
@@ -19,9 +30,17 @@ struct FilterParams {
   double sigma_theta_deg = 15.0;     // robust normal range width, degrees
   double sigma_position = 4.0;       // robust position range width, in sigma_n
   double sigma_curvature = 1.0;      // robust curvature range width, in median ||dGamma||
-  int normal_iterations = 20;        // R7
+  int normal_iterations = 20;        // R7 (robust only: `paper` runs one round)
   bool use_quality = true;           // q_j in W_ij
   bool filter_curvature = true;      // stage 3 on/off
+  // R9: let the pipeline derive the widths that depend on the noise from the measured
+  // sigma_n / s_d (docs/sweep.md gives the rule). false: use the numbers above as they are.
+  bool adaptive = true;
+  // R9, feature-aware rounds: after the first normal round, a point whose neighbours'
+  // normals all lie within this angle (degrees) of its own is "smooth" and keeps its
+  // first-round normal; only points near creases run the further rounds. <= 0: all
+  // points run every round.
+  double crease_angle_deg = 0.0;
 };
 
 // Cloud-wide scales of one pass.
@@ -31,5 +50,50 @@ struct PassScales {
   double sigma_n = 0;   // noise level (robust)
   double s0 = 0;        // shock formation control (SPEC 6), 0 = off
 };
+
+// Counts of SPEC 7 produced by a filter stage.
+struct FilterCounts {
+  std::size_t underflowed = 0;  // points whose weight sum underflowed (kept their input)
+  std::size_t missed_rays = 0;  // non-drifting rays that missed a jet
+};
+
+// ---- The stages on their own (reference path, double precision, threads) ----
+// Each reads only its inputs and returns a new array (double-buffered): the result
+// does not depend on thread count or processing order. Throws InputError when sizes
+// disagree or a needed scale is not positive, Cancelled when run.progress says stop.
+
+// SPEC 4, curvature: every jet gets its filtered Gamma, re-projected on its own normal
+// (origin, normal, quality unchanged). Robust: the range is ||Gamma_j - Gamma_i||_F
+// over its median across the cloud (computed here).
+JetSet filter_curvature(const Points& points, const NeighborTable& table, const JetSet& jets,
+                        const FilterParams& params, const PassScales& scales,
+                        FilterCounts* counts = nullptr, const RunOptions& run = {});
+
+// SPEC 4, normals; R7: `normal_iterations` rounds in the robust profile, the first
+// predicting with the jets' curvature, the later ones with the neighbours' current normals.
+// Returns one unit normal per point, oriented like the point's own jet.
+Points filter_normals(const Points& points, const NeighborTable& table, const JetSet& jets,
+                      const FilterParams& params, const PassScales& scales, NormalFilter variant,
+                      FilterCounts* counts = nullptr, const RunOptions& run = {});
+
+// SPEC 5 step 5: each jet's normal becomes the filtered normal (minimal rotation of its
+// frame) and its Gamma is re-projected onto it; origin, offset and quality stay.
+JetSet update_jets(const JetSet& jets, const Points& normals, const RunOptions& run = {});
+
+// SPEC 4, points: the filtered positions. NonDrifting moves each point only along its
+// jet's normal (the filtered normal after update_jets).
+Points filter_points(const Points& points, const NeighborTable& table, const JetSet& jets,
+                     const FilterParams& params, const PassScales& scales, PointFilter variant,
+                     FilterCounts* counts = nullptr, const RunOptions& run = {});
+
+// SPEC 2 re-projection of a symmetric matrix G onto the plane orthogonal to the unit
+// normal n. (ex_hint, ey_hint) is an orthonormal basis of that plane; the result's
+// frame is right-handed with e_z = n, k1 >= k2. Origin/quality are left default.
+Jet reproject_gamma(const Mat3& G, const Vec3& n, const Vec3& ex_hint, const Vec3& ey_hint);
+
+// SPEC 4 non-drifting: the smallest-|t| real root of the ray p + t n with the quadric of
+// `jet` (in its frame, z = h(x, y)), by the numerically stable quadratic formula.
+// Returns false when the ray misses.
+bool intersect_ray_jet(const Jet& jet, const Vec3& p, const Vec3& n, double* t);
 
 }  // namespace pointjet

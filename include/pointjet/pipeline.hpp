@@ -35,6 +35,7 @@ struct Report {
   int passes = 0;
   double sd = 0;              // sampling distance of the first pass (world units)
   double sigma_n = 0;         // first pass noise estimate (robust), world units
+  double noise_ratio = 0;     // sigma_n / sd of the first pass: how noisy the scan is (R2)
   std::size_t degenerate = 0, underflowed = 0, missed_rays = 0;  // summed over passes
   std::vector<StageTime> timings;
 };
@@ -45,5 +46,22 @@ Report denoise(Cloud& cloud, const PresetParams& params = {}, const BackendOptio
 Report smooth(Cloud& cloud, const PresetParams& params = {}, const BackendOptions& backend = {});
 Report enhance(Cloud& cloud, const PresetParams& params = {}, const BackendOptions& backend = {});
 Report compute_jets(Cloud& cloud, const PresetParams& params = {}, const BackendOptions& backend = {});
+
+// The same presets on a backend the caller made and may reuse across calls (an OpenCL
+// backend keeps its programs and buffers). `run` serves the pipeline's own CPU work
+// (k-NN, spacing, spatial sort): its progress callback may cancel there too; the backend
+// reports progress through the options it was made with.
+Report denoise(Cloud& cloud, const PresetParams& params, Backend& backend, const RunOptions& run = {});
+Report smooth(Cloud& cloud, const PresetParams& params, Backend& backend, const RunOptions& run = {});
+Report enhance(Cloud& cloud, const PresetParams& params, Backend& backend, const RunOptions& run = {});
+Report compute_jets(Cloud& cloud, const PresetParams& params, Backend& backend, const RunOptions& run = {});
+
+// Default parameters with every stage (jets and filters) set to `profile`.
+PresetParams preset_params(Profile profile);
+
+// R9: the filter widths the pipeline uses for a pass whose measured noise is
+// noise_ratio = sigma_n / s_d (params.adaptive; the rule is documented in docs/sweep.md).
+// Returns params unchanged when params.adaptive is false or the profile is `paper`.
+FilterParams adapt_filters_to_noise(const FilterParams& params, double noise_ratio);
 
 }  // namespace pointjet

@@ -1,0 +1,47 @@
+// Internal: one pass of SPEC 5 over the Backend interface, and the state between passes.
+#pragma once
+#include <pointjet/backend.hpp>
+#include <pointjet/cloud.hpp>
+#include <pointjet/pipeline.hpp>
+
+#include <chrono>
+#include <string>
+#include <vector>
+
+namespace pointjet::detail {
+
+// What one pass does after the jets (SPEC 5 steps 3-6).
+struct PassPlan {
+  bool filter = true;        // steps 3-5: curvature (if enabled), normals, jet update
+  bool move_points = true;   // step 6
+  NormalFilter normals = NormalFilter::LessNoisy;
+  PointFilter points = PointFilter::NonDrifting;
+  double s0 = 0;             // shock formation control (SPEC 6)
+};
+
+// Holds the working copy of the points in spatial (Hilbert) order, runs passes on the
+// backend, and writes the results back in the caller's order. The caller's cloud is only
+// touched by finish(), after all work succeeded.
+class PassRunner {
+ public:
+  PassRunner(const Cloud& cloud, const PresetParams& params, Backend& backend, const RunOptions& run);
+  void run(const PassPlan& plan);
+  // Writes positions (if any pass moved them) and normals, k1, k2, d1, quality.
+  Report finish(Cloud& cloud);
+
+ private:
+  void add_time(const char* stage, std::chrono::steady_clock::time_point since);
+  bool robust_scales() const;
+
+  const PresetParams& params_;
+  Backend& backend_;
+  RunOptions run_;
+  std::vector<Index> order_;  // order_[r] = caller's index of the point at rank r
+  Points work_;
+  bool moved_ = false;
+  Report report_;
+};
+
+void validate_preset(const Cloud& cloud, const PresetParams& params);
+
+}  // namespace pointjet::detail

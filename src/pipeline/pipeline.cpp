@@ -1,0 +1,147 @@
+// One pass (SPEC 5) over the Backend interface: k-NN on the current points, the pass's
+// scales (s_d, sigma_n), then the backend's stages. Written once for every backend.
+#include "pipeline/pass_runner.hpp"
+
+#include <pointjet/errors.hpp>
+#include <pointjet/neighbors.hpp>
+
+#include <algorithm>
+#include <cmath>
+
+namespace pointjet::detail {
+namespace {
+
+// sigma_n is floored at this fraction of s_d: on a noise-free cloud the jets' residuals
+// are round-off, and position widths of "4 sigma_n" would then reject every predictor.
+constexpr double kMinNoiseRatio = 0.01;
+
+}  // namespace
+
+void validate_preset(const Cloud& cloud, const PresetParams& params) {
+  validate_points(cloud.positions, params.neighbors.k);
+  if (params.passes < 1) throw InputError("passes must be at least 1");
+  if (params.iterations < 1) throw InputError("iterations must be at least 1");
+  if (!(params.s0_max >= 0) || !std::isfinite(params.s0_max))
+    throw InputError("s0_max must be a non-negative number");
+  if (params.jets.frame_iterations < 0) throw InputError("frame_iterations must not be negative");
+}
+
+PassRunner::PassRunner(const Cloud& cloud, const PresetParams& params, Backend& backend,
+                       const RunOptions& run)
+    : params_(params), backend_(backend), run_(run) {
+  order_ = spatial_order(cloud.positions);
+  work_.resize(order_.size());
+  for (std::size_t r = 0; r < order_.size(); ++r) work_[r] = cloud.positions[std::size_t(order_[r])];
+  report_.backend = backend.name();
+  report_.points = work_.size();
+  for (const char* s : {"knn", "scales", "jets", "curvature", "normals", "update", "points"})
+    report_.timings.push_back({s, 0.0});
+}
+
+bool PassRunner::robust_scales() const {
+  return params_.filters.profile == Profile::Robust || params_.jets.profile == Profile::Robust;
+}
+
+void PassRunner::add_time(const char* stage, std::chrono::steady_clock::time_point since) {
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
+  for (auto& t : report_.timings)
+    if (t.stage == stage) t.seconds += s;
+}
+
+void PassRunner::run(const PassPlan& plan) {
+  using clock = std::chrono::steady_clock;
+  const bool first = report_.passes == 0;
+
+  // Step 1: neighbours and spacing of the current points.
+  auto t = clock::now();
+  const NeighborTable table = build_neighbors(work_, params_.neighbors.k, run_.threads, run_.progress);
+  add_time("knn", t);
+
+  t = clock::now();
+  const double sd = params_.filters.profile == Profile::Robust
+                        ? tangent_sampling_distance(work_, table, run_.threads)
+                        : sampling_distance(table);
+  if (!(sd > 0) || !std::isfinite(sd))
+    throw InputError("the points have no spacing (all neighbourhoods coincide): cannot filter");
+  backend_.set_points(work_, table);
+  double sigma_n = 0;
+  if (robust_scales()) sigma_n = noise_level(backend_.jet_noise_samples(params_.jets));
+  if (!std::isfinite(sigma_n)) sigma_n = 0;
+  add_time("scales", t);
+  if (first) {
+    report_.sd = sd;
+    report_.sigma_n = sigma_n;
+    report_.noise_ratio = sigma_n / sd;
+  }
+
+  PassScales scales;
+  scales.k = params_.neighbors.k;
+  scales.sd = sd;
+  scales.sigma_n = robust_scales() ? std::max(sigma_n, kMinNoiseRatio * sd) : 0.0;
+  scales.s0 = plan.s0;
+
+  // Step 2: jets.
+  t = clock::now();
+  StageReport r = backend_.estimate_jets(params_.jets, sd, scales.sigma_n);
+  report_.degenerate += r.degenerate;
+  add_time("jets", t);
+
+  const FilterParams fp = adapt_filters_to_noise(params_.filters, sigma_n / sd);
+  auto add = [&](const StageReport& s) {
+    report_.underflowed += s.underflowed;
+    report_.missed_rays += s.missed_rays;
+  };
+  if (plan.filter) {
+    // Steps 3-5: curvature, normals, jet update.
+    if (fp.filter_curvature) {
+      t = clock::now();
+      add(backend_.filter_curvature(fp, scales));
+      add_time("curvature", t);
+    }
+    t = clock::now();
+    add(backend_.filter_normals(fp, scales, plan.normals));
+    add_time("normals", t);
+    t = clock::now();
+    backend_.update_jets();
+    add_time("update", t);
+  }
+  if (plan.move_points) {
+    // Step 6: the point filter; the next pass starts from its output.
+    t = clock::now();
+    add(backend_.filter_points(fp, scales, plan.points));
+    backend_.read_points(work_);
+    moved_ = true;
+    add_time("points", t);
+  }
+  ++report_.passes;
+}
+
+Report PassRunner::finish(Cloud& cloud) {
+  JetSet jets;
+  backend_.read_jets(jets);
+  const std::size_t n = order_.size();
+  if (jets.jets.size() != n) throw InputError("no pass ran: nothing to report");
+  // Build every output first, then move them in: nothing below can fail half-way.
+  Points positions = moved_ ? Points(n) : Points();
+  Points normals(n), d1(n);
+  std::vector<double> k1(n), k2(n), quality(n);
+  for (std::size_t r = 0; r < n; ++r) {
+    const std::size_t i = std::size_t(order_[r]);
+    const Jet& j = jets.jets[r];
+    if (moved_) positions[i] = work_[r];
+    normals[i] = j.normal();
+    d1[i] = j.ex();
+    k1[i] = j.k1;
+    k2[i] = j.k2;
+    quality[i] = j.quality;
+  }
+  if (moved_) cloud.positions = std::move(positions);
+  cloud.normals = std::move(normals);
+  cloud.d1 = std::move(d1);
+  cloud.k1 = std::move(k1);
+  cloud.k2 = std::move(k2);
+  cloud.quality = std::move(quality);
+  return report_;
+}
+
+}  // namespace pointjet::detail

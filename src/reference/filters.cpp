@@ -1,0 +1,492 @@
+// The bilateral filters with jet predictors, reference path (SPEC 3-4, R5-R7).
+//
+// Layout: the weight model (SPEC 3, R5, R6, SPEC 6) first, then one function per filter
+// that computes the filtered value of ONE receiving point i: these are the functions
+// kernels/ port. The stage functions at the end only loop them over the cloud.
+#include <pointjet/errors.hpp>
+#include <pointjet/filters.hpp>
+
+#include "core/parallel.hpp"
+#include "reference/curvature_tensor.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <string>
+#include <vector>
+
+namespace pointjet {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+// ---- Weights: W_ij = q_j * exp(-(spatial + range + shock)) -------------------------
+
+// The spatial and shock terms and q_j, shared by every filter of a stage.
+struct WeightModel {
+  Profile profile = Profile::Robust;
+  int k = 25;
+  double sd = 0, sigma_f = 1, s0 = 0;
+  bool use_quality = true;
+
+  // Exponent of the spatial term for the squared distance d2 = |p_i - o_j|^2.
+  // paper (eq. 5): d2 / (k sigma_f s_d^2). robust (R6): d2 / (2 (sigma_f r_i)^2), with
+  // r_i the radius of i's own neighbourhood (weight 1 when r_i == 0).
+  double spatial(double d2, double r_i) const {
+    if (profile == Profile::Paper) return d2 / (double(k) * sigma_f * sd * sd);
+    if (r_i <= 0) return 0;
+    const double w = sigma_f * r_i;
+    return d2 / (2.0 * w * w);
+  }
+  // SPEC 6: s_j = tr(Gamma_j^2) s_d^2 = (k1^2 + k2^2) / 4 * s_d^2, exponent s_j * s0.
+  double shock(const Jet& j) const {
+    if (s0 == 0) return 0;
+    return s0 * 0.25 * (j.k1 * j.k1 + j.k2 * j.k2) * sd * sd;
+  }
+  // The one exp of SPEC 3/6; q_j multiplies (a zero quality is a zero weight).
+  double weight(const Jet& j, double exponent) const {
+    const double q = use_quality ? j.quality : 1.0;
+    return q > 0 ? q * std::exp(-exponent) : 0.0;
+  }
+};
+
+// A range (influence) term. `raw` is the influence distance in its natural unit;
+// paper: delta = raw * scale (dimensionless, SPEC 4), exponent delta^2 / sigma_g;
+// robust (R5): exponent (raw / width)^2 / 2.
+struct RangeKernel {
+  Profile profile = Profile::Robust;
+  double scale = 1;  // paper: raw -> delta
+  double width = 1;  // paper: sigma_g; robust: the Gaussian's standard deviation
+
+  double exponent(double raw) const {
+    if (profile == Profile::Paper) {
+      const double delta = raw * scale;
+      return delta * delta / width;
+    }
+    const double u = raw / width;
+    return 0.5 * u * u;
+  }
+};
+
+double angle_between(const Vec3& a, const Vec3& b) {
+  return std::atan2(a.cross(b).norm(), a.dot(b));  // accurate for small angles, unlike acos
+}
+
+double neighbourhood_radius(const NeighborTable& table, std::size_t i) {
+  return double(table.row_distance(i)[table.k - 1]);
+}
+
+// The vertical projection pi_j(i) of p onto jet j (SPEC 4), in world coordinates.
+// Also returns the local (x, y) through `local`.
+Vec3 vertical_projection(const Jet& j, const Vec3& p, Vec3* local = nullptr) {
+  const Vec3 u = j.frame.transpose() * (p - j.origin);
+  const double h = 0.5 * j.k1 * u.x() * u.x() + 0.5 * j.k2 * u.y() * u.y();
+  if (local) *local = u;
+  return j.origin + j.frame * Vec3(u.x(), u.y(), h);
+}
+
+// The normal of jet j's quadric at the local (x, y) of p: normalize(-k1 x, -k2 y, 1).
+Vec3 predicted_normal(const Jet& j, const Vec3& local) {
+  return j.frame * Vec3(-j.k1 * local.x(), -j.k2 * local.y(), 1.0).normalized();
+}
+
+// ---- Per-point filters (one receiving point i each) --------------------------------
+
+// SPEC 4, curvature filter at i. `gammas` are the jets' tensors; a neighbour's is
+// aligned to n_i by its sign (an aligned jet has Gamma' = -Gamma). Returns i's jet with
+// the filtered tensor re-projected on n_i; `underflow` when the weights sum to 0.
+Jet curvature_at(std::size_t i, const Points& points, const NeighborTable& table,
+                 const std::vector<Jet>& jets, const std::vector<Mat3>& gammas,
+                 const WeightModel& w, const RangeKernel& range, bool* underflow) {
+  const Jet& ji = jets[i];
+  const Vec3 ni = ji.normal();
+  const Vec3& pi = points[i];
+  const double ri = neighbourhood_radius(table, i);
+  const Index* row = table.row(i);
+  Mat3 sum = Mat3::Zero();
+  double wsum = 0;
+  for (int m = 0; m < table.k; ++m) {
+    const std::size_t j = std::size_t(row[m]);
+    const Jet& jj = jets[j];
+    const double sign = jj.normal().dot(ni) < 0 ? -1.0 : 1.0;
+    const Mat3 Gj = sign * gammas[j];
+    const double e = w.spatial((pi - jj.origin).squaredNorm(), ri) +
+                     range.exponent((Gj - gammas[i]).norm()) + w.shock(jj);
+    const double W = w.weight(jj, e);
+    sum += W * Gj;
+    wsum += W;
+  }
+  if (!(wsum > 0)) {
+    *underflow = true;
+    return ji;
+  }
+  Jet out = reproject_gamma(sum / wsum, ni, ji.ex(), ji.ey());
+  out.origin = ji.origin;
+  out.offset = ji.offset;
+  out.quality = ji.quality;
+  out.degenerate = ji.degenerate;
+  return out;
+}
+
+// SPEC 4, normal filter at i, first round: predictors are the normals of the neighbours'
+// (aligned) jets at p_i. Noisy: influence is 1 - |n_i . m| (paper) or the angle (robust);
+// less noisy: |p_i - pi_j(i)|. Returns the unit filtered normal, or n_i on underflow.
+Vec3 normal_from_jets_at(std::size_t i, const Points& points, const NeighborTable& table,
+                         const std::vector<Jet>& jets, NormalFilter variant,
+                         const WeightModel& w, const RangeKernel& range, bool* underflow) {
+  const Vec3 ni = jets[i].normal();
+  const Vec3& pi = points[i];
+  const double ri = neighbourhood_radius(table, i);
+  const Index* row = table.row(i);
+  Vec3 sum = Vec3::Zero();
+  double wsum = 0;
+  for (int m = 0; m < table.k; ++m) {
+    const Jet jj = jets[std::size_t(row[m])].aligned_to(ni);
+    Vec3 local;
+    const Vec3 proj = vertical_projection(jj, pi, &local);
+    Vec3 pred = predicted_normal(jj, local);
+    if (pred.dot(ni) < 0) pred = -pred;  // SPEC 4: predictors point like n_i
+    double raw;
+    if (variant == NormalFilter::LessNoisy)
+      raw = (pi - proj).norm();
+    else
+      raw = w.profile == Profile::Paper ? 1.0 - std::abs(ni.dot(pred)) : angle_between(ni, pred);
+    const double e = w.spatial((pi - jj.origin).squaredNorm(), ri) + range.exponent(raw) + w.shock(jj);
+    const double W = w.weight(jj, e);
+    sum += W * pred;
+    wsum += W;
+  }
+  const double len = sum.norm();
+  if (!(wsum > 0) || !(len > 0)) {
+    *underflow = true;
+    return ni;
+  }
+  return sum / len;
+}
+
+// R7, a later normal round at i: predictors are the neighbours' current normals
+// (first-order: no curvature extrapolation). Noisy: the angle to n_i; less noisy: the
+// distance of p_i from the plane (o_j, n_j). `current` holds the previous round.
+Vec3 normal_from_normals_at(std::size_t i, const Points& points, const NeighborTable& table,
+                            const std::vector<Jet>& jets, const Points& current,
+                            NormalFilter variant, const WeightModel& w, const RangeKernel& range,
+                            bool* underflow) {
+  const Vec3& ni = current[i];
+  const Vec3& pi = points[i];
+  const double ri = neighbourhood_radius(table, i);
+  const Index* row = table.row(i);
+  Vec3 sum = Vec3::Zero();
+  double wsum = 0;
+  for (int m = 0; m < table.k; ++m) {
+    const std::size_t j = std::size_t(row[m]);
+    const Jet& jj = jets[j];
+    Vec3 pred = current[j];
+    if (pred.dot(ni) < 0) pred = -pred;
+    const double raw = variant == NormalFilter::LessNoisy ? std::abs(pred.dot(pi - jj.origin))
+                                                          : angle_between(ni, pred);
+    const double e = w.spatial((pi - jj.origin).squaredNorm(), ri) + range.exponent(raw) + w.shock(jj);
+    const double W = w.weight(jj, e);
+    sum += W * pred;
+    wsum += W;
+  }
+  const double len = sum.norm();
+  if (!(wsum > 0) || !(len > 0)) {
+    *underflow = true;
+    return ni;
+  }
+  return sum / len;
+}
+
+// SPEC 4, drifting point filter at i: the weighted mean of the vertical projections
+// pi_j(i), influence |p_i - pi_j(i)|.
+Vec3 drifting_point_at(std::size_t i, const Points& points, const NeighborTable& table,
+                       const std::vector<Jet>& jets, const WeightModel& w,
+                       const RangeKernel& range, bool* underflow) {
+  const Vec3& pi = points[i];
+  const double ri = neighbourhood_radius(table, i);
+  const Index* row = table.row(i);
+  Vec3 sum = Vec3::Zero();
+  double wsum = 0;
+  for (int m = 0; m < table.k; ++m) {
+    const Jet& jj = jets[std::size_t(row[m])];
+    const Vec3 proj = vertical_projection(jj, pi);
+    const double e = w.spatial((pi - jj.origin).squaredNorm(), ri) +
+                     range.exponent((pi - proj).norm()) + w.shock(jj);
+    const double W = w.weight(jj, e);
+    sum += W * proj;
+    wsum += W;
+  }
+  if (!(wsum > 0)) {
+    *underflow = true;
+    return pi;
+  }
+  return sum / wsum;
+}
+
+// SPEC 4, non-drifting point filter at i: the ray p_i + t n_i (n_i = i's filtered normal)
+// meets each jet's quadric at t_j; the point moves by the weighted mean of t_j along n_i
+// only, so its tangential displacement is exactly zero. A missed ray has no weight.
+Vec3 non_drifting_point_at(std::size_t i, const Points& points, const NeighborTable& table,
+                           const std::vector<Jet>& jets, const WeightModel& w,
+                           const RangeKernel& range, bool* underflow, std::size_t* missed) {
+  const Vec3& pi = points[i];
+  const Vec3 ni = jets[i].normal();
+  const double ri = neighbourhood_radius(table, i);
+  const Index* row = table.row(i);
+  double sum = 0, wsum = 0;
+  for (int m = 0; m < table.k; ++m) {
+    const Jet& jj = jets[std::size_t(row[m])];
+    double t;
+    if (!intersect_ray_jet(jj, pi, ni, &t)) {
+      ++*missed;
+      continue;
+    }
+    const double e = w.spatial((pi - jj.origin).squaredNorm(), ri) + range.exponent(std::abs(t)) +
+                     w.shock(jj);
+    const double W = w.weight(jj, e);
+    sum += W * t;
+    wsum += W;
+  }
+  if (!(wsum > 0)) {
+    *underflow = true;
+    return pi;
+  }
+  return pi + (sum / wsum) * ni;
+}
+
+// ---- Stage plumbing ------------------------------------------------------------------
+
+void check_sizes(const Points& points, const NeighborTable& table, const JetSet& jets,
+                 const char* stage) {
+  if (table.n != points.size() || jets.jets.size() != points.size() || table.k < 1 ||
+      table.index.size() != table.n * std::size_t(table.k) ||
+      table.distance.size() != table.index.size())
+    throw InputError(std::string(stage) + ": points (" + std::to_string(points.size()) +
+                     "), neighbour table (" + std::to_string(table.n) + ") and jets (" +
+                     std::to_string(jets.jets.size()) + ") disagree");
+}
+
+void require_positive(double v, const char* what, const char* stage) {
+  if (!(v > 0) || !std::isfinite(v))
+    throw InputError(std::string(stage) + ": " + what + " must be positive and finite (got " +
+                     std::to_string(v) + ")");
+}
+
+WeightModel make_weights(const NeighborTable& table, const FilterParams& params,
+                         const PassScales& scales, const char* stage) {
+  require_positive(scales.sd, "the sampling distance s_d", stage);
+  require_positive(params.sigma_f, "sigma_f", stage);
+  if (scales.s0 < 0) throw InputError(std::string(stage) + ": s0 must not be negative");
+  WeightModel w;
+  w.profile = params.profile;
+  w.k = table.k;
+  w.sd = scales.sd;
+  w.sigma_f = params.sigma_f;
+  w.s0 = scales.s0;
+  w.use_quality = params.use_quality;
+  return w;
+}
+
+// The position range kernel shared by both point filters and the less-noisy normal
+// filter: paper |.| / s_d with sigma_g; robust |.| / (sigma_position sigma_n).
+RangeKernel position_range(const FilterParams& params, const PassScales& scales,
+                           double sigma_g, const char* stage) {
+  RangeKernel r;
+  r.profile = params.profile;
+  if (params.profile == Profile::Paper) {
+    require_positive(sigma_g, "sigma_g", stage);
+    r.scale = 1.0 / scales.sd;
+    r.width = sigma_g;
+  } else {
+    require_positive(scales.sigma_n, "the noise level sigma_n", stage);
+    require_positive(params.sigma_position, "sigma_position", stage);
+    r.width = params.sigma_position * scales.sigma_n;
+  }
+  return r;
+}
+
+// Runs per_point(i, &underflow, &missed) over the cloud and adds the counts.
+template <class PerPoint>
+void for_each_point(std::size_t n, const RunOptions& run, const char* stage, FilterCounts* counts,
+                    PerPoint per_point) {
+  std::atomic<std::size_t> underflowed{0}, missed{0};
+  detail::parallel_for(
+      n, run.threads,
+      [&](std::size_t b, std::size_t e) {
+        std::size_t u = 0, mr = 0;
+        for (std::size_t i = b; i < e; ++i) {
+          bool under = false;
+          per_point(i, &under, &mr);
+          u += under ? 1 : 0;
+        }
+        underflowed += u;
+        missed += mr;
+      },
+      run.progress, stage);
+  if (counts) {
+    counts->underflowed += underflowed.load();
+    counts->missed_rays += missed.load();
+  }
+}
+
+// R5: the median over the cloud of ||Gamma_j - Gamma_i||_F (j != i, aligned), from at
+// most ~1M deterministic samples. The robust curvature range is measured in it.
+double median_gamma_difference(const NeighborTable& table, const std::vector<Jet>& jets,
+                               const std::vector<Mat3>& gammas) {
+  const std::size_t per_row = std::size_t(std::max(0, table.k - 1));
+  if (per_row == 0 || table.n == 0) return 0;
+  const std::size_t stride = std::max<std::size_t>(1, table.n * per_row / 1000000);
+  std::vector<double> d;
+  d.reserve(table.n / stride * per_row + per_row);
+  for (std::size_t i = 0; i < table.n; i += stride) {
+    const Index* row = table.row(i);
+    const Vec3 ni = jets[i].normal();
+    for (int m = 1; m < table.k; ++m) {
+      const std::size_t j = std::size_t(row[m]);
+      const double sign = jets[j].normal().dot(ni) < 0 ? -1.0 : 1.0;
+      d.push_back((sign * gammas[j] - gammas[i]).norm());
+    }
+  }
+  auto mid = d.begin() + std::ptrdiff_t(d.size() / 2);
+  std::nth_element(d.begin(), mid, d.end());
+  return *mid;
+}
+
+}  // namespace
+
+JetSet filter_curvature(const Points& points, const NeighborTable& table, const JetSet& jets,
+                        const FilterParams& params, const PassScales& scales, FilterCounts* counts,
+                        const RunOptions& run) {
+  const char* stage = "curvature";
+  check_sizes(points, table, jets, stage);
+  const WeightModel w = make_weights(table, params, scales, stage);
+  std::vector<Mat3> gammas(points.size());
+  detail::parallel_for(points.size(), run.threads, [&](std::size_t b, std::size_t e) {
+    for (std::size_t i = b; i < e; ++i) gammas[i] = jets.jets[i].gamma();
+  });
+
+  RangeKernel range;
+  range.profile = params.profile;
+  if (params.profile == Profile::Paper) {
+    require_positive(params.sigma_g_curvature, "sigma_g_curvature", stage);
+    range.scale = scales.sd;  // delta = s_d ||dGamma||_F, dimensionless
+    range.width = params.sigma_g_curvature;
+  } else {
+    require_positive(params.sigma_curvature, "sigma_curvature", stage);
+    const double median = median_gamma_difference(table, jets.jets, gammas);
+    // A cloud of identical tensors (a plane): any difference is infinitely far.
+    range.width = params.sigma_curvature * (median > 0 ? median : 1e-300);
+  }
+
+  JetSet out;
+  out.jets.resize(points.size());
+  out.degenerate = jets.degenerate;
+  out.sd = jets.sd;
+  out.sigma_n = jets.sigma_n;
+  for_each_point(points.size(), run, stage, counts, [&](std::size_t i, bool* under, std::size_t*) {
+    out.jets[i] = curvature_at(i, points, table, jets.jets, gammas, w, range, under);
+  });
+  return out;
+}
+
+Points filter_normals(const Points& points, const NeighborTable& table, const JetSet& jets,
+                      const FilterParams& params, const PassScales& scales, NormalFilter variant,
+                      FilterCounts* counts, const RunOptions& run) {
+  const char* stage = "normals";
+  check_sizes(points, table, jets, stage);
+  const WeightModel w = make_weights(table, params, scales, stage);
+  RangeKernel range;
+  if (variant == NormalFilter::LessNoisy) {
+    range = position_range(params, scales, params.sigma_g_normal, stage);
+  } else {
+    range.profile = params.profile;
+    if (params.profile == Profile::Paper) {
+      require_positive(params.sigma_g_normal, "sigma_g_normal", stage);
+      range.width = params.sigma_g_normal;
+    } else {
+      require_positive(params.sigma_theta_deg, "sigma_theta_deg", stage);
+      range.width = params.sigma_theta_deg * kPi / 180.0;
+    }
+  }
+  // The paper filters normals once; robust iterates (R7).
+  const int rounds = params.profile == Profile::Paper ? 1 : std::max(1, params.normal_iterations);
+
+  const std::size_t n = points.size();
+  std::vector<char> underflowed(n, 0);
+  Points current(n), next(n);
+  for_each_point(n, run, stage, nullptr, [&](std::size_t i, bool*, std::size_t*) {
+    bool under = false;
+    current[i] = normal_from_jets_at(i, points, table, jets.jets, variant, w, range, &under);
+    underflowed[i] = under;
+  });
+
+  // R9 feature-aware rounds: only points with a neighbour normal beyond the crease angle
+  // take part in the further rounds; the others keep their first-round normal.
+  std::vector<char> active(n, 1);
+  if (rounds > 1 && params.crease_angle_deg > 0) {
+    const double limit = params.crease_angle_deg * kPi / 180.0;
+    detail::parallel_for(n, run.threads, [&](std::size_t b, std::size_t e) {
+      for (std::size_t i = b; i < e; ++i) {
+        const Index* row = table.row(i);
+        char crease = 0;
+        for (int m = 1; m < table.k && !crease; ++m) {
+          const Vec3& nj = current[std::size_t(row[m])];
+          crease = std::atan2(current[i].cross(nj).norm(), std::abs(current[i].dot(nj))) > limit;
+        }
+        active[i] = crease;
+      }
+    });
+  }
+
+  for (int round = 1; round < rounds; ++round) {
+    for_each_point(n, run, stage, nullptr, [&](std::size_t i, bool*, std::size_t*) {
+      if (!active[i]) {
+        next[i] = current[i];
+        return;
+      }
+      bool under = false;
+      next[i] = normal_from_normals_at(i, points, table, jets.jets, current, variant, w, range, &under);
+      underflowed[i] |= under;
+    });
+    current.swap(next);
+  }
+  if (counts)
+    counts->underflowed += std::size_t(std::count(underflowed.begin(), underflowed.end(), 1));
+  return current;
+}
+
+JetSet update_jets(const JetSet& jets, const Points& normals, const RunOptions& run) {
+  if (normals.size() != jets.jets.size())
+    throw InputError("update_jets: " + std::to_string(normals.size()) + " normals for " +
+                     std::to_string(jets.jets.size()) + " jets");
+  JetSet out;
+  out.jets.resize(jets.jets.size());
+  out.degenerate = jets.degenerate;
+  out.sd = jets.sd;
+  out.sigma_n = jets.sigma_n;
+  detail::parallel_for(
+      jets.jets.size(), run.threads,
+      [&](std::size_t b, std::size_t e) {
+        for (std::size_t i = b; i < e; ++i) out.jets[i] = detail::reorient_jet(jets.jets[i], normals[i]);
+      },
+      run.progress, "update");
+  return out;
+}
+
+Points filter_points(const Points& points, const NeighborTable& table, const JetSet& jets,
+                     const FilterParams& params, const PassScales& scales, PointFilter variant,
+                     FilterCounts* counts, const RunOptions& run) {
+  const char* stage = "points";
+  check_sizes(points, table, jets, stage);
+  const WeightModel w = make_weights(table, params, scales, stage);
+  const RangeKernel range = position_range(params, scales, params.sigma_g_point, stage);
+  Points out(points.size());
+  for_each_point(points.size(), run, stage, counts, [&](std::size_t i, bool* under, std::size_t* missed) {
+    out[i] = variant == PointFilter::Drifting
+                 ? drifting_point_at(i, points, table, jets.jets, w, range, under)
+                 : non_drifting_point_at(i, points, table, jets.jets, w, range, under, missed);
+  });
+  return out;
+}
+
+}  // namespace pointjet

@@ -1,0 +1,104 @@
+// The reference backend: the stages of backend.hpp on the CPU in double precision, by
+// the functions of jets.hpp and filters.hpp. It is the yardstick the OpenCL path is
+// validated against, so it adds no math of its own: it only holds the pass's state.
+#include <pointjet/backend.hpp>
+#include <pointjet/errors.hpp>
+
+#include "core/parallel.hpp"
+
+#include <string>
+#include <utility>
+
+namespace pointjet {
+namespace {
+
+class ReferenceBackend final : public Backend {
+ public:
+  explicit ReferenceBackend(const BackendOptions& options)
+      : run_{options.threads, options.progress} {}
+
+  std::string name() const override {
+    return "cpu (reference, " + std::to_string(detail::resolve_threads(run_.threads)) + " threads)";
+  }
+
+  void set_points(const Points& points, const NeighborTable& table) override {
+    if (table.n != points.size())
+      throw InputError("set_points: neighbour table has " + std::to_string(table.n) +
+                       " rows for " + std::to_string(points.size()) + " points");
+    points_ = points;
+    table_ = table;
+    jets_ = JetSet{};
+    normals_.clear();
+  }
+
+  std::vector<double> jet_noise_samples(const JetParams& params) override {
+    return pointjet::jet_noise_samples(points_, table_, params, run_);
+  }
+
+  StageReport estimate_jets(const JetParams& params, double sd, double sigma_n) override {
+    jets_ = pointjet::estimate_jets(points_, table_, params, sd, sigma_n, run_);
+    normals_.clear();
+    StageReport r;
+    r.degenerate = jets_.degenerate;
+    return r;
+  }
+
+  StageReport filter_curvature(const FilterParams& params, const PassScales& scales) override {
+    require_jets("filter_curvature");
+    FilterCounts c;
+    jets_ = pointjet::filter_curvature(points_, table_, jets_, params, scales, &c, run_);
+    return to_report(c);
+  }
+
+  StageReport filter_normals(const FilterParams& params, const PassScales& scales,
+                             NormalFilter variant) override {
+    require_jets("filter_normals");
+    FilterCounts c;
+    normals_ = pointjet::filter_normals(points_, table_, jets_, params, scales, variant, &c, run_);
+    return to_report(c);
+  }
+
+  void update_jets() override {
+    require_jets("update_jets");
+    if (normals_.size() != jets_.jets.size())
+      throw InputError("update_jets: filter_normals must run first");
+    jets_ = pointjet::update_jets(jets_, normals_, run_);
+  }
+
+  StageReport filter_points(const FilterParams& params, const PassScales& scales,
+                            PointFilter variant) override {
+    require_jets("filter_points");
+    FilterCounts c;
+    points_ = pointjet::filter_points(points_, table_, jets_, params, scales, variant, &c, run_);
+    return to_report(c);
+  }
+
+  void read_jets(JetSet& out) override { out = jets_; }
+  void read_points(Points& out) override { out = points_; }
+
+ private:
+  void require_jets(const char* stage) const {
+    if (jets_.jets.size() != points_.size() || points_.empty())
+      throw InputError(std::string(stage) + ": estimate_jets must run first");
+  }
+  static StageReport to_report(const FilterCounts& c) {
+    StageReport r;
+    r.underflowed = c.underflowed;
+    r.missed_rays = c.missed_rays;
+    return r;
+  }
+
+  RunOptions run_;
+  Points points_;
+  NeighborTable table_;
+  JetSet jets_;
+  Points normals_;
+};
+
+}  // namespace
+
+std::unique_ptr<Backend> make_reference_backend(const BackendOptions& options) {
+  return std::make_unique<ReferenceBackend>(options);
+}
+
+}  // namespace pointjet
