@@ -4,6 +4,7 @@
 #include <pointjet/types.hpp>
 
 #include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
 
 #include <cmath>
 
