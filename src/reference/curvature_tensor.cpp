@@ -5,6 +5,7 @@
 
 #include <pointjet/filters.hpp>
 
+#include <Eigen/Geometry>
 #include <cmath>
 
 namespace pointjet {

@@ -11,6 +11,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <Eigen/Geometry>
 #include <cmath>
 #include <string>
 #include <vector>
