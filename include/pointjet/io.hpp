@@ -101,8 +101,14 @@ std::vector<StanfordScan> read_stanford_conf(const std::string& conf_path);
 std::vector<StanfordScan> read_stanford_conf_from_buffer(std::string_view data,
                                                          const std::string& name = "<buffer>");
 
-// The pose of a scan maps its points into the common frame: p' = R p + t.
+// The pose of a scan maps its points into the common frame: p' = R^T p + t, where R is
+// the usual rotation matrix of the quaternion (qx qy qz qw) as written in the file (Eigen's
+// toRotationMatrix()). Scanalyze stores the matrix for OpenGL's column-major layout, hence
+// the transpose. Verified on the bunny: the merged scans lie at a median 6.4e-5 from
+// bun_zipper.ply this way, 2.5e-2 with p' = R p + t (tests/io/test_stanford_merge.cpp).
 Vec3 apply_pose(const StanfordScan& scan, const Vec3& p);
+// The rotation part of the pose (R^T above), for normals and directions.
+Mat3 pose_rotation(const StanfordScan& scan);
 
 // Reads every scan of the .conf (paths relative to the .conf's folder), applies its pose
 // to positions (and rotates normals if any) and concatenates them in .conf order.

@@ -50,7 +50,9 @@ std::vector<StanfordScan> read_stanford_conf(const std::string& conf_path) {
   return read_stanford_conf_from_buffer(data, conf_path);
 }
 
-Vec3 apply_pose(const StanfordScan& scan, const Vec3& p) { return scan.rotation * p + scan.translation; }
+Mat3 pose_rotation(const StanfordScan& scan) { return scan.rotation.toRotationMatrix().transpose(); }
+
+Vec3 apply_pose(const StanfordScan& scan, const Vec3& p) { return pose_rotation(scan) * p + scan.translation; }
 
 Cloud merge_stanford_conf(const std::string& conf_path) {
   const auto scans = read_stanford_conf(conf_path);
@@ -60,8 +62,9 @@ Cloud merge_stanford_conf(const std::string& conf_path) {
   for (const auto& s : scans) {
     Cloud c = read_cloud((dir / s.file).string());
     for (auto& p : c.positions) p = apply_pose(s, p);
-    for (auto& n : c.normals) n = s.rotation * n;
-    for (auto& d : c.d1) d = s.rotation * d;
+    const Mat3 r = pose_rotation(s);
+    for (auto& n : c.normals) n = r * n;
+    for (auto& d : c.d1) d = r * d;
     auto append = [](auto& into, const auto& from) { into.insert(into.end(), from.begin(), from.end()); };
     // A field survives only when every scan has it.
     auto keep = [&](auto& into, const auto& from) {
