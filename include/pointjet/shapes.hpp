@@ -3,6 +3,7 @@
 #pragma once
 #include <pointjet/types.hpp>
 
+#include <Eigen/Geometry>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -26,6 +27,10 @@ class Shape {
   virtual double distance(const Vec3& p) const = 0;
   // Unit normal of the surface at the point closest to p (sign arbitrary but fixed).
   virtual Vec3 normal_at_closest(const Vec3& p) const = 0;
+  // Axis-aligned bounds of the surface (evaluation reports distances in units of its
+  // diagonal). The default takes the bounds of a fixed sample; the built-in shapes and
+  // meshes override it with the exact box.
+  virtual Eigen::AlignedBox3d bounding_box() const;
 };
 
 std::unique_ptr<Shape> make_plane(double width = 1.0);                       // z = 0, |x|,|y| <= width/2

@@ -125,6 +125,11 @@ class Box final : public Shape {
     return n;
   }
 
+  Eigen::AlignedBox3d bounding_box() const override {
+    const Vec3 h = core_ + Vec3::Constant(radius_);
+    return {-h, h};
+  }
+
  private:
   Vec3 core_;
   double radius_;

@@ -7,6 +7,7 @@
 #include "eval/random.hpp"
 #include "eval/shape_support.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <vector>
@@ -54,6 +55,12 @@ class Paraboloid final : public Shape {
   Vec3 normal_at_closest(const Vec3& p) const override {
     const Eigen::Vector2d uv = closest(p);
     return normal(uv.x(), uv.y());
+  }
+  Eigen::AlignedBox3d bounding_box() const override {
+    // z = a x^2 + b y^2 is separable: each term ranges over [0, a w^2] (or [a w^2, 0]).
+    const double za = a_ * w_ * w_, zb = b_ * w_ * w_;
+    const double lo = std::min(za, 0.0) + std::min(zb, 0.0), hi = std::max(za, 0.0) + std::max(zb, 0.0);
+    return {Vec3(-w_, -w_, lo), Vec3(w_, w_, hi)};
   }
 
  private:

@@ -41,6 +41,9 @@ class Plane final : public Shape {
     return std::sqrt(dx * dx + dy * dy + p.z() * p.z());
   }
   Vec3 normal_at_closest(const Vec3&) const override { return Vec3::UnitZ(); }
+  Eigen::AlignedBox3d bounding_box() const override {
+    return {Vec3(-half_, -half_, 0.0), Vec3(half_, half_, 0.0)};
+  }
 
  private:
   double half_;
@@ -70,6 +73,9 @@ class Sphere final : public Shape {
   }
   double distance(const Vec3& p) const override { return std::abs(p.norm() - r_); }
   Vec3 normal_at_closest(const Vec3& p) const override { return direction_or(p, Vec3::UnitZ()); }
+  Eigen::AlignedBox3d bounding_box() const override {
+    return {Vec3::Constant(-r_), Vec3::Constant(r_)};
+  }
 
  private:
   double r_;
@@ -105,6 +111,9 @@ class Cylinder final : public Shape {
   }
   Vec3 normal_at_closest(const Vec3& p) const override {
     return direction_or(Vec3(p.x(), p.y(), 0.0), Vec3::UnitX());
+  }
+  Eigen::AlignedBox3d bounding_box() const override {
+    return {Vec3(-r_, -r_, -half_), Vec3(r_, r_, half_)};
   }
 
  private:
@@ -147,12 +156,22 @@ class Torus final : public Shape {
     const Vec3 radial = direction_or(Vec3(p.x(), p.y(), 0.0), Vec3::UnitX());
     return direction_or(p - R_ * radial, radial);  // from the tube's centre circle
   }
+  Eigen::AlignedBox3d bounding_box() const override {
+    const double e = R_ + r_;
+    return {Vec3(-e, -e, -r_), Vec3(e, e, r_)};
+  }
 
  private:
   double R_, r_;
 };
 
 }  // namespace
+
+Eigen::AlignedBox3d Shape::bounding_box() const {
+  Eigen::AlignedBox3d box;
+  for (const Vec3& p : sample(100000, 1).points) box.extend(p);
+  return box;
+}
 
 std::unique_ptr<Shape> make_plane(double width) { return std::make_unique<Plane>(width); }
 std::unique_ptr<Shape> make_sphere(double radius) { return std::make_unique<Sphere>(radius); }

@@ -149,6 +149,20 @@ TEST_P(EveryShape, DistanceAgreesWithBruteForce) {
   pjtest::report(GetParam().label + " max (brute - exact) / sampling gap", worst_gap / gap);
 }
 
+// The box holds every sample and is tight: samples reach each of its faces.
+TEST_P(EveryShape, BoundingBoxIsTight) {
+  const auto shape = GetParam().make();
+  const Eigen::AlignedBox3d box = shape->bounding_box();
+  Eigen::AlignedBox3d seen;
+  for (const Vec3& p : shape->sample(50000, 14).points) {
+    EXPECT_TRUE(box.contains(p));
+    seen.extend(p);
+  }
+  const double tol = 0.02 * box.diagonal().norm();
+  EXPECT_LT((seen.min() - box.min()).cwiseAbs().maxCoeff(), tol);
+  EXPECT_LT((seen.max() - box.max()).cwiseAbs().maxCoeff(), tol);
+}
+
 TEST_P(EveryShape, SamplingIsDeterministicForASeed) {
   const auto shape = GetParam().make();
   const SurfaceSample a = shape->sample(1000, 7), b = shape->sample(1000, 7), c = shape->sample(1000, 8);
