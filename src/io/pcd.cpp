@@ -173,7 +173,7 @@ Cloud read_pcd(std::string_view data, const std::string& file) {
                          "point " + std::to_string(i) + " has " + std::to_string(k) + " values, " +
                              std::to_string(values_per_point) + " expected");
           double v = 0;
-          if (!parse_double(t, v) || (!f.skip && !representable(f.scalar, v)))
+          if (!parse_double(t, v) || (!f.skip && !narrow_to(f.scalar, v)))
             fail_at_line(file, lines.line_number(), "bad number " + quote_token(t) + " for field " + quote_token(f.name));
           if (target[k] >= 0) cols[target[k]].values.push_back(v);
         }

@@ -35,7 +35,7 @@ class AsciiSource {
     if (!tokens_.next(tok))
       error("too few values in " + record_name(*element_, index_) + ": property '" + p.name + "' is missing");
     double v = 0;
-    if (!parse_double(tok, v) || !representable(t, v))
+    if (!parse_double(tok, v) || !narrow_to(t, v))
       error("bad number " + quote_token(tok) + " for " + std::string(ply_name(t)) + " property '" + p.name +
             "' of " + record_name(*element_, index_));
     return v;

@@ -73,6 +73,17 @@ bool representable(ScalarType t, double v) {
   return std::isfinite(v) && v == std::floor(v) && v >= i.lo && v <= i.hi;
 }
 
+bool narrow_to(ScalarType t, double& v) {
+  if (t == ScalarType::Float64) return true;
+  if (t == ScalarType::Float32) {
+    // 2^128 is where float rounding would overflow to infinity.
+    if (std::isfinite(v) && std::abs(v) >= 3.4028236692093846e38) return false;
+    v = static_cast<float>(v);
+    return true;
+  }
+  return representable(t, v);
+}
+
 double decode_scalar(const unsigned char* p, ScalarType t, bool big_endian) {
   switch (t) {
     case ScalarType::Int8: return static_cast<std::int8_t>(p[0]);

@@ -23,6 +23,10 @@ bool is_integer(ScalarType t);
 // any value, it rounds; NaN/Inf only in float types).
 bool representable(ScalarType t, double v);
 
+// A value read from text, rounded to what type t holds (floats to float); false when t
+// cannot hold it (integers: not integral or out of range; float: beyond its range).
+bool narrow_to(ScalarType t, double& v);
+
 // Decodes one value stored at p (scalar_size(t) bytes) in the given byte order.
 double decode_scalar(const unsigned char* p, ScalarType t, bool big_endian);
 // Encodes v (already checked with representable, integers rounded) at p.
