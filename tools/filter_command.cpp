@@ -67,8 +67,6 @@ void add_common_options(CLI::App* sub, FilterOptions& o) {
                   "Welsch constant of the robust jet weights, in sigma_n (R3)")
       ->check(CLI::PositiveNumber)
       ->group("Jets");
-
-  add_output_options(sub, o.write);
 }
 
 void add_filter_options(CLI::App* sub, FilterParams& f) {
@@ -96,10 +94,10 @@ void add_filter_options(CLI::App* sub, FilterParams& f) {
   sub->add_option("--sigma-g-point", f.sigma_g_point, "Point influence width (paper)")
       ->check(CLI::PositiveNumber)->group(group);
   sub->add_option("--use-quality", f.use_quality, "Weight neighbours by their jet quality q_j")
-      ->group(group);
+      ->default_str(f.use_quality ? "true" : "false")->group(group);
   sub->add_option("--filter-curvature", f.filter_curvature,
                   "Run the curvature filter (SPEC 5 stage 3)")
-      ->group(group);
+      ->default_str(f.filter_curvature ? "true" : "false")->group(group);
 }
 
 std::string stage_times(const Report& report, double read_s, double write_s) {
@@ -167,6 +165,7 @@ void register_one(CLI::App& app, CommandRegistry& registry, GlobalOptions& globa
   add_common_options(sub, *options);
   if (filters) add_filter_options(sub, options->params.filters);
   add_extra(sub, options->params);
+  add_output_options(sub, options->write);
   add_quiet_flag(sub, global);
   registry.add(sub, [name, preset, options, &global] {
     return run_filter(name, preset, *options, global);
@@ -199,7 +198,8 @@ void register_filter_commands(CLI::App& app, CommandRegistry& registry, GlobalOp
                "positions are kept",
                &compute_jets, true, [](CLI::App* sub, PresetParams& p) {
                  sub->add_option("--filter-jets", p.filter_jets,
-                                 "Also run the curvature and normal filters (SPEC 5 steps 3-5)");
+                                 "Also run the curvature and normal filters (SPEC 5 steps 3-5)")
+                     ->default_str(p.filter_jets ? "true" : "false");
                });
 }
 

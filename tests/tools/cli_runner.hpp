@@ -65,10 +65,16 @@ class TempDir {
 // A child process running the CLI, its output going to files in `dir`.
 class CliProcess {
  public:
-  CliProcess(const std::vector<std::string>& args, const std::filesystem::path& dir)
+  // `env`: "NAME=VALUE" settings for the child only.
+  CliProcess(const std::vector<std::string>& args, const std::filesystem::path& dir,
+             const std::vector<std::string>& env = {})
       : out_path_(dir / ".cli_stdout"), err_path_(dir / ".cli_stderr") {
     pid_ = ::fork();
     if (pid_ == 0) {
+      for (const std::string& e : env) {
+        const auto eq = e.find('=');
+        ::setenv(e.substr(0, eq).c_str(), e.substr(eq + 1).c_str(), 1);
+      }
       const int out = ::open(out_path_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
       const int err = ::open(err_path_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
       ::dup2(out, 1);
@@ -104,8 +110,9 @@ class CliProcess {
 };
 
 // Runs the CLI to completion; output files of the run go to `dir`.
-inline CliResult run_cli(const std::vector<std::string>& args, const TempDir& dir) {
-  CliProcess p(args, dir.path());
+inline CliResult run_cli(const std::vector<std::string>& args, const TempDir& dir,
+                         const std::vector<std::string>& env = {}) {
+  CliProcess p(args, dir.path(), env);
   return p.wait();
 }
 

@@ -26,6 +26,14 @@ std::string help_line(const std::string& help, const std::string& option) {
   return {};
 }
 
+// CLI11 prints "--name TYPE=DEFAULT": the default follows the first '=' of the line.
+bool shows_default(const std::string& line, const std::string& value) {
+  const auto eq = line.find('=');
+  if (eq == std::string::npos) return false;
+  const auto end = line.find(' ', eq);
+  return line.substr(eq + 1, end == std::string::npos ? std::string::npos : end - eq - 1) == value;
+}
+
 // How CLI11 prints a default: the value streamed, as CLI11's to_string does.
 template <class T>
 std::string shown(const T& v) {
@@ -69,22 +77,18 @@ TEST(CliUsage, FilterHelpShowsTheLibraryDefaults) {
   for (const auto& [option, value] : expected) {
     const std::string line = help_line(r.out, option);
     ASSERT_FALSE(line.empty()) << option << " not in help:\n" << r.out;
-    EXPECT_NE(line.find("[" + value + "]"), std::string::npos)
+    EXPECT_TRUE(shows_default(line, value))
         << option << " should show default " << value << ": " << line;
   }
   for (const char* flag : {"--quiet", "--ascii", "--directions", "--output"})
     EXPECT_FALSE(help_line(r.out, flag).empty()) << flag;
 
   const auto smooth = run_cli({"smooth", "--help"}, dir);
-  EXPECT_NE(help_line(smooth.out, "--passes").find("[" + shown(d.passes) + "]"), std::string::npos)
-      << smooth.out;
+  EXPECT_TRUE(shows_default(help_line(smooth.out, "--passes"), shown(d.passes))) << smooth.out;
   const auto enhance = run_cli({"enhance", "--help"}, dir);
-  EXPECT_NE(help_line(enhance.out, "--iterations").find("[" + shown(d.iterations) + "]"),
-            std::string::npos)
+  EXPECT_TRUE(shows_default(help_line(enhance.out, "--iterations"), shown(d.iterations)))
       << enhance.out;
-  EXPECT_NE(help_line(enhance.out, "--s0-max").find("[" + shown(d.s0_max) + "]"),
-            std::string::npos)
-      << enhance.out;
+  EXPECT_TRUE(shows_default(help_line(enhance.out, "--s0-max"), shown(d.s0_max))) << enhance.out;
 }
 
 TEST(CliUsage, EveryCommandHasHelp) {

@@ -1,0 +1,68 @@
+#!/usr/bin/env bash
+# The main job, on data that needs nothing outside the repository, then on real scans:
+#   1. sample a noisy box with sharp edges and corners (a built-in shape), denoise it,
+#      and measure both against the exact box: before / after numbers;
+#   2. when the Stanford bunny scans are there (../shared/data/stanford-bunny, or the
+#      folder given as $1), merge the 10 scans, denoise them, and measure both against
+#      the zipper reconstruction bun_zipper.ply.
+#
+# Usage: scripts/demo.sh [BUNNY_DIR]
+# Environment: POINTJET (the CLI; default build/tools/pointjet), DEMO_OUT (output folder;
+# default build/demo), DEMO_POINTS (box sample size; default 50000), and any pointjet
+# option for denoise in DEMO_DENOISE_ARGS (e.g. "--backend cpu").
+set -euo pipefail
+
+root=$(cd "$(dirname "$0")/.." && pwd)
+pj=${POINTJET:-$root/build/tools/pointjet}
+out=${DEMO_OUT:-$root/build/demo}
+points=${DEMO_POINTS:-50000}
+read -r -a denoise_args <<< "${DEMO_DENOISE_ARGS:-}"
+bunny=${1:-$root/../shared/data/stanford-bunny}
+
+if [ ! -x "$pj" ]; then
+  echo "demo: no pointjet CLI at $pj (build first, or set POINTJET)" >&2
+  exit 1
+fi
+mkdir -p "$out"
+
+# One figure from `pointjet eval --json` (one key per line).
+json_field() { sed -n "s/^ *\"$1\": *\([^,]*\),*$/\1/p"; }
+
+# Prints one row of the before/after table from an eval --json output.
+row() {
+  local label=$1 json=$2
+  printf '  %-22s rms %-10s (%-7s s_d)  mean %-10s  max %-10s  normals mean/p95 %s / %s deg\n' \
+    "$label" \
+    "$(json_field rms <<< "$json")" "$(json_field rms_sd <<< "$json")" \
+    "$(json_field mean <<< "$json")" "$(json_field max <<< "$json")" \
+    "$(json_field normal_mean_deg <<< "$json")" "$(json_field normal_p95_deg <<< "$json")"
+}
+
+echo "== 1. A noisy box with sharp edges: $points points, noise 0.5 s_d, denoise, eval against the exact box"
+"$pj" sample box -n "$points" --noise 0.5 --seed 1 -o "$out/box_noisy.ply"
+"$pj" denoise "$out/box_noisy.ply" -o "$out/box_denoised.ply" "${denoise_args[@]}"
+before=$("$pj" eval "$out/box_noisy.ply" box --json)
+after=$("$pj" eval "$out/box_denoised.ply" box --json)
+echo
+echo "box, distance to the exact surface (world units; the box is 1 across):"
+row "noisy input" "$before"
+row "denoised" "$after"
+echo
+
+conf="$bunny/scans/bun.conf"
+reference="$bunny/reconstruction/bun_zipper.ply"
+if [ -f "$conf" ] && [ -f "$reference" ]; then
+  echo "== 2. The Stanford bunny: merge the 10 scans, denoise, eval against bun_zipper.ply"
+  "$pj" merge "$conf" -o "$out/bunny_merged.ply"
+  "$pj" denoise "$out/bunny_merged.ply" -o "$out/bunny_denoised.ply" "${denoise_args[@]}"
+  before=$("$pj" eval "$out/bunny_merged.ply" "$reference" --json)
+  after=$("$pj" eval "$out/bunny_denoised.ply" "$reference" --json)
+  echo
+  echo "bunny, distance to the zipper reconstruction (world units; the model is about 0.25 across):"
+  row "merged scans" "$before"
+  row "denoised" "$after"
+else
+  echo "== 2. skipped: no Stanford bunny scans at $bunny (pass their folder as the first argument)"
+fi
+echo
+echo "outputs in $out"
