@@ -122,6 +122,12 @@ std::size_t min_record_bytes(const PlyElement& e) {
   return n;
 }
 
+std::string number_text(double v) {
+  std::string s;
+  append_decimal(s, v, ScalarType::Float64);
+  return s;
+}
+
 bool is_face_list(const PlyProperty& p) {
   return p.is_list && (p.name == "vertex_indices" || p.name == "vertex_index");
 }
@@ -162,7 +168,7 @@ void read_body(Source& src, const PlyHeader& h, std::size_t data_bytes, const st
           double v = src.value(p.type, p);
           if (keep) {
             if (!is_integer(p.type) || v < 0 || v >= static_cast<double>(vertex_count))
-              src.error("face " + std::to_string(i) + ": vertex index " + std::to_string(v) +
+              src.error("face " + std::to_string(i) + ": vertex index " + number_text(v) +
                         " is outside [0, " + std::to_string(vertex_count) + ")");
             polygon.push_back(v);
           }
