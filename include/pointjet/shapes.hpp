@@ -31,7 +31,14 @@ class Shape {
   // diagonal). The default takes the bounds of a fixed sample; the built-in shapes and
   // meshes override it with the exact box.
   virtual Eigen::AlignedBox3d bounding_box() const;
+  // Unoriented angle in degrees between n and the surface normal at the point closest
+  // to p. Where several closest points tie (sharp edges of a box, a mesh's faces around
+  // an edge) it is the smallest angle over them: every one of them is a right answer.
+  virtual double normal_error_deg(const Vec3& p, const Vec3& n) const;
 };
+
+// Unoriented angle in degrees between two directions (0..90); 90 for a zero vector.
+double unoriented_angle_deg(const Vec3& a, const Vec3& b);
 
 std::unique_ptr<Shape> make_plane(double width = 1.0);                       // z = 0, |x|,|y| <= width/2
 std::unique_ptr<Shape> make_sphere(double radius = 1.0);

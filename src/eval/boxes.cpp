@@ -125,6 +125,22 @@ class Box final : public Shape {
     return n;
   }
 
+  double normal_error_deg(const Vec3& p, const Vec3& n) const override {
+    if (radius_ > 0.0) return Shape::normal_error_deg(p, n);
+    // Sharp box: the faces at the smallest distance are those of axes with
+    // q_a >= min(max q, 0) (outside: every face p is beyond; inside: the nearest ones).
+    const Vec3 q = p.cwiseAbs() - core_;
+    const double level = std::min(q.maxCoeff(), 0.0) - 1e-12 * core_.norm();
+    double best = 90.0;
+    for (int a = 0; a < 3; ++a) {
+      if (q[a] < level) continue;
+      Vec3 face = Vec3::Zero();
+      face[a] = 1.0;
+      best = std::min(best, unoriented_angle_deg(n, face));
+    }
+    return best;
+  }
+
   Eigen::AlignedBox3d bounding_box() const override {
     const Vec3 h = core_ + Vec3::Constant(radius_);
     return {-h, h};

@@ -173,6 +173,18 @@ Eigen::AlignedBox3d Shape::bounding_box() const {
   return box;
 }
 
+double unoriented_angle_deg(const Vec3& a, const Vec3& b) {
+  const double na = a.norm(), nb = b.norm();
+  if (!(na > 0.0) || !(nb > 0.0)) return 90.0;
+  // atan2 of |cross| and |dot| stays accurate near 0 degrees, where acos loses digits.
+  const double c = std::abs(a.dot(b)), s = a.cross(b).norm();
+  return std::atan2(s, c) * 180.0 / kPi;
+}
+
+double Shape::normal_error_deg(const Vec3& p, const Vec3& n) const {
+  return unoriented_angle_deg(n, normal_at_closest(p));
+}
+
 std::unique_ptr<Shape> make_plane(double width) { return std::make_unique<Plane>(width); }
 std::unique_ptr<Shape> make_sphere(double radius) { return std::make_unique<Sphere>(radius); }
 std::unique_ptr<Shape> make_cylinder(double radius, double height) {

@@ -1,0 +1,47 @@
+// Internal: the exact closest point of a triangle (Ericson, Real-Time Collision Detection,
+// 5.1.5), as Metro measures point-to-surface distance.
+#pragma once
+#include <pointjet/types.hpp>
+
+#include <algorithm>
+
+namespace pointjet::detail {
+
+inline Vec3 closest_on_segment(const Vec3& p, const Vec3& a, const Vec3& b) {
+  const Vec3 ab = b - a;
+  const double len2 = ab.squaredNorm();
+  if (!(len2 > 0.0)) return a;
+  return a + std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) * ab;
+}
+
+// By Voronoi regions of the vertices, the edges and the face. A triangle of zero area
+// (a segment or a point) has no face region: its closest point is on one of its edges.
+inline Vec3 closest_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
+  const Vec3 ab = b - a, ac = c - a, ap = p - a;
+  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
+  if (d1 <= 0 && d2 <= 0) return a;
+  const Vec3 bp = p - b;
+  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
+  if (d3 >= 0 && d4 <= d3) return b;
+  const double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) return a + (d1 / (d1 - d3)) * ab;
+  const Vec3 cp = p - c;
+  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
+  if (d6 >= 0 && d5 <= d6) return c;
+  const double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) return a + (d2 / (d2 - d6)) * ac;
+  const double va = d3 * d6 - d5 * d4;
+  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0)
+    return b + ((d4 - d3) / ((d4 - d3) + (d5 - d6))) * (c - b);
+  const double sum = va + vb + vc;
+  if (!(sum > 0.0)) {  // degenerate: the nearest of the three edges
+    const Vec3 e[3] = {closest_on_segment(p, a, b), closest_on_segment(p, b, c), closest_on_segment(p, c, a)};
+    int best = 0;
+    for (int i = 1; i < 3; ++i)
+      if ((e[i] - p).squaredNorm() < (e[best] - p).squaredNorm()) best = i;
+    return e[best];
+  }
+  return a + (vb / sum) * ab + (vc / sum) * ac;
+}
+
+}  // namespace pointjet::detail
