@@ -1,0 +1,164 @@
+// Device-side math shared by every pointjet kernel family (prepended to jets.cl and
+// filters.cl at build time). Portable OpenCL C 1.2, float only, no extensions.
+//
+// A jet lives on the device as
+//   origin : float4 (xyz = o, w = offset c of SPEC 1.6)
+//   normal : float4 (xyz = e_z, w = quality)
+//   gamma  : float8 (Gamma of SPEC 2, symmetric: g00 g01 g02 g11 g12 g22, 0, 0)
+// Gamma carries k1, k2, e_x and e_y: every filter works on it directly, since
+// h_j(x, y) = t^T Gamma t and grad h = 2 Gamma t for t the tangential part of p - o.
+#ifndef PJ_K
+#error "build with -DPJ_K=<neighbourhood size>"
+#endif
+
+#define PJ_FLAG_DEGENERATE 1
+
+// ---- symmetric 3x3 tensors as float8 ----
+inline float8 pj_gamma_zero(void) { return (float8)(0.0f); }
+
+inline float8 pj_outer_sym(float3 a, float s) {
+  return (float8)(s * a.x * a.x, s * a.x * a.y, s * a.x * a.z, s * a.y * a.y, s * a.y * a.z,
+                  s * a.z * a.z, 0.0f, 0.0f);
+}
+
+// s (a b^T + b a^T)
+inline float8 pj_sym_pair(float3 a, float3 b, float s) {
+  return (float8)(2.0f * s * a.x * b.x, s * (a.x * b.y + a.y * b.x), s * (a.x * b.z + a.z * b.x),
+                  2.0f * s * a.y * b.y, s * (a.y * b.z + a.z * b.y), 2.0f * s * a.z * b.z, 0.0f,
+                  0.0f);
+}
+
+// Gamma = 1/2 k1 e_x e_x^T + 1/2 k2 e_y e_y^T (SPEC 2).
+inline float8 pj_gamma_from(float k1, float k2, float3 ex, float3 ey) {
+  return pj_outer_sym(ex, 0.5f * k1) + pj_outer_sym(ey, 0.5f * k2);
+}
+
+inline float3 pj_sym_mul(float8 g, float3 v) {
+  return (float3)(g.s0 * v.x + g.s1 * v.y + g.s2 * v.z, g.s1 * v.x + g.s3 * v.y + g.s4 * v.z,
+                  g.s2 * v.x + g.s4 * v.y + g.s5 * v.z);
+}
+
+inline float pj_sym_quad(float8 g, float3 v) { return dot(v, pj_sym_mul(g, v)); }
+
+// ||G||_F^2 with the off-diagonal entries counted twice.
+inline float pj_sym_norm2(float8 g) {
+  return g.s0 * g.s0 + g.s3 * g.s3 + g.s5 * g.s5 +
+         2.0f * (g.s1 * g.s1 + g.s2 * g.s2 + g.s4 * g.s4);
+}
+
+// ---- frames ----
+// Any right-handed orthonormal (e_x, e_y) completing the unit normal n.
+inline void pj_complete_frame(float3 n, float3* ex, float3* ey) {
+  // The axis least aligned with n gives a well-conditioned cross product.
+  float3 a = fabs(n.x) < 0.6f ? (float3)(1.0f, 0.0f, 0.0f)
+                              : (fabs(n.y) < 0.6f ? (float3)(0.0f, 1.0f, 0.0f)
+                                                  : (float3)(0.0f, 0.0f, 1.0f));
+  float3 x = normalize(a - n * dot(a, n));
+  *ex = x;
+  *ey = cross(n, x);
+}
+
+// The rotation of least angle taking unit `from` to unit `to`, applied to v
+// (Rodrigues with w = from x to, c = from . to; c > -1 assumed).
+inline float3 pj_min_rotate(float3 from, float3 to, float3 v) {
+  float3 w = cross(from, to);
+  float c = dot(from, to);
+  return v * c + cross(w, v) + w * (dot(w, v) / (1.0f + c));
+}
+
+// SPEC 2 re-projection of symmetric G onto the plane orthogonal to unit n, in the basis
+// (bx, by) of that plane: the eigenvalues of the 2x2 T are 1/2 k1 >= 1/2 k2 and *ex is the
+// eigenvector of k1 (closed form; atan2 stays stable when the eigenvalues are close).
+inline void pj_principal(float8 g, float3 n, float3 bx, float3 by, float* k1, float* k2,
+                         float3* ex) {
+  float a = pj_sym_quad(g, bx);
+  float b = dot(bx, pj_sym_mul(g, by));
+  float c = pj_sym_quad(g, by);
+  float mean = 0.5f * (a + c);
+  float radius = hypot(0.5f * (a - c), b);
+  float phi = 0.5f * atan2(2.0f * b, a - c);
+  *ex = normalize(cos(phi) * bx + sin(phi) * by);
+  *k1 = 2.0f * (mean + radius);
+  *k2 = 2.0f * (mean - radius);
+}
+
+// T = P G P with P = I - n n^T: the tensor re-projected onto n, kept as a tensor (its
+// eigen-decomposition in the plane rebuilds exactly this matrix).
+inline float8 pj_reproject(float8 g, float3 n) {
+  float3 ex, ey;
+  pj_complete_frame(n, &ex, &ey);
+  float k1, k2;
+  float3 e1;
+  pj_principal(g, n, ex, ey, &k1, &k2, &e1);
+  return pj_gamma_from(k1, k2, e1, cross(n, e1));
+}
+
+// ---- symmetric 3x3 eigen-decomposition (cyclic Jacobi), eigenvalues ascending ----
+inline void pj_sym3_eigen(float8 g, float* ev, float3* v0, float3* v1, float3* v2) {
+  float a[3][3] = {{g.s0, g.s1, g.s2}, {g.s1, g.s3, g.s4}, {g.s2, g.s4, g.s5}};
+  float v[3][3] = {{1.0f, 0.0f, 0.0f}, {0.0f, 1.0f, 0.0f}, {0.0f, 0.0f, 1.0f}};
+  for (int sweep = 0; sweep < 12; ++sweep) {
+    float off = a[0][1] * a[0][1] + a[0][2] * a[0][2] + a[1][2] * a[1][2];
+    float diag = a[0][0] * a[0][0] + a[1][1] * a[1][1] + a[2][2] * a[2][2];
+    if (off <= 1e-14f * diag || off == 0.0f) break;
+    for (int p = 0; p < 2; ++p) {
+      for (int q = p + 1; q < 3; ++q) {
+        float apq = a[p][q];
+        if (apq == 0.0f) continue;
+        float theta = (a[q][q] - a[p][p]) / (2.0f * apq);
+        float t = sign(theta) / (fabs(theta) + sqrt(theta * theta + 1.0f));
+        if (theta == 0.0f) t = 1.0f;
+        float c = rsqrt(t * t + 1.0f), s = t * c;
+        for (int r = 0; r < 3; ++r) {  // A := A J (columns p, q)
+          float arp = a[r][p], arq = a[r][q];
+          a[r][p] = c * arp - s * arq;
+          a[r][q] = s * arp + c * arq;
+        }
+        for (int r = 0; r < 3; ++r) {  // A := J^T A (rows p, q)
+          float apr = a[p][r], aqr = a[q][r];
+          a[p][r] = c * apr - s * aqr;
+          a[q][r] = s * apr + c * aqr;
+        }
+        for (int r = 0; r < 3; ++r) {
+          float vrp = v[r][p], vrq = v[r][q];
+          v[r][p] = c * vrp - s * vrq;
+          v[r][q] = s * vrp + c * vrq;
+        }
+      }
+    }
+  }
+  int o0 = 0, o1 = 1, o2 = 2, t;
+  if (a[o0][o0] > a[o1][o1]) { t = o0; o0 = o1; o1 = t; }
+  if (a[o1][o1] > a[o2][o2]) { t = o1; o1 = o2; o2 = t; }
+  if (a[o0][o0] > a[o1][o1]) { t = o0; o0 = o1; o1 = t; }
+  ev[0] = a[o0][o0];
+  ev[1] = a[o1][o1];
+  ev[2] = a[o2][o2];
+  *v0 = (float3)(v[0][o0], v[1][o0], v[2][o0]);
+  *v1 = (float3)(v[0][o1], v[1][o1], v[2][o1]);
+  *v2 = (float3)(v[0][o2], v[1][o2], v[2][o2]);
+}
+
+// ---- the stable quadratic (SPEC 4, non-drifting) ----
+// Smallest-|t| real root of A t^2 + B t + C = 0; 0 when there is none.
+inline int pj_smallest_root(float A, float B, float C, float* t) {
+  if (B != 0.0f && fabs(A * C) <= 1e-9f * B * B) {  // flat jet: the linear root is exact
+    *t = -C / B;
+    return 1;
+  }
+  if (A == 0.0f) {
+    if (C == 0.0f) { *t = 0.0f; return 1; }
+    return 0;
+  }
+  float disc = B * B - 4.0f * A * C;
+  if (!(disc >= 0.0f) || isinf(disc)) return 0;
+  float q = -0.5f * (B + copysign(sqrt(disc), B));
+  if (q == 0.0f) { *t = 0.0f; return 1; }
+  float r1 = q / A, r2 = C / q;
+  *t = fabs(r1) < fabs(r2) ? r1 : r2;
+  return isfinite(*t) ? 1 : 0;
+}
+
+// ---- a jet seen from a receiving normal (SPEC 1, orientation) ----
+// Flipping e_z negates Gamma; the aligned jet's k1' = -k2, k2' = -k1 follow from it.
+inline float pj_align_sign(float3 nj, float3 ni) { return dot(nj, ni) < 0.0f ? -1.0f : 1.0f; }

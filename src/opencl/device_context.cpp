@@ -1,0 +1,217 @@
+#include "opencl/device_context.hpp"
+
+#include "opencl/kernel_sources.hpp"
+
+#include <pointjet/errors.hpp>
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+
+namespace pointjet::detail {
+namespace {
+
+std::string platform_string(cl_platform_id p, cl_platform_info what) {
+  std::size_t n = 0;
+  cl_check(clGetPlatformInfo(p, what, 0, nullptr, &n), "clGetPlatformInfo");
+  std::string s(n, '\0');
+  cl_check(clGetPlatformInfo(p, what, n, s.data(), nullptr), "clGetPlatformInfo");
+  while (!s.empty() && s.back() == '\0') s.pop_back();
+  return s;
+}
+
+template <class T>
+T device_value(cl_device_id d, cl_device_info what) {
+  T v{};
+  cl_check(clGetDeviceInfo(d, what, sizeof(T), &v, nullptr), "clGetDeviceInfo");
+  return v;
+}
+
+std::string device_string(cl_device_id d, cl_device_info what) {
+  std::size_t n = 0;
+  cl_check(clGetDeviceInfo(d, what, 0, nullptr, &n), "clGetDeviceInfo");
+  std::string s(n, '\0');
+  cl_check(clGetDeviceInfo(d, what, n, s.data(), nullptr), "clGetDeviceInfo");
+  while (!s.empty() && s.back() == '\0') s.pop_back();
+  return s;
+}
+
+}  // namespace
+
+std::vector<DeviceInfo> list_devices() {
+  cl_uint np = 0;
+  cl_int err = clGetPlatformIDs(0, nullptr, &np);
+  if (err == -1001 || (err == CL_SUCCESS && np == 0))
+    throw OpenCLError("clGetPlatformIDs", err == CL_SUCCESS ? -1001 : int(err),
+                      "no OpenCL platform found (is an ICD vendors file installed?)");
+  cl_check(err, "clGetPlatformIDs");
+  std::vector<cl_platform_id> platforms(np);
+  cl_check(clGetPlatformIDs(np, platforms.data(), nullptr), "clGetPlatformIDs");
+
+  std::vector<DeviceInfo> out;
+  for (cl_uint pi = 0; pi < np; ++pi) {
+    cl_uint nd = 0;
+    err = clGetDeviceIDs(platforms[pi], CL_DEVICE_TYPE_ALL, 0, nullptr, &nd);
+    if (err == CL_DEVICE_NOT_FOUND || nd == 0) continue;
+    cl_check(err, "clGetDeviceIDs");
+    std::vector<cl_device_id> devices(nd);
+    cl_check(clGetDeviceIDs(platforms[pi], CL_DEVICE_TYPE_ALL, nd, devices.data(), nullptr),
+             "clGetDeviceIDs");
+    const std::string pname = platform_string(platforms[pi], CL_PLATFORM_NAME);
+    for (cl_uint di = 0; di < nd; ++di) {
+      DeviceInfo info;
+      info.platform = platforms[pi];
+      info.device = devices[di];
+      info.platform_index = int(pi);
+      info.device_index = int(di);
+      info.platform_name = pname;
+      info.device_name = device_string(devices[di], CL_DEVICE_NAME);
+      info.type = device_value<cl_device_type>(devices[di], CL_DEVICE_TYPE);
+      info.global_mem = std::size_t(device_value<cl_ulong>(devices[di], CL_DEVICE_GLOBAL_MEM_SIZE));
+      info.max_alloc = std::size_t(device_value<cl_ulong>(devices[di], CL_DEVICE_MAX_MEM_ALLOC_SIZE));
+      out.push_back(std::move(info));
+    }
+  }
+  if (out.empty())
+    throw OpenCLError("clGetDeviceIDs", CL_DEVICE_NOT_FOUND, "no OpenCL device on any platform");
+  return out;
+}
+
+DeviceInfo select_device(const std::string& selector_in) {
+  std::string selector = selector_in;
+  if (selector.empty()) {
+    if (const char* env = std::getenv("POINTJET_OPENCL_DEVICE")) selector = env;
+  }
+  const std::vector<DeviceInfo> devices = list_devices();
+  auto first_of = [&](cl_device_type t) -> const DeviceInfo* {
+    for (const auto& d : devices)
+      if (d.type & t) return &d;
+    return nullptr;
+  };
+  if (selector.empty()) {
+    // Select by type, never by name: PoCL's CPU device name changes between versions.
+    if (auto* d = first_of(CL_DEVICE_TYPE_GPU)) return *d;
+    if (auto* d = first_of(CL_DEVICE_TYPE_CPU)) return *d;
+    return devices.front();
+  }
+  if (selector == "gpu" || selector == "cpu") {
+    if (auto* d = first_of(selector == "gpu" ? CL_DEVICE_TYPE_GPU : CL_DEVICE_TYPE_CPU)) return *d;
+    throw OpenCLError("clGetDeviceIDs", CL_DEVICE_NOT_FOUND, "no OpenCL " + selector + " device");
+  }
+  int p = -1, d = -1;
+  char rest = 0;
+  if (std::sscanf(selector.c_str(), "%d:%d%c", &p, &d, &rest) != 2 || p < 0 || d < 0)
+    throw InputError("bad OpenCL device selector '" + selector +
+                     "' (expected gpu, cpu or PLATFORM:DEVICE indices such as 0:0)");
+  for (const auto& info : devices)
+    if (info.platform_index == p && info.device_index == d) return info;
+  throw InputError("no OpenCL device " + selector + " (" + std::to_string(devices.size()) +
+                   " device(s) found)");
+}
+
+std::string embedded_source(const std::string& name) {
+  std::size_t n = 0;
+  const KernelSource* s = kernel_sources(&n);
+  for (std::size_t i = 0; i < n; ++i)
+    if (s[i].name && name == s[i].name) return s[i].text;
+  throw OpenCLError("kernel_sources", CL_INVALID_VALUE, "no embedded kernel source " + name);
+}
+
+ProgramHandle build_program(cl_context context, cl_device_id device,
+                            const std::vector<std::string>& sources, const std::string& options) {
+  std::vector<const char*> texts;
+  std::vector<std::size_t> lengths;
+  for (const auto& s : sources) {
+    texts.push_back(s.c_str());
+    lengths.push_back(s.size());
+  }
+  cl_int err = CL_SUCCESS;
+  ProgramHandle program(clCreateProgramWithSource(context, cl_uint(texts.size()), texts.data(),
+                                                  lengths.data(), &err));
+  cl_check(err, "clCreateProgramWithSource");
+  err = clBuildProgram(program.get(), 1, &device, options.c_str(), nullptr, nullptr);
+  if (err != CL_SUCCESS) {
+    std::string log;
+    std::size_t n = 0;
+    if (clGetProgramBuildInfo(program.get(), device, CL_PROGRAM_BUILD_LOG, 0, nullptr, &n) ==
+            CL_SUCCESS && n > 0) {
+      log.resize(n);
+      clGetProgramBuildInfo(program.get(), device, CL_PROGRAM_BUILD_LOG, n, log.data(), nullptr);
+      while (!log.empty() && (log.back() == '\0' || log.back() == '\n')) log.pop_back();
+    }
+    throw OpenCLError("clBuildProgram", int(err),
+                      std::string(cl_error_name(err)) + " (options: " + options + ")", log);
+  }
+  return program;
+}
+
+DeviceContext::DeviceContext(const DeviceInfo& info) : info_(info) {
+  cl_int err = CL_SUCCESS;
+  const cl_context_properties props[] = {CL_CONTEXT_PLATFORM,
+                                         cl_context_properties(info.platform), 0};
+  context_ = ContextHandle(clCreateContext(props, 1, &info.device, nullptr, nullptr, &err));
+  cl_check(err, "clCreateContext", info.device_name);
+  queue_ = QueueHandle(clCreateCommandQueue(context_.get(), info.device, 0, &err));
+  cl_check(err, "clCreateCommandQueue", info.device_name);
+}
+
+std::shared_ptr<DeviceContext> DeviceContext::get(const DeviceInfo& info) {
+  static std::mutex mutex;
+  static std::map<cl_device_id, std::shared_ptr<DeviceContext>> contexts;
+  std::lock_guard<std::mutex> lock(mutex);
+  auto& slot = contexts[info.device];
+  if (!slot) slot.reset(new DeviceContext(info));
+  return slot;
+}
+
+ProgramHandle DeviceContext::program(const std::string& family, const std::string& options) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  const std::string key = family + "|" + options;
+  auto it = programs_.find(key);
+  if (it != programs_.end()) return it->second;
+  // The shared device math is prepended, so that each family reads as one unit.
+  const std::vector<std::string> sources = {embedded_source("common.cl"), embedded_source(family)};
+  const auto t0 = std::chrono::steady_clock::now();
+  ProgramHandle p = build_program(context_.get(), info_.device, sources, options);
+  build_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  programs_.emplace(key, p);
+  return p;
+}
+
+double DeviceContext::build_seconds() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return build_seconds_;
+}
+
+MemHandle DeviceContext::take_buffer(const std::string& role, std::size_t min_bytes,
+                                     std::size_t* bytes) {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    auto range = pool_.equal_range(role);
+    for (auto it = range.first; it != range.second; ++it) {
+      if (it->second.bytes >= min_bytes) {
+        MemHandle m = std::move(it->second.mem);
+        *bytes = it->second.bytes;
+        pool_.erase(it);
+        return m;
+      }
+    }
+    // Too small: drop them, a bigger one replaces them.
+    pool_.erase(range.first, range.second);
+  }
+  cl_int err = CL_SUCCESS;
+  const std::size_t n = min_bytes == 0 ? 16 : min_bytes;
+  MemHandle m(clCreateBuffer(context_.get(), CL_MEM_READ_WRITE, n, nullptr, &err));
+  cl_check(err, "clCreateBuffer", role + ", " + std::to_string(n) + " bytes");
+  *bytes = n;
+  return m;
+}
+
+void DeviceContext::return_buffer(const std::string& role, MemHandle buffer, std::size_t bytes) {
+  if (!buffer) return;
+  std::lock_guard<std::mutex> lock(mutex_);
+  pool_.emplace(role, Pooled{std::move(buffer), bytes});
+}
+
+}  // namespace pointjet::detail

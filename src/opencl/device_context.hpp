@@ -1,0 +1,75 @@
+// One OpenCL device in use: its context, in-order queue and built programs, created
+// once per device per process and shared by every backend on that device.
+#pragma once
+#include "opencl/cl_handle.hpp"
+
+#include <cstddef>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <vector>
+
+namespace pointjet::detail {
+
+struct DeviceInfo {
+  cl_platform_id platform = nullptr;
+  cl_device_id device = nullptr;
+  int platform_index = 0, device_index = 0;
+  std::string platform_name, device_name;
+  cl_device_type type = 0;
+  std::size_t global_mem = 0, max_alloc = 0;
+};
+
+// Every device of every platform. Throws OpenCLError when there is no platform
+// (clGetPlatformIDs -1001 with an empty vendors directory) or no device at all.
+std::vector<DeviceInfo> list_devices();
+
+// The device a selector names: "" = first GPU, else first CPU, else first device;
+// "gpu" / "cpu" = first of that type; "P:D" = device D of platform P. An empty selector
+// takes POINTJET_OPENCL_DEVICE from the environment when that is set.
+// Throws OpenCLError (no platform/device) or InputError (a malformed or unknown selector).
+DeviceInfo select_device(const std::string& selector);
+
+class DeviceContext {
+ public:
+  // The process-wide context of a device (created on first use).
+  static std::shared_ptr<DeviceContext> get(const DeviceInfo& info);
+
+  const DeviceInfo& info() const { return info_; }
+  cl_context context() const { return context_.get(); }
+  cl_command_queue queue() const { return queue_.get(); }
+
+  // The program of one kernel family (e.g. "jets.cl", with common.cl prepended) built
+  // with `options`; built once per (family, options) and then reused. Thread-safe.
+  ProgramHandle program(const std::string& family, const std::string& options);
+
+  // Seconds spent in clBuildProgram by this context so far (for the benchmark).
+  double build_seconds() const;
+
+  // Buffers outlive a backend: a backend returns its buffers here and the next backend
+  // on this device takes them back (presets create one backend each).
+  MemHandle take_buffer(const std::string& role, std::size_t min_bytes, std::size_t* bytes);
+  void return_buffer(const std::string& role, MemHandle buffer, std::size_t bytes);
+
+ private:
+  explicit DeviceContext(const DeviceInfo& info);
+  DeviceInfo info_;
+  ContextHandle context_;
+  QueueHandle queue_;
+  mutable std::mutex mutex_;
+  std::map<std::string, ProgramHandle> programs_;
+  struct Pooled { MemHandle mem; std::size_t bytes; };
+  std::multimap<std::string, Pooled> pool_;
+  double build_seconds_ = 0;
+};
+
+// Builds `sources` (concatenated in order) into a program for the context's device.
+// A failing build throws OpenCLError("clBuildProgram", code, ..., build log).
+ProgramHandle build_program(cl_context context, cl_device_id device,
+                            const std::vector<std::string>& sources, const std::string& options);
+
+// The embedded source of kernels/<name>; throws OpenCLError(CL_INVALID_VALUE) if absent.
+std::string embedded_source(const std::string& name);
+
+}  // namespace pointjet::detail

@@ -1,0 +1,80 @@
+// Host side of kernels/jets.cl: jet estimation (SPEC 1, R3-R4) and the noise samples (R2).
+#include "opencl/kernel_call.hpp"
+#include "opencl/opencl_backend.hpp"
+
+#include <pointjet/errors.hpp>
+
+#include <algorithm>
+#include <cmath>
+
+namespace pointjet::detail {
+namespace {
+
+// As the reference path (src/reference/jets.cpp): sigma_n below this fraction of s_d is
+// rounding error, not noise; the robust scales use this floor instead.
+constexpr double kSigmaFloor = 1e-3;
+// R3: rounds of the robust plane before the first quadric fit. 0 as in the committed
+// reference path; the kernel supports more (pj_robust_plane).
+constexpr int kPlaneIterations = 0;
+
+void check_jet_params(const JetParams& params, double sd, double sigma_n) {
+  if (params.frame_iterations < 0)
+    throw InputError("frame_iterations = " + std::to_string(params.frame_iterations) +
+                     " must be >= 0");
+  if (!(params.robust_c > 0)) throw InputError("robust_c must be > 0");
+  if (!(sd >= 0) || !std::isfinite(sd))
+    throw InputError("the sampling distance must be finite and >= 0");
+  if (!(sigma_n >= 0) || !std::isfinite(sigma_n))
+    throw InputError("sigma_n must be finite and >= 0");
+}
+
+}  // namespace
+
+StageReport OpenCLBackend::estimate_jets(const JetParams& params, double sd, double sigma_n) {
+  require_points("estimate_jets");
+  check_jet_params(params, sd, sigma_n);
+  // R3 / R4 scales (world units; 0 switches them off), exactly as the reference derives them.
+  double weight_scale = 0, quality_scale = 0;
+  if (params.profile == Profile::Robust) {
+    const double sigma = std::max(sigma_n, kSigmaFloor * sd);
+    weight_scale = sigma_n > 0 ? params.robust_c * sigma : 0.0;
+    quality_scale = params.robust_c * sigma;
+  }
+  for (auto* b : {&origin_[0], &normal_[0]}) b->reserve(n_ * sizeof(cl_float4));
+  gamma_[0].reserve(n_ * sizeof(cl_float8));
+  jet_cur_ = 0;
+  counters_.fill_zero(4 * sizeof(cl_int));
+  KernelHandle k = kernel("jets.cl", "pj_estimate_jets");
+  for_rows("jets", [&](int row0, int rows, int table_row0) {
+    KernelCall(k, "pj_estimate_jets")
+        .arg(pos_[pos_cur_]).arg(table_).arg(row0).arg(table_row0).arg(rows)
+        .arg(float(sd)).arg(float(weight_scale)).arg(float(quality_scale))
+        .arg(params.frame_iterations).arg(kPlaneIterations)
+        .arg(origin_[0]).arg(normal_[0]).arg(gamma_[0]).arg(flags_).arg(counters_)
+        .enqueue(device_->queue(), std::size_t(rows));
+  });
+  sd_ = sd;
+  sigma_n_ = weight_scale / params.robust_c;
+  have_jets_ = true;
+  have_normals_ = false;
+  StageReport report;
+  report.degenerate = std::size_t(read_counter(0));
+  return report;
+}
+
+std::vector<double> OpenCLBackend::jet_noise_samples(const JetParams& params) {
+  require_points("jet_noise_samples");
+  check_jet_params(params, 0.0, 0.0);
+  KernelHandle k = kernel("jets.cl", "pj_noise_samples");
+  for_rows("noise", [&](int row0, int rows, int table_row0) {
+    KernelCall(k, "pj_noise_samples")
+        .arg(pos_[pos_cur_]).arg(table_).arg(row0).arg(table_row0).arg(rows)
+        .arg(params.frame_iterations).arg(scratch_)
+        .enqueue(device_->queue(), std::size_t(rows));
+  });
+  std::vector<float> host(n_);
+  scratch_.read(host.data(), n_ * sizeof(float));
+  return std::vector<double>(host.begin(), host.end());
+}
+
+}  // namespace pointjet::detail

@@ -1,0 +1,52 @@
+// Setting a kernel's arguments and enqueuing it over n work-items, padded as PoCL likes.
+#pragma once
+#include "opencl/cl_handle.hpp"
+#include "opencl/device_buffer.hpp"
+
+#include <string>
+
+namespace pointjet::detail {
+
+// The kernel `name` of a built program (one cl_kernel per backend: setting arguments
+// is not thread-safe, the program is shared).
+inline KernelHandle make_kernel(const ProgramHandle& program, const char* name) {
+  cl_int err = CL_SUCCESS;
+  KernelHandle k(clCreateKernel(program.get(), name, &err));
+  cl_check(err, "clCreateKernel", name);
+  return k;
+}
+
+class KernelCall {
+ public:
+  KernelCall(const KernelHandle& kernel, const char* name) : kernel_(kernel.get()), name_(name) {}
+
+  KernelCall& arg(const DeviceBuffer& b) {
+    cl_mem m = b.get();
+    return set(sizeof(cl_mem), &m);
+  }
+  KernelCall& arg(int v) { return set(sizeof(v), &v); }
+  KernelCall& arg(float v) { return set(sizeof(v), &v); }
+
+  // Global size padded to a multiple of 64 (kernels guard with `if (i >= n) return;`);
+  // the runtime picks the local size.
+  void enqueue(cl_command_queue queue, std::size_t n) {
+    if (n == 0) return;
+    const std::size_t global = (n + 63) / 64 * 64;
+    cl_check(clEnqueueNDRangeKernel(queue, kernel_, 1, nullptr, &global, nullptr, 0, nullptr,
+                                    nullptr),
+             "clEnqueueNDRangeKernel", name_);
+  }
+
+ private:
+  KernelCall& set(std::size_t size, const void* value) {
+    cl_check(clSetKernelArg(kernel_, index_, size, value), "clSetKernelArg",
+             std::string(name_) + " argument " + std::to_string(index_));
+    ++index_;
+    return *this;
+  }
+  cl_kernel kernel_;
+  const char* name_;
+  cl_uint index_ = 0;
+};
+
+}  // namespace pointjet::detail

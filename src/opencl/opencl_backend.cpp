@@ -1,0 +1,259 @@
+// OpenCLBackend: device state, the table (resident or streamed), reading results back.
+// The stages themselves are in jets_stage.cpp and filter_stages.cpp.
+#include "opencl/opencl_backend.hpp"
+
+#include "opencl/kernel_call.hpp"
+
+#include <pointjet/errors.hpp>
+
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <cmath>
+
+namespace pointjet::detail {
+namespace {
+
+// Rows per enqueue when the table is resident: small enough for prompt progress and
+// cancellation, large enough that draining the queue costs nothing measurable.
+constexpr std::size_t kProgressRows = std::size_t(1) << 16;
+
+// Device bytes per point besides the table (all double-buffered state, see the header).
+constexpr std::size_t kBytesPerPoint = 2 * 16 /*pos*/ + 2 * 16 /*origin*/ + 2 * 16 /*normal*/ +
+                                       2 * 32 /*gamma*/ + 2 * 16 /*filtered*/ + 4 /*flags*/ +
+                                       4 /*scratch*/ + 32 /*principal*/;
+
+}  // namespace
+
+OpenCLBackend::OpenCLBackend(const BackendOptions& options)
+    : device_(DeviceContext::get(select_device(options.opencl_device))),
+      progress_(options.progress),
+      table_{device_, "table"},
+      counters_{device_, "counters"},
+      flags_{device_, "flags"},
+      scratch_{device_, "scratch"},
+      principal_{device_, "principal"},
+      pos_{{device_, "pos"}, {device_, "pos"}},
+      origin_{{device_, "origin"}, {device_, "origin"}},
+      normal_{{device_, "normal"}, {device_, "normal"}},
+      gamma_{{device_, "gamma"}, {device_, "gamma"}},
+      filtered_{{device_, "filtered"}, {device_, "filtered"}} {
+  counters_.reserve(4 * sizeof(cl_int));
+  // Build the jets program now: a broken toolchain fails here, where `auto` can still
+  // fall back, rather than in the middle of a pass.
+  kernel("jets.cl", "pj_estimate_jets");
+}
+
+OpenCLBackend::~OpenCLBackend() {
+  // Buffers go back to the pool in the members' destructors; make sure nothing still
+  // runs on them.
+  clFinish(device_->queue());
+}
+
+std::string OpenCLBackend::name() const {
+  return "opencl (" + device_->info().device_name + ", " + device_->info().platform_name + ")";
+}
+
+KernelHandle OpenCLBackend::kernel(const std::string& family, const char* name) {
+  const int k = k_ > 0 ? k_ : 25;
+  const std::string key = family + "/" + name + "/" + std::to_string(k);
+  auto it = kernels_.find(key);
+  if (it != kernels_.end()) return it->second;
+  // k as a build option: uniform trip counts let PoCL vectorise across work-items.
+  const std::string options = "-DPJ_K=" + std::to_string(k) + " -cl-denorms-are-zero";
+  KernelHandle kh = make_kernel(device_->program(family, options), name);
+  kernels_.emplace(key, kh);
+  return kh;
+}
+
+void OpenCLBackend::set_points(const Points& points, const NeighborTable& table) {
+  if (points.empty()) throw InputError("opencl backend: empty cloud");
+  if (table.n != points.size() || table.k < 3 ||
+      table.index.size() != table.n * std::size_t(table.k))
+    throw InputError("opencl backend: neighbour table does not match the points (" +
+                     std::to_string(table.n) + " rows of " + std::to_string(table.k) + " for " +
+                     std::to_string(points.size()) + " points)");
+  if (points.size() > std::size_t(INT32_MAX) / 2)
+    throw InputError("opencl backend: too many points for 32-bit indices");
+  n_ = points.size();
+  k_ = table.k;
+  have_jets_ = have_normals_ = false;
+
+  // Float coordinates relative to the bounding-box centre keep their digits wherever
+  // the cloud sits in space.
+  Vec3 lo = points.front(), hi = points.front();
+  for (const auto& p : points) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  center_ = 0.5 * (lo + hi);
+  std::vector<cl_float4> host(n_);
+  for (std::size_t i = 0; i < n_; ++i) {
+    const Vec3 d = points[i] - center_;
+    host[i] = {{float(d.x()), float(d.y()), float(d.z()), 0.0f}};
+  }
+  pos_cur_ = 0;
+  pos_[0].reserve(n_ * sizeof(cl_float4));
+  pos_[1].reserve(n_ * sizeof(cl_float4));
+  pos_[0].write(host.data(), n_ * sizeof(cl_float4));
+  flags_.reserve(n_ * sizeof(cl_int));
+  scratch_.reserve(n_ * sizeof(cl_float));
+
+  // The table stays on the device when it fits beside the per-point state; otherwise it
+  // is streamed in chunks of rows (SPEC's N x k table is the one array that grows with k).
+  const DeviceInfo& info = device_->info();
+  const std::size_t row_bytes = std::size_t(k_) * sizeof(cl_int);
+  const std::size_t state = n_ * kBytesPerPoint;
+  const std::size_t usable = info.global_mem / 10 * 8;
+  if (state >= usable)
+    throw OpenCLError("clCreateBuffer", CL_MEM_OBJECT_ALLOCATION_FAILURE,
+                      "the per-point state of " + std::to_string(n_) + " points (" +
+                          std::to_string(state >> 20) + " MiB) does not fit " +
+                          info.device_name);
+  std::size_t rows = std::min((usable - state), info.max_alloc) / row_bytes;
+  if (max_table_rows_override_ > 0) rows = std::min(rows, max_table_rows_override_);
+  rows = std::max<std::size_t>(rows, 1);
+  table_resident_ = rows >= n_;
+  table_rows_ = std::min(rows, n_);
+  table_.reserve(table_rows_ * row_bytes);
+  if (table_resident_) {
+    table_host_.clear();
+    table_host_.shrink_to_fit();
+    table_.write(table.index.data(), n_ * row_bytes);
+  } else {
+    table_host_ = table.index;
+  }
+}
+
+void OpenCLBackend::for_rows(std::string_view stage,
+                             const std::function<void(int, int, int)>& launch, double offset,
+                             double scale) {
+  const std::size_t chunk = table_resident_ ? kProgressRows : table_rows_;
+  const std::size_t row_bytes = std::size_t(k_) * sizeof(cl_int);
+  for (std::size_t b = 0; b < n_; b += chunk) {
+    const std::size_t e = std::min(n_, b + chunk);
+    int table_row0 = 0;
+    if (!table_resident_) {
+      // Blocking write: the previous chunk's kernel has drained (clFinish below).
+      table_.write(table_host_.data() + b * std::size_t(k_), (e - b) * row_bytes);
+      table_row0 = int(b);
+    }
+    launch(int(b), int(e - b), table_row0);
+    cl_check(clFinish(device_->queue()), "clFinish", std::string(stage));
+    if (progress_ && !progress_(stage, offset + scale * double(e) / double(n_))) throw Cancelled();
+  }
+}
+
+int OpenCLBackend::read_counter(int slot) {
+  cl_int v = 0;
+  counters_.read(&v, sizeof(v), std::size_t(slot) * sizeof(cl_int));
+  return v;
+}
+
+void OpenCLBackend::require_points(const char* stage) const {
+  if (n_ == 0) throw InputError(std::string("opencl backend: ") + stage + " before set_points");
+}
+
+void OpenCLBackend::require_jets(const char* stage) const {
+  require_points(stage);
+  if (!have_jets_) throw InputError(std::string("opencl backend: ") + stage + " before estimate_jets");
+}
+
+void OpenCLBackend::read_points(Points& out) {
+  require_points("read_points");
+  std::vector<cl_float4> host(n_);
+  pos_[pos_cur_].read(host.data(), n_ * sizeof(cl_float4));
+  out.resize(n_);
+  for (std::size_t i = 0; i < n_; ++i)
+    out[i] = center_ + Vec3(host[i].s[0], host[i].s[1], host[i].s[2]);
+}
+
+void OpenCLBackend::read_jets(JetSet& out) {
+  require_jets("read_jets");
+  principal_.reserve(2 * n_ * sizeof(cl_float4));
+  KernelCall(kernel("jets.cl", "pj_jet_principal"), "pj_jet_principal")
+      .arg(normal_[jet_cur_]).arg(gamma_[jet_cur_]).arg(int(n_)).arg(principal_)
+      .enqueue(device_->queue(), n_);
+  std::vector<cl_float4> origin(n_), normal(n_), principal(2 * n_);
+  std::vector<cl_int> flags(n_);
+  origin_[jet_cur_].read(origin.data(), n_ * sizeof(cl_float4));
+  normal_[jet_cur_].read(normal.data(), n_ * sizeof(cl_float4));
+  principal_.read(principal.data(), 2 * n_ * sizeof(cl_float4));
+  flags_.read(flags.data(), n_ * sizeof(cl_int));
+  out.jets.resize(n_);
+  out.degenerate = 0;
+  out.sd = sd_;
+  out.sigma_n = sigma_n_;
+  for (std::size_t i = 0; i < n_; ++i) {
+    Jet& j = out.jets[i];
+    auto v3 = [](const cl_float4& v) { return Vec3(v.s[0], v.s[1], v.s[2]); };
+    j.origin = center_ + v3(origin[i]);
+    j.offset = origin[i].s[3];
+    const Vec3 ez = v3(normal[i]).normalized();
+    Vec3 ex = v3(principal[2 * i + 1]);
+    ex = (ex - ez * ez.dot(ex)).normalized();
+    j.frame.col(0) = ex;
+    j.frame.col(1) = ez.cross(ex);
+    j.frame.col(2) = ez;
+    j.k1 = principal[2 * i].s[0];
+    j.k2 = principal[2 * i].s[1];
+    j.quality = normal[i].s[3];
+    j.degenerate = (flags[i] & 1) != 0;
+    out.degenerate += j.degenerate ? 1 : 0;
+  }
+}
+
+void OpenCLBackend::set_jets(const JetSet& jets) {
+  require_points("set_jets");
+  if (jets.jets.size() != n_)
+    throw InputError("opencl backend: set_jets with " + std::to_string(jets.jets.size()) +
+                     " jets for " + std::to_string(n_) + " points");
+  std::vector<cl_float4> origin(n_), normal(n_);
+  std::vector<cl_float8> gamma(n_);
+  std::vector<cl_int> flags(n_);
+  for (std::size_t i = 0; i < n_; ++i) {
+    const Jet& j = jets.jets[i];
+    const Vec3 o = j.origin - center_;
+    const Vec3 n = j.normal();
+    // Gamma = 1/2 k1 e_x e_x^T + 1/2 k2 e_y e_y^T (SPEC 2; Jet::gamma lives in the
+    // reference component, which this one does not link).
+    const Mat3 g = 0.5 * j.k1 * j.ex() * j.ex().transpose() + 0.5 * j.k2 * j.ey() * j.ey().transpose();
+    origin[i] = {{float(o.x()), float(o.y()), float(o.z()), float(j.offset)}};
+    normal[i] = {{float(n.x()), float(n.y()), float(n.z()), float(j.quality)}};
+    gamma[i] = {{float(g(0, 0)), float(g(0, 1)), float(g(0, 2)), float(g(1, 1)), float(g(1, 2)),
+                 float(g(2, 2)), 0.0f, 0.0f}};
+    flags[i] = j.degenerate ? 1 : 0;
+  }
+  jet_cur_ = 0;
+  origin_[0].reserve(n_ * sizeof(cl_float4));
+  normal_[0].reserve(n_ * sizeof(cl_float4));
+  gamma_[0].reserve(n_ * sizeof(cl_float8));
+  origin_[0].write(origin.data(), n_ * sizeof(cl_float4));
+  normal_[0].write(normal.data(), n_ * sizeof(cl_float4));
+  gamma_[0].write(gamma.data(), n_ * sizeof(cl_float8));
+  flags_.write(flags.data(), n_ * sizeof(cl_int));
+  sd_ = jets.sd;
+  sigma_n_ = jets.sigma_n;
+  have_jets_ = true;
+  have_normals_ = false;
+}
+
+void OpenCLBackend::read_filtered_normals(Points& out) {
+  require_jets("read_filtered_normals");
+  if (!have_normals_) throw InputError("opencl backend: read_filtered_normals before filter_normals");
+  std::vector<cl_float4> host(n_);
+  filtered_[nrm_cur_].read(host.data(), n_ * sizeof(cl_float4));
+  out.resize(n_);
+  for (std::size_t i = 0; i < n_; ++i)
+    out[i] = Vec3(host[i].s[0], host[i].s[1], host[i].s[2]).normalized();
+}
+
+}  // namespace pointjet::detail
+
+namespace pointjet {
+
+std::unique_ptr<Backend> make_opencl_backend(const BackendOptions& options) {
+  return std::make_unique<detail::OpenCLBackend>(options);
+}
+
+}  // namespace pointjet

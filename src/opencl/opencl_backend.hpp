@@ -1,0 +1,78 @@
+// The OpenCL backend (float, kernels/*.cl): the Backend stages as kernels over the
+// neighbour table. Host code keeps the table on the CPU side and streams it in chunks
+// when a cloud's table does not fit the device.
+#pragma once
+#include "opencl/device_buffer.hpp"
+#include "opencl/device_context.hpp"
+
+#include <pointjet/backend.hpp>
+
+#include <functional>
+#include <memory>
+#include <string_view>
+
+namespace pointjet::detail {
+
+class OpenCLBackend final : public Backend {
+ public:
+  explicit OpenCLBackend(const BackendOptions& options);
+  ~OpenCLBackend() override;
+
+  std::string name() const override;
+  void set_points(const Points& points, const NeighborTable& table) override;
+  std::vector<double> jet_noise_samples(const JetParams& params) override;
+  StageReport estimate_jets(const JetParams& params, double sd, double sigma_n) override;
+  StageReport filter_curvature(const FilterParams& params, const PassScales& scales) override;
+  StageReport filter_normals(const FilterParams& params, const PassScales& scales,
+                             NormalFilter variant) override;
+  void update_jets() override;
+  StageReport filter_points(const FilterParams& params, const PassScales& scales,
+                            PointFilter variant) override;
+  void read_jets(JetSet& out) override;
+  void read_points(Points& out) override;
+
+  // Beyond the interface, for tests and callers that mix paths:
+  // replace the device jets (e.g. by the reference path's jets, to test one stage alone);
+  void set_jets(const JetSet& jets);
+  // the normals of the last filter_normals (before update_jets);
+  void read_filtered_normals(Points& out);
+  // cap the table rows held on the device (0 = as many as memory allows): forces the
+  // chunked path that clouds larger than device memory take.
+  void set_max_table_rows(std::size_t rows) { max_table_rows_override_ = rows; }
+  bool table_streamed() const { return !table_resident_; }
+  DeviceContext& device() { return *device_; }
+
+ private:
+  // The program of a family for the current k, and one of its kernels.
+  KernelHandle kernel(const std::string& family, const char* name);
+  // Runs launch(row0, rows, table_row0) over all points in chunks; the table rows of each
+  // chunk are on the device when it runs. Drains the queue and reports progress (as
+  // fraction offset + scale x done) after each chunk; throws Cancelled when told to stop.
+  void for_rows(std::string_view stage, const std::function<void(int, int, int)>& launch,
+                double offset = 0.0, double scale = 1.0);
+  int read_counter(int slot);
+  void require_points(const char* stage) const;
+  void require_jets(const char* stage) const;
+
+  std::shared_ptr<DeviceContext> device_;
+  ProgressCallback progress_;
+  std::size_t n_ = 0;
+  int k_ = 0;
+  Vec3 center_ = Vec3::Zero();  // float coordinates are relative to it
+  bool have_jets_ = false, have_normals_ = false;
+  double sd_ = 0, sigma_n_ = 0;
+
+  // The table: resident when it fits, else a host copy streamed chunk by chunk.
+  bool table_resident_ = true;
+  std::size_t table_rows_ = 0;  // rows the device buffer holds
+  std::size_t max_table_rows_override_ = 0;
+  std::vector<Index> table_host_;
+
+  // Double-buffered state: [cur] is the input of the next stage.
+  int pos_cur_ = 0, jet_cur_ = 0, nrm_cur_ = 0;
+  DeviceBuffer table_, counters_, flags_, scratch_, principal_;
+  DeviceBuffer pos_[2], origin_[2], normal_[2], gamma_[2], filtered_[2];
+  std::map<std::string, KernelHandle> kernels_;
+};
+
+}  // namespace pointjet::detail

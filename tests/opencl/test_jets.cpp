@@ -1,0 +1,93 @@
+// kernels/jets.cl against the reference jets (src/reference/jets.cpp) on the same input,
+// both profiles, with issue 4's tolerances; and against SPEC 8's ground truth.
+#include "opencl_test_support.hpp"
+
+#include <pointjet/errors.hpp>
+
+using namespace pointjet;
+using namespace pjtest;
+
+namespace {
+
+JetAgreement run_both(const Case& c, Profile profile, JetSet* ocl_out = nullptr) {
+  JetParams params;
+  params.profile = profile;
+  const double sigma_n = profile == Profile::Robust ? c.sigma_n : 0.0;
+  const JetSet ref = estimate_jets(c.points, c.table, params, c.sd, sigma_n);
+  auto& b = ocl();
+  b.set_points(c.points, c.table);
+  const StageReport rep = b.estimate_jets(params, c.sd, sigma_n);
+  JetSet got;
+  b.read_jets(got);
+  EXPECT_EQ(rep.degenerate, ref.degenerate);
+  if (ocl_out) *ocl_out = got;
+  const JetAgreement a = compare_jets(ref, got, c.sd);
+  report_agreement(c.name + (profile == Profile::Robust ? " robust" : " paper"), a);
+  return a;
+}
+
+}  // namespace
+
+TEST(OpenCLJets, SphereMatchesReferenceBothProfiles) {
+  const Case c = noisy_shape("sphere", *make_sphere(1.0), 20000, 0.0);
+  for (Profile p : {Profile::Paper, Profile::Robust}) {
+    JetSet got;
+    expect_agreement(run_both(c, p, &got));
+    // Ground truth too: |k1| = |k2| = 1 on the unit sphere.
+    std::vector<double> err;
+    for (const Jet& j : got.jets) err.push_back(std::abs(std::abs(j.k1) - 1.0));
+    report("sphere opencl median |k1| error", median(err));
+    EXPECT_LT(median(err), 0.01);
+  }
+}
+
+TEST(OpenCLJets, CylinderAndParaboloidMatchReference) {
+  const Case cyl = noisy_shape("cylinder", *make_cylinder(1.0, 2.0), 20000, 0.0);
+  const Case par = noisy_shape("paraboloid", *make_paraboloid(0.5, -0.25, 1.0), 20000, 0.0);
+  for (const Case* c : {&cyl, &par})
+    for (Profile p : {Profile::Paper, Profile::Robust}) expect_agreement(run_both(*c, p));
+}
+
+TEST(OpenCLJets, NoisyTorusMatchesReference) {
+  const Case c = noisy_shape("torus noise 0.5 sd", *make_torus(1.0, 0.35), 30000, 0.5);
+  for (Profile p : {Profile::Paper, Profile::Robust}) expect_agreement(run_both(c, p));
+}
+
+TEST(OpenCLJets, NoiseSamplesMatchReference) {
+  const Case c = noisy_shape("sphere noise 0.5 sd", *make_sphere(1.0), 20000, 0.5);
+  const std::vector<double> ref = jet_noise_samples(c.points, c.table, {});
+  auto& b = ocl();
+  b.set_points(c.points, c.table);
+  const std::vector<double> got = b.jet_noise_samples({});
+  ASSERT_EQ(got.size(), ref.size());
+  const double sref = noise_level(ref), sgot = noise_level(got);
+  report("sigma_n reference / s_d", sref / c.sd);
+  report("sigma_n opencl / s_d", sgot / c.sd);
+  EXPECT_NEAR(sgot / sref, 1.0, 1e-3);
+  std::size_t close = 0;
+  for (std::size_t i = 0; i < ref.size(); ++i)
+    close += std::abs(got[i] - ref[i]) <= 1e-3 * std::max(std::abs(ref[i]), 1e-3 * c.sd);
+  report("noise samples within 1e-3 relative (fraction)", double(close) / ref.size());
+  EXPECT_GE(double(close) / ref.size(), 0.999);
+}
+
+TEST(OpenCLJets, StreamedTableGivesTheSameJets) {
+  // A table larger than device memory is streamed in chunks: force that with a tiny cap.
+  const Case c = noisy_shape("torus", *make_torus(1.0, 0.35), 20000, 0.5);
+  detail::OpenCLBackend streamed{BackendOptions{}};
+  streamed.set_max_table_rows(3001);
+  streamed.set_points(c.points, c.table);
+  ASSERT_TRUE(streamed.table_streamed());
+  streamed.estimate_jets({}, c.sd, c.sigma_n);
+  auto& whole = ocl();
+  whole.set_points(c.points, c.table);
+  ASSERT_FALSE(whole.table_streamed());
+  whole.estimate_jets({}, c.sd, c.sigma_n);
+  JetSet a, b;
+  streamed.read_jets(a);
+  whole.read_jets(b);
+  for (std::size_t i = 0; i < a.jets.size(); ++i) {
+    ASSERT_EQ(a.jets[i].normal(), b.jets[i].normal()) << i;
+    ASSERT_EQ(a.jets[i].k1, b.jets[i].k1) << i;
+  }
+}
