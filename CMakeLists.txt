@@ -75,6 +75,9 @@ endif()
 if(POINTJET_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
+if(POINTJET_BUILD_FUZZERS)
+  add_subdirectory(fuzz)
+endif()
 
 # Install + find_package(pointjet)
 install(TARGETS pointjet ${POINTJET_COMPONENTS} EXPORT pointjetTargets

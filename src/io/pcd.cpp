@@ -139,7 +139,10 @@ Cloud read_pcd(std::string_view data, const std::string& file) {
         continue;
       }
       target.push_back(static_cast<int>(cols.size()));
-      cols.push_back({f.count == 1 ? f.name : f.name + "_" + std::to_string(c), f.scalar, {}});
+      std::string name = f.count == 1 ? f.name : f.name + "_" + std::to_string(c);
+      for (const auto& other : cols)
+        if (other.name == name) fail_at_line(file, data_line, "field " + quote_token(name) + " appears twice");
+      cols.push_back({std::move(name), f.scalar, {}});
     }
   const std::size_t rest = data.size() - lines.offset();
   if (encoding == "binary") {

@@ -120,6 +120,11 @@ std::vector<Case> cases() {
       {"pcd ascii trailing", FileFormat::Pcd, kPcdHead + "DATA ascii\n1 2 3\n1 2 3\n4 4 4\n", {"line 12", "data after the last point"}},
       {"pcd binary truncated", FileFormat::Pcd, kPcdHead + "DATA binary\n" + std::string(23, '\0'),
        {"byte 97", "truncated", "2 points of 12 bytes"}},
+      {"pcd duplicate field", FileFormat::Pcd,  // found by fuzz_pcd
+       "FIELDS x y z x\nSIZE 4 4 4 4\nTYPE F F F F\nWIDTH 1\nPOINTS 1\nDATA ascii\n1 2 3 4\n", {"'x' appears twice"}},
+      {"pcd array name clash", FileFormat::Pcd,
+       "FIELDS x y z h h_1\nSIZE 4 4 4 4 4\nTYPE F F F F F\nCOUNT 1 1 1 2 1\nWIDTH 1\nPOINTS 1\nDATA ascii\n1 2 3 4 5 6\n",
+       {"'h_1' appears twice"}},
       {"pcd no fields", FileFormat::Pcd, "VERSION 0.7\nDATA ascii\n", {"lacks FIELDS"}},
   };
 }

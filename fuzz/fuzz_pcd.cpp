@@ -1,0 +1,15 @@
+// libFuzzer target: the PCD reader. Malformed input may only raise InputError; what reads
+// must round-trip (fuzz_support.hpp).
+#include "fuzz_support.hpp"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  const std::string_view text = pjfuzz::as_text(data, size);
+  pointjet::Cloud cloud;
+  try {
+    cloud = pointjet::read_cloud_from_buffer(text, pointjet::FileFormat::Pcd, "fuzz.pcd");
+  } catch (const pointjet::InputError&) {
+    return 0;
+  }
+  pjfuzz::check_round_trip(cloud);  // outside the try: an InputError from writing is a bug
+  return 0;
+}

@@ -1,0 +1,46 @@
+// Shared by the fuzz targets: what every successful read must satisfy.
+#pragma once
+#include <pointjet/errors.hpp>
+#include <pointjet/io.hpp>
+
+#include <cmath>
+#include <cstdint>
+#include <sstream>
+#include <string_view>
+
+namespace pjfuzz {
+
+inline std::string_view as_text(const std::uint8_t* data, std::size_t size) {
+  return {reinterpret_cast<const char*>(data), size};
+}
+
+inline bool same(double a, double b) { return a == b || (std::isnan(a) && std::isnan(b)); }
+
+// A cloud that was read must be consistent, write in every format that holds all of it,
+// and read back unchanged; anything else is a bug (trap = a crash libFuzzer reports).
+inline void check_round_trip(const pointjet::Cloud& c) {
+  using namespace pointjet;
+  const std::size_t n = c.size();
+  auto sized = [n](std::size_t s) { return s == 0 || s == n; };
+  if (!sized(c.normals.size()) || !sized(c.k1.size()) || !sized(c.d1.size()) || !sized(c.quality.size()))
+    __builtin_trap();
+  for (PlyEncoding enc : {PlyEncoding::BinaryLittleEndian, PlyEncoding::Ascii}) {
+    WriteOptions o;
+    o.format = FileFormat::Ply;
+    o.ply_encoding = enc;
+    o.principal_directions = true;
+    std::ostringstream out;
+    write_cloud(c, out, o);  // InputError here would escape: also a bug
+    const Cloud r = read_cloud_from_buffer(out.str(), FileFormat::Ply, "round-trip");
+    if (r.size() != n || r.extras.size() != c.extras.size() || r.normals.size() != c.normals.size())
+      __builtin_trap();
+    for (std::size_t i = 0; i < n; ++i)
+      for (int k = 0; k < 3; ++k)
+        if (!same(r.positions[i][k], c.positions[i][k])) __builtin_trap();
+    for (std::size_t e = 0; e < c.extras.size(); ++e)
+      for (std::size_t i = 0; i < n; ++i)
+        if (!same(r.extras[e].values[i], c.extras[e].values[i])) __builtin_trap();
+  }
+}
+
+}  // namespace pjfuzz
