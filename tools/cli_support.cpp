@@ -1,6 +1,7 @@
 #include "cli_support.hpp"
 
 #include <pointjet/errors.hpp>
+#include <pointjet/io.hpp>
 
 #include <csignal>
 #include <cstdarg>
@@ -78,6 +79,15 @@ void refuse_overwrite(const std::string& input, const std::string& output) {
   if (same)
     throw UsageError("refusing to overwrite the input '" + input +
                      "': choose another output file with -o");
+}
+
+void check_output_path(const std::string& output) {
+  namespace fs = std::filesystem;
+  file_format_from_path(output);
+  const fs::path folder = fs::path(output).parent_path();
+  std::error_code ec;
+  if (!folder.empty() && !fs::is_directory(folder, ec))
+    throw InputError(output + ": cannot write: folder '" + folder.string() + "' does not exist");
 }
 
 double seconds_since(std::chrono::steady_clock::time_point start) {

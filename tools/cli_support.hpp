@@ -57,6 +57,10 @@ class ProgressLine {
 // Refuses to write over the input (same path or same file through another name).
 void refuse_overwrite(const std::string& input, const std::string& output);
 
+// Fails fast, before any work, on an output that cannot be written: an unknown format
+// (by extension) or a missing folder. Throws InputError naming the path.
+void check_output_path(const std::string& output);
+
 // Seconds since `start`.
 double seconds_since(std::chrono::steady_clock::time_point start);
 

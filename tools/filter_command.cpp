@@ -104,6 +104,7 @@ std::string stage_times(const Report& report, double read_s, double write_s) {
   std::string s = format("read %.3g s", read_s);
   double total = read_s + write_s;
   for (const StageTime& t : report.timings) {
+    if (t.seconds <= 0) continue;  // a stage this preset did not run
     s += format(", %s %.3g s", t.stage.c_str(), t.seconds);
     total += t.seconds;
   }
@@ -129,7 +130,7 @@ void print_summary(const char* command, const FilterOptions& o, const Cloud& clo
 
 int run_filter(const char* command, Preset preset, FilterOptions& o, const GlobalOptions& global) {
   refuse_overwrite(o.input, o.output);
-  file_format_from_path(o.output);  // an unknown output extension fails before the work
+  check_output_path(o.output);
   const Profile profile = profile_from_string(o.profile.c_str());
   o.params.jets.profile = profile;
   o.params.filters.profile = profile;

@@ -26,7 +26,7 @@ std::string property_list(const Cloud& c) {
   std::string s = "x y z";
   if (c.has_normals()) s += ", nx ny nz";
   if (!c.k1.empty()) s += ", k1";
-  if (!c.k2.empty()) s += ", k2";
+  if (!c.k2.empty()) s += c.k1.empty() ? ", k2" : " k2";
   if (!c.d1.empty()) s += ", d1x d1y d1z";
   if (!c.quality.empty()) s += ", quality";
   for (const ExtraProperty& e : c.extras) s += ", " + e.name + " (" + e.type + ")";

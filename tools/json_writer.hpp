@@ -3,6 +3,7 @@
 #pragma once
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <string>
 #include <utility>
 #include <vector>
@@ -13,11 +14,14 @@ class JsonObject {
  public:
   void add(const std::string& key, double value) {
     // JSON has no NaN/Inf: an undefined figure is null.
+    // The shortest of %.15g / %.17g that reads back to the same double.
     char buf[32];
-    if (std::isfinite(value))
-      std::snprintf(buf, sizeof buf, "%.9g", value);
-    else
+    if (!std::isfinite(value)) {
       std::snprintf(buf, sizeof buf, "null");
+    } else {
+      std::snprintf(buf, sizeof buf, "%.15g", value);
+      if (std::strtod(buf, nullptr) != value) std::snprintf(buf, sizeof buf, "%.17g", value);
+    }
     fields_.emplace_back(key, buf);
   }
   void add(const std::string& key, std::size_t value) { fields_.emplace_back(key, std::to_string(value)); }

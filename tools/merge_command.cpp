@@ -19,7 +19,7 @@ struct MergeOptions {
 
 int run_merge(const MergeOptions& o, const GlobalOptions& global) {
   refuse_overwrite(o.conf, o.output);
-  file_format_from_path(o.output);  // an unknown output extension fails before the work
+  check_output_path(o.output);
   ProgressLine progress(global.quiet);
   progress.step("reading " + o.conf);
   const auto t0 = std::chrono::steady_clock::now();

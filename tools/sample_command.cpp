@@ -6,11 +6,8 @@
 #include "commands.hpp"
 #include "surface_source.hpp"
 
-#include <pointjet/errors.hpp>
+#include <pointjet/eval.hpp>
 #include <pointjet/io.hpp>
-#include <pointjet/neighbors.hpp>
-#include <pointjet/params.hpp>
-#include <pointjet/shapes.hpp>
 
 #include <chrono>
 #include <cstdint>
@@ -30,55 +27,43 @@ struct SampleOptions {
   OutputOptions write;
 };
 
-// SPEC 0's s_d of the clean sample, with the library's default neighbourhood.
-double clean_sampling_distance(const Points& points, const ProgressCallback& progress) {
-  const int k = NeighborParams{}.k;
-  if (points.size() < std::size_t(k))
-    throw InputError("sample: need at least " + std::to_string(k) +
-                     " points to measure s_d for the noise");
-  return sampling_distance(build_neighbors(points, k, 0, progress));
-}
-
 int run_sample(const SampleOptions& o, const GlobalOptions& global) {
-  file_format_from_path(o.output);  // an unknown output extension fails before the work
+  check_output_path(o.output);
   ProgressLine progress(global.quiet);
   const auto t0 = std::chrono::steady_clock::now();
   progress.step("reading " + o.source);
-  SurfaceSource surface = open_surface(o.source);
+  const SurfaceSource surface = open_surface(o.source);
   if (o.vertices && !surface.mesh)
     throw UsageError("--vertices needs a mesh file, not a built-in shape");
-  if (surface.mesh) refuse_overwrite(o.source, o.output);
+  std::vector<std::string> inputs;
+  if (surface.mesh) {
+    refuse_overwrite(o.source, o.output);
+    inputs.push_back(o.source);
+  }
 
+  progress.step(o.vertices ? "noise on the vertices" : "sampling " + surface.label);
+  NoisyCase c = o.vertices ? make_vertex_case(*surface.mesh, o.noise, o.seed)
+                           : make_sampled_case(*surface.shape, o.points, o.noise, o.seed);
   Cloud cloud;
-  Points normals;
-  const char* unit = "s_d";
-  double scale = 0;  // the unit of --noise, in world units
-  if (surface.shape) {
-    progress.step("sampling " + surface.label);
-    SurfaceSample s = surface.shape->sample(o.points, o.seed);
-    cloud.positions = std::move(s.points);
-    normals = std::move(s.normals);
-  } else {
-    throw InputError(o.source + ": sampling meshes needs the evaluation library (not yet built)");
-  }
-  if (o.noise > 0) {
-    scale = clean_sampling_distance(cloud.positions, progress.callback());
-    add_gaussian_noise(cloud.positions, o.noise * scale, o.seed ^ 0x9E3779B97F4A7C15ull);
-  }
-  if (o.normals) cloud.normals = std::move(normals);
+  cloud.positions = std::move(c.noisy);
+  if (o.normals) cloud.normals = std::move(c.clean_normals);
   throw_if_interrupted();
 
   progress.step("writing " + o.output);
-  save_cloud(cloud, o.output, o.write, surface.mesh ? std::vector<std::string>{o.source}
-                                                    : std::vector<std::string>{});
+  save_cloud(cloud, o.output, o.write, inputs);
   progress.finish();
-  std::printf("sample: %zu points from %s -> %s\n", cloud.size(), surface.label.c_str(),
-              o.output.c_str());
-  if (o.noise > 0)
-    std::printf("  noise          sigma = %.6g = %g x %s (%s = %.6g, of the clean sample)\n",
-                o.noise * scale, o.noise, unit, unit, scale);
-  else
+  std::printf("sample: %zu points from %s%s -> %s\n", cloud.size(), surface.label.c_str(),
+              o.vertices ? " (its vertices)" : "", o.output.c_str());
+  if (o.noise == 0) {
     std::printf("  noise          none\n");
+  } else if (o.vertices) {
+    const double edge = mean_edge_length(*surface.mesh);
+    std::printf("  noise          sigma = %.6g = %g x mean edge length (%.6g)\n", c.sigma, o.noise,
+                edge);
+  } else {
+    std::printf("  noise          sigma = %.6g = %g x s_d (s_d = %.6g, SPEC 0, of the clean sample)\n",
+                c.sigma, o.noise, c.sd);
+  }
   std::printf("  seed           %llu\n", static_cast<unsigned long long>(o.seed));
   std::printf("  time           %.3g s\n", seconds_since(t0));
   return kExitOk;

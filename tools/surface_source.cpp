@@ -1,6 +1,7 @@
 #include "surface_source.hpp"
 
 #include <pointjet/errors.hpp>
+#include <pointjet/eval.hpp>
 #include <pointjet/io.hpp>
 
 #include <filesystem>
@@ -14,12 +15,13 @@ SurfaceSource open_surface(const std::string& source) {
     s.mesh = read_mesh(source);
     if (s.mesh->faces.empty())
       throw InputError(source + ": no faces: a reference surface must be a triangle mesh");
+    s.shape = make_mesh_surface(*s.mesh);
     s.label = source;
     return s;
   }
-  const bool looks_like_path = source.find('/') != std::string::npos ||
-                               source.find('.') != std::string::npos;
-  if (looks_like_path) throw InputError(source + ": no such file");
+  // A word with a slash or a dot is meant as a file: say that it is missing.
+  if (source.find_first_of("/.") != std::string::npos)
+    throw InputError(source + ": no such file");
   s.shape = make_shape(source);  // throws InputError listing the shapes
   s.label = source + " (built-in, exact surface)";
   return s;

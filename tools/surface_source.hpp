@@ -11,9 +11,9 @@
 namespace pointjet::cli {
 
 struct SurfaceSource {
-  std::string label;             // for summaries: "box (built-in, exact)" or the path
-  std::unique_ptr<Shape> shape;  // a built-in shape, or null
-  std::optional<Mesh> mesh;      // a mesh read from a file, or empty
+  std::string label;             // for summaries: "box (built-in, exact surface)" or the path
+  std::unique_ptr<Shape> shape;  // the surface: a built-in shape or the mesh as a Shape
+  std::optional<Mesh> mesh;      // the mesh itself when read from a file
 };
 
 // An existing file is read as a mesh (it must have faces); any other word must name a

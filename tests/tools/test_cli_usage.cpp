@@ -13,15 +13,17 @@ namespace {
 using pjtest::run_cli;
 using pjtest::TempDir;
 
-// The help line of `option` (the text from the option to the end of its line).
+// The help line that declares `option`: "  --name ..." or "  -x,--name ..." (not a
+// description that mentions it).
 std::string help_line(const std::string& help, const std::string& option) {
   std::istringstream in(help);
   for (std::string line; std::getline(in, line);) {
-    const auto at = line.find(option);
-    if (at != std::string::npos &&
-        (at + option.size() == line.size() || line[at + option.size()] == ' ' ||
-         line[at + option.size()] == ','))
-      return line;
+    const auto start = line.find_first_not_of(' ');
+    if (start == std::string::npos || line[start] != '-') continue;
+    const std::string names = line.substr(start, line.find(' ', start) - start);
+    std::istringstream list(names);
+    for (std::string name; std::getline(list, name, ',');)
+      if (name == option) return line;
   }
   return {};
 }
