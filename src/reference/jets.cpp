@@ -1,5 +1,9 @@
 // The reference jet fit (SPEC 1, R2-R4): the one place of this math on the CPU path.
-// kernels/jets.cl ports it step by step; the step numbers below are SPEC 1's.
+// kernels/jets.cl ports it step by step; the step numbers below are SPEC 1's, the R
+// numbers SPEC 10's.
+//
+// All coordinates of a neighbourhood are taken relative to p_i and divided by r_i (step
+// 3's scaling, applied from the start), so every threshold below is scale-free.
 #include <pointjet/errors.hpp>
 #include <pointjet/jets.hpp>
 
@@ -23,9 +27,19 @@ using Mat6 = Eigen::Matrix<double, 6, 6>;
 // Collinear (or coincident) neighbourhoods: the middle PCA eigenvalue vanishes relative
 // to the largest, so no plane is defined.
 constexpr double kMinPlaneSpread = 1e-12;
-// sigma_n below this fraction of s_d is rounding error, not noise (clean data): robust
-// weights and the R4 quality then use this floor instead of amplifying that error.
+// sigma_n below this fraction of s_d is rounding error, not noise (clean data): the robust
+// weights and the R4 quality use this floor rather than amplify that error.
 constexpr double kSigmaFloor = 1e-3;
+// R3 side selection: half-neighbourhoods cut by lines through p_i in this many tangent
+// directions (2 halves each), and IRLS rounds that polish the chosen plane.
+constexpr int kSplitDirections = 4;
+constexpr int kPlaneIterations = 3;
+// R4: q = exp(-max(0, E - 1) / tau), E the residual energy in units of the noise (see
+// quality()). tau from a sweep on the noisy cube (k = 25, 0.5 s_d): crease/face mean
+// quality 0.29 / 0.39 / 0.51 for tau = 0.1 / 0.25 / 0.5; 0.25 keeps faces near 0.77.
+constexpr double kQualityTau = 0.25;
+
+const double kPi = std::acos(-1.0);
 
 // Design rows in local coordinates: step 3's quadric and step 5's Monge fit.
 Vec6 quadric_row(double x, double y) {
@@ -39,18 +53,17 @@ Vec4 monge_row(double x, double y) {
   return r;
 }
 
-// R4: q = exp(-max(0, f - f_noise) / tau). f_noise is the rejected fraction that pure
-// Gaussian noise of sigma_n produces with the Welsch weight (r ~ N(0, sigma^2):
-// E[1 - exp(-r^2 / (c sigma)^2)] = 1 - 1 / sqrt(1 + 2 / c^2)); only the excess over it says
-// "this neighbourhood holds points that are not on the point's surface".
-double robust_quality_from_rejected(double fraction) {
-  return std::exp(-fraction / 0.2);
+// Welsch weight of a residual t (already divided by c_r sigma_n).
+double welsch(double t) { return std::exp(-t * t); }
+
+bool plane_defined(const detail::LocalPca& pca) {
+  return pca.frame.allFinite() && pca.eigenvalues[1] > kMinPlaneSpread * pca.eigenvalues[2];
 }
 
 struct FitSettings {
   int frame_iterations = 4;
-  double weight_scale = 0;   // R3: c_r sigma_n in world units; 0 = Gaussian weights only
-  double quality_scale = 0;  // R4: c_r sigma_n (floored); used when robust_quality
+  double robust_scale = 0;   // R3: c_r sigma_n, world units; 0 = Gaussian weights only
+  double noise_sigma = 0;    // R4: sigma_n (floored), world units
   bool robust_quality = false;
   double sd = 0;             // paper quality (step 7)
   bool quality = true;
@@ -66,14 +79,8 @@ struct PointFit {
 // per chunk.
 class NeighborhoodFitter {
  public:
-  explicit NeighborhoodFitter(int k) : k_(k), u_(k), loc_(k), w_(k), rho_(k), v_(k) {}
-
-  // The best lower-order fit of a neighbourhood: its PCA plane, through p_i + offset e_z.
-  struct Plane {
-    Vec3 point;
-    Mat3 frame;
-    double offset;
-  };
+  explicit NeighborhoodFitter(int k)
+      : k_(k), u_(k), loc_(k), w_(k), plane_rho_(k), fit_rho_(k), v_(k) {}
 
   PointFit fit(const Points& points, const Index* row, const FitSettings& s) {
     PointFit out;
@@ -81,65 +88,63 @@ class NeighborhoodFitter {
     const Vec3& p = points[std::size_t(row[0])];
     jet.origin = p;
 
-    // Step 1: weights. Coordinates relative to p_i and divided by r_i from here on (step 3's
-    // scaling, applied throughout so that every threshold is scale-free).
+    // Step 1: Gaussian weights w = exp(-|q - p|^2 / r^2).
     double r = 0;
     for (int m = 0; m < k_; ++m) r = std::max(r, (points[std::size_t(row[m])] - p).norm());
     if (!(r > 0) || !std::isfinite(r)) return degenerate(out);  // all neighbours coincide
+    r_ = r;
     for (int m = 0; m < k_; ++m) {
       u_[m] = (points[std::size_t(row[m])] - p) / r;
       w_[m] = detail::gaussian_weight(u_[m].squaredNorm());
     }
 
-    // Step 2: initial frame from the weighted PCA.
+    // Step 2: the initial frame from the weighted PCA.
     const detail::LocalPca pca = detail::weighted_pca(u_.data(), w_.data(), k_);
-    if (!pca.frame.allFinite()) return degenerate(out);
-    jet.frame = pca.frame;
-    if (!(pca.eigenvalues[1] > kMinPlaneSpread * pca.eigenvalues[2])) return degenerate(out);  // collinear
-    // The fallback for a defined plane whose quadric is not (SPEC 1, degenerate): the PCA
-    // plane through the weighted centroid.
+    jet.frame = pca.frame.allFinite() ? pca.frame : Mat3::Identity();
+    if (!plane_defined(pca)) return degenerate(out);  // collinear
+    // Fallback when the quadric is not defined (SPEC 1, degenerate): the PCA plane.
     const Plane plane{p, pca.frame, pca.centroid.dot(pca.frame.col(2)) * r};
 
-    // Steps 3-4: fit the quadric, tilt the frame onto its normal, repeat.
-    const bool robust = s.weight_scale > 0;
-    std::fill(rho_.begin(), rho_.end(), 1.0);
+    const bool robust = s.robust_scale > 0;
+    std::fill(plane_rho_.begin(), plane_rho_.end(), 1.0);
+    std::fill(fit_rho_.begin(), fit_rho_.end(), 1.0);
     Mat3 frame = pca.frame;
+    // R3, side selection: start from the plane that the most neighbours support.
+    if (robust) frame = select_side(pca, s);
+
+    // Steps 3-4: fit the quadric, tilt the frame onto its normal, repeat.
     for (int it = 0; it < s.frame_iterations; ++it) {
       to_local(frame);
       Vec6 beta;
-      // R3: from the second iteration on, the previous fit's residuals reweight (IRLS). If
-      // they leave too few points to fit, this iteration falls back to Gaussian weights.
-      const bool use_rho = robust && it > 0;
-      if (!fit_quadric(use_rho, beta) && !(use_rho && fit_quadric(false, beta)))
+      // R3: robust weights w * plane_rho * fit_rho, fit_rho from the previous fit's
+      // residuals (IRLS, so 1 in the first round). If they leave too few points for a
+      // quadric, this round uses the Gaussian weights alone.
+      if (!fit_quadric(robust, beta) && !(robust && fit_quadric(false, beta)))
         return plane_fallback(out, plane);
       if (robust) {
         for (int m = 0; m < k_; ++m) {
           const double res = (loc_[m].z() - quadric_row(loc_[m].x(), loc_[m].y()).dot(beta)) * r;
-          const double t = res / s.weight_scale;
-          rho_[m] = std::exp(-t * t);
+          fit_rho_[m] = welsch(res / s.robust_scale);
         }
       }
       // Step 4: the fit's normal (-a, -b, 1), reached by the minimal rotation; o stays p_i.
-      // a, b are slopes: the 1/r scaling leaves them unchanged.
-      const Vec3 n_local = Vec3(-beta[1], -beta[2], 1.0).normalized();
-      frame = frame * detail::rotation_from_z(n_local);
+      // a and b are slopes, unchanged by the 1/r scaling.
+      frame = frame * detail::rotation_from_z(Vec3(-beta[1], -beta[2], 1.0).normalized());
     }
 
-    // Step 5: the final 4-parameter fit, normal fixed (robust weights of the last fit).
+    // Step 5: the final 4-parameter fit with the normal fixed (same robust weights).
     to_local(frame);
     Vec4 g;
-    const bool use_rho = robust && s.frame_iterations > 0;
-    if (!fit_monge(use_rho, g) && !(use_rho && fit_monge(false, g))) return plane_fallback(out, plane);
+    if (!fit_monge(robust, g) && !(robust && fit_monge(false, g))) return plane_fallback(out, plane);
     // Undo the scaling: z = c + d x^2 + e x y + f y^2 in world units.
     const double c = g[0] * r, d = g[1] / r, e = g[2] / r, f = g[3] / r;
 
     // Step 7 (before step 6 moves the origin): quality from the final fit's residuals.
-    if (s.quality) jet.quality = quality(g, r, s);
-
-    // R2: the noise sample of this point, from the plain fit in the final frame.
+    if (s.quality) jet.quality = quality(g, s);
+    // R2: the point's noise sample, in the final frame.
     if (s.noise_sample) out.noise_sample = noise_sample(c);
 
-    // Step 6: Monge form. H = [[2d, e], [e, 2f]]; k1 >= k2 and the angle of k1's direction.
+    // Step 6: Monge form. H = [[2d, e], [e, 2f]]: k1 >= k2 and the angle of k1's direction.
     const double mean = d + f, radius = std::hypot(d - f, e);
     const double theta = 0.5 * std::atan2(e, d - f);
     const Vec3 ez = frame.col(2);
@@ -159,18 +164,80 @@ class NeighborhoodFitter {
   }
 
  private:
+  // A plane in scaled local coordinates: its PCA frame (normal = column 2) and a point.
+  struct Plane {
+    Vec3 point;      // world: p_i (for the fallback)
+    Mat3 frame;
+    double offset;   // world: signed distance of the plane from p_i along the normal
+  };
+
+  // R3, side selection. A quadric bends over a crease and fits both sides within the
+  // noise, so IRLS on the quadric alone never leaves the blend. A plane cannot bend: the
+  // candidates are the PCA plane and the PCA planes of the half-neighbourhoods cut by
+  // lines through p_i in kSplitDirections tangent directions (next to a crease, the half
+  // away from it lies on one side only). The one with the largest Welsch support
+  // sum w exp(-(d / (c_r sigma_n))^2) wins, is polished by kPlaneIterations IRLS rounds,
+  // and its Welsch weights (plane_rho) stay on in every later fit, so that the quadric
+  // cannot creep back over the crease. Measured on a noisy cube (k = 25), median normal
+  // error within 1 s_d of an edge: 33 -> 17 degrees at 0.2 s_d of noise, 35.4 -> 34.3 at
+  // 0.5 s_d. Returns the frame to start step 3 from, oriented like the PCA frame.
+  Mat3 select_side(const detail::LocalPca& pca, const FitSettings& s) {
+    Vec3 best_point = pca.centroid;
+    Mat3 best = pca.frame;
+    double best_support = plane_support(best_point, best.col(2), s);
+    for (int d = 0; d < kSplitDirections; ++d) {
+      const double angle = kPi * d / kSplitDirections;
+      const Vec3 cut = std::cos(angle) * pca.frame.col(0) + std::sin(angle) * pca.frame.col(1);
+      for (int side = -1; side <= 1; side += 2) {
+        for (int m = 0; m < k_; ++m) v_[m] = side * u_[m].dot(cut) >= 0 ? w_[m] : 0.0;
+        const detail::LocalPca half = detail::weighted_pca(u_.data(), v_.data(), k_);
+        if (!plane_defined(half)) continue;
+        const double support = plane_support(half.centroid, half.frame.col(2), s);
+        if (support > best_support) {
+          best_support = support;
+          best = half.frame;
+          best_point = half.centroid;
+        }
+      }
+    }
+    for (int it = 0; it < kPlaneIterations; ++it) {
+      set_plane_rho(best_point, best.col(2), s);
+      for (int m = 0; m < k_; ++m) v_[m] = w_[m] * plane_rho_[m];
+      const detail::LocalPca polished = detail::weighted_pca(u_.data(), v_.data(), k_);
+      if (!plane_defined(polished)) break;
+      best = polished.frame;
+      best_point = polished.centroid;
+    }
+    set_plane_rho(best_point, best.col(2), s);
+    if (best.col(2).dot(pca.frame.col(2)) < 0) {  // keep the frame right-handed
+      best.col(2) = -best.col(2);
+      best.col(1) = -best.col(1);
+    }
+    return best;
+  }
+
+  // Welsch support of the plane through `point` with normal n.
+  double plane_support(const Vec3& point, const Vec3& n, const FitSettings& s) const {
+    double sum = 0;
+    for (int m = 0; m < k_; ++m) sum += w_[m] * welsch((u_[m] - point).dot(n) * r_ / s.robust_scale);
+    return sum;
+  }
+  void set_plane_rho(const Vec3& point, const Vec3& n, const FitSettings& s) {
+    for (int m = 0; m < k_; ++m) plane_rho_[m] = welsch((u_[m] - point).dot(n) * r_ / s.robust_scale);
+  }
+
   void to_local(const Mat3& frame) {
     for (int m = 0; m < k_; ++m) loc_[m] = frame.transpose() * u_[m];
   }
-  // Fit weights: Gaussian, times the robust weights when asked.
-  const std::vector<double>& weights(bool use_rho) {
-    for (int m = 0; m < k_; ++m) v_[m] = use_rho ? w_[m] * rho_[m] : w_[m];
+  // Fit weights: Gaussian, times the robust weights (R3) when asked.
+  const std::vector<double>& weights(bool robust) {
+    for (int m = 0; m < k_; ++m) v_[m] = robust ? w_[m] * plane_rho_[m] * fit_rho_[m] : w_[m];
     return v_;
   }
 
   // Step 3: min sum v (z - (c + a x + b y + d x^2 + e x y + f y^2))^2, normal equations.
-  bool fit_quadric(bool use_rho, Vec6& beta) {
-    const auto& v = weights(use_rho);
+  bool fit_quadric(bool robust, Vec6& beta) {
+    const auto& v = weights(robust);
     Mat6 A = Mat6::Zero();
     Vec6 rhs = Vec6::Zero();
     for (int m = 0; m < k_; ++m) {
@@ -182,8 +249,8 @@ class NeighborhoodFitter {
   }
 
   // Step 5: min sum v (z - (c + d x^2 + e x y + f y^2))^2.
-  bool fit_monge(bool use_rho, Vec4& g) {
-    const auto& v = weights(use_rho);
+  bool fit_monge(bool robust, Vec4& g) {
+    const auto& v = weights(robust);
     Mat4 A = Mat4::Zero();
     Vec4 rhs = Vec4::Zero();
     for (int m = 0; m < k_; ++m) {
@@ -194,56 +261,73 @@ class NeighborhoodFitter {
     return detail::solve_normal_equations<4>(A, rhs, g);
   }
 
-  // Residuals n_m = h(x_m, y_m) - z_m of the final fit, world units.
-  double residual(const Vec4& g, int m, double r) const {
-    return (monge_row(loc_[m].x(), loc_[m].y()).dot(g) - loc_[m].z()) * r;
+  // Residual n_m = h(x_m, y_m) - z_m of the final fit, world units.
+  double residual(const Vec4& g, int m) const {
+    return (monge_row(loc_[m].x(), loc_[m].y()).dot(g) - loc_[m].z()) * r_;
   }
 
-  double quality(const Vec4& g, double r, const FitSettings& s) const {
+  double quality(const Vec4& g, const FitSettings& s) const {
     if (!s.robust_quality) {
       // Step 7 (paper): cost = sum w exp(-s_d^2 / n^2), q = exp(-cost).
       double cost = 0;
       for (int m = 0; m < k_; ++m) {
-        const double n = residual(g, m, r);
+        const double n = residual(g, m);
         if (n != 0) cost += w_[m] * std::exp(-(s.sd * s.sd) / (n * n));
       }
       return std::exp(-cost);
     }
-    // R4: the fraction of the neighbourhood's Gaussian weight that the robust residual
-    // weights reject, sum w (1 - exp(-(n / (c_r sigma_n))^2)) / sum w: independent of k.
-    double rejected = 0, total = 0;
+    // R4: the residual energy of the (robust) fit in units of what noise sigma_n alone
+    // would leave, E = sum w n^2 / (sigma_n^2 (sum w - tr(A^-1 B))): the trace is the
+    // fit's effective number of parameters (A = X^T W X, B = X^T W^2 X), so E = 1 on
+    // average on a smooth noisy surface, for any k (it is a weighted mean). Gaussian
+    // weights: the neighbours the robust fit rejects (the far side of a crease, outliers)
+    // count against the quality. q = exp(-max(0, E - 1) / tau).
+    double energy = 0, total = 0;
     for (int m = 0; m < k_; ++m) {
-      const double t = residual(g, m, r) / s.quality_scale;
-      rejected += w_[m] * (1.0 - std::exp(-t * t));
+      const double n = residual(g, m);
+      energy += w_[m] * n * n;
       total += w_[m];
     }
-    return robust_quality_from_rejected(rejected / total);
+    Mat6 A, B;
+    plain_moments(A, B);
+    const double dof = total - Eigen::LDLT<Mat6>(A).solve(B).trace();
+    if (!(dof > 0) || !(s.noise_sigma > 0)) return energy == 0 ? 1.0 : 0.0;
+    const double e = energy / (s.noise_sigma * s.noise_sigma * dof);
+    return std::exp(-std::max(0.0, e - 1.0) / kQualityTau);
   }
 
-  // R2: |c| / sd(r_0 / sigma), with A = X^T W X, B = X^T W^2 X of the plain quadric fit in
-  // the final frame. The point sits at (0, 0) (design row e_0, weight 1) and its residual
-  // is -c, so Var(r_0) = sigma^2 (1 - 2 [A^-1]_00 + e_0^T A^-1 B A^-1 e_0).
-  double noise_sample(double c) const {
-    Mat6 A = Mat6::Zero(), B = Mat6::Zero();
+  // A = X^T W X and B = X^T W^2 X of the plain (Gaussian-weighted) quadric in the current
+  // local frame.
+  void plain_moments(Mat6& A, Mat6& B) const {
+    A.setZero();
+    B.setZero();
     for (int m = 0; m < k_; ++m) {
       const Vec6 phi = quadric_row(loc_[m].x(), loc_[m].y());
       A.noalias() += w_[m] * phi * phi.transpose();
       B.noalias() += (w_[m] * w_[m]) * phi * phi.transpose();
     }
+  }
+
+  // R2: |c| / sd(r_0 / sigma) with A, B of the plain quadric fit in the final frame. The
+  // point sits at (0, 0) (design row e_0, weight 1) and its residual is -c, so
+  // Var(r_0) = sigma^2 (1 - 2 [A^-1]_00 + e_0^T A^-1 B A^-1 e_0) (its own leverage).
+  double noise_sample(double c) const {
+    Mat6 A, B;
+    plain_moments(A, B);
     Vec6 z;
     if (!detail::solve_normal_equations<6>(A, Vec6::Unit(0), z)) return -1;
     const double factor = 1.0 - 2.0 * z[0] + z.dot(B * z);
     return factor > 0 ? std::abs(c) / std::sqrt(factor) : -1;
   }
 
-  // SPEC 1, degenerate: keep the point, any unit normal (the PCA one when defined), zero
-  // curvature, q = 0.
+  // SPEC 1, degenerate: keep the point and a unit normal (the PCA one when defined),
+  // zero curvature, q = 0.
   static PointFit& degenerate(PointFit& out) {
-    if (!out.jet.frame.allFinite()) out.jet.frame = Mat3::Identity();
     out.jet.k1 = out.jet.k2 = 0;
     out.jet.quality = 0;
     out.jet.offset = 0;
     out.jet.degenerate = true;
+    out.noise_sample = -1;
     return out;
   }
   // SPEC 1, degenerate, when a plane is defined: p_i moved onto its PCA plane.
@@ -252,33 +336,28 @@ class NeighborhoodFitter {
     degenerate(out);
     out.jet.offset = plane.offset;
     out.jet.origin = plane.point + plane.offset * plane.frame.col(2);
-    out.noise_sample = -1;
     return out;
   }
 
   int k_;
-  std::vector<Vec3> u_, loc_;
-  std::vector<double> w_, rho_, v_;
+  double r_ = 1;  // r_i of the current neighbourhood
+  std::vector<Vec3> u_, loc_;                     // scaled offsets; their local coordinates
+  std::vector<double> w_, plane_rho_, fit_rho_, v_;  // Gaussian, R3 robust, combined weights
 };
-
-}  // namespace
-
-namespace {
 
 FitSettings settings_for(const JetParams& params, double sd, double sigma_n) {
   if (params.frame_iterations < 0)
     throw InputError("frame_iterations = " + std::to_string(params.frame_iterations) + " must be >= 0");
-  if (!(params.robust_c > 0)) throw InputError("robust_c must be > 0");
+  if (!(params.robust_c > 0) || !std::isfinite(params.robust_c)) throw InputError("robust_c must be > 0");
   if (!(sd >= 0) || !std::isfinite(sd)) throw InputError("the sampling distance must be finite and >= 0");
   if (!(sigma_n >= 0) || !std::isfinite(sigma_n)) throw InputError("sigma_n must be finite and >= 0");
   FitSettings s;
   s.frame_iterations = params.frame_iterations;
   s.sd = sd;
   if (params.profile == Profile::Robust) {
-    const double sigma = std::max(sigma_n, kSigmaFloor * sd);
-    s.weight_scale = sigma_n > 0 ? params.robust_c * sigma : 0.0;
-    s.quality_scale = params.robust_c * sigma;
-    s.robust_quality = s.quality_scale > 0;
+    s.noise_sigma = std::max(sigma_n, kSigmaFloor * sd);
+    s.robust_scale = sigma_n > 0 ? params.robust_c * s.noise_sigma : 0.0;
+    s.robust_quality = true;
   }
   return s;
 }
@@ -298,7 +377,7 @@ JetSet estimate_jets(const Points& points, const NeighborTable& table, const Jet
   JetSet out;
   out.jets.resize(points.size());
   out.sd = sd;
-  out.sigma_n = s.weight_scale > 0 ? s.weight_scale / params.robust_c : 0.0;
+  out.sigma_n = s.robust_scale > 0 ? s.noise_sigma : 0.0;
   detail::parallel_for(points.size(), run.threads, [&](std::size_t begin, std::size_t end) {
     NeighborhoodFitter fitter(table.k);
     for (std::size_t i = begin; i < end; ++i) out.jets[i] = fitter.fit(points, table.row(i), s).jet;
@@ -312,7 +391,7 @@ std::vector<double> jet_noise_samples(const Points& points, const NeighborTable&
                                       const JetParams& params, const RunOptions& run) {
   check_table(points, table);
   FitSettings s = settings_for(params, 0.0, 0.0);
-  s.weight_scale = 0;  // R2 uses the plain (non-robust) jets
+  s.robust_scale = 0;  // R2 reads the plain (non-robust) jets
   s.quality = false;
   s.noise_sample = true;
   std::vector<double> samples(points.size(), -1.0);
