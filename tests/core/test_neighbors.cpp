@@ -1,0 +1,181 @@
+// k-NN table (SPEC 0): against brute force, ties and duplicates, thread-count
+// determinism, sampling distances with known answers, validation errors, spatial order.
+#include <pointjet/errors.hpp>
+#include <pointjet/neighbors.hpp>
+
+#include "support/test_support.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <random>
+#include <set>
+
+using namespace pointjet;
+
+namespace {
+
+Points random_points(std::size_t n, unsigned seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(-1, 1);
+  Points p(n);
+  for (auto& x : p) x = Vec3(u(rng), u(rng), u(rng));
+  return p;
+}
+
+// The row SPEC 0 asks for, by brute force: i first, then the others by (distance, index).
+std::vector<Index> brute_row(const Points& p, std::size_t i, int k) {
+  std::vector<std::pair<double, Index>> d;
+  for (std::size_t j = 0; j < p.size(); ++j)
+    if (j != i) d.push_back({(p[j] - p[i]).squaredNorm(), Index(j)});
+  std::sort(d.begin(), d.end());
+  std::vector<Index> row{Index(i)};
+  for (int m = 0; m < k - 1; ++m) row.push_back(d[m].second);
+  return row;
+}
+
+void expect_matches_brute_force(const Points& p, int k) {
+  const NeighborTable t = build_neighbors(p, k, 2);
+  ASSERT_EQ(t.n, p.size());
+  ASSERT_EQ(t.k, k);
+  std::size_t mismatches = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const auto expected = brute_row(p, i, k);
+    mismatches += !std::equal(expected.begin(), expected.end(), t.row(i));
+    for (int m = 0; m < k; ++m)
+      EXPECT_NEAR(t.row_distance(i)[m], (p[std::size_t(t.row(i)[m])] - p[i]).norm(), 1e-6);
+  }
+  EXPECT_EQ(mismatches, 0u);
+}
+
+TEST(Neighbors, RandomCloudMatchesBruteForce) { expect_matches_brute_force(random_points(2000, 1), 25); }
+
+// A regular grid: many exact ties at every distance. Rows must follow (distance, index).
+TEST(Neighbors, GridTiesAreBrokenByIndex) {
+  Points p;
+  for (int x = 0; x < 12; ++x)
+    for (int y = 0; y < 12; ++y)
+      for (int z = 0; z < 3; ++z) p.emplace_back(x, y, z);
+  expect_matches_brute_force(p, 25);
+}
+
+// Exact duplicates: the point itself is first even when 30 copies share its position.
+TEST(Neighbors, DuplicatesKeepSelfFirst) {
+  Points p = random_points(300, 2);
+  for (int c = 0; c < 30; ++c) p.push_back(p[5]);
+  for (int c = 0; c < 30; ++c) p.push_back(p[7]);
+  expect_matches_brute_force(p, 25);
+}
+
+TEST(Neighbors, NEqualsKUsesEveryPoint) {
+  const Points p = random_points(25, 3);
+  const NeighborTable t = build_neighbors(p, 25, 2);
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    std::set<Index> s(t.row(i), t.row(i) + 25);
+    EXPECT_EQ(s.size(), 25u);
+    EXPECT_EQ(t.row(i)[0], Index(i));
+  }
+}
+
+TEST(Neighbors, SameTableForAnyThreadCount) {
+  const Points p = random_points(20000, 4);
+  const NeighborTable a = build_neighbors(p, 25, 1), b = build_neighbors(p, 25, 2), c = build_neighbors(p, 25, 7);
+  EXPECT_EQ(a.index, b.index);
+  EXPECT_EQ(a.index, c.index);
+  EXPECT_EQ(a.distance, c.distance);
+}
+
+// Square grid of spacing h: the 6 nearest others of an interior point are 4 at h and 2 at
+// h sqrt(2), so s_d = (4 + 2 sqrt 2) h / 6; the tangent-plane version is the same.
+TEST(Neighbors, SamplingDistanceOfAGrid) {
+  const double h = 0.01;
+  Points p;
+  for (int x = 0; x < 60; ++x)
+    for (int y = 0; y < 60; ++y) p.emplace_back(x * h, y * h, 0.0);
+  const NeighborTable t = build_neighbors(p, 25, 2);
+  const double expected = (4 + 2 * std::sqrt(2.0)) * h / 6;
+  // Interior points only for the mean (edge points see farther neighbours).
+  double sum = 0;
+  std::size_t count = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const int x = int(i) / 60, y = int(i) % 60;
+    if (x < 3 || y < 3 || x > 56 || y > 56) continue;
+    double s = 0;
+    for (int m = 1; m <= 6; ++m) s += t.row_distance(i)[m];
+    sum += s / 6;
+    ++count;
+  }
+  EXPECT_NEAR(sum / count, expected, 1e-9);
+  const double tangent = tangent_sampling_distance(p, t, 2);  // a median: an interior value
+  pjtest::report("grid tangent s_d / expected", tangent / expected);
+  EXPECT_NEAR(tangent, expected, 1e-6 * expected);
+  // The cloud-wide mean includes the border rows, which see farther neighbours.
+  const double sd = sampling_distance(t);
+  EXPECT_GT(sd, expected);
+  EXPECT_LT(sd, 1.05 * expected);
+}
+
+TEST(Neighbors, SamplingDistanceWithSmallK) {
+  // Points on a line at spacing 1: with k = 3 the two others are at distance 1.
+  Points p;
+  for (int i = 0; i < 10; ++i) p.emplace_back(i, 0, 0);
+  const NeighborTable t = build_neighbors(p, 3, 1);
+  // Interior: 1, 1; the ends: 1, 2. Mean = (8 * 1 + 2 * 1.5) / 10.
+  EXPECT_NEAR(sampling_distance(t), 1.1, 1e-6);
+}
+
+TEST(Validation, ClearErrors) {
+  const Points p = random_points(30, 5);
+  EXPECT_THROW(build_neighbors(Points{}, 25), InputError);
+  EXPECT_THROW(build_neighbors(p, 2), InputError);
+  EXPECT_THROW(build_neighbors(p, 31), InputError);
+  EXPECT_NO_THROW(build_neighbors(p, 30));
+  Points bad = p;
+  bad[17].y() = std::numeric_limits<double>::quiet_NaN();
+  bad[21].x() = std::numeric_limits<double>::infinity();
+  try {
+    validate_points(bad, 25);
+    FAIL() << "no error for a NaN coordinate";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("point 17 "), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(drop_non_finite(bad), 2u);
+  EXPECT_EQ(bad.size(), 28u);
+  EXPECT_NO_THROW(validate_points(bad, 25));
+}
+
+TEST(SpatialOrder, IsAPermutationThatKeepsNeighboursClose) {
+  const Points p = random_points(50000, 6);
+  const std::vector<Index> order = spatial_order(p);
+  std::vector<Index> sorted = order;
+  std::sort(sorted.begin(), sorted.end());
+  std::vector<Index> identity(p.size());
+  std::iota(identity.begin(), identity.end(), 0);
+  ASSERT_EQ(sorted, identity);
+  // Consecutive points along a Hilbert curve are about one cell apart; in random order
+  // they are a typical pair distance (~0.66 x the cube side) apart.
+  std::vector<double> step;
+  for (std::size_t r = 1; r < order.size(); ++r)
+    step.push_back((p[std::size_t(order[r])] - p[std::size_t(order[r - 1])]).norm());
+  const double cell = 2.0 / std::cbrt(double(p.size()));
+  pjtest::report("Hilbert order: median step / cell", pjtest::median(step) / cell);
+  EXPECT_LT(pjtest::median(step), 1.5 * cell);
+  EXPECT_EQ(spatial_order(p), order);  // deterministic
+}
+
+TEST(Neighbors, ProgressAndCancellation) {
+  const Points p = random_points(20000, 7);
+  double last = 0;
+  build_neighbors(p, 25, 2, [&](std::string_view stage, double f) {
+    EXPECT_EQ(stage, "knn");
+    last = f;
+    return true;
+  });
+  EXPECT_DOUBLE_EQ(last, 1.0);
+  EXPECT_THROW(build_neighbors(p, 25, 2, [](std::string_view, double) { return false; }), Cancelled);
+}
+
+}  // namespace
