@@ -37,6 +37,9 @@ FileFormat detect_file_format(std::string_view head);
 // Known PLY/PCD vertex properties map to Cloud fields: x y z; nx ny nz (also normal_x
 // normal_y normal_z); k1 k2; quality; d1x d1y d1z. A group that is incomplete (say nx
 // and ny without nz) and every other scalar vertex property goes to Cloud::extras.
+// List properties of the vertex element are read past (Cloud has no place for them), as
+// are elements other than `vertex` (and `face` for meshes). ASCII PLY holds one record per
+// line, as every writer does; a record split over lines is reported as malformed.
 // The format is detected from the content (then the extension) unless given.
 Cloud read_cloud(const std::string& path, FileFormat format = FileFormat::Auto);
 // From memory or a stream (fuzzers, pipes); `name` is used in error messages.

@@ -4,6 +4,7 @@
 #include <pointjet/cloud.hpp>
 #include <pointjet/errors.hpp>
 #include <pointjet/filters.hpp>
+#include <pointjet/io.hpp>
 #include <pointjet/jets.hpp>
 #include <pointjet/neighbors.hpp>
 #include <pointjet/params.hpp>
