@@ -22,3 +22,15 @@ foreach(f ${pj_fuzz_targets})
   target_compile_options(${name} PRIVATE -fsanitize=fuzzer ${PJ_WARNINGS})
   target_link_options(${name} PRIVATE -fsanitize=fuzzer)
 endforeach()
+
+# With the test suite on, ctest runs each fuzzer for 10 s from its seeds (new inputs go to
+# the build folder, never into fuzz/corpus).
+if(POINTJET_BUILD_TESTS)
+  foreach(f ${pj_fuzz_targets})
+    get_filename_component(name ${f} NAME_WE)
+    string(REGEX REPLACE "^fuzz_" "" reader ${name})
+    file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/corpus/${reader})
+    add_test(NAME ${name}_10s COMMAND ${name} -max_total_time=10 -timeout=10 -rss_limit_mb=2048
+             -max_len=8192 ${CMAKE_CURRENT_BINARY_DIR}/corpus/${reader} ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${reader})
+  endforeach()
+endif()
