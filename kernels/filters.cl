@@ -1,2 +1,405 @@
 // SPEC 3-6 (and R5-R7): the bilateral filters with jet predictors, one gather kernel per
-// stage over the neighbour table, double-buffered.
+// stage over the neighbour table, double-buffered (each reads the previous stage's
+// buffers and writes new ones). Port of src/reference/filters.cpp, function by function.
+//
+// Weights, SPEC 3 and 6: W_ij = q_j exp(-(spatial + range + shock)). The exponents are
+// summed, ln q_j joins them, and the smallest exponent of the neighbourhood is taken out
+// before the one exp: the normalised result is unchanged, and float (whose exp underflows
+// at 87, where double's does at 745) keeps every digit under shock formation control.
+// A sum counts as underflowed where double's would: when every W_ij is below double's
+// smallest denormal, exp(-744.44).
+//
+// Shared weight arguments (WEIGHT_ARGS):
+//   spatial_scale, spatial_by_ri: spatial exponent d^2 * spatial_scale, divided by r_i^2
+//     when spatial_by_ri (robust R6: 1 / (2 sigma_f^2)); paper: 1 / (k sigma_f s_d^2).
+//   shock_scale: s0 s_d^2 (SPEC 6: exponent s0 tr(Gamma_j^2) s_d^2), 0 = off.
+//   use_quality: q_j in W_ij.
+// Range terms are coef * raw^2 (paper: delta = raw * scale, delta^2 / sigma_g; robust
+// R5: (raw / width)^2 / 2): the host folds each into one coefficient.
+
+#define PJ_DOUBLE_UNDERFLOW 744.44f
+
+#define WEIGHT_ARGS float spatial_scale, int spatial_by_ri, float shock_scale, int use_quality
+
+inline float pj_spatial(float d2, float ri, float spatial_scale, int spatial_by_ri) {
+  if (!spatial_by_ri) return d2 * spatial_scale;
+  return ri > 0.0f ? d2 * spatial_scale / (ri * ri) : 0.0f;
+}
+
+// -ln q_j (+inf for q_j = 0: no say), plus the shock term of jet j.
+inline float pj_jet_exponent(float q, float8 gj, float shock_scale, int use_quality) {
+  float e = shock_scale > 0.0f ? shock_scale * pj_sym_norm2(gj) : 0.0f;
+  if (use_quality) e = q > 0.0f ? e - log(q) : INFINITY;
+  return e;
+}
+
+inline float pj_min_exponent(const float* e) {
+  float m = INFINITY;
+  for (int t = 0; t < PJ_K; ++t) m = fmin(m, e[t]);
+  return m;
+}
+
+// Unoriented-safe angle between unit vectors (atan2: accurate for small angles).
+inline float pj_angle(float3 a, float3 b) { return atan2(length(cross(a, b)), dot(a, b)); }
+
+// ---- SPEC 4, curvature filter (R5: robust range in the median ||dGamma||) ----
+// Every jet gets the weighted mean of its neighbours' aligned tensors, re-projected on
+// its own normal. range_coef multiplies ||Gamma_j' - Gamma_i||_F^2.
+__kernel void pj_filter_curvature(__global const float4* pos, __global const int* table,
+                                  int row0, int table_row0, int n_rows,
+                                  __global const float4* origin, __global const float4* normal,
+                                  __global const float8* gamma, WEIGHT_ARGS, float range_coef,
+                                  __global float8* gamma_out, __global int* counters) {
+  const int li = get_global_id(0);
+  if (li >= n_rows) return;
+  const int i = row0 + li;
+  __global const int* row = table + (size_t)(i - table_row0) * PJ_K;
+  const float4 p4 = pos[i];
+  const float3 pi = p4.xyz, ni = normal[i].xyz;
+  const float8 gi = gamma[i];
+  float e[PJ_K];
+  for (int m = 0; m < PJ_K; ++m) {
+    const int j = row[m];
+    const float4 nj = normal[j];
+    const float8 gj = pj_align_sign(nj.xyz, ni) * gamma[j];
+    const float3 d = pi - origin[j].xyz;
+    e[m] = pj_spatial(dot(d, d), p4.w, spatial_scale, spatial_by_ri) +
+           range_coef * pj_sym_norm2(gj - gi) + pj_jet_exponent(nj.w, gj, shock_scale, use_quality);
+  }
+  const float emin = pj_min_exponent(e);
+  if (!(emin <= PJ_DOUBLE_UNDERFLOW)) {
+    gamma_out[i] = gi;
+    atomic_inc(&counters[1]);
+    return;
+  }
+  float8 sum = pj_gamma_zero();
+  float wsum = 0.0f;
+  for (int m = 0; m < PJ_K; ++m) {
+    const int j = row[m];
+    const float w = exp(emin - e[m]);
+    sum += (w * pj_align_sign(normal[j].xyz, ni)) * gamma[j];
+    wsum += w;
+  }
+  gamma_out[i] = pj_reproject(sum / wsum, ni);
+}
+
+// ---- SPEC 4, normal filter, first round: predictors from the neighbours' jets ----
+// (see pj_normals_from_jets below)
+// The aligned jet j's normal at p_i, n_j - 2 Gamma_j t (t = tangential part of p_i - o_j),
+// flipped towards n_i. Range: angle_coef * raw^2 with raw = 1 - |n_i . m| (angle_paper)
+// or the angle (robust); position_coef * |p_i - pi_j(i)|^2 (0 = unused).
+// Robust anchor of point i's normal (R3 at the filter level): among the normals of the
+// non-degenerate jets in N_k(i), the one whose plane through p_i the neighbours support
+// most, S(m) = sum_l exp(-spatial_l - (m . (p_l - p_i))^2 anchor_coef); oriented like the
+// point's own jet; ties keep the earlier candidate. anchor_coef <= 0: the own normal.
+// The anchor is an argmax, discontinuous where two candidates' supports tie: float sums
+// pick a different candidate than the reference for ~0.1% of points (up to a degree off,
+// spreading over the later rounds). Its sums use double where the device has it (the
+// inputs stay float); float elsewhere.
+#ifdef cl_khr_fp64
+#pragma OPENCL EXTENSION cl_khr_fp64 : enable
+typedef double pj_anchor_real;
+typedef double3 pj_anchor_real3;
+#define pj_anchor_convert3 convert_double3
+#else
+typedef float pj_anchor_real;
+typedef float3 pj_anchor_real3;
+#define pj_anchor_convert3(v) (v)
+#endif
+
+inline float3 pj_anchor_normal(__global const float4* pos, __global const int* row, float4 p4,
+                               __global const float4* normal, __global const int* flags,
+                               float3 own, float spatial_scale, int spatial_by_ri,
+                               float anchor_coef) {
+  if (!(anchor_coef > 0.0f)) return own;
+  pj_anchor_real3 d[PJ_K];
+  pj_anchor_real sp[PJ_K];
+  const pj_anchor_real3 pi = pj_anchor_convert3(p4.xyz);
+  const pj_anchor_real ri = p4.w, scale = spatial_scale, coef = anchor_coef;
+  for (int l = 0; l < PJ_K; ++l) {
+    d[l] = pj_anchor_convert3(pos[row[l]].xyz) - pi;
+    const pj_anchor_real dd = dot(d[l], d[l]);
+    sp[l] = !spatial_by_ri ? dd * scale : (ri > 0 ? dd * scale / (ri * ri) : 0);
+  }
+  float3 best = own;
+  pj_anchor_real best_support = -1;
+  for (int c = 0; c < PJ_K; ++c) {
+    const int j = row[c];
+    if (flags[j] & PJ_FLAG_DEGENERATE) continue;
+    const pj_anchor_real3 m = pj_anchor_convert3(normal[j].xyz);
+    pj_anchor_real support = 0;
+    for (int l = 0; l < PJ_K; ++l) {
+      const pj_anchor_real h = dot(m, d[l]);
+      support += exp(-sp[l] - h * h * coef);
+    }
+    if (support > best_support) {
+      best_support = support;
+      best = normal[j].xyz;
+    }
+  }
+  return dot(best, own) < 0.0f ? -best : best;
+}
+
+__kernel void pj_normals_from_jets(__global const float4* pos, __global const int* table,
+                                   int row0, int table_row0, int n_rows,
+                                   __global const float4* origin, __global const float4* normal,
+                                   __global const float8* gamma, __global const int* flags,
+                                   WEIGHT_ARGS, float angle_coef, int angle_paper,
+                                   float position_coef, float anchor_coef,
+                                   __global float4* normal_out, __global int* marks) {
+  const int li = get_global_id(0);
+  if (li >= n_rows) return;
+  const int i = row0 + li;
+  __global const int* row = table + (size_t)(i - table_row0) * PJ_K;
+  const float4 p4 = pos[i];
+  const float3 pi = p4.xyz;
+  // n_i of the range term: the robust anchor, or the point's own jet normal.
+  const float3 ni = pj_anchor_normal(pos, row, p4, normal, flags, normal[i].xyz, spatial_scale,
+                                     spatial_by_ri, anchor_coef);
+  float e[PJ_K];
+  float3 pred[PJ_K];
+  for (int m = 0; m < PJ_K; ++m) {
+    const int j = row[m];
+    const float4 nj4 = normal[j];
+    const float s = pj_align_sign(nj4.xyz, ni);
+    const float3 nj = s * nj4.xyz;
+    const float8 gj = s * gamma[j];
+    const float3 d = pi - origin[j].xyz;
+    const float3 t = d - dot(d, nj) * nj;
+    const float h = pj_sym_quad(gj, t);
+    // |p_i - pi_j(i)|: pi_j(i) = o_j + t + h n_j, so p_i - pi_j(i) = (d.n_j - h) n_j.
+    const float dist = fabs(dot(d, nj) - h);
+    float3 mj = normalize(nj - 2.0f * pj_sym_mul(gj, t));
+    if (dot(mj, ni) < 0.0f) mj = -mj;
+    pred[m] = mj;
+    const float raw = angle_paper ? 1.0f - fabs(dot(ni, mj)) : pj_angle(ni, mj);
+    e[m] = pj_spatial(dot(d, d), p4.w, spatial_scale, spatial_by_ri) + angle_coef * raw * raw +
+           position_coef * dist * dist + pj_jet_exponent(nj4.w, gj, shock_scale, use_quality);
+  }
+  const float emin = pj_min_exponent(e);
+  float3 sum = (float3)(0.0f);
+  if (emin <= PJ_DOUBLE_UNDERFLOW)
+    for (int m = 0; m < PJ_K; ++m) sum += exp(emin - e[m]) * pred[m];
+  const float len = length(sum);
+  const int under = !(emin <= PJ_DOUBLE_UNDERFLOW) || !(len > 0.0f);
+  normal_out[i] = (float4)(under ? ni : sum / len, 0.0f);
+  marks[i] = under;
+}
+
+// R9: a point takes part in the later rounds when some neighbour's normal is more than
+// the crease angle away from its own (unoriented).
+__kernel void pj_crease_mask(__global const int* table, int row0, int table_row0, int n_rows,
+                             __global const float4* current, float limit_rad,
+                             __global int* active) {
+  const int li = get_global_id(0);
+  if (li >= n_rows) return;
+  const int i = row0 + li;
+  __global const int* row = table + (size_t)(i - table_row0) * PJ_K;
+  const float3 ni = current[i].xyz;
+  int crease = 0;
+  for (int m = 1; m < PJ_K; ++m) {
+    const float3 nj = current[row[m]].xyz;
+    crease |= atan2(length(cross(ni, nj)), fabs(dot(ni, nj))) > limit_rad;
+  }
+  active[i] = crease;
+}
+
+// R7, a later round: predictors are the neighbours' current normals (no curvature
+// extrapolation), position = distance of p_i from the plane (p_j, m_j). Inactive points
+// (R9) keep their normal. marks accumulate the underflows of all rounds.
+__kernel void pj_normals_from_normals(__global const float4* pos, __global const int* table,
+                                      int row0, int table_row0, int n_rows,
+                                      __global const float4* origin,
+                                      __global const float4* normal, __global const float8* gamma,
+                                      WEIGHT_ARGS, float angle_coef, int angle_paper,
+                                      float position_coef, __global const float4* current,
+                                      __global const int* active, int use_active,
+                                      __global float4* normal_out, __global int* marks) {
+  const int li = get_global_id(0);
+  if (li >= n_rows) return;
+  const int i = row0 + li;
+  const float3 ni = current[i].xyz;
+  if (use_active && !active[i]) {
+    normal_out[i] = (float4)(ni, 0.0f);
+    return;
+  }
+  __global const int* row = table + (size_t)(i - table_row0) * PJ_K;
+  const float4 p4 = pos[i];
+  const float3 pi = p4.xyz;
+  float e[PJ_K];
+  float3 pred[PJ_K];
+  for (int m = 0; m < PJ_K; ++m) {
+    const int j = row[m];
+    float3 mj = current[j].xyz;
+    if (dot(mj, ni) < 0.0f) mj = -mj;
+    pred[m] = mj;
+    const float3 d = pi - origin[j].xyz;
+    const float dist = fabs(dot(mj, pi - pos[j].xyz));  // p_i from the plane (p_j, m_j)
+    const float raw = angle_paper ? 1.0f - fabs(dot(ni, mj)) : pj_angle(ni, mj);
+    e[m] = pj_spatial(dot(d, d), p4.w, spatial_scale, spatial_by_ri) + angle_coef * raw * raw +
+           position_coef * dist * dist +
+           pj_jet_exponent(normal[j].w, gamma[j], shock_scale, use_quality);
+  }
+  const float emin = pj_min_exponent(e);
+  float3 sum = (float3)(0.0f);
+  if (emin <= PJ_DOUBLE_UNDERFLOW)
+    for (int m = 0; m < PJ_K; ++m) sum += exp(emin - e[m]) * pred[m];
+  const float len = length(sum);
+  const int under = !(emin <= PJ_DOUBLE_UNDERFLOW) || !(len > 0.0f);
+  normal_out[i] = (float4)(under ? ni : sum / len, 0.0f);
+  marks[i] |= under;
+}
+
+// Counts the non-zero marks (underflowed points of the normal stage).
+__kernel void pj_count_marks(__global const int* marks, int n, __global int* counters) {
+  const int i = get_global_id(0);
+  if (i >= n) return;
+  if (marks[i]) atomic_inc(&counters[1]);
+}
+
+// ---- SPEC 5 step 5: the jet update ----
+// e_z := the filtered normal (its jet aligned to it first, so the rotation is the small
+// one: an aligned jet negates Gamma and its offset), Gamma re-projected onto it.
+__kernel void pj_update_jets(int n_points, __global const float4* origin,
+                             __global const float4* normal, __global const float8* gamma,
+                             __global const float4* filtered, __global float4* origin_out,
+                             __global float4* normal_out, __global float8* gamma_out) {
+  const int i = get_global_id(0);
+  if (i >= n_points) return;
+  const float4 nj = normal[i];
+  const float3 n = normalize(filtered[i].xyz);
+  const float s = pj_align_sign(nj.xyz, n);
+  const float4 o = origin[i];
+  origin_out[i] = (float4)(o.xyz, s * o.w);
+  normal_out[i] = (float4)(n, nj.w);
+  gamma_out[i] = pj_reproject(s * gamma[i], n);
+}
+
+// Robust point filters: the angle between n_i and jet j's normal (flipped towards n_i),
+// so that a jet of the other side of a crease does not pull the point. 0 = off.
+inline float pj_point_angle(float3 ni, float3 nj, float angle_coef) {
+  if (!(angle_coef > 0.0f)) return 0.0f;
+  const float a = pj_angle(ni, pj_align_sign(nj, ni) * nj);
+  return angle_coef * a * a;
+}
+
+// ---- SPEC 4, drifting point filter: the mean of the vertical projections pi_j(i) ----
+// position_coef * |p_i - pi_j(i)|^2.
+__kernel void pj_points_drifting(__global const float4* pos, __global const int* table,
+                                 int row0, int table_row0, int n_rows,
+                                 __global const float4* origin, __global const float4* normal,
+                                 __global const float8* gamma, WEIGHT_ARGS, float position_coef,
+                                 float angle_coef, __global float4* pos_out,
+                                 __global int* counters) {
+  const int li = get_global_id(0);
+  if (li >= n_rows) return;
+  const int i = row0 + li;
+  __global const int* row = table + (size_t)(i - table_row0) * PJ_K;
+  const float4 p4 = pos[i];
+  const float3 pi = p4.xyz, ni = normal[i].xyz;
+  float e[PJ_K];
+  float3 proj[PJ_K];
+  for (int m = 0; m < PJ_K; ++m) {
+    const int j = row[m];
+    const float4 nj4 = normal[j];
+    const float3 nj = nj4.xyz;
+    const float8 gj = gamma[j];
+    const float3 oj = origin[j].xyz;
+    const float3 d = pi - oj;
+    const float3 t = d - dot(d, nj) * nj;
+    // pi_j(i) = o_j + t + h n_j: the sign of n_j cancels (an aligned jet negates h too).
+    proj[m] = oj + t + pj_sym_quad(gj, t) * nj;
+    const float3 r = pi - proj[m];
+    e[m] = pj_spatial(dot(d, d), p4.w, spatial_scale, spatial_by_ri) + position_coef * dot(r, r) +
+           pj_point_angle(ni, nj, angle_coef) + pj_jet_exponent(nj4.w, gj, shock_scale, use_quality);
+  }
+  const float emin = pj_min_exponent(e);
+  if (!(emin <= PJ_DOUBLE_UNDERFLOW)) {
+    pos_out[i] = p4;
+    atomic_inc(&counters[1]);
+    return;
+  }
+  // The mean of the offsets from p_i: nearby points keep their digits.
+  float3 sum = (float3)(0.0f);
+  float wsum = 0.0f;
+  for (int m = 0; m < PJ_K; ++m) {
+    const float w = exp(emin - e[m]);
+    sum += w * (proj[m] - pi);
+    wsum += w;
+  }
+  pos_out[i] = (float4)(pi + sum / wsum, p4.w);
+}
+
+// ---- SPEC 4, non-drifting point filter: along n_i only ----
+// The ray p_i + t n_i meets jet j's quadric (x - o_j) . n_j = (x - o_j)^T Gamma_j (x - o_j)
+// at A t^2 + B t + C = 0 with D = p_i - o_j: A = n_i^T Gamma n_i,
+// B = 2 D^T Gamma n_i - n_j . n_i, C = D^T Gamma D - n_j . D; smallest |t|, stable form.
+// A missed ray has no weight. position_coef * t^2.
+__kernel void pj_points_non_drifting(__global const float4* pos, __global const int* table,
+                                     int row0, int table_row0, int n_rows,
+                                     __global const float4* origin, __global const float4* normal,
+                                     __global const float8* gamma, WEIGHT_ARGS,
+                                     float position_coef, float angle_coef,
+                                     __global float4* pos_out, __global int* counters) {
+  const int li = get_global_id(0);
+  if (li >= n_rows) return;
+  const int i = row0 + li;
+  __global const int* row = table + (size_t)(i - table_row0) * PJ_K;
+  const float4 p4 = pos[i];
+  const float3 pi = p4.xyz, ni = normal[i].xyz;
+  float e[PJ_K], tj[PJ_K];
+  int missed = 0;
+  for (int m = 0; m < PJ_K; ++m) {
+    const int j = row[m];
+    const float4 nj4 = normal[j];
+    const float3 nj = nj4.xyz;
+    const float8 gj = gamma[j];
+    const float3 d = pi - origin[j].xyz;
+    const float3 gn = pj_sym_mul(gj, ni);
+    const float A = dot(ni, gn);
+    const float B = 2.0f * dot(d, gn) - dot(nj, ni);
+    const float C = pj_sym_quad(gj, d) - dot(nj, d);
+    float t = 0.0f;
+    const int hit = pj_smallest_root(A, B, C, &t);
+    missed += !hit;
+    tj[m] = hit ? t : 0.0f;
+    e[m] = hit ? pj_spatial(dot(d, d), p4.w, spatial_scale, spatial_by_ri) +
+                     position_coef * t * t + pj_point_angle(ni, nj, angle_coef) +
+                     pj_jet_exponent(nj4.w, gj, shock_scale, use_quality)
+               : INFINITY;
+  }
+  if (missed) atomic_add(&counters[2], missed);
+  const float emin = pj_min_exponent(e);
+  if (!(emin <= PJ_DOUBLE_UNDERFLOW)) {
+    pos_out[i] = p4;
+    atomic_inc(&counters[1]);
+    return;
+  }
+  float sum = 0.0f, wsum = 0.0f;
+  for (int m = 0; m < PJ_K; ++m) {
+    const float w = exp(emin - e[m]);
+    sum += w * tj[m];
+    wsum += w;
+  }
+  pos_out[i] = (float4)(pi + (sum / wsum) * ni, p4.w);
+}
+
+// R5: the ||Gamma_j' - Gamma_i||_F of the sampled rows (every stride-th row, all m >= 1),
+// for the median the robust curvature range is measured in.
+__kernel void pj_gamma_differences(__global const int* table, int row0, int table_row0,
+                                   int n_rows, int stride, __global const float4* normal,
+                                   __global const float8* gamma, __global float* out) {
+  const int li = get_global_id(0);
+  if (li >= n_rows) return;
+  const int i = row0 + li;
+  if (i % stride) return;
+  const int s = i / stride;  // sample index
+  __global const int* row = table + (size_t)(i - table_row0) * PJ_K;
+  const float3 ni = normal[i].xyz;
+  const float8 gi = gamma[i];
+  for (int m = 1; m < PJ_K; ++m) {
+    const int j = row[m];
+    const float8 gj = pj_align_sign(normal[j].xyz, ni) * gamma[j];
+    out[(size_t)s * (PJ_K - 1) + (m - 1)] = sqrt(pj_sym_norm2(gj - gi));
+  }
+}

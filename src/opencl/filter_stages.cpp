@@ -1,30 +1,259 @@
 // Host side of kernels/filters.cl: the curvature, normal and point filters and the jet
-// update (SPEC 3-6, R5-R7), each a gather kernel over the neighbour table.
+// update (SPEC 3-6, R5-R7), each a gather kernel over the neighbour table. The host only
+// turns FilterParams / PassScales into the kernels' coefficients (as the reference's
+// WeightModel and RangeKernel do) and keeps the double buffers straight.
 #include "opencl/kernel_call.hpp"
 #include "opencl/opencl_backend.hpp"
 
 #include <pointjet/errors.hpp>
 
-namespace pointjet::detail {
+#include <algorithm>
+#include <cfloat>
+#include <cmath>
 
-StageReport OpenCLBackend::filter_curvature(const FilterParams&, const PassScales&) {
-  require_jets("filter_curvature");
-  throw OpenCLError("filter_curvature", CL_INVALID_OPERATION, "not implemented yet");
+namespace pointjet::detail {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+void require_positive(double v, const char* what, const char* stage) {
+  if (!(v > 0) || !std::isfinite(v))
+    throw InputError(std::string(stage) + ": " + what + " must be positive and finite (got " +
+                     std::to_string(v) + ")");
 }
 
-StageReport OpenCLBackend::filter_normals(const FilterParams&, const PassScales&, NormalFilter) {
-  require_jets("filter_normals");
-  throw OpenCLError("filter_normals", CL_INVALID_OPERATION, "not implemented yet");
+// The weight arguments shared by every filter kernel (WEIGHT_ARGS in filters.cl).
+struct WeightArgs {
+  float spatial_scale = 0;
+  int spatial_by_ri = 0;
+  float shock_scale = 0;
+  int use_quality = 1;
+};
+
+WeightArgs weight_args(int k, const FilterParams& params, const PassScales& scales,
+                       const char* stage) {
+  require_positive(scales.sd, "the sampling distance s_d", stage);
+  require_positive(params.sigma_f, "sigma_f", stage);
+  if (scales.s0 < 0) throw InputError(std::string(stage) + ": s0 must not be negative");
+  WeightArgs w;
+  if (params.profile == Profile::Paper) {
+    w.spatial_scale = float(1.0 / (double(k) * params.sigma_f * scales.sd * scales.sd));  // eq. 5
+  } else {
+    w.spatial_scale = float(1.0 / (2.0 * params.sigma_f * params.sigma_f));  // R6, over r_i^2
+    w.spatial_by_ri = 1;
+  }
+  w.shock_scale = float(scales.s0 * scales.sd * scales.sd);
+  w.use_quality = params.use_quality ? 1 : 0;
+  return w;
+}
+
+// A range term's coefficient on raw^2: paper (raw scale)^2 / sigma_g, robust
+// (raw / width)^2 / 2. Clamped to float's range (a zero width means "infinitely far").
+float range_coef(Profile profile, double scale, double width) {
+  const double c = profile == Profile::Paper ? scale * scale / width : 0.5 / (width * width);
+  return float(std::min(c, double(FLT_MAX)));
+}
+
+// Both point filters' and the less-noisy normal filter's position range.
+float position_coef(const FilterParams& params, const PassScales& scales, double sigma_g,
+                    double robust_width, const char* stage) {
+  if (params.profile == Profile::Paper) {
+    require_positive(sigma_g, "sigma_g", stage);
+    return range_coef(Profile::Paper, 1.0 / scales.sd, sigma_g);
+  }
+  require_positive(scales.sigma_n, "the noise level sigma_n", stage);
+  require_positive(robust_width, "sigma_position", stage);
+  return range_coef(Profile::Robust, 1.0, robust_width * scales.sigma_n);
+}
+
+KernelCall& add_weights(KernelCall& call, const WeightArgs& w) {
+  return call.arg(w.spatial_scale).arg(w.spatial_by_ri).arg(w.shock_scale).arg(w.use_quality);
+}
+
+}  // namespace
+
+double OpenCLBackend::median_gamma_difference() {
+  // The reference's sample: every stride-th row, all neighbours but the point itself.
+  const std::size_t per_row = std::size_t(std::max(0, k_ - 1));
+  if (per_row == 0 || n_ == 0) return 0;
+  const std::size_t stride = std::max<std::size_t>(1, n_ * per_row / 1000000);
+  const std::size_t samples = (n_ + stride - 1) / stride;
+  DeviceBuffer diffs(device_, "gamma differences");
+  diffs.reserve(samples * per_row * sizeof(float));
+  KernelHandle k = kernel("filters.cl", "pj_gamma_differences");
+  for_rows("curvature", [&](int row0, int rows, int table_row0) {
+    KernelCall(k, "pj_gamma_differences")
+        .arg(table_).arg(row0).arg(table_row0).arg(rows).arg(int(stride))
+        .arg(normal_[jet_cur_]).arg(gamma_[gamma_cur_]).arg(diffs)
+        .enqueue(device_->queue(), std::size_t(rows));
+  }, 0.0, 0.1);
+  std::vector<float> d(samples * per_row);
+  diffs.read(d.data(), d.size() * sizeof(float));
+  auto mid = d.begin() + std::ptrdiff_t(d.size() / 2);
+  std::nth_element(d.begin(), mid, d.end());
+  return double(*mid);
+}
+
+StageReport OpenCLBackend::filter_curvature(const FilterParams& params, const PassScales& scales) {
+  const char* stage = "curvature";
+  require_jets(stage);
+  const WeightArgs w = weight_args(k_, params, scales, stage);
+  float coef = 0;
+  if (params.profile == Profile::Paper) {
+    require_positive(params.sigma_g_curvature, "sigma_g_curvature", stage);
+    coef = range_coef(Profile::Paper, scales.sd, params.sigma_g_curvature);
+  } else {
+    require_positive(params.sigma_curvature, "sigma_curvature", stage);
+    const double median = median_gamma_difference();
+    // A cloud of identical tensors (a plane): any difference is infinitely far.
+    coef = median > 0 ? range_coef(Profile::Robust, 1.0, params.sigma_curvature * median) : FLT_MAX;
+  }
+  const int src = gamma_cur_, dst = 1 - gamma_cur_;
+  gamma_[dst].reserve(n_ * sizeof(cl_float8));
+  counters_.fill_zero(4 * sizeof(cl_int));
+  KernelHandle k = kernel("filters.cl", "pj_filter_curvature");
+  for_rows(stage, [&](int row0, int rows, int table_row0) {
+    KernelCall call(k, "pj_filter_curvature");
+    call.arg(pos_[pos_cur_]).arg(table_).arg(row0).arg(table_row0).arg(rows)
+        .arg(origin_[jet_cur_]).arg(normal_[jet_cur_]).arg(gamma_[src]);
+    add_weights(call, w).arg(coef).arg(gamma_[dst]).arg(counters_)
+        .enqueue(device_->queue(), std::size_t(rows));
+  });
+  gamma_cur_ = dst;  // origin and normal are unchanged
+  StageReport r;
+  r.underflowed = std::size_t(read_counter(1));
+  return r;
+}
+
+StageReport OpenCLBackend::filter_normals(const FilterParams& params, const PassScales& scales,
+                                          NormalFilter variant) {
+  const char* stage = "normals";
+  require_jets(stage);
+  const WeightArgs w = weight_args(k_, params, scales, stage);
+  // The range terms, as the reference's NormalRange: paper noisy = 1 - |n.m| alone, paper
+  // less noisy = the distance alone; robust = the angle, plus a distance when its width > 0.
+  float angle = 0, position = 0;
+  const int angle_paper = params.profile == Profile::Paper ? 1 : 0;
+  if (params.profile == Profile::Paper) {
+    require_positive(params.sigma_g_normal, "sigma_g_normal", stage);
+    if (variant == NormalFilter::Noisy) angle = range_coef(Profile::Paper, 1.0, params.sigma_g_normal);
+    else position = position_coef(params, scales, params.sigma_g_normal, 0, stage);
+  } else {
+    require_positive(params.sigma_theta_deg, "sigma_theta_deg", stage);
+    angle = range_coef(Profile::Robust, 1.0, params.sigma_theta_deg * kPi / 180.0);
+    const double width =
+        variant == NormalFilter::Noisy ? params.sigma_position_normal : params.sigma_position;
+    if (width > 0) position = position_coef(params, scales, 0, width, stage);
+  }
+  // Robust: the first round's range is anchored at each point's robust anchor normal.
+  float anchor = 0;
+  if (params.profile == Profile::Robust && params.anchor_width > 0) {
+    require_positive(scales.sigma_n, "the noise level sigma_n", stage);
+    anchor = range_coef(Profile::Robust, 1.0, params.anchor_width * scales.sigma_n);
+  }
+  const int rounds = params.profile == Profile::Paper ? 1 : std::max(1, params.normal_iterations);
+  for (auto& b : filtered_) b.reserve(n_ * sizeof(cl_float4));
+  marks_.reserve(n_ * sizeof(cl_int));
+  counters_.fill_zero(4 * sizeof(cl_int));
+  const double share = 1.0 / double(rounds);
+
+  // Round 1 (R7): predictors from the jets.
+  KernelHandle first = kernel("filters.cl", "pj_normals_from_jets");
+  nrm_cur_ = 0;
+  for_rows(stage, [&](int row0, int rows, int table_row0) {
+    KernelCall call(first, "pj_normals_from_jets");
+    call.arg(pos_[pos_cur_]).arg(table_).arg(row0).arg(table_row0).arg(rows)
+        .arg(origin_[jet_cur_]).arg(normal_[jet_cur_]).arg(gamma_[gamma_cur_]).arg(flags_);
+    add_weights(call, w).arg(angle).arg(angle_paper).arg(position).arg(anchor)
+        .arg(filtered_[0]).arg(marks_)
+        .enqueue(device_->queue(), std::size_t(rows));
+  }, 0.0, share);
+
+  // R9: only points near creases run the later rounds.
+  const bool use_active = rounds > 1 && params.crease_angle_deg > 0;
+  if (use_active) {
+    active_.reserve(n_ * sizeof(cl_int));
+    KernelHandle mask = kernel("filters.cl", "pj_crease_mask");
+    const float limit = float(params.crease_angle_deg * kPi / 180.0);
+    for_rows(stage, [&](int row0, int rows, int table_row0) {
+      KernelCall(mask, "pj_crease_mask")
+          .arg(table_).arg(row0).arg(table_row0).arg(rows).arg(filtered_[0]).arg(limit)
+          .arg(active_)
+          .enqueue(device_->queue(), std::size_t(rows));
+    }, share, 0.0);
+  } else {
+    active_.reserve(sizeof(cl_int));
+  }
+
+  // Rounds 2.. (R7): predictors from the previous round's normals.
+  KernelHandle later = kernel("filters.cl", "pj_normals_from_normals");
+  for (int round = 1; round < rounds; ++round) {
+    const int src = nrm_cur_, dst = 1 - nrm_cur_;
+    for_rows(stage, [&](int row0, int rows, int table_row0) {
+      KernelCall call(later, "pj_normals_from_normals");
+      call.arg(pos_[pos_cur_]).arg(table_).arg(row0).arg(table_row0).arg(rows)
+          .arg(origin_[jet_cur_]).arg(normal_[jet_cur_]).arg(gamma_[gamma_cur_]);
+      add_weights(call, w).arg(angle).arg(angle_paper).arg(position)
+          .arg(filtered_[src]).arg(active_).arg(use_active ? 1 : 0)
+          .arg(filtered_[dst]).arg(marks_)
+          .enqueue(device_->queue(), std::size_t(rows));
+    }, share * round, share);
+    nrm_cur_ = dst;
+  }
+  KernelCall(kernel("filters.cl", "pj_count_marks"), "pj_count_marks")
+      .arg(marks_).arg(int(n_)).arg(counters_)
+      .enqueue(device_->queue(), n_);
+  have_normals_ = true;
+  StageReport r;
+  r.underflowed = std::size_t(read_counter(1));
+  return r;
 }
 
 void OpenCLBackend::update_jets() {
   require_jets("update_jets");
-  throw OpenCLError("update_jets", CL_INVALID_OPERATION, "not implemented yet");
+  if (!have_normals_) throw InputError("update_jets: filter_normals must run first");
+  const int src = jet_cur_, dst = 1 - jet_cur_, gsrc = gamma_cur_, gdst = 1 - gamma_cur_;
+  origin_[dst].reserve(n_ * sizeof(cl_float4));
+  normal_[dst].reserve(n_ * sizeof(cl_float4));
+  gamma_[gdst].reserve(n_ * sizeof(cl_float8));
+  KernelCall(kernel("filters.cl", "pj_update_jets"), "pj_update_jets")
+      .arg(int(n_)).arg(origin_[src]).arg(normal_[src]).arg(gamma_[gsrc]).arg(filtered_[nrm_cur_])
+      .arg(origin_[dst]).arg(normal_[dst]).arg(gamma_[gdst])
+      .enqueue(device_->queue(), n_);
+  cl_check(clFinish(device_->queue()), "clFinish", "update");
+  jet_cur_ = dst;
+  gamma_cur_ = gdst;
+  if (progress_ && !progress_("update", 1.0)) throw Cancelled();
 }
 
-StageReport OpenCLBackend::filter_points(const FilterParams&, const PassScales&, PointFilter) {
-  require_jets("filter_points");
-  throw OpenCLError("filter_points", CL_INVALID_OPERATION, "not implemented yet");
+StageReport OpenCLBackend::filter_points(const FilterParams& params, const PassScales& scales,
+                                         PointFilter variant) {
+  const char* stage = "points";
+  require_jets(stage);
+  const WeightArgs w = weight_args(k_, params, scales, stage);
+  const float position = position_coef(params, scales, params.sigma_g_point, params.sigma_position, stage);
+  // Robust: the angle to jet j's normal too, so that the other side of a crease does not pull.
+  const float angle = params.profile == Profile::Robust && params.sigma_theta_point_deg > 0
+                          ? range_coef(Profile::Robust, 1.0, params.sigma_theta_point_deg * kPi / 180.0)
+                          : 0.0f;
+  const bool drifting = variant == PointFilter::Drifting;
+  const char* name = drifting ? "pj_points_drifting" : "pj_points_non_drifting";
+  KernelHandle k = kernel("filters.cl", name);
+  const int src = pos_cur_, dst = 1 - pos_cur_;
+  pos_[dst].reserve(n_ * sizeof(cl_float4));
+  counters_.fill_zero(4 * sizeof(cl_int));
+  for_rows(stage, [&](int row0, int rows, int table_row0) {
+    KernelCall call(k, name);
+    call.arg(pos_[src]).arg(table_).arg(row0).arg(table_row0).arg(rows)
+        .arg(origin_[jet_cur_]).arg(normal_[jet_cur_]).arg(gamma_[gamma_cur_]);
+    add_weights(call, w).arg(position).arg(angle).arg(pos_[dst]).arg(counters_)
+        .enqueue(device_->queue(), std::size_t(rows));
+  });
+  pos_cur_ = dst;
+  StageReport r;
+  r.underflowed = std::size_t(read_counter(1));
+  r.missed_rays = std::size_t(read_counter(2));
+  return r;
 }
 
 }  // namespace pointjet::detail

@@ -42,7 +42,7 @@ StageReport OpenCLBackend::estimate_jets(const JetParams& params, double sd, dou
   }
   for (auto* b : {&origin_[0], &normal_[0]}) b->reserve(n_ * sizeof(cl_float4));
   gamma_[0].reserve(n_ * sizeof(cl_float8));
-  jet_cur_ = 0;
+  jet_cur_ = gamma_cur_ = 0;
   counters_.fill_zero(4 * sizeof(cl_int));
   KernelHandle k = kernel("jets.cl", "pj_estimate_jets");
   for_rows("jets", [&](int row0, int rows, int table_row0) {

@@ -21,7 +21,7 @@ constexpr std::size_t kProgressRows = std::size_t(1) << 16;
 // Device bytes per point besides the table (all double-buffered state, see the header).
 constexpr std::size_t kBytesPerPoint = 2 * 16 /*pos*/ + 2 * 16 /*origin*/ + 2 * 16 /*normal*/ +
                                        2 * 32 /*gamma*/ + 2 * 16 /*filtered*/ + 4 /*flags*/ +
-                                       4 /*scratch*/ + 32 /*principal*/;
+                                       4 /*scratch*/ + 32 /*principal*/ + 8 /*marks, active*/;
 
 }  // namespace
 
@@ -33,6 +33,8 @@ OpenCLBackend::OpenCLBackend(const BackendOptions& options)
       flags_{device_, "flags"},
       scratch_{device_, "scratch"},
       principal_{device_, "principal"},
+      marks_{device_, "marks"},
+      active_{device_, "active"},
       pos_{{device_, "pos"}, {device_, "pos"}},
       origin_{{device_, "origin"}, {device_, "origin"}},
       normal_{{device_, "normal"}, {device_, "normal"}},
@@ -89,8 +91,12 @@ void OpenCLBackend::set_points(const Points& points, const NeighborTable& table)
   center_ = 0.5 * (lo + hi);
   std::vector<cl_float4> host(n_);
   for (std::size_t i = 0; i < n_; ++i) {
+    // w = r_i, the distance to the farthest neighbour (the robust spatial kernel's unit).
     const Vec3 d = points[i] - center_;
-    host[i] = {{float(d.x()), float(d.y()), float(d.z()), 0.0f}};
+    const float ri = table.distance.size() == table.index.size()
+                         ? table.distance[i * std::size_t(k_) + std::size_t(k_ - 1)]
+                         : 0.0f;
+    host[i] = {{float(d.x()), float(d.y()), float(d.z()), ri}};
   }
   pos_cur_ = 0;
   pos_[0].reserve(n_ * sizeof(cl_float4));
@@ -172,7 +178,7 @@ void OpenCLBackend::read_jets(JetSet& out) {
   require_jets("read_jets");
   principal_.reserve(2 * n_ * sizeof(cl_float4));
   KernelCall(kernel("jets.cl", "pj_jet_principal"), "pj_jet_principal")
-      .arg(normal_[jet_cur_]).arg(gamma_[jet_cur_]).arg(int(n_)).arg(principal_)
+      .arg(normal_[jet_cur_]).arg(gamma_[gamma_cur_]).arg(int(n_)).arg(principal_)
       .enqueue(device_->queue(), n_);
   std::vector<cl_float4> origin(n_), normal(n_), principal(2 * n_);
   std::vector<cl_int> flags(n_);
@@ -224,7 +230,7 @@ void OpenCLBackend::set_jets(const JetSet& jets) {
                  float(g(2, 2)), 0.0f, 0.0f}};
     flags[i] = j.degenerate ? 1 : 0;
   }
-  jet_cur_ = 0;
+  jet_cur_ = gamma_cur_ = 0;
   origin_[0].reserve(n_ * sizeof(cl_float4));
   normal_[0].reserve(n_ * sizeof(cl_float4));
   gamma_[0].reserve(n_ * sizeof(cl_float8));
@@ -246,6 +252,20 @@ void OpenCLBackend::read_filtered_normals(Points& out) {
   out.resize(n_);
   for (std::size_t i = 0; i < n_; ++i)
     out[i] = Vec3(host[i].s[0], host[i].s[1], host[i].s[2]).normalized();
+}
+
+void OpenCLBackend::set_filtered_normals(const Points& normals) {
+  require_jets("set_filtered_normals");
+  if (normals.size() != n_)
+    throw InputError("opencl backend: set_filtered_normals with " + std::to_string(normals.size()) +
+                     " normals for " + std::to_string(n_) + " points");
+  std::vector<cl_float4> host(n_);
+  for (std::size_t i = 0; i < n_; ++i)
+    host[i] = {{float(normals[i].x()), float(normals[i].y()), float(normals[i].z()), 0.0f}};
+  nrm_cur_ = 0;
+  filtered_[0].reserve(n_ * sizeof(cl_float4));
+  filtered_[0].write(host.data(), n_ * sizeof(cl_float4));
+  have_normals_ = true;
 }
 
 }  // namespace pointjet::detail

@@ -34,8 +34,9 @@ class OpenCLBackend final : public Backend {
   // Beyond the interface, for tests and callers that mix paths:
   // replace the device jets (e.g. by the reference path's jets, to test one stage alone);
   void set_jets(const JetSet& jets);
-  // the normals of the last filter_normals (before update_jets);
+  // the normals of the last filter_normals (before update_jets), and replacing them;
   void read_filtered_normals(Points& out);
+  void set_filtered_normals(const Points& normals);
   // cap the table rows held on the device (0 = as many as memory allows): forces the
   // chunked path that clouds larger than device memory take.
   void set_max_table_rows(std::size_t rows) { max_table_rows_override_ = rows; }
@@ -53,6 +54,8 @@ class OpenCLBackend final : public Backend {
   int read_counter(int slot);
   void require_points(const char* stage) const;
   void require_jets(const char* stage) const;
+  // R5: median over sampled rows of ||Gamma_j' - Gamma_i||_F, as the reference samples it.
+  double median_gamma_difference();
 
   std::shared_ptr<DeviceContext> device_;
   ProgressCallback progress_;
@@ -69,8 +72,8 @@ class OpenCLBackend final : public Backend {
   std::vector<Index> table_host_;
 
   // Double-buffered state: [cur] is the input of the next stage.
-  int pos_cur_ = 0, jet_cur_ = 0, nrm_cur_ = 0;
-  DeviceBuffer table_, counters_, flags_, scratch_, principal_;
+  int pos_cur_ = 0, jet_cur_ = 0, gamma_cur_ = 0, nrm_cur_ = 0;
+  DeviceBuffer table_, counters_, flags_, scratch_, principal_, marks_, active_;
   DeviceBuffer pos_[2], origin_[2], normal_[2], gamma_[2], filtered_[2];
   std::map<std::string, KernelHandle> kernels_;
 };

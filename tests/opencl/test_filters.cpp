@@ -1,0 +1,174 @@
+// Each kernel of kernels/filters.cl against its reference stage (src/reference/filters.cpp)
+// on the same input: the reference jets are loaded into the OpenCL backend, so that only
+// the stage under test differs. Issue 4's tolerances; SPEC 4's exact properties too.
+#include "opencl_test_support.hpp"
+
+#include <pointjet/filters.hpp>
+
+using namespace pointjet;
+using namespace pjtest;
+
+namespace {
+
+struct StageInput {
+  Case c;
+  JetSet jets;
+  PassScales scales;
+};
+
+// A noisy torus (curvature of both signs) with the reference's robust jets.
+const StageInput& input() {
+  static const StageInput in = [] {
+    StageInput s{noisy_shape("torus noise 0.5 sd", *make_torus(1.0, 0.35), 20000, 0.5), {}, {}};
+    s.scales.k = 25;
+    s.scales.sd = s.c.sd;
+    s.scales.sigma_n = s.c.sigma_n;
+    s.jets = estimate_jets(s.c.points, s.c.table, {}, s.c.sd, s.c.sigma_n);
+    return s;
+  }();
+  return in;
+}
+
+detail::OpenCLBackend& loaded(const StageInput& in, const JetSet& jets) {
+  auto& b = ocl();
+  b.set_points(in.c.points, in.c.table);
+  b.set_jets(jets);
+  return b;
+}
+
+FilterParams params_for(Profile p) {
+  FilterParams f;
+  f.profile = p;
+  return f;
+}
+
+double fraction_normals_close(const Points& ref, const Points& got, double deg,
+                              double* p999 = nullptr) {
+  std::vector<double> a(ref.size());
+  std::size_t ok = 0;
+  for (std::size_t i = 0; i < ref.size(); ++i) {
+    a[i] = angle_deg(ref[i], got[i]);
+    ok += a[i] <= deg;
+  }
+  if (p999) *p999 = quantile(a, 0.999);
+  return double(ok) / ref.size();
+}
+
+}  // namespace
+
+TEST(OpenCLFilters, CurvatureFilterMatchesReference) {
+  const StageInput& in = input();
+  for (Profile p : {Profile::Paper, Profile::Robust}) {
+    for (double s0 : {0.0, 400.0}) {
+      PassScales scales = in.scales;
+      scales.s0 = s0;
+      FilterCounts counts;
+      const JetSet ref = filter_curvature(in.c.points, in.c.table, in.jets, params_for(p), scales, &counts);
+      auto& b = loaded(in, in.jets);
+      const StageReport rep = b.filter_curvature(params_for(p), scales);
+      JetSet got;
+      b.read_jets(got);
+      const JetAgreement a = compare_jets(ref, got, in.c.sd);
+      const std::string what = std::string("curvature filter ") + to_string(p) + " s0=" + std::to_string(int(s0));
+      report_agreement(what, a);
+      EXPECT_GE(a.curvatures_ok, 0.999) << what;
+      EXPECT_GE(a.normals_ok, 0.999) << what;  // untouched by this stage
+      EXPECT_EQ(rep.underflowed, counts.underflowed) << what;
+    }
+  }
+}
+
+TEST(OpenCLFilters, NormalFiltersMatchReference) {
+  const StageInput& in = input();
+  for (Profile p : {Profile::Paper, Profile::Robust}) {
+    for (NormalFilter v : {NormalFilter::Noisy, NormalFilter::LessNoisy}) {
+      FilterParams fp = params_for(p);
+      FilterCounts counts;
+      const Points ref = filter_normals(in.c.points, in.c.table, in.jets, fp, in.scales, v, &counts);
+      auto& b = loaded(in, in.jets);
+      const StageReport rep = b.filter_normals(fp, in.scales, v);
+      Points got;
+      b.read_filtered_normals(got);
+      double p999 = 0;
+      const double ok = fraction_normals_close(ref, got, 0.01, &p999);
+      const std::string what = std::string("normal filter ") + to_string(p) +
+                               (v == NormalFilter::Noisy ? " noisy" : " less-noisy");
+      report(what + ": normals within 0.01 deg (fraction)", ok);
+      report(what + ": 99.9th percentile angle (deg)", p999);
+      EXPECT_GE(ok, 0.999) << what;
+      EXPECT_EQ(rep.underflowed, counts.underflowed) << what;
+    }
+  }
+}
+
+TEST(OpenCLFilters, FeatureAwareRoundsMatchReference) {
+  const StageInput& in = input();
+  FilterParams fp;
+  fp.crease_angle_deg = 10.0;
+  const Points ref = filter_normals(in.c.points, in.c.table, in.jets, fp, in.scales, NormalFilter::LessNoisy);
+  auto& b = loaded(in, in.jets);
+  b.filter_normals(fp, in.scales, NormalFilter::LessNoisy);
+  Points got;
+  b.read_filtered_normals(got);
+  const double ok = fraction_normals_close(ref, got, 0.01);
+  report("feature-aware rounds: normals within 0.01 deg (fraction)", ok);
+  EXPECT_GE(ok, 0.999);
+}
+
+TEST(OpenCLFilters, JetUpdateMatchesReference) {
+  const StageInput& in = input();
+  const Points normals = filter_normals(in.c.points, in.c.table, in.jets, {}, in.scales, NormalFilter::Noisy);
+  const JetSet ref = update_jets(in.jets, normals);
+  auto& b = loaded(in, in.jets);
+  b.set_filtered_normals(normals);
+  b.update_jets();
+  JetSet got;
+  b.read_jets(got);
+  const JetAgreement a = compare_jets(ref, got, in.c.sd);
+  report_agreement("jet update", a);
+  expect_agreement(a);
+}
+
+TEST(OpenCLFilters, PointFiltersMatchReference) {
+  const StageInput& in = input();
+  // The point filters read updated jets (SPEC 5): use the reference's.
+  const Points normals = filter_normals(in.c.points, in.c.table, in.jets, {}, in.scales, NormalFilter::Noisy);
+  const JetSet jets = update_jets(in.jets, normals);
+  for (Profile p : {Profile::Paper, Profile::Robust}) {
+    for (PointFilter v : {PointFilter::Drifting, PointFilter::NonDrifting}) {
+      for (double s0 : {0.0, 400.0}) {
+        PassScales scales = in.scales;
+        scales.s0 = s0;
+        FilterCounts counts;
+        const Points ref = filter_points(in.c.points, in.c.table, jets, params_for(p), scales, v, &counts);
+        auto& b = loaded(in, jets);
+        const StageReport rep = b.filter_points(params_for(p), scales, v);
+        Points got;
+        b.read_points(got);
+        std::size_t ok = 0;
+        double worst_tangential = 0;
+        for (std::size_t i = 0; i < ref.size(); ++i) {
+          ok += (got[i] - ref[i]).norm() <= 1e-3 * in.c.sd;
+          if (v == PointFilter::NonDrifting) {
+            // SPEC 4: only the normal component moves (float: to its rounding).
+            const Vec3 d = got[i] - in.c.points[i];
+            const Vec3 n = jets.jets[i].normal();
+            worst_tangential = std::max(worst_tangential, (d - n * n.dot(d)).norm() / in.c.sd);
+          }
+        }
+        const std::string what = std::string("point filter ") + to_string(p) +
+                                 (v == PointFilter::Drifting ? " drifting" : " non-drifting") +
+                                 " s0=" + std::to_string(int(s0));
+        report(what + ": positions within 1e-3 s_d (fraction)", double(ok) / ref.size());
+        EXPECT_GE(double(ok) / ref.size(), 0.999) << what;
+        EXPECT_EQ(rep.underflowed, counts.underflowed) << what;
+        EXPECT_NEAR(double(rep.missed_rays), double(counts.missed_rays),
+                    1 + 1e-3 * double(counts.missed_rays)) << what;
+        if (v == PointFilter::NonDrifting) {
+          report(what + ": max tangential displacement / s_d", worst_tangential);
+          EXPECT_LT(worst_tangential, 1e-4) << what;
+        }
+      }
+    }
+  }
+}
