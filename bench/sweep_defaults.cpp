@@ -15,6 +15,8 @@
 #include <pointjet/pipeline.hpp>
 #include <pointjet/shapes.hpp>
 
+#include "pipeline/pass_runner.hpp"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -75,6 +77,9 @@ PresetParams params_from(const Args& a) {
   f.sigma_f = num(a, "sigma_f", f.sigma_f);
   f.sigma_theta_deg = num(a, "theta", f.sigma_theta_deg);
   f.sigma_position = num(a, "pos", f.sigma_position);
+  f.sigma_position_normal = num(a, "npos", f.sigma_position_normal);
+  f.anchor_width = num(a, "anchor", f.anchor_width);
+  f.sigma_theta_point_deg = num(a, "ptheta", f.sigma_theta_point_deg);
   f.sigma_curvature = num(a, "curv", f.sigma_curvature);
   f.normal_iterations = int(num(a, "rounds", f.normal_iterations));
   f.crease_angle_deg = num(a, "crease", f.crease_angle_deg);
@@ -92,6 +97,8 @@ struct Measure {
   double rms_in = 0, rms_out = 0;    // in units of s_d (clean)
   double nerr_mean = 0, nerr_p95 = 0;  // degrees, unoriented
   double noise_ratio = 0;            // measured sigma_n / s_d of the first pass
+  double edge_p95[3] = {NAN, NAN, NAN};  // boxes: p95 normal error at 0-0.5, 0.5-1, 1-2 s_d from an edge
+  double edge2_p95 = NAN, edge2_wrong = NAN;  // boxes: within 2 s_d: p95, fraction > 45 deg
   double seconds = 0;
 };
 
@@ -109,7 +116,7 @@ double rms_distance(const Shape& s, const Points& pts) {
 }
 
 Measure run_case(const std::string& shape_name, std::size_t n, double noise, std::uint64_t seed,
-                 const std::string& preset, const PresetParams& params) {
+                 const std::string& preset, const PresetParams& params, bool clean_truth = false) {
   auto shape = shape_by_name(shape_name);
   SurfaceSample clean = shape->sample(n, seed);
   const double sd = sampling_distance(build_neighbors(clean.points, params.neighbors.k));
@@ -125,6 +132,21 @@ Measure run_case(const std::string& shape_name, std::size_t n, double noise, std
     r = smooth(cloud, params, *backend);
   else if (preset == "enhance")
     r = enhance(cloud, params, *backend);
+  else if (preset == "drift") {  // the first pass of denoise alone
+    detail::validate_preset(cloud, params);
+    detail::PassRunner runner(cloud, params, *backend, {});
+    detail::PassPlan plan;
+    plan.normals = NormalFilter::Noisy;
+    plan.points = PointFilter::Drifting;
+    runner.run(plan);
+    r = runner.finish(cloud);
+  } else if (preset == "jets")
+    r = compute_jets(cloud, params, *backend);
+  else if (preset == "jets-filtered") {
+    PresetParams p = params;
+    p.filter_jets = true;
+    r = compute_jets(cloud, p, *backend);
+  }
   else
     r = denoise(cloud, params, *backend);
   m.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -132,7 +154,9 @@ Measure run_case(const std::string& shape_name, std::size_t n, double noise, std
   m.rms_out = rms_distance(*shape, cloud.positions) / sd;
   std::vector<double> err(cloud.size());
   for (std::size_t i = 0; i < cloud.size(); ++i) {
-    const Vec3 t = shape->normal_at_closest(cloud.positions[i]);
+    // Clean truth: the normal of the sample the point came from (the filters keep the
+    // correspondence); else SPEC 9's normal of the closest surface point.
+    const Vec3 t = clean_truth ? clean.normals[i] : shape->normal_at_closest(cloud.positions[i]);
     const double c = std::min(1.0, std::abs(t.dot(cloud.normals[i])));
     err[i] = std::acos(c) * 180.0 / kPi;
   }
@@ -140,6 +164,24 @@ Measure run_case(const std::string& shape_name, std::size_t n, double noise, std
   for (double e : err) s += e;
   m.nerr_mean = s / double(err.size());
   m.nerr_p95 = quantile(err, 0.95);
+  if (shape_name == "box") {
+    const Vec3 h(0.5, 0.4, 0.3);
+    std::vector<double> band[3], all;
+    for (std::size_t i = 0; i < cloud.size(); ++i) {
+      double d[3];
+      const Vec3& p = clean_truth ? clean.points[i] : cloud.positions[i];
+      for (int ax = 0; ax < 3; ++ax) d[ax] = std::abs(h[ax] - std::abs(p[ax]));
+      std::sort(d, d + 3);
+      const double e = d[1] / sd;
+      if (e < 2) all.push_back(err[i]);
+      if (e < 0.5) band[0].push_back(err[i]);
+      else if (e < 1) band[1].push_back(err[i]);
+      else if (e < 2) band[2].push_back(err[i]);
+    }
+    for (int b = 0; b < 3; ++b) m.edge_p95[b] = quantile(band[b], 0.95);
+    m.edge2_p95 = quantile(all, 0.95);
+    m.edge2_wrong = double(std::count_if(all.begin(), all.end(), [](double e) { return e > 45; })) / double(all.size());
+  }
   return m;
 }
 
@@ -147,6 +189,9 @@ void print_measure(const char* label, const Measure& m) {
   std::printf("%-40s rms_in %.4f rms_out %.4f (x%.3f) nerr mean %.2f p95 %.2f  noise %.3f  %.1fs\n",
               label, m.rms_in, m.rms_out, m.rms_out / m.rms_in, m.nerr_mean, m.nerr_p95,
               m.noise_ratio, m.seconds);
+  if (!std::isnan(m.edge_p95[0]))
+    std::printf("%-40s edge p95 by distance 0-0.5 / 0.5-1 / 1-2 s_d: %.1f %.1f %.1f; < 2 s_d: p95 %.1f, %.1f%% > 45 deg\n", "", m.edge_p95[0],
+                m.edge_p95[1], m.edge_p95[2], m.edge2_p95, 100 * m.edge2_wrong);
   std::fflush(stdout);
 }
 
@@ -163,7 +208,7 @@ int main(int argc, char** argv) {
   const std::uint64_t seed = std::uint64_t(num(a, "seed", 7));
   if (mode == "run") {
     const Measure m = run_case(str(a, "shape", "box"), n, num(a, "noise", 0.5), seed,
-                               str(a, "preset", "denoise"), params_from(a));
+                               str(a, "preset", "denoise"), params_from(a), num(a, "clean_truth", 0) != 0);
     std::string label;
     for (auto& [k, v] : a) label += k + "=" + v + " ";
     print_measure(label.c_str(), m);

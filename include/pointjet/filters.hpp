@@ -29,6 +29,16 @@ struct FilterParams {
   double sigma_g_point = 1.0;
   double sigma_theta_deg = 15.0;     // robust normal range width, degrees
   double sigma_position = 4.0;       // robust position range width, in sigma_n
+  // robust: position range width (in sigma_n) of the noisy normal filter, which also
+  // uses the angle; the less-noisy one uses sigma_position with the angle. <= 0: angle only.
+  double sigma_position_normal = 0.0;
+  // robust: the first normal round anchors its range at the neighbour jet normal whose
+  // plane through the point is best supported by the neighbours within this width (in
+  // sigma_n); near creases the point's own jet may belong to the other side. <= 0: own jet.
+  double anchor_width = 2.0;
+  // robust: angle range width (degrees) between n_i and jet j's normal in both point
+  // filters, so that a jet of the other side of a crease does not pull the point. <= 0: off.
+  double sigma_theta_point_deg = 0.0;
   double sigma_curvature = 1.0;      // robust curvature range width, in median ||dGamma||
   int normal_iterations = 20;        // R7 (robust only: `paper` runs one round)
   bool use_quality = true;           // q_j in W_ij

@@ -79,7 +79,7 @@ Report compute_jets(Cloud& cloud, const PresetParams& params, Backend& backend, 
   PassPlan plan;
   plan.filter = params.filter_jets;
   plan.move_points = false;
-  plan.normals = NormalFilter::LessNoisy;
+  plan.normals = NormalFilter::Noisy;  // raw input: the noise-robust variant
   runner.run(plan);
   return runner.finish(cloud);
 }

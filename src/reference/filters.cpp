@@ -73,6 +73,23 @@ double angle_between(const Vec3& a, const Vec3& b) {
   return std::atan2(a.cross(b).norm(), a.dot(b));  // accurate for small angles, unlike acos
 }
 
+// The influence of a normal predictor m at p_i (SPEC 4 rows 2-3, R5): an angle term
+// between n_i and m and a position term on the predictor's distance from p_i, each
+// used or not. paper noisy: 1 - |n_i . m| alone; paper less noisy: the distance alone;
+// robust: the angle and the distance together (each variant its own position width).
+struct NormalRange {
+  bool use_angle = false, use_position = false;
+  RangeKernel angle, position;
+
+  double exponent(const Vec3& ni, const Vec3& m, double distance) const {
+    double e = 0;
+    if (use_angle)
+      e += angle.exponent(angle.profile == Profile::Paper ? 1.0 - std::abs(ni.dot(m)) : angle_between(ni, m));
+    if (use_position) e += position.exponent(distance);
+    return e;
+  }
+};
+
 double neighbourhood_radius(const NeighborTable& table, std::size_t i) {
   return double(table.row_distance(i)[table.k - 1]);
 }
@@ -129,13 +146,46 @@ Jet curvature_at(std::size_t i, const Points& points, const NeighborTable& table
   return out;
 }
 
-// SPEC 4, normal filter at i, first round: predictors are the normals of the neighbours'
-// (aligned) jets at p_i. Noisy: influence is 1 - |n_i . m| (paper) or the angle (robust);
-// less noisy: |p_i - pi_j(i)|. Returns the unit filtered normal, or n_i on underflow.
+// Robust anchor of point i's normal (R3 at the filter level): among the normals of the
+// jets in N_k(i), the one whose plane through p_i is supported by the most neighbours,
+//   S(m) = sum_l spatial_l * exp(-(m . (p_l - p_i))^2 / (2 width^2)).
+// Near a crease the point's own jet may have fitted the other side (or a blend); the
+// plane through the point itself only fits the side the point lies on. Oriented like
+// the point's own jet; ties keep the earlier candidate (deterministic).
+Vec3 anchor_normal_at(std::size_t i, const Points& points, const NeighborTable& table,
+                      const std::vector<Jet>& jets, const WeightModel& w, double width) {
+  const Vec3 own = jets[i].normal();
+  const Vec3& pi = points[i];
+  const double ri = neighbourhood_radius(table, i);
+  const Index* row = table.row(i);
+  const double inv2w2 = 0.5 / (width * width);
+  Vec3 best = own;
+  double best_support = -1;
+  for (int c = 0; c < table.k; ++c) {
+    const Jet& jc = jets[std::size_t(row[c])];
+    if (jc.degenerate) continue;
+    const Vec3 m = jc.normal();
+    double support = 0;
+    for (int l = 0; l < table.k; ++l) {
+      const Vec3 d = points[std::size_t(row[l])] - pi;
+      const double h = m.dot(d);
+      support += std::exp(-w.spatial(d.squaredNorm(), ri) - h * h * inv2w2);
+    }
+    if (support > best_support) {
+      best_support = support;
+      best = m;
+    }
+  }
+  return best.dot(own) < 0 ? -best : best;
+}
+
+// SPEC 4, normal filter at i, first round: n_i is the anchor of the range term (the
+// point's own jet normal, or its robust anchor); predictors are the normals of the
+// neighbours' (aligned) jets at p_i; the position term measures |p_i - pi_j(i)|. Returns the unit
+// filtered normal, or n_i on underflow.
 Vec3 normal_from_jets_at(std::size_t i, const Points& points, const NeighborTable& table,
-                         const std::vector<Jet>& jets, NormalFilter variant,
-                         const WeightModel& w, const RangeKernel& range, bool* underflow) {
-  const Vec3 ni = jets[i].normal();
+                         const std::vector<Jet>& jets, const Vec3& ni, const WeightModel& w,
+                         const NormalRange& range, bool* underflow) {
   const Vec3& pi = points[i];
   const double ri = neighbourhood_radius(table, i);
   const Index* row = table.row(i);
@@ -147,12 +197,8 @@ Vec3 normal_from_jets_at(std::size_t i, const Points& points, const NeighborTabl
     const Vec3 proj = vertical_projection(jj, pi, &local);
     Vec3 pred = predicted_normal(jj, local);
     if (pred.dot(ni) < 0) pred = -pred;  // SPEC 4: predictors point like n_i
-    double raw;
-    if (variant == NormalFilter::LessNoisy)
-      raw = (pi - proj).norm();
-    else
-      raw = w.profile == Profile::Paper ? 1.0 - std::abs(ni.dot(pred)) : angle_between(ni, pred);
-    const double e = w.spatial((pi - jj.origin).squaredNorm(), ri) + range.exponent(raw) + w.shock(jj);
+    const double e = w.spatial((pi - jj.origin).squaredNorm(), ri) +
+                     range.exponent(ni, pred, (pi - proj).norm()) + w.shock(jj);
     const double W = w.weight(jj, e);
     sum += W * pred;
     wsum += W;
@@ -166,12 +212,11 @@ Vec3 normal_from_jets_at(std::size_t i, const Points& points, const NeighborTabl
 }
 
 // R7, a later normal round at i: predictors are the neighbours' current normals
-// (first-order: no curvature extrapolation). Noisy: the angle to n_i; less noisy: the
-// distance of p_i from the plane (o_j, n_j). `current` holds the previous round.
+// (first-order: no curvature extrapolation); the position term measures the distance of
+// p_i from the plane (o_j, n_j). `current` holds the previous round.
 Vec3 normal_from_normals_at(std::size_t i, const Points& points, const NeighborTable& table,
                             const std::vector<Jet>& jets, const Points& current,
-                            NormalFilter variant, const WeightModel& w, const RangeKernel& range,
-                            bool* underflow) {
+                            const WeightModel& w, const NormalRange& range, bool* underflow) {
   const Vec3& ni = current[i];
   const Vec3& pi = points[i];
   const double ri = neighbourhood_radius(table, i);
@@ -183,9 +228,8 @@ Vec3 normal_from_normals_at(std::size_t i, const Points& points, const NeighborT
     const Jet& jj = jets[j];
     Vec3 pred = current[j];
     if (pred.dot(ni) < 0) pred = -pred;
-    const double raw = variant == NormalFilter::LessNoisy ? std::abs(pred.dot(pi - jj.origin))
-                                                          : angle_between(ni, pred);
-    const double e = w.spatial((pi - jj.origin).squaredNorm(), ri) + range.exponent(raw) + w.shock(jj);
+    const double e = w.spatial((pi - jj.origin).squaredNorm(), ri) +
+                     range.exponent(ni, pred, std::abs(pred.dot(pi - points[j]))) + w.shock(jj);
     const double W = w.weight(jj, e);
     sum += W * pred;
     wsum += W;
@@ -199,11 +243,12 @@ Vec3 normal_from_normals_at(std::size_t i, const Points& points, const NeighborT
 }
 
 // SPEC 4, drifting point filter at i: the weighted mean of the vertical projections
-// pi_j(i), influence |p_i - pi_j(i)|.
+// pi_j(i), influence |p_i - pi_j(i)| (and, robust, the angle between n_i and n_j).
 Vec3 drifting_point_at(std::size_t i, const Points& points, const NeighborTable& table,
                        const std::vector<Jet>& jets, const WeightModel& w,
-                       const RangeKernel& range, bool* underflow) {
+                       const NormalRange& range, bool* underflow) {
   const Vec3& pi = points[i];
+  const Vec3 ni = jets[i].normal();
   const double ri = neighbourhood_radius(table, i);
   const Index* row = table.row(i);
   Vec3 sum = Vec3::Zero();
@@ -211,8 +256,9 @@ Vec3 drifting_point_at(std::size_t i, const Points& points, const NeighborTable&
   for (int m = 0; m < table.k; ++m) {
     const Jet& jj = jets[std::size_t(row[m])];
     const Vec3 proj = vertical_projection(jj, pi);
+    const Vec3 nj = jj.normal().dot(ni) < 0 ? Vec3(-jj.normal()) : jj.normal();
     const double e = w.spatial((pi - jj.origin).squaredNorm(), ri) +
-                     range.exponent((pi - proj).norm()) + w.shock(jj);
+                     range.exponent(ni, nj, (pi - proj).norm()) + w.shock(jj);
     const double W = w.weight(jj, e);
     sum += W * proj;
     wsum += W;
@@ -229,7 +275,7 @@ Vec3 drifting_point_at(std::size_t i, const Points& points, const NeighborTable&
 // only, so its tangential displacement is exactly zero. A missed ray has no weight.
 Vec3 non_drifting_point_at(std::size_t i, const Points& points, const NeighborTable& table,
                            const std::vector<Jet>& jets, const WeightModel& w,
-                           const RangeKernel& range, bool* underflow, std::size_t* missed) {
+                           const NormalRange& range, bool* underflow, std::size_t* missed) {
   const Vec3& pi = points[i];
   const Vec3 ni = jets[i].normal();
   const double ri = neighbourhood_radius(table, i);
@@ -242,8 +288,9 @@ Vec3 non_drifting_point_at(std::size_t i, const Points& points, const NeighborTa
       ++*missed;
       continue;
     }
-    const double e = w.spatial((pi - jj.origin).squaredNorm(), ri) + range.exponent(std::abs(t)) +
-                     w.shock(jj);
+    const Vec3 nj = jj.normal().dot(ni) < 0 ? Vec3(-jj.normal()) : jj.normal();
+    const double e = w.spatial((pi - jj.origin).squaredNorm(), ri) +
+                     range.exponent(ni, nj, std::abs(t)) + w.shock(jj);
     const double W = w.weight(jj, e);
     sum += W * t;
     wsum += W;
@@ -396,17 +443,24 @@ Points filter_normals(const Points& points, const NeighborTable& table, const Je
   const char* stage = "normals";
   check_sizes(points, table, jets, stage);
   const WeightModel w = make_weights(table, params, scales, stage);
-  RangeKernel range;
-  if (variant == NormalFilter::LessNoisy) {
-    range = position_range(params, scales, params.sigma_g_normal, stage);
+  NormalRange range;
+  range.angle.profile = params.profile;
+  if (params.profile == Profile::Paper) {
+    range.use_angle = variant == NormalFilter::Noisy;
+    range.use_position = variant == NormalFilter::LessNoisy;
+    require_positive(params.sigma_g_normal, "sigma_g_normal", stage);
+    range.angle.width = params.sigma_g_normal;
+    if (range.use_position) range.position = position_range(params, scales, params.sigma_g_normal, stage);
   } else {
-    range.profile = params.profile;
-    if (params.profile == Profile::Paper) {
-      require_positive(params.sigma_g_normal, "sigma_g_normal", stage);
-      range.width = params.sigma_g_normal;
-    } else {
-      require_positive(params.sigma_theta_deg, "sigma_theta_deg", stage);
-      range.width = params.sigma_theta_deg * kPi / 180.0;
+    require_positive(params.sigma_theta_deg, "sigma_theta_deg", stage);
+    range.use_angle = true;
+    range.angle.width = params.sigma_theta_deg * kPi / 180.0;
+    const double width = variant == NormalFilter::Noisy ? params.sigma_position_normal : params.sigma_position;
+    range.use_position = width > 0;
+    if (range.use_position) {
+      FilterParams p = params;
+      p.sigma_position = width;
+      range.position = position_range(p, scales, 0, stage);
     }
   }
   // The paper filters normals once; robust iterates (R7).
@@ -415,9 +469,16 @@ Points filter_normals(const Points& points, const NeighborTable& table, const Je
   const std::size_t n = points.size();
   std::vector<char> underflowed(n, 0);
   Points current(n), next(n);
+  // Robust: the first round's range is anchored at each point's robust anchor normal
+  // (anchor_width > 0), else at its own jet's normal.
+  const bool anchored = params.profile == Profile::Robust && params.anchor_width > 0;
+  if (anchored) require_positive(scales.sigma_n, "the noise level sigma_n", stage);
   for_each_point(n, run, stage, nullptr, [&](std::size_t i, bool*, std::size_t*) {
     bool under = false;
-    current[i] = normal_from_jets_at(i, points, table, jets.jets, variant, w, range, &under);
+    const Vec3 anchor = anchored ? anchor_normal_at(i, points, table, jets.jets, w,
+                                                    params.anchor_width * scales.sigma_n)
+                                 : jets.jets[i].normal();
+    current[i] = normal_from_jets_at(i, points, table, jets.jets, anchor, w, range, &under);
     underflowed[i] = under;
   });
 
@@ -446,7 +507,7 @@ Points filter_normals(const Points& points, const NeighborTable& table, const Je
         return;
       }
       bool under = false;
-      next[i] = normal_from_normals_at(i, points, table, jets.jets, current, variant, w, range, &under);
+      next[i] = normal_from_normals_at(i, points, table, jets.jets, current, w, range, &under);
       underflowed[i] |= under;
     });
     current.swap(next);
@@ -480,7 +541,15 @@ Points filter_points(const Points& points, const NeighborTable& table, const Jet
   const char* stage = "points";
   check_sizes(points, table, jets, stage);
   const WeightModel w = make_weights(table, params, scales, stage);
-  const RangeKernel range = position_range(params, scales, params.sigma_g_point, stage);
+  NormalRange range;
+  range.use_position = true;
+  range.position = position_range(params, scales, params.sigma_g_point, stage);
+  if (params.profile == Profile::Robust && params.sigma_theta_point_deg > 0) {
+    // Robust: a jet of the other side of a crease does not move the point.
+    range.use_angle = true;
+    range.angle.profile = Profile::Robust;
+    range.angle.width = params.sigma_theta_point_deg * kPi / 180.0;
+  }
   Points out(points.size());
   for_each_point(points.size(), run, stage, counts, [&](std::size_t i, bool* under, std::size_t* missed) {
     out[i] = variant == PointFilter::Drifting

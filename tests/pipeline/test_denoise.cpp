@@ -1,0 +1,145 @@
+// The `denoise` preset of the robust profile against ground truth (issue 3 tests):
+// RMS drop on a sphere, feature preservation on a cube, quality / curvature-filter
+// ablations, cancellation and errors that leave the input untouched.
+#include <pointjet/errors.hpp>
+#include <pointjet/pipeline.hpp>
+
+#include "preset_fixtures.hpp"
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+
+using namespace pointjet;
+using pjtest::NoisyShape;
+
+namespace {
+
+Report run_denoise(Cloud& cloud, const PresetParams& params = {}) {
+  auto backend = make_reference_backend({});
+  return denoise(cloud, params, *backend);
+}
+
+// p95 normal error (degrees) of points within 2 s_d of a cube edge, after denoise.
+double edge_normal_p95(const PresetParams& params, double* face_p95 = nullptr) {
+  NoisyShape s(make_box(Vec3(1, 1, 1)), 30000, 0.5);
+  run_denoise(s.cloud, params);
+  const std::vector<double> err = s.normal_errors(s.cloud);
+  std::vector<double> edge, face;
+  for (std::size_t i = 0; i < err.size(); ++i) {
+    const double d = pjtest::distance_to_box_edge(s.cloud.positions[i], Vec3(0.5, 0.5, 0.5));
+    (d < 2 * s.sd ? edge : face).push_back(err[i]);
+  }
+  if (face_p95) *face_p95 = pjtest::quantile(face, 0.95);
+  return pjtest::quantile(edge, 0.95);
+}
+
+}  // namespace
+
+TEST(Denoise, SphereRmsDropsAtLeast3x) {
+  NoisyShape s(make_sphere(1.0), 30000, 0.5);
+  const double before = s.rms_distance(s.cloud.positions);
+  const Report r = run_denoise(s.cloud);
+  const double after = s.rms_distance(s.cloud.positions);
+  pjtest::report("sphere 0.5 s_d: RMS before / s_d", before / s.sd);
+  pjtest::report("sphere 0.5 s_d: RMS after / s_d", after / s.sd);
+  pjtest::report("sphere 0.5 s_d: RMS drop (x)", before / after);
+  pjtest::report("sphere 0.5 s_d: measured sigma_n / s_d", r.noise_ratio);
+  EXPECT_GE(before / after, 3.0);
+  EXPECT_EQ(r.passes, 2);
+  EXPECT_EQ(s.cloud.normals.size(), s.cloud.size());
+  EXPECT_EQ(s.cloud.quality.size(), s.cloud.size());
+  // R2: the noise estimate of the first pass reads the true noise level.
+  EXPECT_NEAR(r.noise_ratio, 0.5, 0.1);
+}
+
+TEST(Denoise, CubeEdgeNormalsAtLeast2xBetterThanWithoutInfluenceTerms) {
+  double face_on = 0, face_off = 0;
+  const double on = edge_normal_p95(PresetParams{}, &face_on);
+  PresetParams off;  // sigma_g -> infinity: every range term is 1
+  off.filters.adaptive = false;
+  off.filters.sigma_theta_deg = 1e9;
+  off.filters.sigma_position = 1e9;
+  off.filters.sigma_curvature = 1e9;
+  const double without = edge_normal_p95(off, &face_off);
+  pjtest::report("cube 0.5 s_d: edge (< 2 s_d) normal p95, deg", on);
+  pjtest::report("cube 0.5 s_d: edge normal p95 without influence terms, deg", without);
+  pjtest::report("cube 0.5 s_d: face normal p95, deg", face_on);
+  pjtest::report("cube 0.5 s_d: face normal p95 without influence terms, deg", face_off);
+  EXPECT_LE(2.0 * on, without);
+}
+
+TEST(Denoise, QualityAndCurvatureFilterAblations) {
+  // Reported, not tuned here: what q_j and the curvature stage bring on a box (creases)
+  // and on a torus (curved). Each variant still denoises.
+  for (const char* name : {"box", "torus"}) {
+    auto make = [&] {
+      return std::string(name) == "box" ? make_box(Vec3(1, 0.8, 0.6)) : make_torus(0.5, 0.2);
+    };
+    auto rms_with = [&](const PresetParams& p) {
+      NoisyShape s(make(), 20000, 0.5);
+      const double before = s.rms_distance(s.cloud.positions);
+      run_denoise(s.cloud, p);
+      const double after = s.rms_distance(s.cloud.positions);
+      EXPECT_LT(after, 0.5 * before) << name;
+      return after / s.sd;
+    };
+    PresetParams no_q, no_curv;
+    no_q.filters.use_quality = false;
+    no_curv.filters.filter_curvature = false;
+    const double all = rms_with({}), q_off = rms_with(no_q), c_off = rms_with(no_curv);
+    const std::string n = name;
+    pjtest::report(n + " 0.5 s_d: RMS / s_d, defaults", all);
+    pjtest::report(n + " 0.5 s_d: RMS / s_d, quality off", q_off);
+    pjtest::report(n + " 0.5 s_d: RMS / s_d, curvature filter off", c_off);
+    pjtest::report(n + " 0.5 s_d: RMS change quality off (%)", 100 * (q_off / all - 1));
+    pjtest::report(n + " 0.5 s_d: RMS change curvature filter off (%)", 100 * (c_off / all - 1));
+  }
+}
+
+TEST(Denoise, CancellingReturnsPromptlyAndLeavesTheInputUntouched) {
+  NoisyShape s(make_sphere(1.0), 30000, 0.5);
+  const Cloud original = s.cloud;
+  int calls = 0;
+  BackendOptions options;
+  options.kind = BackendKind::Reference;
+  std::chrono::steady_clock::time_point cancelled_at;
+  options.progress = [&](std::string_view stage, double) {
+    // Let the first pass start its normal rounds, then stop.
+    if (stage == "normals" && ++calls == 3) {
+      cancelled_at = std::chrono::steady_clock::now();
+      return false;
+    }
+    return true;
+  };
+  auto backend = make_reference_backend(options);
+  EXPECT_THROW(denoise(s.cloud, PresetParams{}, *backend, RunOptions{0, options.progress}), Cancelled);
+  const double latency =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - cancelled_at).count();
+  pjtest::report("cancel latency, s", latency);
+  EXPECT_LT(latency, 0.25);
+  ASSERT_EQ(s.cloud.positions, original.positions);
+  EXPECT_TRUE(s.cloud.normals.empty());
+  EXPECT_TRUE(s.cloud.quality.empty());
+}
+
+TEST(Denoise, BadInputThrowsAndLeavesTheCloudUntouched) {
+  Cloud tiny;
+  tiny.positions = {Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, 1, 0)};
+  const Cloud original = tiny;
+  EXPECT_THROW(run_denoise(tiny), InputError);
+  EXPECT_EQ(tiny.positions, original.positions);
+  NoisyShape s(make_sphere(1.0), 2000, 0.5);
+  s.cloud.positions[17].x() = std::nan("");
+  const Points with_nan = s.cloud.positions;
+  try {
+    run_denoise(s.cloud);
+    ADD_FAILURE() << "no error for a NaN coordinate";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("17"), std::string::npos) << e.what();
+  }
+  EXPECT_TRUE(s.cloud.normals.empty());
+  PresetParams bad;
+  bad.passes = 0;
+  EXPECT_THROW(smooth(s.cloud, bad, *make_reference_backend({})), InputError);
+}
