@@ -96,6 +96,36 @@ class CliProcess {
   CliResult wait() {
     int status = 0;
     ::waitpid(pid_, &status, 0);
+    return collect(status);
+  }
+  // Waits at most `seconds`; on timeout kills the child and returns code -1.
+  CliResult wait_for(double seconds) {
+    const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+    int status = 0;
+    while (::waitpid(pid_, &status, WNOHANG) == 0) {
+      if (std::chrono::steady_clock::now() > end) {
+        ::kill(pid_, SIGKILL);
+        ::waitpid(pid_, &status, 0);
+        CliResult r = collect(status);
+        r.code = -1;
+        return r;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    return collect(status);
+  }
+  // Polls stderr until it contains `text`; false after `seconds`.
+  bool wait_for_stderr(const std::string& text, double seconds) {
+    const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+    while (std::chrono::steady_clock::now() < end) {
+      if (stderr_so_far().find(text) != std::string::npos) return true;
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+    return false;
+  }
+
+ private:
+  CliResult collect(int status) {
     CliResult r;
     r.code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
     r.out = read_text(out_path_);
@@ -106,7 +136,6 @@ class CliProcess {
     return r;
   }
 
- private:
   std::filesystem::path out_path_, err_path_;
   pid_t pid_ = -1;
 };
