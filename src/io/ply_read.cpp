@@ -103,8 +103,6 @@ class BinarySource {
     if (pos_ != data_.size())
       error(std::to_string(data_.size() - pos_) + " bytes after the last element declared in the header");
   }
-  // The smallest size of one record of e, to check counts against the data left.
-  std::size_t bytes_left() const { return data_.size() - pos_; }
   [[noreturn]] void error(const std::string& what) const { fail_at_byte(file_, pos_, what); }
 
  private:
@@ -133,8 +131,8 @@ bool is_face_list(const PlyProperty& p) {
 }
 
 template <class Source>
-void read_body(Source& src, const PlyHeader& h, std::size_t data_bytes, const std::string& file,
-               bool want_faces, std::vector<Column>& vertex_cols,
+void read_body(Source& src, const PlyHeader& h, std::size_t data_bytes, bool want_faces,
+               std::vector<Column>& vertex_cols,
                std::vector<std::array<Index, 3>>& faces) {
   std::size_t vertex_count = 0;
   for (const auto& e : h.elements)
@@ -151,7 +149,7 @@ void read_body(Source& src, const PlyHeader& h, std::size_t data_bytes, const st
         if (!p.is_list) vertex_cols.push_back({p.name, p.type, {}});
       for (auto& c : vertex_cols) c.values.reserve(cap);
     }
-    if (is_face) faces.reserve(std::min(e.count, data_bytes) );
+    if (is_face) faces.reserve(cap);
     for (std::size_t i = 0; i < e.count; ++i) {
       src.begin_record(e, i);
       std::size_t col = 0;
@@ -184,7 +182,6 @@ void read_body(Source& src, const PlyHeader& h, std::size_t data_bytes, const st
     }
   }
   src.finish();
-  (void)file;
 }
 
 }  // namespace
@@ -206,7 +203,7 @@ PlyContents read_ply(std::string_view data, const std::string& file, bool want_f
       fail(file, "the header declares " + std::to_string(vertex->count) + " vertices but only " +
                      std::to_string(data_bytes) + " bytes of data follow (counts disagree with the header)");
     AsciiSource src(data.substr(h.data_offset), h.header_lines + 1, file);
-    read_body(src, h, data_bytes, file, want_faces, cols, out.faces);
+    read_body(src, h, data_bytes, want_faces, cols, out.faces);
   } else {
     std::size_t need = 0;
     for (const auto& e : h.elements) {
@@ -219,7 +216,7 @@ PlyContents read_ply(std::string_view data, const std::string& file, bool want_f
       need += e.count * per;
     }
     BinarySource src(data, h.data_offset, h.format == PlyFormat::BinaryBigEndian, file);
-    read_body(src, h, data_bytes, file, want_faces, cols, out.faces);
+    read_body(src, h, data_bytes, want_faces, cols, out.faces);
   }
   out.cloud = cloud_from_columns(std::move(cols), file);
   if (want_faces && out.faces.empty()) {

@@ -31,7 +31,11 @@ const TypeInfo& info(ScalarType t) { return kTypes[static_cast<int>(t)]; }
 
 // Loads n bytes in file order into a native-order buffer.
 void load(const unsigned char* p, std::size_t n, bool big_endian, unsigned char* out) {
-  constexpr bool host_big = false;  // x86/ARM little endian; checked in scalar_type tests
+#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_BIG_ENDIAN__
+  constexpr bool host_big = true;
+#else
+  constexpr bool host_big = false;
+#endif
   if (big_endian == host_big) {
     std::memcpy(out, p, n);
   } else {

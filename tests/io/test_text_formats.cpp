@@ -177,3 +177,20 @@ TEST(Formats, DetectionByContentAndByExtension) {
   write_cloud(iotest::full_cloud(5), dir.file("odd.xyz"), o);
   EXPECT_EQ(read_cloud(dir.file("odd.xyz")).k1.size(), 5u);
 }
+
+TEST(Formats, StreamsReadAndWriteAndNeedAnExplicitFormat) {
+  const Cloud c = iotest::full_cloud(50);
+  std::stringstream io;
+  WriteOptions o;
+  o.format = FileFormat::Pcd;
+  write_cloud(c, io, o);
+  const Cloud r = read_cloud(io, FileFormat::Auto, "stdin");
+  ASSERT_EQ(r.size(), 50u);
+  EXPECT_EQ(r.positions[7].x(), double(float(c.positions[7].x())));
+  std::ostringstream out;
+  EXPECT_NE(iotest::input_error([&] { write_cloud(c, out, WriteOptions{}); }).find("explicit format"),
+            std::string::npos);
+  std::istringstream junk("not a cloud");
+  EXPECT_NE(iotest::input_error([&] { read_cloud(junk, FileFormat::Auto, "stdin"); }).find("stdin: unknown file format"),
+            std::string::npos);
+}
