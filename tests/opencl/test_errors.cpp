@@ -1,0 +1,83 @@
+// Error translation: a failing OpenCL call names the call and the code; a failed build
+// carries the compiler's log; bad device selectors are input errors.
+#include "opencl/device_context.hpp"
+#include "opencl/opencl_backend.hpp"
+
+#include <pointjet/errors.hpp>
+
+#include <gtest/gtest.h>
+
+#include <string>
+
+using namespace pointjet;
+using namespace pointjet::detail;
+
+TEST(OpenCLErrors, FailedBuildShowsTheLog) {
+  const DeviceInfo info = select_device("");
+  auto dev = DeviceContext::get(info);
+  const std::string broken =
+      "__kernel void pj_broken(__global float* x) { x[get_global_id(0)] = undeclared_name; }\n";
+  try {
+    build_program(dev->context(), info.device, {embedded_source("common.cl"), broken}, "-DPJ_K=25");
+    FAIL() << "expected OpenCLError";
+  } catch (const OpenCLError& e) {
+    EXPECT_EQ(e.call, "clBuildProgram");
+    EXPECT_EQ(e.code, CL_BUILD_PROGRAM_FAILURE);
+    EXPECT_NE(e.build_log.find("undeclared_name"), std::string::npos) << e.build_log;
+    EXPECT_NE(std::string(e.what()).find("--- build log ---"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("CL_BUILD_PROGRAM_FAILURE"), std::string::npos);
+  }
+}
+
+TEST(OpenCLErrors, EveryEmbeddedFamilyBuilds) {
+  // The sources that ship: each family with common.cl, for two neighbourhood sizes.
+  auto dev = DeviceContext::get(select_device(""));
+  for (const char* family : {"jets.cl", "filters.cl"})
+    for (int k : {8, 25}) {
+      const std::string options = "-DPJ_K=" + std::to_string(k) + " -cl-denorms-are-zero";
+      EXPECT_NO_THROW(dev->program(family, options)) << family << " k=" << k;
+    }
+  EXPECT_THROW(embedded_source("no_such_file.cl"), OpenCLError);
+}
+
+TEST(OpenCLErrors, CallErrorsNameCallAndCode) {
+  try {
+    cl_check(CL_INVALID_KERNEL_ARGS, "clEnqueueNDRangeKernel", "pj_estimate_jets");
+    FAIL();
+  } catch (const OpenCLError& e) {
+    EXPECT_EQ(e.code, CL_INVALID_KERNEL_ARGS);
+    const std::string w = e.what();
+    EXPECT_NE(w.find("clEnqueueNDRangeKernel"), std::string::npos) << w;
+    EXPECT_NE(w.find("-52"), std::string::npos) << w;
+    EXPECT_NE(w.find("CL_INVALID_KERNEL_ARGS"), std::string::npos) << w;
+    EXPECT_NE(w.find("pj_estimate_jets"), std::string::npos) << w;
+  }
+  EXPECT_STREQ(cl_error_name(-1001), "CL_PLATFORM_NOT_FOUND_KHR");
+}
+
+TEST(OpenCLErrors, DeviceSelectors) {
+  EXPECT_NO_THROW(select_device("0:0"));
+  EXPECT_NO_THROW(select_device("cpu"));
+  EXPECT_THROW(select_device("7:3"), InputError);
+  EXPECT_THROW(select_device("fast please"), InputError);
+  // The environment variable applies when the option is empty, and only then.
+  setenv("POINTJET_OPENCL_DEVICE", "9:9", 1);
+  EXPECT_THROW(select_device(""), InputError);
+  EXPECT_NO_THROW(select_device("0:0"));
+  unsetenv("POINTJET_OPENCL_DEVICE");
+  EXPECT_NO_THROW(select_device(""));
+}
+
+TEST(OpenCLErrors, StagesOutOfOrderAreInputErrors) {
+  OpenCLBackend b{BackendOptions{}};
+  EXPECT_THROW(b.estimate_jets({}, 1.0, 0.0), InputError);
+  Points p;
+  EXPECT_THROW(b.read_points(p), InputError);
+  EXPECT_NE(b.name().find("opencl"), std::string::npos);
+}
+
+TEST(OpenCLErrors, BackendNamesRoundTrip) {
+  for (BackendKind k : {BackendKind::Auto, BackendKind::OpenCL, BackendKind::Reference})
+    EXPECT_EQ(backend_from_string(to_string(k)), k);
+  EXPECT_THROW(backend_from_string("gpu-please"), InputError);
+}
