@@ -34,6 +34,8 @@ constexpr double kSigmaFloor = 1e-3;
 // directions (2 halves each), and IRLS rounds that polish the chosen plane.
 constexpr int kSplitDirections = 4;
 constexpr int kPlaneIterations = 3;
+// ... and the share of the neighbourhood's weight the chosen plane must support.
+constexpr double kMinPlaneSupport = 0.5;
 // R4: q = exp(-max(0, E - 1) / tau), E the residual energy in units of the noise (see
 // quality()). tau from a sweep on the noisy cube (k = 25, 0.5 s_d): crease/face mean
 // quality 0.29 / 0.39 / 0.51 for tau = 0.1 / 0.25 / 0.5; 0.25 keeps faces near 0.77.
@@ -209,6 +211,17 @@ class NeighborhoodFitter {
       best_point = polished.centroid;
     }
     set_plane_rho(best_point, best.col(2), s);
+    // A plane that most of the neighbourhood does not support is no model of it (a surface
+    // curved well beyond the noise, clean data): then no side is selected.
+    double support = 0, total = 0;
+    for (int m = 0; m < k_; ++m) {
+      support += w_[m] * plane_rho_[m];
+      total += w_[m];
+    }
+    if (support < kMinPlaneSupport * total) {
+      std::fill(plane_rho_.begin(), plane_rho_.end(), 1.0);
+      return pca.frame;
+    }
     if (best.col(2).dot(pca.frame.col(2)) < 0) {  // keep the frame right-handed
       best.col(2) = -best.col(2);
       best.col(1) = -best.col(1);
