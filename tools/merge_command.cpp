@@ -43,7 +43,8 @@ void register_merge_command(CLI::App& app, CommandRegistry& registry, GlobalOpti
   CLI::App* sub = app.add_subcommand(
       "merge",
       "Merge the range scans of a Stanford .conf file (bmesh FILE tx ty tz qx qy qz qw) into "
-      "one cloud: each scan's pose p' = R p + t applied");
+      "one cloud, each scan posed as p' = R(q)^T p + t (the convention that puts the bunny "
+      "scans on bun_zipper.ply)");
   sub->add_option("conf", o->conf, "The .conf file; scan paths are relative to its folder")
       ->required();
   sub->add_option("-o,--output", o->output, "Output point cloud")->required();
