@@ -33,19 +33,35 @@ struct JetSet {
   std::vector<Jet> jets;
   std::size_t degenerate = 0;  // how many used a fallback
   double sd = 0;               // sampling distance used
-  double sigma_n = 0;          // noise level used for robust weights (0 = none)
+  double sigma_n = 0;          // noise level used for robust weights (0 = none), after the
+                               // floor of 1e-3 sd (see estimate_jets)
 };
 
-// R2 noise sample: per point, |c_i| of a non-robust jet, divided by the standard
-// deviation factor of its own residual (leverage correction). sigma_n = 1.4826 x median.
+// R2 noise sample: per point, |c_i| of a non-robust jet (Gaussian weights, the same
+// frame_iterations), divided by the standard deviation factor of its own residual
+// (leverage correction, exact for the weighted quadric fit). A negative entry (-1) marks
+// a degenerate neighbourhood that has no sample. params.profile is not used.
 std::vector<double> jet_noise_samples(const Points& points, const NeighborTable& table,
                                       const JetParams& params, const RunOptions& run = {});
+// sigma_n = 1.4826 x the median of the non-negative samples (0 when there are none).
+// Measured on a sphere with known noise (k = 25): +0.4% / -1.0% / -13% at 0.2 / 0.5 /
+// 1.0 s_d: at high noise the k-NN prefers neighbours whose noise resembles the point's.
 double noise_level(std::vector<double> samples);
 
-// SPEC 1 for every point. `sd` is the sampling distance (paper quality); `sigma_n` the
-// noise level for the robust weights (profile robust; pass 0 to disable them).
+// SPEC 1 for every point. `sd` is the sampling distance (paper quality; robust: the floor
+// below); `sigma_n` the noise level for the robust weights and quality.
+// Profile robust (src/reference/jets.cpp documents each step):
+//  - R3: the start plane is the best supported of the PCA plane and the PCA planes of
+//    half-neighbourhoods (side selection at creases), polished by IRLS; its Welsch weights
+//    and those of each quadric fit's residuals, exp(-(r / (robust_c sigma_n))^2), multiply
+//    the Gaussian weights of every later fit.
+//  - R4: q = exp(-max(0, E - 1) / 0.25), E the Gaussian-weighted residual energy of the
+//    final fit in units of the energy that noise sigma_n alone would leave.
+//  - sigma_n below 1e-3 sd is raised to that (clean data); sigma_n = 0 turns the robust
+//    weights off (the quality still uses the floor).
 // Never produces NaN/Inf; degenerate neighbourhoods fall back and get q = 0.
-// Complexity O(N k frame_iterations). Deterministic for any thread count.
+// Complexity O(N k frame_iterations). Deterministic for any thread count. Throws
+// InputError when the table does not match the points or a parameter is out of range.
 JetSet estimate_jets(const Points& points, const NeighborTable& table, const JetParams& params,
                      double sd, double sigma_n, const RunOptions& run = {});
 
