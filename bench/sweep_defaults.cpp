@@ -11,6 +11,8 @@
 // Parameter keys: profile k sigma_f theta pos curv rounds crease quality curvfilter adaptive
 // frame robust_c passes. Cases: analytic shapes of shapes.hpp with exact distances; noise is
 // Gaussian of sigma = noise x s_d, s_d by SPEC 0 on the clean samples.
+#include <pointjet/eval.hpp>
+#include <pointjet/io.hpp>
 #include <pointjet/neighbors.hpp>
 #include <pointjet/pipeline.hpp>
 #include <pointjet/shapes.hpp>
@@ -59,13 +61,21 @@ std::string str(const Args& a, const std::string& key, const std::string& fallba
   return it == a.end() ? fallback : it->second;
 }
 
-std::unique_ptr<Shape> shape_by_name(const std::string& name) {
-  if (name == "box") return make_box(Vec3(1.0, 0.8, 0.6));
-  if (name == "rounded-box") return make_rounded_box(Vec3(1.0, 0.8, 0.6), 0.12);
-  if (name == "sphere") return make_sphere(0.5);
-  if (name == "torus") return make_torus(0.5, 0.2);
-  if (name == "cylinder") return make_cylinder(0.3, 1.0);
-  return make_shape(name);
+// Analytic shapes by name, or "fandisk" / "armadillo" from ../shared/data/meshes as
+// mesh surfaces (cached: their BVH is built once).
+const Shape& shape_by_name(const std::string& name) {
+  static std::map<std::string, std::unique_ptr<Shape>> cache;
+  auto& slot = cache[name];
+  if (slot) return *slot;
+  if (name == "box") slot = make_box(Vec3(1.0, 0.8, 0.6));
+  else if (name == "rounded-box") slot = make_rounded_box(Vec3(1.0, 0.8, 0.6), 0.12);
+  else if (name == "sphere") slot = make_sphere(0.5);
+  else if (name == "torus") slot = make_torus(0.5, 0.2);
+  else if (name == "cylinder") slot = make_cylinder(0.3, 1.0);
+  else if (name == "fandisk" || name == "armadillo")
+    slot = make_mesh_surface(read_mesh(std::string(PJ_SHARED_DATA_DIR) + "/meshes/" + name + ".off"));
+  else slot = make_shape(name);
+  return *slot;
 }
 
 PresetParams params_from(const Args& a) {
@@ -78,8 +88,8 @@ PresetParams params_from(const Args& a) {
   f.sigma_theta_deg = num(a, "theta", f.sigma_theta_deg);
   f.sigma_position = num(a, "pos", f.sigma_position);
   f.sigma_position_normal = num(a, "npos", f.sigma_position_normal);
-  f.anchor_width = num(a, "anchor", f.anchor_width);
   f.sigma_theta_point_deg = num(a, "ptheta", f.sigma_theta_point_deg);
+  f.anchor_width = num(a, "anchor", f.anchor_width);
   f.sigma_curvature = num(a, "curv", f.sigma_curvature);
   f.normal_iterations = int(num(a, "rounds", f.normal_iterations));
   f.crease_angle_deg = num(a, "crease", f.crease_angle_deg);
@@ -97,8 +107,7 @@ struct Measure {
   double rms_in = 0, rms_out = 0;    // in units of s_d (clean)
   double nerr_mean = 0, nerr_p95 = 0;  // degrees, unoriented
   double noise_ratio = 0;            // measured sigma_n / s_d of the first pass
-  double edge_p95[3] = {NAN, NAN, NAN};  // boxes: p95 normal error at 0-0.5, 0.5-1, 1-2 s_d from an edge
-  double edge2_p95 = NAN, edge2_wrong = NAN;  // boxes: within 2 s_d: p95, fraction > 45 deg
+  double crease_p95 = NAN, side_p95 = NAN;  // box: see run_case
   double seconds = 0;
 };
 
@@ -109,22 +118,17 @@ double quantile(std::vector<double> v, double q) {
   return v[i];
 }
 
-double rms_distance(const Shape& s, const Points& pts) {
-  double sum = 0;
-  for (const Vec3& p : pts) sum += s.distance(p) * s.distance(p);
-  return std::sqrt(sum / double(pts.size()));
-}
-
 Measure run_case(const std::string& shape_name, std::size_t n, double noise, std::uint64_t seed,
                  const std::string& preset, const PresetParams& params, bool clean_truth = false) {
-  auto shape = shape_by_name(shape_name);
-  SurfaceSample clean = shape->sample(n, seed);
-  const double sd = sampling_distance(build_neighbors(clean.points, params.neighbors.k));
+  const Shape& shape = shape_by_name(shape_name);
+  const NoisyCase input = make_sampled_case(shape, n, noise, seed);
+  const double sd = input.sd;
   Cloud cloud;
-  cloud.positions = clean.points;
-  add_gaussian_noise(cloud.positions, noise * sd, seed + 1);
+  cloud.positions = input.noisy;
+  EvaluateOptions eo;
+  eo.sd = sd;
   Measure m;
-  m.rms_in = rms_distance(*shape, cloud.positions) / sd;
+  m.rms_in = evaluate(input.noisy, {}, shape, eo).rms_sd;
   auto backend = make_reference_backend({});
   auto t0 = std::chrono::steady_clock::now();
   Report r;
@@ -146,41 +150,45 @@ Measure run_case(const std::string& shape_name, std::size_t n, double noise, std
     PresetParams p = params;
     p.filter_jets = true;
     r = compute_jets(cloud, p, *backend);
-  }
-  else
+  } else
     r = denoise(cloud, params, *backend);
   m.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   m.noise_ratio = r.noise_ratio;
-  m.rms_out = rms_distance(*shape, cloud.positions) / sd;
-  std::vector<double> err(cloud.size());
-  for (std::size_t i = 0; i < cloud.size(); ++i) {
-    // Clean truth: the normal of the sample the point came from (the filters keep the
-    // correspondence); else SPEC 9's normal of the closest surface point.
-    const Vec3 t = clean_truth ? clean.normals[i] : shape->normal_at_closest(cloud.positions[i]);
-    const double c = std::min(1.0, std::abs(t.dot(cloud.normals[i])));
-    err[i] = std::acos(c) * 180.0 / kPi;
+  const Metrics out = evaluate(cloud.positions, cloud.normals, shape, eo);
+  m.rms_out = out.rms_sd;
+  m.nerr_mean = out.normal_mean_deg;
+  m.nerr_p95 = out.normal_p95_deg;
+  // Clean truth: the normal of the sample the point came from (the filters keep the
+  // correspondence); else SPEC 9's normal of the closest surface point.
+  std::vector<double> err = normal_errors_deg(cloud.positions, cloud.normals, shape);
+  if (clean_truth) {
+    for (std::size_t i = 0; i < cloud.size(); ++i)
+      err[i] = std::acos(std::min(1.0, std::abs(input.clean_normals[i].dot(cloud.normals[i])))) * 180 / kPi;
+    double sum = 0;
+    for (double e : err) sum += e;
+    m.nerr_mean = sum / double(err.size());
+    m.nerr_p95 = quantile(err, 0.95);
   }
-  double s = 0;
-  for (double e : err) s += e;
-  m.nerr_mean = s / double(err.size());
-  m.nerr_p95 = quantile(err, 0.95);
   if (shape_name == "box") {
+    // As tests/pipeline/test_denoise.cpp: within 2 s_d of an edge (corners excluded),
+    // the angle to the nearer of the edge's two faces; 1-2 s_d: SPEC 9's error.
     const Vec3 h(0.5, 0.4, 0.3);
-    std::vector<double> band[3], all;
+    std::vector<double> crease, side;
     for (std::size_t i = 0; i < cloud.size(); ++i) {
-      double d[3];
-      const Vec3& p = clean_truth ? clean.points[i] : cloud.positions[i];
-      for (int ax = 0; ax < 3; ++ax) d[ax] = std::abs(h[ax] - std::abs(p[ax]));
-      std::sort(d, d + 3);
-      const double e = d[1] / sd;
-      if (e < 2) all.push_back(err[i]);
-      if (e < 0.5) band[0].push_back(err[i]);
-      else if (e < 1) band[1].push_back(err[i]);
-      else if (e < 2) band[2].push_back(err[i]);
+      const Vec3& p = cloud.positions[i];
+      int ax[3] = {0, 1, 2};
+      std::sort(ax, ax + 3, [&](int u, int v) { return std::abs(h[u] - std::abs(p[u])) < std::abs(h[v] - std::abs(p[v])); });
+      const double e = std::abs(h[ax[1]] - std::abs(p[ax[1]])) / sd;
+      const double c = std::abs(h[ax[2]] - std::abs(p[ax[2]])) / sd;
+      if (e >= 2 || c < 2) continue;
+      if (e >= 1) side.push_back(err[i]);
+      double best = 90;
+      for (int f = 0; f < 2; ++f)
+        best = std::min(best, std::acos(std::min(1.0, std::abs(cloud.normals[i][ax[f]]))) * 180 / kPi);
+      crease.push_back(best);
     }
-    for (int b = 0; b < 3; ++b) m.edge_p95[b] = quantile(band[b], 0.95);
-    m.edge2_p95 = quantile(all, 0.95);
-    m.edge2_wrong = double(std::count_if(all.begin(), all.end(), [](double e) { return e > 45; })) / double(all.size());
+    m.crease_p95 = quantile(crease, 0.95);
+    m.side_p95 = quantile(side, 0.95);
   }
   return m;
 }
@@ -189,9 +197,8 @@ void print_measure(const char* label, const Measure& m) {
   std::printf("%-40s rms_in %.4f rms_out %.4f (x%.3f) nerr mean %.2f p95 %.2f  noise %.3f  %.1fs\n",
               label, m.rms_in, m.rms_out, m.rms_out / m.rms_in, m.nerr_mean, m.nerr_p95,
               m.noise_ratio, m.seconds);
-  if (!std::isnan(m.edge_p95[0]))
-    std::printf("%-40s edge p95 by distance 0-0.5 / 0.5-1 / 1-2 s_d: %.1f %.1f %.1f; < 2 s_d: p95 %.1f, %.1f%% > 45 deg\n", "", m.edge_p95[0],
-                m.edge_p95[1], m.edge_p95[2], m.edge2_p95, 100 * m.edge2_wrong);
+  if (!std::isnan(m.crease_p95))
+    std::printf("%-40s crease p95 %.1f  side (1-2 s_d) p95 %.1f\n", "", m.crease_p95, m.side_p95);
   std::fflush(stdout);
 }
 

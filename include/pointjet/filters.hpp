@@ -34,11 +34,12 @@ struct FilterParams {
   double sigma_position_normal = 0.0;
   // robust: the first normal round anchors its range at the neighbour jet normal whose
   // plane through the point is best supported by the neighbours within this width (in
-  // sigma_n); near creases the point's own jet may belong to the other side. <= 0: own jet.
-  double anchor_width = 2.0;
+  // sigma_n), instead of the point's own jet normal. Off by default: the sweep found it
+  // worse on the box creases (docs/sweep.md). <= 0: own jet.
+  double anchor_width = 0.0;
   // robust: angle range width (degrees) between n_i and jet j's normal in both point
   // filters, so that a jet of the other side of a crease does not pull the point. <= 0: off.
-  double sigma_theta_point_deg = 0.0;
+  double sigma_theta_point_deg = 10.0;
   double sigma_curvature = 1.0;      // robust curvature range width, in median ||dGamma||
   int normal_iterations = 20;        // R7 (robust only: `paper` runs one round)
   bool use_quality = true;           // q_j in W_ij

@@ -479,6 +479,7 @@ Points filter_normals(const Points& points, const NeighborTable& table, const Je
                                                     params.anchor_width * scales.sigma_n)
                                  : jets.jets[i].normal();
     current[i] = normal_from_jets_at(i, points, table, jets.jets, anchor, w, range, &under);
+    if (under) current[i] = jets.jets[i].normal();  // SPEC 3: the input value stays
     underflowed[i] = under;
   });
 

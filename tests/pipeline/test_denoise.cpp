@@ -20,18 +20,46 @@ Report run_denoise(Cloud& cloud, const PresetParams& params = {}) {
   return denoise(cloud, params, *backend);
 }
 
-// p95 normal error (degrees) of points within 2 s_d of a cube edge, after denoise.
-double edge_normal_p95(const PresetParams& params, double* face_p95 = nullptr) {
+// Normal errors near the edges of a unit cube after denoise, in degrees.
+struct EdgeErrors {
+  double crease_p95 = 0;  // within 2 s_d of an edge (not of a corner): angle to the nearer of its two faces
+  double side_p95 = 0;    // 1-2 s_d from an edge: angle to the closest face (SPEC 9)
+  double face_p95 = 0;    // farther than 2 s_d from every edge (SPEC 9)
+};
+
+// Exactly at a crease the surface normal is undefined, and within the noise (0.5 s_d)
+// of it the closest face is a coin toss, so the error there is measured against the
+// nearer of the two faces that meet at the edge: a blended normal (the rounded edge of
+// a filter without influence terms) is ~45 degrees off both, a preserved crease ~0.
+// Farther out, 1-2 s_d, the closest face is well defined and SPEC 9's error is used.
+EdgeErrors edge_errors(const PresetParams& params) {
   NoisyShape s(make_box(Vec3(1, 1, 1)), 30000, 0.5);
   run_denoise(s.cloud, params);
   const std::vector<double> err = s.normal_errors(s.cloud);
-  std::vector<double> edge, face;
+  std::vector<double> crease, side, face;
   for (std::size_t i = 0; i < err.size(); ++i) {
-    const double d = pjtest::distance_to_box_edge(s.cloud.positions[i], Vec3(0.5, 0.5, 0.5));
-    (d < 2 * s.sd ? edge : face).push_back(err[i]);
+    const Vec3& p = s.cloud.positions[i];
+    const double d = pjtest::distance_to_box_edge(p, Vec3(0.5, 0.5, 0.5)) / s.sd;
+    const double corner = (Vec3(0.5, 0.5, 0.5) - p.cwiseAbs()).cwiseAbs().maxCoeff() / s.sd;
+    if (d < 2 && corner < 2) continue;  // near a corner: three faces, left out
+    if (d >= 2) {
+      face.push_back(err[i]);
+      continue;
+    }
+    if (d >= 1) side.push_back(err[i]);
+    // The two faces of the nearest edge: the axes of the two smallest h - |p_a|.
+    int ax[3] = {0, 1, 2};
+    std::sort(ax, ax + 3, [&](int a, int b) { return 0.5 - std::abs(p[a]) < 0.5 - std::abs(p[b]); });
+    double best = 90;
+    for (int f = 0; f < 2; ++f)
+      best = std::min(best, std::acos(std::min(1.0, std::abs(s.cloud.normals[i][ax[f]]))) * 180 / M_PI);
+    crease.push_back(best);
   }
-  if (face_p95) *face_p95 = pjtest::quantile(face, 0.95);
-  return pjtest::quantile(edge, 0.95);
+  EdgeErrors e;
+  e.crease_p95 = pjtest::quantile(crease, 0.95);
+  e.side_p95 = pjtest::quantile(side, 0.95);
+  e.face_p95 = pjtest::quantile(face, 0.95);
+  return e;
 }
 
 }  // namespace
@@ -54,19 +82,24 @@ TEST(Denoise, SphereRmsDropsAtLeast3x) {
 }
 
 TEST(Denoise, CubeEdgeNormalsAtLeast2xBetterThanWithoutInfluenceTerms) {
-  double face_on = 0, face_off = 0;
-  const double on = edge_normal_p95(PresetParams{}, &face_on);
+  const EdgeErrors on = edge_errors(PresetParams{});
   PresetParams off;  // sigma_g -> infinity: every range term is 1
   off.filters.adaptive = false;
   off.filters.sigma_theta_deg = 1e9;
+  off.filters.sigma_theta_point_deg = 1e9;
   off.filters.sigma_position = 1e9;
+  off.filters.sigma_position_normal = 1e9;
   off.filters.sigma_curvature = 1e9;
-  const double without = edge_normal_p95(off, &face_off);
-  pjtest::report("cube 0.5 s_d: edge (< 2 s_d) normal p95, deg", on);
-  pjtest::report("cube 0.5 s_d: edge normal p95 without influence terms, deg", without);
-  pjtest::report("cube 0.5 s_d: face normal p95, deg", face_on);
-  pjtest::report("cube 0.5 s_d: face normal p95 without influence terms, deg", face_off);
-  EXPECT_LE(2.0 * on, without);
+  const EdgeErrors without = edge_errors(off);
+  pjtest::report("cube 0.5 s_d: < 2 s_d from an edge, crease normal p95, deg", on.crease_p95);
+  pjtest::report("cube 0.5 s_d: < 2 s_d from an edge, crease normal p95 without influence, deg", without.crease_p95);
+  pjtest::report("cube 0.5 s_d: 1-2 s_d from an edge, normal p95, deg", on.side_p95);
+  pjtest::report("cube 0.5 s_d: 1-2 s_d from an edge, normal p95 without influence, deg", without.side_p95);
+  pjtest::report("cube 0.5 s_d: faces (> 2 s_d), normal p95, deg", on.face_p95);
+  pjtest::report("cube 0.5 s_d: faces (> 2 s_d), normal p95 without influence, deg", without.face_p95);
+  EXPECT_LE(2.0 * on.crease_p95, without.crease_p95);
+  EXPECT_LE(2.0 * on.side_p95, without.side_p95);
+  EXPECT_LE(on.face_p95, without.face_p95);
 }
 
 TEST(Denoise, QualityAndCurvatureFilterAblations) {
