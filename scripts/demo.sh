@@ -25,17 +25,21 @@ if [ ! -x "$pj" ]; then
 fi
 mkdir -p "$out"
 
-# One figure from `pointjet eval --json` (one key per line).
-json_field() { sed -n "s/^ *\"$1\": *\([^,]*\),*$/\1/p"; }
+# One figure from `pointjet eval --json` (one key per line), rounded; "-" when null.
+field() {
+  local v
+  v=$(sed -n "s/^ *\"$1\": *\([^,]*\),*$/\1/p" <<< "$2")
+  if [ -z "$v" ] || [ "$v" = null ]; then echo "-"; else printf '%.3g' "$v"; fi
+}
 
-# Prints one row of the before/after table from an eval --json output.
+header() {
+  printf '  %-16s %10s %10s %10s %10s %22s\n' "" "rms" "rms/s_d" "mean/s_d" "max/s_d" "normal err mean/p95"
+}
+# One row of the before/after table from an eval --json output.
 row() {
-  local label=$1 json=$2
-  printf '  %-22s rms %-10s (%-7s s_d)  mean %-10s  max %-10s  normals mean/p95 %s / %s deg\n' \
-    "$label" \
-    "$(json_field rms <<< "$json")" "$(json_field rms_sd <<< "$json")" \
-    "$(json_field mean <<< "$json")" "$(json_field max <<< "$json")" \
-    "$(json_field normal_mean_deg <<< "$json")" "$(json_field normal_p95_deg <<< "$json")"
+  printf '  %-16s %10s %10s %10s %10s %14s / %s deg\n' "$1" "$(field rms "$2")" \
+    "$(field rms_sd "$2")" "$(field mean_sd "$2")" "$(field max_sd "$2")" \
+    "$(field normal_mean_deg "$2")" "$(field normal_p95_deg "$2")"
 }
 
 echo "== 1. A noisy box with sharp edges: $points points, noise 0.5 s_d, denoise, eval against the exact box"
@@ -44,7 +48,8 @@ echo "== 1. A noisy box with sharp edges: $points points, noise 0.5 s_d, denoise
 before=$("$pj" eval "$out/box_noisy.ply" box --json)
 after=$("$pj" eval "$out/box_denoised.ply" box --json)
 echo
-echo "box, distance to the exact surface (world units; the box is 1 across):"
+echo "box (1 across), distance to the exact surface:"
+header
 row "noisy input" "$before"
 row "denoised" "$after"
 echo
@@ -58,7 +63,8 @@ if [ -f "$conf" ] && [ -f "$reference" ]; then
   before=$("$pj" eval "$out/bunny_merged.ply" "$reference" --json)
   after=$("$pj" eval "$out/bunny_denoised.ply" "$reference" --json)
   echo
-  echo "bunny, distance to the zipper reconstruction (world units; the model is about 0.25 across):"
+  echo "bunny (about 0.25 across), distance to the zipper reconstruction:"
+  header
   row "merged scans" "$before"
   row "denoised" "$after"
 else

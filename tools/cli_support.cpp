@@ -9,6 +9,8 @@
 #include <filesystem>
 #include <system_error>
 
+#include <unistd.h>
+
 namespace pointjet::cli {
 
 namespace {
@@ -28,16 +30,19 @@ void throw_if_interrupted() {
   if (interrupted()) throw Cancelled();
 }
 
+ProgressLine::ProgressLine(bool quiet) : quiet_(quiet), terminal_(::isatty(STDERR_FILENO) != 0) {}
+
 ProgressCallback ProgressLine::callback() {
   return [this](std::string_view stage, double fraction) {
     if (!quiet_) {
       const int percent = static_cast<int>(fraction * 100.0 + 0.5);
       std::string text = std::string(stage) + " " + std::to_string(percent) + "%";
-      // Throttle: a new stage or 100% always shows, otherwise at most 10 times a second.
+      // Throttle: a new stage or 100% always shows; otherwise at most 10 times a second on
+      // a terminal, and not at all into a file or pipe (a log gets each stage's start and end).
       const auto now = std::chrono::steady_clock::now();
       const bool new_stage = last_text_.compare(0, stage.size() + 1, std::string(stage) + " ") != 0;
-      if (text != last_text_ &&
-          (new_stage || percent == 100 || now - last_time_ > std::chrono::milliseconds(100))) {
+      const bool due = terminal_ && now - last_time_ > std::chrono::milliseconds(100);
+      if (text != last_text_ && (new_stage || percent == 100 || due)) {
         last_time_ = now;
         show(text);
       }

@@ -34,7 +34,7 @@ void throw_if_interrupted();
 // answers cancellation: the returned callback is false once Ctrl-C was pressed.
 class ProgressLine {
  public:
-  explicit ProgressLine(bool quiet) : quiet_(quiet) {}
+  explicit ProgressLine(bool quiet);
   ~ProgressLine() { finish(); }
   ProgressLine(const ProgressLine&) = delete;
   ProgressLine& operator=(const ProgressLine&) = delete;
@@ -48,6 +48,7 @@ class ProgressLine {
  private:
   void show(const std::string& text);
   bool quiet_;
+  bool terminal_;  // stderr is a terminal: update the percentage in place
   bool shown_ = false;
   std::size_t width_ = 0;
   std::string last_text_;
