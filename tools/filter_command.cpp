@@ -69,8 +69,7 @@ void add_common_options(CLI::App* sub, FilterOptions& o) {
       ->group("Jets");
 }
 
-void add_filter_options(CLI::App* sub, FilterParams& f) {
-  const char* group = "Filters";
+void add_filter_options(CLI::App* sub, FilterParams& f, const char* group) {
   sub->add_option("--sigma-f", f.sigma_f,
                   "Spatial width (paper: k sigma_f s_d^2; robust: sigma_f r_i)")
       ->check(CLI::PositiveNumber)->group(group);
@@ -159,12 +158,12 @@ int run_filter(const char* command, Preset preset, FilterOptions& o, const Globa
 // One subcommand; `extra` adds the preset's own options.
 template <class AddExtra>
 void register_one(CLI::App& app, CommandRegistry& registry, GlobalOptions& global,
-                  const char* name, const char* description, Preset preset, bool filters,
-                  AddExtra add_extra) {
+                  const char* name, const char* description, Preset preset,
+                  const char* filter_group, AddExtra add_extra) {
   auto options = std::make_shared<FilterOptions>();
   CLI::App* sub = app.add_subcommand(name, description);
   add_common_options(sub, *options);
-  if (filters) add_filter_options(sub, options->params.filters);
+  add_filter_options(sub, options->params.filters, filter_group);
   add_extra(sub, options->params);
   add_output_options(sub, options->write);
   add_quiet_flag(sub, global);
@@ -178,16 +177,16 @@ void register_one(CLI::App& app, CommandRegistry& registry, GlobalOptions& globa
 void register_filter_commands(CLI::App& app, CommandRegistry& registry, GlobalOptions& global) {
   register_one(app, registry, global, "denoise",
                "Denoise a raw, noisy scan: a drifting pass, then a non-drifting pass (SPEC 5)",
-               &denoise, true, [](CLI::App*, PresetParams&) {});
+               &denoise, "Filters", [](CLI::App*, PresetParams&) {});
   register_one(app, registry, global, "smooth",
                "Smooth less noisy data: non-drifting passes (points move along their normal)",
-               &smooth, true, [](CLI::App* sub, PresetParams& p) {
+               &smooth, "Filters", [](CLI::App* sub, PresetParams& p) {
                  sub->add_option("--passes", p.passes, "Number of non-drifting passes")
                      ->check(CLI::Range(1, 1000));
                });
   register_one(app, registry, global, "enhance",
                "Sharpen rounded edges into creases: passes with shock formation control (SPEC 6)",
-               &enhance, true, [](CLI::App* sub, PresetParams& p) {
+               &enhance, "Filters", [](CLI::App* sub, PresetParams& p) {
                  sub->add_option("--iterations", p.iterations,
                                  "Passes; s0 ramps from 0 to --s0-max")
                      ->check(CLI::Range(1, 1000));
@@ -197,7 +196,7 @@ void register_filter_commands(CLI::App& app, CommandRegistry& registry, GlobalOp
   register_one(app, registry, global, "jets",
                "Estimate per-point normals, principal curvatures and directions, and quality; "
                "positions are kept",
-               &compute_jets, true, [](CLI::App* sub, PresetParams& p) {
+               &compute_jets, "Filters (used with --filter-jets true)", [](CLI::App* sub, PresetParams& p) {
                  sub->add_option("--filter-jets", p.filter_jets,
                                  "Also run the curvature and normal filters (SPEC 5 steps 3-5)")
                      ->default_str(p.filter_jets ? "true" : "false");
