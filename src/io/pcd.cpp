@@ -5,6 +5,7 @@
 #include "io/text_scan.hpp"
 
 #include <cmath>
+#include <unordered_set>
 #include <ostream>
 
 namespace pointjet::io_detail {
@@ -81,7 +82,7 @@ Cloud read_pcd(std::string_view data, const std::string& file) {
     } else if (key == "COUNT") {
       per_field("COUNT");
       for (std::size_t i = 0; i < values.size(); ++i)
-        if (!parse_size(values[i], fields[i].count) || fields[i].count == 0 || fields[i].count > 1000000)
+        if (!parse_size(values[i], fields[i].count) || fields[i].count == 0 || fields[i].count > 65536)
           fail_at_line(file, ln, "bad COUNT " + quote_token(values[i]));
       have_counts = true;
     } else if (key == "WIDTH" || key == "HEIGHT" || key == "POINTS") {
@@ -129,8 +130,15 @@ Cloud read_pcd(std::string_view data, const std::string& file) {
     record += f.size * f.count;
     values_per_point += f.count;
   }
+  // PCL's widest descriptors (SHOT: 361 values) are far below this; a header asking for
+  // more is broken, and would cost a column per value.
+  constexpr std::size_t kMaxValuesPerPoint = 65536;
+  if (values_per_point > kMaxValuesPerPoint)
+    fail_at_line(file, data_line, std::to_string(values_per_point) + " values per point (COUNT) is more than the " +
+                                      std::to_string(kMaxValuesPerPoint) + " supported");
   // Columns: one per kept field component, "name" or "name_i" for arrays.
   std::vector<Column> cols;
+  std::unordered_set<std::string> names;
   std::vector<int> target;  // per value of a record: column index or -1
   for (const auto& f : fields)
     for (std::size_t c = 0; c < f.count; ++c) {
@@ -140,8 +148,7 @@ Cloud read_pcd(std::string_view data, const std::string& file) {
       }
       target.push_back(static_cast<int>(cols.size()));
       std::string name = f.count == 1 ? f.name : f.name + "_" + std::to_string(c);
-      for (const auto& other : cols)
-        if (other.name == name) fail_at_line(file, data_line, "field " + quote_token(name) + " appears twice");
+      if (!names.insert(name).second) fail_at_line(file, data_line, "field " + quote_token(name) + " appears twice");
       cols.push_back({std::move(name), f.scalar, {}});
     }
   const std::size_t rest = data.size() - lines.offset();

@@ -2,6 +2,8 @@
 
 #include "io/text_scan.hpp"
 
+#include <unordered_set>
+
 namespace pointjet::io_detail {
 
 PlyHeader parse_ply_header(std::string_view data, const std::string& file) {
@@ -11,6 +13,7 @@ PlyHeader parse_ply_header(std::string_view data, const std::string& file) {
   if (!lines.next(line) || trim(line) != "ply")
     fail(file, "not a PLY file (the first line is not 'ply')");
   bool have_format = false;
+  std::unordered_set<std::string> element_names, property_names;  // of the current element
   while (true) {
     if (!lines.next(line)) fail_at_line(file, lines.line_number(), "the PLY header has no end_header line");
     const std::size_t ln = lines.line_number();
@@ -41,8 +44,9 @@ PlyHeader parse_ply_header(std::string_view data, const std::string& file) {
         fail_at_line(file, ln, "expected 'element <name> <count>'");
       if (!parse_size(count, e.count)) fail_at_line(file, ln, "bad element count " + quote_token(count));
       e.name = std::string(name);
-      for (const auto& other : h.elements)
-        if (other.name == e.name) fail_at_line(file, ln, "element " + quote_token(name) + " is declared twice");
+      if (!element_names.insert(e.name).second)
+        fail_at_line(file, ln, "element " + quote_token(name) + " is declared twice");
+      property_names.clear();
       h.elements.push_back(std::move(e));
       continue;
     }
@@ -69,10 +73,9 @@ PlyHeader parse_ply_header(std::string_view data, const std::string& file) {
         p.type = *t;
       }
       p.name = std::string(name);
-      auto& props = h.elements.back().properties;
-      for (const auto& other : props)
-        if (other.name == p.name) fail_at_line(file, ln, "property " + quote_token(name) + " is declared twice");
-      props.push_back(std::move(p));
+      if (!property_names.insert(p.name).second)
+        fail_at_line(file, ln, "property " + quote_token(name) + " is declared twice");
+      h.elements.back().properties.push_back(std::move(p));
       continue;
     }
     fail_at_line(file, ln, "unknown PLY header keyword " + quote_token(key));

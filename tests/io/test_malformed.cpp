@@ -125,6 +125,12 @@ std::vector<Case> cases() {
       {"pcd array name clash", FileFormat::Pcd,
        "FIELDS x y z h h_1\nSIZE 4 4 4 4 4\nTYPE F F F F F\nCOUNT 1 1 1 2 1\nWIDTH 1\nPOINTS 1\nDATA ascii\n1 2 3 4 5 6\n",
        {"'h_1' appears twice"}},
+      {"pcd huge count", FileFormat::Pcd,  // found by fuzz_pcd (a timeout)
+       "FIELDS x y z h\nSIZE 4 4 4 4\nTYPE F F F F\nCOUNT 1 1 1 41711\nWIDTH 1\nPOINTS 1\nDATA binary\n",
+       {"truncated", "166856 bytes"}},
+      {"pcd too many values", FileFormat::Pcd,
+       "FIELDS x y z h g\nSIZE 4 4 4 4 4\nTYPE F F F F F\nCOUNT 1 1 1 40000 40000\nWIDTH 1\nPOINTS 1\nDATA binary\n",
+       {"80003 values per point"}},
       {"pcd no fields", FileFormat::Pcd, "VERSION 0.7\nDATA ascii\n", {"lacks FIELDS"}},
   };
 }
