@@ -143,7 +143,12 @@ int run_filter(const char* command, Preset preset, FilterOptions& o, const Globa
   throw_if_interrupted();
 
   o.backend_options.progress = progress.callback();
-  const Report report = preset(cloud, o.params, o.backend_options);
+  Report report;
+  try {
+    report = preset(cloud, o.params, o.backend_options);
+  } catch (const InputError& e) {
+    throw InputError(o.input + ": " + e.what());  // the library does not know the file's name
+  }
   throw_if_interrupted();  // a Ctrl-C during the last stage: still write nothing
 
   progress.step("writing " + o.output);

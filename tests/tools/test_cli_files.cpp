@@ -48,6 +48,14 @@ TEST(CliFiles, MalformedInputExitsWith1AndNamesTheFile) {
     }
   }
   EXPECT_FALSE(std::filesystem::exists(dir / "out.ply"));
+
+  // Well-formed but unusable: fewer points than k. The message still names the file.
+  const std::string few = dir / "few.xyz";
+  { std::ofstream(few) << "0 0 0\n1 0 0\n0 1 0\n"; }
+  const auto r = run_cli({"denoise", few, "-o", dir / "out.ply", "--backend", "cpu"}, dir);
+  EXPECT_EQ(r.code, 1) << r.err;
+  EXPECT_NE(r.err.find("few.xyz"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(dir / "out.ply"));
 }
 
 TEST(CliFiles, RefusesToOverwriteTheInput) {
@@ -137,6 +145,13 @@ TEST(CliFiles, InfoListsPropertiesItCarries) {
   EXPECT_EQ(number_after(r.out, "points"), 3) << r.out;
   EXPECT_NE(r.out.find("nx ny nz"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("intensity (uchar)"), std::string::npos) << r.out;
+
+  const std::string mesh = dir / "tetra.off";
+  { std::ofstream(mesh) << "OFF\n4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 1 2\n3 0 1 3\n3 0 2 3\n3 1 2 3\n"; }
+  const auto m = run_cli({"info", mesh, "--quiet"}, dir);
+  ASSERT_EQ(m.code, 0) << m.err;
+  EXPECT_EQ(number_after(m.out, "points"), 4) << m.out;
+  EXPECT_EQ(number_after(m.out, "faces"), 4) << m.out;
 }
 
 }  // namespace
