@@ -78,6 +78,19 @@ TEST(CliFilter, DenoiseReducesTheErrorAndReportsTheTrueScales) {
   pjtest::report("cli denoise sphere: median |mean curvature| (true 1)", pjtest::median(curvature));
 }
 
+TEST(CliFilter, DefaultBackendDenoises) {
+  // What a user runs: no backend option (auto: OpenCL when there is a device).
+  TempDir dir;
+  sample(dir, "sphere", "noisy.ply", "10000", "0.5");
+  const auto r = run_cli({"denoise", dir / "noisy.ply", "-o", dir / "denoised.ply", "-q"}, dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("backend"), std::string::npos) << r.out;
+  const double before = json_number(eval_json(dir, "noisy.ply", "sphere"), "rms_sd");
+  const double after = json_number(eval_json(dir, "denoised.ply", "sphere"), "rms_sd");
+  EXPECT_LT(after, before / 2) << r.out;
+  pjtest::report("cli denoise, default backend, sphere 0.5 s_d: rms after (s_d)", after);
+}
+
 TEST(CliFilter, JetsKeepPositionsAndReadTheSphere) {
   TempDir dir;
   sample(dir, "sphere", "clean.ply", "20000", "0");
