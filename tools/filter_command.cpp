@@ -99,32 +99,32 @@ void add_filter_options(CLI::App* sub, FilterParams& f, const char* group) {
       ->default_str(f.filter_curvature ? "true" : "false")->group(group);
 }
 
-std::string stage_times(const Report& report, double read_s, double write_s) {
+// Read, each stage of the preset (summed over passes), write; total is the wall time.
+std::string stage_times(const Report& report, double read_s, double write_s, double total_s) {
   std::string s = format("read %.3g s", read_s);
-  double total = read_s + write_s;
   for (const StageTime& t : report.timings) {
     if (t.seconds <= 0) continue;  // a stage this preset did not run
     s += format(", %s %.3g s", t.stage.c_str(), t.seconds);
-    total += t.seconds;
   }
-  s += format(", write %.3g s; total %.3g s", write_s, total);
+  s += format(", write %.3g s; total %.3g s", write_s, total_s);
   return s;
 }
 
 void print_summary(const char* command, const FilterOptions& o, const Cloud& cloud,
-                   const Report& r, double read_s, double write_s) {
+                   const Report& r, double read_s, double write_s, double total_s) {
   std::printf("%s: %zu points -> %s\n", command, cloud.size(), o.output.c_str());
   std::printf("  backend        %s\n", r.backend.c_str());
   std::printf("  profile        %s, k = %d, passes %d\n", o.profile.c_str(), o.params.neighbors.k,
               r.passes);
-  std::printf("  s_d            %.6g (sampling distance, first pass)\n", r.sd);
+  std::printf("  s_d            %.6g (sampling distance of the input%s)\n", r.sd,
+              o.params.jets.profile == Profile::Robust ? ", in the tangent plane (R1)" : "");
   if (r.sd > 0 && r.sigma_n > 0)
     std::printf("  sigma_n / s_d  %.3g (noise level of the input)\n", r.sigma_n / r.sd);
   std::printf("  degenerate     %zu neighbourhoods (fell back to a plane, q = 0)\n", r.degenerate);
   std::printf("  underflowed    %zu points (weights underflowed: kept their input)\n",
               r.underflowed);
   std::printf("  missed rays    %zu (non-drifting rays that missed a jet)\n", r.missed_rays);
-  std::printf("  time           %s\n", stage_times(r, read_s, write_s).c_str());
+  std::printf("  time           %s\n", stage_times(r, read_s, write_s, total_s).c_str());
 }
 
 int run_filter(const char* command, Preset preset, FilterOptions& o, const GlobalOptions& global) {
@@ -137,7 +137,8 @@ int run_filter(const char* command, Preset preset, FilterOptions& o, const Globa
 
   ProgressLine progress(global.quiet);
   progress.step("reading " + o.input);
-  auto t0 = std::chrono::steady_clock::now();
+  const auto start = std::chrono::steady_clock::now();
+  auto t0 = start;
   Cloud cloud = load_cloud(o.input);
   const double read_s = seconds_since(t0);
   throw_if_interrupted();
@@ -156,7 +157,7 @@ int run_filter(const char* command, Preset preset, FilterOptions& o, const Globa
   save_cloud(cloud, o.output, o.write, {o.input});
   const double write_s = seconds_since(t0);
   progress.finish();
-  print_summary(command, o, cloud, report, read_s, write_s);
+  print_summary(command, o, cloud, report, read_s, write_s, seconds_since(start));
   return kExitOk;
 }
 
