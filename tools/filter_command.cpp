@@ -79,6 +79,25 @@ void add_filter_options(CLI::App* sub, FilterParams& f, const char* group) {
   sub->add_option("--sigma-position", f.sigma_position,
                   "Position range width in sigma_n (robust)")
       ->check(CLI::PositiveNumber)->group(group);
+  sub->add_option("--sigma-position-normal", f.sigma_position_normal,
+                  "Position range width of the noisy normal filter, in sigma_n (robust; "
+                  "<= 0: angle only)")
+      ->group(group);
+  sub->add_option("--sigma-theta-point", f.sigma_theta_point_deg,
+                  "Angle range width of the point filters, degrees (robust; <= 0: off)")
+      ->group(group);
+  sub->add_option("--anchor-width", f.anchor_width,
+                  "First normal round: anchor at the best-supported neighbour jet within "
+                  "this width, in sigma_n (robust; <= 0: the point's own jet)")
+      ->group(group);
+  sub->add_option("--crease-angle", f.crease_angle_deg,
+                  "Further normal rounds only where neighbour normals spread beyond this "
+                  "angle, degrees (R9; <= 0: every point runs every round)")
+      ->group(group);
+  sub->add_option("--adaptive", f.adaptive,
+                  "Derive the noise-dependent widths from the measured sigma_n / s_d (R9); "
+                  "false: use the widths as given")
+      ->default_str(f.adaptive ? "true" : "false")->group(group);
   sub->add_option("--sigma-curvature", f.sigma_curvature,
                   "Curvature range width in median ||dGamma|| (robust)")
       ->check(CLI::PositiveNumber)->group(group);

@@ -64,6 +64,11 @@ TEST(CliUsage, FilterHelpShowsTheLibraryDefaults) {
       {"--sigma-theta", shown(d.filters.sigma_theta_deg)},
       {"--sigma-position", shown(d.filters.sigma_position)},
       {"--sigma-curvature", shown(d.filters.sigma_curvature)},
+      {"--sigma-position-normal", shown(d.filters.sigma_position_normal)},
+      {"--sigma-theta-point", shown(d.filters.sigma_theta_point_deg)},
+      {"--anchor-width", shown(d.filters.anchor_width)},
+      {"--crease-angle", shown(d.filters.crease_angle_deg)},
+      {"--adaptive", d.filters.adaptive ? "true" : "false"},
       {"--normal-iterations", shown(d.filters.normal_iterations)},
       {"--sigma-g-curvature", shown(d.filters.sigma_g_curvature)},
       {"--sigma-g-normal", shown(d.filters.sigma_g_normal)},
@@ -91,6 +96,14 @@ TEST(CliUsage, FilterHelpShowsTheLibraryDefaults) {
   EXPECT_TRUE(shows_default(help_line(enhance.out, "--iterations"), shown(d.iterations)))
       << enhance.out;
   EXPECT_TRUE(shows_default(help_line(enhance.out, "--s0-max"), shown(d.s0_max))) << enhance.out;
+}
+
+TEST(CliUsage, OptionsCoverEveryPresetParameter) {
+  // The filter commands bind one option per field of PresetParams. When a field is added
+  // there, this size changes: add its option in tools/filter_command.cpp (and to the
+  // defaults test above), then update the size here.
+  EXPECT_EQ(sizeof(pointjet::PresetParams), 152u)
+      << "PresetParams changed: does every field have its option in tools/filter_command.cpp?";
 }
 
 TEST(CliUsage, EveryCommandHasHelp) {
