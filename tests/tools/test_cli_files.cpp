@@ -3,6 +3,8 @@
 #include "cli_runner.hpp"
 #include "support/test_support.hpp"
 
+#include <pointjet/io.hpp>
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -95,6 +97,39 @@ TEST(CliFiles, FailedRunLeavesNoOutput) {
   auto files = dir.files();
   std::sort(files.begin(), files.end());
   EXPECT_EQ(files, (std::vector<std::string>{"bad.xyz", "cloud.xyz", "existing.ply"}));
+}
+
+TEST(CliFiles, OutputFormatFollowsTheExtensionAndOptions) {
+  TempDir dir;
+  const std::string in = dir / "grid.xyz";
+  write_grid(in, 30, 0.1);
+  const auto input = pointjet::read_cloud(in);
+  struct Case {
+    std::string name;
+    std::vector<std::string> options;
+    std::string header;  // text the file must contain
+    double tolerance;    // on positions read back
+  };
+  const std::vector<Case> cases = {
+      {"out.ply", {}, "format binary_little_endian", 0},
+      {"ascii.ply", {"--ascii"}, "format ascii", 0},
+      {"float.ply", {"--precision", "float"}, "property float x", 1e-6},
+      {"dirs.ply", {"--directions"}, "property double d1x", 0},
+      {"out.pcd", {}, "DATA binary", 1e-6},
+      {"out.xyz", {}, "", 1e-12},
+  };
+  for (const Case& c : cases) {
+    std::vector<std::string> args = {"jets", in, "-o", dir / c.name, "--backend", "cpu", "-q"};
+    args.insert(args.end(), c.options.begin(), c.options.end());
+    const auto r = run_cli(args, dir);
+    ASSERT_EQ(r.code, 0) << c.name << ": " << r.err;
+    EXPECT_NE(read_text(dir / c.name).find(c.header), std::string::npos) << c.name;
+    const auto out = pointjet::read_cloud(dir / c.name);
+    ASSERT_EQ(out.size(), input.size()) << c.name;
+    ASSERT_TRUE(out.has_normals()) << c.name;
+    for (std::size_t i = 0; i < out.size(); ++i)
+      ASSERT_LE((out.positions[i] - input.positions[i]).norm(), c.tolerance) << c.name << " " << i;
+  }
 }
 
 TEST(CliFiles, InfoReportsCountsBoundingBoxAndSpacing) {
