@@ -116,10 +116,14 @@ Method pointjet_method(const std::string& name, Profile profile, BackendKind kin
 
 std::vector<Method> all_methods() {
   std::vector<Method> m;
+  // The input, with the true normals of the clean samples: its normal error is the floor
+  // that SPEC 9's closest-face normal sets at this noise (the noisy point's closest face
+  // is often a neighbour of its own, a few degrees off on tessellated curved parts).
   m.push_back({"input", [](const Case& c) {
                  PeerResult r;
                  r.points = c.input.noisy;
-                 r.note = "the noisy input";
+                 r.normals = c.input.clean_normals;
+                 r.note = "the noisy input; normals: the clean samples' true normals";
                  return r;
                }});
   for (int k : {25, 50})
@@ -172,7 +176,8 @@ int main(int argc, char** argv) try {
   // Best RMS of the peers and of pointjet's robust reference path, per case.
   std::vector<std::string> case_order;
   std::map<std::string, std::pair<std::string, double>> best_peer;
-  std::map<std::string, double> pointjet_rms;
+  std::map<std::string, std::map<std::string, double>> pointjet_rms;  // case -> method -> RMS
+  std::vector<std::string> pointjet_methods;
 
   auto run_case = [&](const Case& c) {
     case_order.push_back(c.name);
@@ -198,7 +203,11 @@ int main(int argc, char** argv) try {
       std::fflush(stdout);
       if (is_peer(m.name) && (!best_peer.count(c.name) || mt.rms_sd < best_peer[c.name].second))
         best_peer[c.name] = {m.name, mt.rms_sd};
-      if (m.name == "pointjet-robust-cpu") pointjet_rms[c.name] = mt.rms_sd;
+      if (m.name.rfind("pointjet", 0) == 0) {
+        pointjet_rms[c.name][m.name] = mt.rms_sd;
+        if (std::find(pointjet_methods.begin(), pointjet_methods.end(), m.name) == pointjet_methods.end())
+          pointjet_methods.push_back(m.name);
+      }
     }
   };
 
@@ -217,15 +226,22 @@ int main(int argc, char** argv) try {
       run_case({"armadillo 1M 0.5 s_d", make_sampled_case(*surface, 1000000, 0.5, 7), surface.get()});
   }
 
+  // RMS of each pointjet row over the best peer's (SPEC 12: below 1 on every case, aim 0.7).
   if (!best_peer.empty()) {
-    std::printf("\n| case | best peer | its RMS (s_d) | pointjet robust cpu RMS (s_d) | ratio |\n|---|---|---:|---:|---:|\n");
+    std::printf("\n| case | best peer | its RMS (s_d) |");
+    for (const auto& m : pointjet_methods) std::printf(" %s / best |", m.c_str());
+    std::printf("\n|---|---|---:|");
+    for (std::size_t i = 0; i < pointjet_methods.size(); ++i) std::printf("---:|");
+    std::printf("\n");
     for (const auto& c : case_order) {
       if (!best_peer.count(c)) continue;
       const auto& [name, rms] = best_peer[c];
-      if (pointjet_rms.count(c))
-        std::printf("| %s | %s | %.4f | %.4f | %.3f |\n", c.c_str(), name.c_str(), rms, pointjet_rms[c], pointjet_rms[c] / rms);
-      else
-        std::printf("| %s | %s | %.4f | | |\n", c.c_str(), name.c_str(), rms);
+      std::printf("| %s | %s | %.4f |", c.c_str(), name.c_str(), rms);
+      for (const auto& m : pointjet_methods) {
+        if (pointjet_rms[c].count(m)) std::printf(" %.3f |", pointjet_rms[c][m] / rms);
+        else std::printf(" |");
+      }
+      std::printf("\n");
     }
   }
   return 0;
