@@ -7,7 +7,7 @@
 #      the zipper reconstruction bun_zipper.ply.
 #
 # Usage: scripts/demo.sh [BUNNY_DIR]
-# Environment: POINTJET (the CLI; default build/tools/pointjet), DEMO_OUT (output folder;
+# Environment: POINTJET (the CLI; default build/tools/pointjet, built first when missing), DEMO_OUT (output folder;
 # default build/demo), DEMO_POINTS (box sample size; default 50000), and any pointjet
 # option for denoise in DEMO_DENOISE_ARGS (e.g. "--backend cpu").
 set -euo pipefail
@@ -20,8 +20,13 @@ read -r -a denoise_args <<< "${DEMO_DENOISE_ARGS:-}"
 bunny=${1:-$root/../shared/data/stanford-bunny}
 
 if [ ! -x "$pj" ]; then
-  echo "demo: no pointjet CLI at $pj (build first, or set POINTJET)" >&2
-  exit 1
+  if [ -n "${POINTJET:-}" ]; then
+    echo "demo: no pointjet CLI at $pj" >&2
+    exit 1
+  fi
+  echo "== building the pointjet CLI in $root/build"
+  cmake -S "$root" -B "$root/build" -DCMAKE_BUILD_TYPE=Release >/dev/null
+  cmake --build "$root/build" --target pointjet_cli -j "$(nproc)"
 fi
 mkdir -p "$out"
 
