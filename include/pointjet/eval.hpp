@@ -5,6 +5,7 @@
 #include <pointjet/types.hpp>
 
 #include <Eigen/Geometry>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <memory>
@@ -58,6 +59,17 @@ class MeshDistance {
 // A mesh seen as a Shape (name "mesh"): uniform sampling, exact distance, and the
 // normal of the closest face.
 std::unique_ptr<Shape> make_mesh_surface(Mesh mesh);
+
+// --- sharp features of a reference mesh ------------------------------------------------
+
+// Crease edges: edges whose two faces' normals differ by more than `angle_deg`, plus
+// boundary and non-manifold edges (one face, or more than two). Each edge once.
+std::vector<std::array<Index, 2>> crease_edges(const Mesh& mesh, double angle_deg = 30.0);
+
+// Distance from each point to the nearest crease edge of the mesh (INFINITY for all when
+// it has none): to split results into "near a crease" and "on a face" (SPEC 12).
+std::vector<double> crease_distances(const Points& points, const Mesh& mesh, double angle_deg = 30.0,
+                                     int threads = 0);
 
 // --- the SPEC 9 input protocols ---------------------------------------------------------
 

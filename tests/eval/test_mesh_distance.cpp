@@ -215,3 +215,45 @@ TEST(MeshDistance, FandiskSamplesAreOnIt) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(Creases, CubeHasTwelveSharpEdgesAndFlatDiagonals) {
+  const Mesh cube = cube_mesh();
+  const auto edges = crease_edges(cube);
+  EXPECT_EQ(edges.size(), 12u);  // the 6 face diagonals are flat
+  for (const auto& e : edges)
+    EXPECT_NEAR((cube.vertices[std::size_t(e[0])] - cube.vertices[std::size_t(e[1])]).norm(), 1.0, 1e-15);
+  const auto d = crease_distances({Vec3(0.5, 0.5, 1.2), Vec3(0.5, 0.5, 0.5), Vec3(1.0, 0.3, 1.0)}, cube);
+  EXPECT_NEAR(d[0], std::sqrt(0.25 + 0.04), 1e-15);
+  EXPECT_NEAR(d[1], std::sqrt(0.5), 1e-15);
+  EXPECT_EQ(d[2], 0.0);
+  // A smooth closed torus has none at 30 degrees; at 1 degree every grid edge is one,
+  // but not the quads' diagonals (the grid's quads are planar trapezoids).
+  const Mesh torus = torus_mesh(40, 20);
+  EXPECT_TRUE(crease_edges(torus).empty());
+  EXPECT_TRUE(std::isinf(crease_distances({Vec3::Zero()}, torus)[0]));
+  EXPECT_EQ(crease_edges(torus, 1.0).size(), torus.faces.size());
+  // An open square: its 4 boundary edges.
+  Mesh square;
+  square.vertices = {Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(1, 1, 0), Vec3(0, 1, 0)};
+  square.faces = {{0, 1, 2}, {0, 2, 3}};
+  EXPECT_EQ(crease_edges(square).size(), 4u);
+}
+
+TEST(Creases, FandiskHasItsFeatureLines) {
+  const std::string dir = pjtest::shared_data_dir();
+  if (dir.empty()) GTEST_SKIP() << "../shared/data is absent";
+  const Mesh mesh = read_mesh(dir + "/meshes/fandisk.off");
+  const auto edges = crease_edges(mesh);
+  double length = 0;
+  for (const auto& e : edges) length += (mesh.vertices[std::size_t(e[0])] - mesh.vertices[std::size_t(e[1])]).norm();
+  const double diag = MeshDistance(mesh).bounding_box().diagonal().norm();
+  pjtest::report("fandisk crease edges (30 deg)", double(edges.size()));
+  pjtest::report("fandisk crease length / diagonal", length / diag);
+  EXPECT_GT(edges.size(), 100u);
+  EXPECT_LT(edges.size(), mesh.faces.size() / 4);
+  EXPECT_GT(length, 3 * diag);
+}
+
+}  // namespace
