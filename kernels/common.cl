@@ -3,7 +3,8 @@
 //
 // A jet lives on the device as
 //   origin : float4 (xyz = o, w = offset c of SPEC 1.6)
-//   normal : float4 (xyz = e_z, w = quality)
+//   normal : float4 (xyz = e_z, w = ln quality: robust qualities go far below float's
+//            range, and every weight needs only e - ln q_j; -inf for q = 0)
 //   gamma  : float8 (Gamma of SPEC 2, symmetric: g00 g01 g02 g11 g12 g22, 0, 0)
 // Gamma carries k1, k2, e_x and e_y: every filter works on it directly, since
 // h_j(x, y) = t^T Gamma t and grad h = 2 Gamma t for t the tangential part of p - o.

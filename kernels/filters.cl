@@ -3,7 +3,7 @@
 // buffers and writes new ones). Port of src/reference/filters.cpp, function by function.
 //
 // Weights, SPEC 3 and 6: W_ij = q_j exp(-(spatial + range + shock)). The exponents are
-// summed, ln q_j joins them, and the smallest exponent of the neighbourhood is taken out
+// summed, ln q_j (what the device stores) joins them, and the smallest exponent of the neighbourhood is taken out
 // before the one exp: the normalised result is unchanged, and float (whose exp underflows
 // at 87, where double's does at 745) keeps every digit under shock formation control.
 // A sum counts as underflowed where double's would: when every W_ij is below double's
@@ -19,6 +19,16 @@
 
 #define PJ_DOUBLE_UNDERFLOW 744.44f
 
+// The normal filters normalise sum_j W_ij m_j; the reference takes its length as the
+// square root of the squared norm, which underflows in double once the length falls
+// below sqrt(4.94e-324): the sum then counts as underflowed (the point keeps n_i). With
+// the smallest exponent emin taken out, that length is exp(-emin) len.
+#define PJ_DOUBLE_UNDERFLOW_SQUARED 372.22f
+inline int pj_normal_sum_underflows(float emin, float len) {
+  return !(emin <= PJ_DOUBLE_UNDERFLOW) || !(len > 0.0f) ||
+         emin - log(len) > PJ_DOUBLE_UNDERFLOW_SQUARED;
+}
+
 #define WEIGHT_ARGS float spatial_scale, int spatial_by_ri, float shock_scale, int use_quality
 
 inline float pj_spatial(float d2, float ri, float spatial_scale, int spatial_by_ri) {
@@ -27,10 +37,9 @@ inline float pj_spatial(float d2, float ri, float spatial_scale, int spatial_by_
 }
 
 // -ln q_j (+inf for q_j = 0: no say), plus the shock term of jet j.
-inline float pj_jet_exponent(float q, float8 gj, float shock_scale, int use_quality) {
+inline float pj_jet_exponent(float log_q, float8 gj, float shock_scale, int use_quality) {
   float e = shock_scale > 0.0f ? shock_scale * pj_sym_norm2(gj) : 0.0f;
-  if (use_quality) e = q > 0.0f ? e - log(q) : INFINITY;
-  return e;
+  return use_quality ? e - log_q : e;
 }
 
 inline float pj_min_exponent(const float* e) {
@@ -181,7 +190,7 @@ __kernel void pj_normals_from_jets(__global const float4* pos, __global const in
   if (emin <= PJ_DOUBLE_UNDERFLOW)
     for (int m = 0; m < PJ_K; ++m) sum += exp(emin - e[m]) * pred[m];
   const float len = length(sum);
-  const int under = !(emin <= PJ_DOUBLE_UNDERFLOW) || !(len > 0.0f);
+  const int under = pj_normal_sum_underflows(emin, len);
   normal_out[i] = (float4)(under ? ni : sum / len, 0.0f);
   marks[i] = under;
 }
@@ -245,7 +254,7 @@ __kernel void pj_normals_from_normals(__global const float4* pos, __global const
   if (emin <= PJ_DOUBLE_UNDERFLOW)
     for (int m = 0; m < PJ_K; ++m) sum += exp(emin - e[m]) * pred[m];
   const float len = length(sum);
-  const int under = !(emin <= PJ_DOUBLE_UNDERFLOW) || !(len > 0.0f);
+  const int under = pj_normal_sum_underflows(emin, len);
   normal_out[i] = (float4)(under ? ni : sum / len, 0.0f);
   marks[i] |= under;
 }

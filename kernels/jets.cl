@@ -109,73 +109,105 @@ inline float pj_load_neighbourhood(__global const float4* pos, __global const in
   return r;
 }
 
-// Weighted PCA (SPEC 1.2). Returns e_z (smallest eigenvector); *plane = 0 when no plane
-// is defined (collinear or coincident points: the middle eigenvalue vanishes against the
-// largest; float's threshold sits above its rounding, the reference's 1e-12 below it);
-// *offset = the weighted centroid's height along e_z (scaled units).
-inline float3 pj_pca_normal(const float3* u, const float* w, int* plane, float* offset) {
+// A weighted PCA plane (SPEC 1.2) in scaled coordinates: centroid c, frame with e_x the
+// largest and e_z the smallest eigenvector (as the reference's LocalPca), and whether a
+// plane is defined (not collinear nor coincident: the middle eigenvalue does not vanish
+// against the largest; float's threshold sits above its rounding, the reference's 1e-12
+// below it).
+typedef struct {
+  float3 c, ex, ey, ez;
+  int defined;
+} PjPlane;
+
+inline PjPlane pj_pca(const float3* u, const float* w) {
+  PjPlane pl;
   float wsum = 0.0f;
   float3 c = (float3)(0.0f);
   for (int m = 0; m < PJ_K; ++m) {
     wsum += w[m];
     c += w[m] * u[m];
   }
-  c /= wsum;
+  pl.defined = wsum > 0.0f;
+  c = pl.defined ? c / wsum : (float3)(0.0f);
   float8 cov = pj_gamma_zero();
   for (int m = 0; m < PJ_K; ++m) cov += pj_outer_sym(u[m] - c, w[m]);
-  cov /= wsum;
+  if (pl.defined) cov /= wsum;
   float ev[3];
   float3 v0, v1, v2;
   pj_sym3_eigen(cov, ev, &v0, &v1, &v2);
-  *plane = ev[1] > 1e-6f * ev[2] && ev[2] > 0.0f;
-  float3 n = normalize(v0);
-  *offset = dot(c, n);
-  return n;
+  pl.defined = pl.defined && ev[1] > 1e-6f * ev[2] && ev[2] > 0.0f;
+  pl.c = c;
+  pl.ez = normalize(v0);
+  pl.ex = normalize(v2 - pl.ez * dot(pl.ez, v2));
+  pl.ey = cross(pl.ez, pl.ex);
+  return pl;
 }
 
-// R3 weights of one fit: w_m exp(-(res_m r / scale)^2), res in scaled units.
-inline void pj_robust_weights(const float3* u, float3 ex, float3 ey, float3 ez,
-                              const float* coef, float r_over_scale, float* rho) {
+// Welsch weight of a residual t (already divided by c_r sigma_n).
+inline float pj_welsch(float t) { return exp(-t * t); }
+
+// Welsch support sum w exp(-(d / (c_r sigma_n))^2) of the plane (c, n); ros = r_i / (c_r sigma_n).
+inline float pj_plane_support(const float3* u, const float* w, float3 c, float3 n, float ros) {
+  float sum = 0.0f;
+  for (int m = 0; m < PJ_K; ++m) sum += w[m] * pj_welsch(dot(u[m] - c, n) * ros);
+  return sum;
+}
+
+inline void pj_plane_rho(const float3* u, float3 c, float3 n, float ros, float* rho) {
+  for (int m = 0; m < PJ_K; ++m) rho[m] = pj_welsch(dot(u[m] - c, n) * ros);
+}
+
+// R3, side selection (the reference's select_side): candidates are the PCA plane and the
+// PCA planes of the half-neighbourhoods cut by lines through p_i in 4 tangent directions;
+// the best Welsch-supported one is polished by 3 IRLS rounds and its Welsch weights
+// (plane_rho) stay on in every later fit. A plane that less than half the neighbourhood's
+// weight supports selects nothing (plane_rho = 1, the PCA frame).
+#define PJ_SPLIT_DIRECTIONS 4
+#define PJ_PLANE_ITERATIONS 3
+#define PJ_MIN_PLANE_SUPPORT 0.5f
+inline PjPlane pj_select_side(const float3* u, const float* w, PjPlane pca, float ros,
+                              float* plane_rho) {
+  PjPlane best = pca;
+  float best_support = pj_plane_support(u, w, best.c, best.ez, ros);
+  float v[PJ_K];
+  for (int d = 0; d < PJ_SPLIT_DIRECTIONS; ++d) {
+    const float angle = M_PI_F * (float)d / (float)PJ_SPLIT_DIRECTIONS;
+    const float3 cut = cos(angle) * pca.ex + sin(angle) * pca.ey;
+    for (int side = -1; side <= 1; side += 2) {
+      for (int m = 0; m < PJ_K; ++m) v[m] = (float)side * dot(u[m], cut) >= 0.0f ? w[m] : 0.0f;
+      const PjPlane part = pj_pca(u, v);
+      if (!part.defined) continue;
+      const float support = pj_plane_support(u, w, part.c, part.ez, ros);
+      if (support > best_support) {
+        best_support = support;
+        best = part;
+      }
+    }
+  }
+  for (int it = 0; it < PJ_PLANE_ITERATIONS; ++it) {
+    pj_plane_rho(u, best.c, best.ez, ros, plane_rho);
+    for (int m = 0; m < PJ_K; ++m) v[m] = w[m] * plane_rho[m];
+    const PjPlane polished = pj_pca(u, v);
+    if (!polished.defined) break;
+    best = polished;
+  }
+  pj_plane_rho(u, best.c, best.ez, ros, plane_rho);
+  float support = 0.0f, total = 0.0f;
   for (int m = 0; m < PJ_K; ++m) {
-    float t = pj_residual(u[m], ex, ey, ez, coef) * r_over_scale;
-    rho[m] = exp(-t * t);
+    support += w[m] * plane_rho[m];
+    total += w[m];
   }
+  if (support < PJ_MIN_PLANE_SUPPORT * total) {
+    for (int m = 0; m < PJ_K; ++m) plane_rho[m] = 1.0f;
+    return pca;
+  }
+  return best;
 }
 
-// The fit weights: Gaussian, times the robust ones when asked.
-inline void pj_fit_weights(const float* w, const float* rho, int use_rho, float* v) {
-  for (int m = 0; m < PJ_K; ++m) v[m] = use_rho ? w[m] * rho[m] : w[m];
-}
-
-// R3 start: IRLS on the PCA plane (mode seeking), `iterations` rounds: the plane through
-// the robustly weighted centroid, its residual weights, the PCA of the reweighted points.
-// Across a crease the plane locks onto the side with most weight. Leaves the plane's
-// residual weights in rho for the first quadric fit; returns the normal (and frame).
-inline float3 pj_robust_plane(const float3* u, const float* w, float3 ez, float r_over_scale,
-                              int iterations, float* rho, float3* ex, float3* ey) {
-  for (int it = 0; it < iterations; ++it) {
-    float3 c = (float3)(0.0f);
-    float wsum = 0.0f;
-    for (int m = 0; m < PJ_K; ++m) {
-      c += w[m] * rho[m] * u[m];
-      wsum += w[m] * rho[m];
-    }
-    if (!(wsum > 0.0f)) break;
-    c /= wsum;
-    float v[PJ_K];
-    for (int m = 0; m < PJ_K; ++m) {
-      float t = dot(u[m] - c, ez) * r_over_scale;
-      rho[m] = exp(-t * t);
-      v[m] = w[m] * rho[m];
-    }
-    int plane;
-    float off;
-    float3 n = pj_pca_normal(u, v, &plane, &off);
-    if (!plane || !all(isfinite(n))) break;
-    ez = n;
-    pj_complete_frame(ez, ex, ey);
-  }
-  return ez;
+// The fit weights: Gaussian, times the robust ones (R3) when asked.
+inline void pj_fit_weights(const float* w, const float* plane_rho, const float* fit_rho,
+                           int robust, float* v) {
+  for (int m = 0; m < PJ_K; ++m) v[m] = robust ? w[m] * plane_rho[m] * fit_rho[m] : w[m];
 }
 
 // What SPEC 1 steps 1-5 leave for one point.
@@ -184,50 +216,46 @@ typedef struct {
   float3 ex, ey, ez;  // final frame (before the Monge rotation)
   float coef[6];      // final 4-parameter fit (c, 0, 0, d, e, f), scaled units
   int status;         // 0 = jet, 1 = plane fallback, 2 = no plane
-  float plane_offset; // plane fallback: height of the PCA plane, scaled units
+  PjPlane pca;        // the PCA plane (the fallback)
 } PjFit;
 
-// Steps 1-5 (R3 when weight_scale > 0): PCA start, frame_iterations quadric fits each
-// followed by the minimal rotation onto the fit's normal, the final Monge fit.
-// u, w and rho are left with the scaled offsets, Gaussian and robust weights.
+// Steps 1-5 (R3 when robust_scale > 0): PCA start (side selection), frame_iterations
+// quadric fits each followed by the minimal rotation onto the fit's normal, the final
+// Monge fit. u and w are left with the scaled offsets and Gaussian weights.
 inline PjFit pj_fit_jet(__global const float4* pos, __global const int* row, float3 p,
-                        int frame_iterations, int plane_iterations, float weight_scale,
-                        float3* u, float* w, float* rho) {
+                        int frame_iterations, float robust_scale, float3* u, float* w) {
   PjFit f;
   f.status = 2;
-  f.plane_offset = 0.0f;
   f.ez = (float3)(0.0f, 0.0f, 1.0f);
   f.ex = (float3)(1.0f, 0.0f, 0.0f);
   f.ey = (float3)(0.0f, 1.0f, 0.0f);
   for (int i = 0; i < 6; ++i) f.coef[i] = 0.0f;
   f.r = pj_load_neighbourhood(pos, row, p, u, w);
+  f.pca.defined = 0;
   if (!(f.r > 0.0f) || !isfinite(f.r)) return f;  // all neighbours coincide
 
-  int plane;
-  float3 ez = pj_pca_normal(u, w, &plane, &f.plane_offset);
-  float3 ex, ey;
-  pj_complete_frame(ez, &ex, &ey);
-  f.ex = ex; f.ey = ey; f.ez = ez;
-  if (!plane) return f;  // collinear
+  f.pca = pj_pca(u, w);
+  f.ex = f.pca.ex; f.ey = f.pca.ey; f.ez = f.pca.ez;
+  if (!f.pca.defined) return f;  // collinear
   f.status = 1;
 
-  const int robust = weight_scale > 0.0f;
-  const float r_over_scale = robust ? f.r / weight_scale : 0.0f;
-  float v[PJ_K], coef[6];
-  for (int m = 0; m < PJ_K; ++m) rho[m] = 1.0f;
-  if (robust) ez = pj_robust_plane(u, w, ez, r_over_scale, plane_iterations, rho, &ex, &ey);
+  const int robust = robust_scale > 0.0f;
+  const float ros = robust ? f.r / robust_scale : 0.0f;
+  float plane_rho[PJ_K], fit_rho[PJ_K], v[PJ_K], coef[6];
+  for (int m = 0; m < PJ_K; ++m) { plane_rho[m] = 1.0f; fit_rho[m] = 1.0f; }
+  PjPlane start = robust ? pj_select_side(u, w, f.pca, ros, plane_rho) : f.pca;
+  float3 ex = start.ex, ey = start.ey, ez = start.ez;
   for (int it = 0; it < frame_iterations; ++it) {
-    // R3: the previous fit's residuals reweight (IRLS) from the second iteration on, or
-    // from the first after the robust plane; if they leave too few points to fit, this
-    // iteration uses the Gaussian weights.
-    const int use_rho = robust && (it > 0 || plane_iterations > 0);
-    pj_fit_weights(w, rho, use_rho, v);
+    // R3: weights w plane_rho fit_rho, fit_rho from the previous fit's residuals (IRLS);
+    // if they leave too few points for a quadric, this round uses w alone.
+    pj_fit_weights(w, plane_rho, fit_rho, robust, v);
     if (!pj_fit(u, v, ex, ey, ez, 1, coef)) {
-      if (!use_rho) return f;
-      pj_fit_weights(w, rho, 0, v);
+      if (!robust) return f;
+      pj_fit_weights(w, plane_rho, fit_rho, 0, v);
       if (!pj_fit(u, v, ex, ey, ez, 1, coef)) return f;
     }
-    if (robust) pj_robust_weights(u, ex, ey, ez, coef, r_over_scale, rho);
+    if (robust)
+      for (int m = 0; m < PJ_K; ++m) fit_rho[m] = pj_welsch(pj_residual(u[m], ex, ey, ez, coef) * ros);
     // SPEC 1.4: normal normalize(-a, -b, 1) in the current frame, minimal rotation;
     // a, b are slopes, unchanged by the 1/r scaling.
     const float3 nl = normalize((float3)(-coef[1], -coef[2], 1.0f));
@@ -237,12 +265,11 @@ inline PjFit pj_fit_jet(__global const float4* pos, __global const int* row, flo
     ez = nz;
     ey = cross(ez, ex);
   }
-  // Step 5 with the robust weights of the last fit.
-  const int use_rho = robust && frame_iterations > 0;
-  pj_fit_weights(w, rho, use_rho, v);
+  // Step 5 with the same robust weights.
+  pj_fit_weights(w, plane_rho, fit_rho, robust, v);
   if (!pj_fit(u, v, ex, ey, ez, 0, coef)) {
-    if (!use_rho) return f;
-    pj_fit_weights(w, rho, 0, v);
+    if (!robust) return f;
+    pj_fit_weights(w, plane_rho, fit_rho, 0, v);
     if (!pj_fit(u, v, ex, ey, ez, 0, coef)) return f;
   }
   f.status = 0;
@@ -251,39 +278,67 @@ inline PjFit pj_fit_jet(__global const float4* pos, __global const int* row, flo
   return f;
 }
 
-// R4 (robust): q = exp(-rejected / 0.2), rejected = the fraction of the Gaussian weight
-// that the Welsch weights of scale quality_scale reject. Paper (step 7):
-// q = exp(-sum w exp(-s_d^2 / n^2)). Residuals n of the final fit, world units, c included.
-inline float pj_quality(const float3* u, const float* w, const PjFit* f, float sd,
-                        float quality_scale) {
-  if (quality_scale > 0.0f) {
-    const float s = f->r / quality_scale;
-    float rejected = 0.0f, total = 0.0f;
+// Residual n_m of the final fit, world units.
+inline float pj_world_residual(const float3* u, int m, const PjFit* f) {
+  return pj_residual(u[m], f->ex, f->ey, f->ez, f->coef) * f->r;
+}
+
+// sum_m w_m h_m = tr(A^-1 B) for A = X^T W X, B = X^T W^2 X of the plain quadric in the
+// final frame (the fit's effective number of parameters): with sqrt(W) X = Q R,
+// A^-1 B = R^-1 Q^T W Q R. Returns -1 when the design is degenerate.
+inline float pj_effective_parameters(const float3* u, const float* w, const PjFit* f) {
+  float X[6 * PJ_K], b[PJ_K], R[36], x[6];
+  pj_design(u, w, f->ex, f->ey, f->ez, 1, X, b);
+  if (!pj_qr_lsq(X, b, 6, R, x)) return -1.0f;
+  float tr = 0.0f;
+  for (int m = 0; m < PJ_K; ++m) {
+    float h = 0.0f;
+    for (int a = 0; a < 6; ++a) h += X[a * PJ_K + m] * X[a * PJ_K + m];
+    tr += w[m] * h;
+  }
+  return tr;
+}
+
+// ln of the quality, which is what the device keeps: robust qualities reach exp(-400) at
+// creases, far below float's range, and W_ij = q_j exp(-e) only ever needs e - ln q_j.
+// Paper (step 7): ln q = -sum w exp(-s_d^2 / n^2). Robust (R4): the residual energy in
+// units of what noise sigma_n alone leaves, E = sum w n^2 / (sigma_n^2 dof),
+// dof = sum w - tr(A^-1 B); ln q = -max(0, E - 1) / 0.25. Residuals n of the final fit,
+// world units, c included; w the Gaussian weights.
+#define PJ_QUALITY_TAU 0.25f
+inline float pj_log_quality(const float3* u, const float* w, const PjFit* f, float sd,
+                            int robust_quality, float noise_sigma) {
+  if (robust_quality) {
+    float energy = 0.0f, total = 0.0f;
     for (int m = 0; m < PJ_K; ++m) {
-      float t = pj_residual(u[m], f->ex, f->ey, f->ez, f->coef) * s;
-      rejected += w[m] * (1.0f - exp(-t * t));
+      const float n = pj_world_residual(u, m, f);
+      energy += w[m] * n * n;
       total += w[m];
     }
-    return exp(-(rejected / total) / 0.2f);
+    const float tr = pj_effective_parameters(u, w, f);
+    const float dof = total - tr;
+    if (!(tr >= 0.0f) || !(dof > 0.0f) || !(noise_sigma > 0.0f))
+      return energy == 0.0f ? 0.0f : -INFINITY;
+    const float e = energy / (noise_sigma * noise_sigma * dof);
+    return -fmax(0.0f, e - 1.0f) / PJ_QUALITY_TAU;
   }
   const float sd2 = sd * sd;
   float cost = 0.0f;
   for (int m = 0; m < PJ_K; ++m) {
-    float n = pj_residual(u[m], f->ex, f->ey, f->ez, f->coef) * f->r;
+    const float n = pj_world_residual(u, m, f);
     if (n != 0.0f) cost += w[m] * exp(-sd2 / (n * n));
   }
-  return exp(-cost);
+  return -cost;
 }
 
-// SPEC 1 for every point. weight_scale = c_r sigma_n (R3; 0 = Gaussian weights only),
-// quality_scale = c_r max(sigma_n, floor) (R4; 0 = the paper quality with sd).
+// SPEC 1 for every point. robust_scale = c_r sigma_n (R3; 0 = Gaussian weights only);
+// robust_quality with noise_sigma = max(sigma_n, floor) (R4), else the paper quality.
 __kernel void pj_estimate_jets(__global const float4* pos, __global const int* table,
                                int row0, int table_row0, int n_rows, float sd,
-                               float weight_scale, float quality_scale, int frame_iterations,
-                               int plane_iterations,
-                               __global float4* origin_out, __global float4* normal_out,
-                               __global float8* gamma_out, __global int* flags_out,
-                               __global int* counters) {
+                               float robust_scale, int robust_quality, float noise_sigma,
+                               int frame_iterations, __global float4* origin_out,
+                               __global float4* normal_out, __global float8* gamma_out,
+                               __global int* flags_out, __global int* counters) {
   const int li = get_global_id(0);
   if (li >= n_rows) return;
   const int i = row0 + li;
@@ -291,34 +346,31 @@ __kernel void pj_estimate_jets(__global const float4* pos, __global const int* t
   const float3 p = pos[i].xyz;
 
   float3 u[PJ_K];
-  float w[PJ_K], rho[PJ_K];
-  PjFit f = pj_fit_jet(pos, row, p, frame_iterations, plane_iterations, weight_scale, u, w,
-                       rho);
+  float w[PJ_K];
+  PjFit f = pj_fit_jet(pos, row, p, frame_iterations, robust_scale, u, w);
 
   float4 origin = (float4)(p, 0.0f);
   float8 gamma = pj_gamma_zero();
-  float quality = 0.0f;
+  float log_q = -INFINITY;  // q = 0
   int ok = f.status == 0;
   if (ok) {
-    quality = pj_quality(u, w, &f, sd, quality_scale);
+    log_q = pj_log_quality(u, w, &f, sd, robust_quality, noise_sigma);
     // SPEC 1.6: origin moves along the normal by c; Gamma = 1/2 Hessian, world units:
     // d x^2 + e x y + f y^2 = t^T Gamma t with t = x e_x + y e_y.
     const float c = f.coef[0] * f.r, inv_r = 1.0f / f.r;
     origin = (float4)(p + c * f.ez, c);
     gamma = pj_outer_sym(f.ex, f.coef[3] * inv_r) + pj_outer_sym(f.ey, f.coef[5] * inv_r) +
             pj_sym_pair(f.ex, f.ey, 0.5f * f.coef[4] * inv_r);
-    ok = isfinite(quality) && all(isfinite(origin)) && all(isfinite(gamma));
+    ok = !isnan(log_q) && all(isfinite(origin)) && all(isfinite(gamma));
   }
+  float3 normal = f.ez;
   if (!ok && f.status != 2) {
     // Degenerate with a plane (SPEC 1): p_i moved onto its PCA plane, zero curvature.
-    // pj_fit_jet left the PCA frame in f when it failed; recompute it when a late check did.
-    int plane;
-    float off;
-    f.ez = pj_pca_normal(u, w, &plane, &off);
-    const float c = off * f.r;
-    origin = (float4)(p + c * f.ez, c);
+    normal = f.pca.ez;
+    const float c = dot(f.pca.c, f.pca.ez) * f.r;
+    origin = (float4)(p + c * normal, c);
     gamma = pj_gamma_zero();
-    quality = 0.0f;
+    log_q = -INFINITY;
   }
   if (!ok) {
     flags_out[i] = PJ_FLAG_DEGENERATE;
@@ -326,7 +378,7 @@ __kernel void pj_estimate_jets(__global const float4* pos, __global const int* t
   } else {
     flags_out[i] = 0;
   }
-  normal_out[i] = (float4)(f.ez, quality);
+  normal_out[i] = (float4)(normal, log_q);
   origin_out[i] = origin;
   gamma_out[i] = gamma;
 }
@@ -342,8 +394,8 @@ __kernel void pj_noise_samples(__global const float4* pos, __global const int* t
   const int i = row0 + li;
   __global const int* row = table + (size_t)(i - table_row0) * PJ_K;
   float3 u[PJ_K];
-  float w[PJ_K], rho[PJ_K];
-  PjFit f = pj_fit_jet(pos, row, pos[i].xyz, frame_iterations, 0, 0.0f, u, w, rho);
+  float w[PJ_K];
+  PjFit f = pj_fit_jet(pos, row, pos[i].xyz, frame_iterations, 0.0f, u, w);
   float sample = -1.0f;
   if (f.status == 0) {
     // With sqrt(W) X = Q R: A = R^T R, so [A^-1]_00 = |y|^2 for y = R^-T e_0, and

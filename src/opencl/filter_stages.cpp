@@ -230,7 +230,9 @@ StageReport OpenCLBackend::filter_points(const FilterParams& params, const PassS
                                          PointFilter variant) {
   const char* stage = "points";
   require_jets(stage);
-  const WeightArgs w = weight_args(k_, params, scales, stage);
+  WeightArgs w = weight_args(k_, params, scales, stage);
+  // Robust: q_j stays out of the point filters unless asked for (as the reference).
+  if (params.profile == Profile::Robust && !params.quality_in_point_filters) w.use_quality = 0;
   const float position = position_coef(params, scales, params.sigma_g_point, params.sigma_position, stage);
   // Robust: the angle to jet j's normal too, so that the other side of a crease does not pull.
   const float angle = params.profile == Profile::Robust && params.sigma_theta_point_deg > 0

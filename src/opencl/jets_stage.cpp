@@ -13,9 +13,6 @@ namespace {
 // As the reference path (src/reference/jets.cpp): sigma_n below this fraction of s_d is
 // rounding error, not noise; the robust scales use this floor instead.
 constexpr double kSigmaFloor = 1e-3;
-// R3: rounds of the robust plane before the first quadric fit. 0 as in the committed
-// reference path; the kernel supports more (pj_robust_plane).
-constexpr int kPlaneIterations = 0;
 
 void check_jet_params(const JetParams& params, double sd, double sigma_n) {
   if (params.frame_iterations < 0)
@@ -33,12 +30,12 @@ void check_jet_params(const JetParams& params, double sd, double sigma_n) {
 StageReport OpenCLBackend::estimate_jets(const JetParams& params, double sd, double sigma_n) {
   require_points("estimate_jets");
   check_jet_params(params, sd, sigma_n);
-  // R3 / R4 scales (world units; 0 switches them off), exactly as the reference derives them.
-  double weight_scale = 0, quality_scale = 0;
-  if (params.profile == Profile::Robust) {
-    const double sigma = std::max(sigma_n, kSigmaFloor * sd);
-    weight_scale = sigma_n > 0 ? params.robust_c * sigma : 0.0;
-    quality_scale = params.robust_c * sigma;
+  // R3 / R4 scales (world units), exactly as the reference derives them.
+  double robust_scale = 0, noise_sigma = 0;
+  const bool robust = params.profile == Profile::Robust;
+  if (robust) {
+    noise_sigma = std::max(sigma_n, kSigmaFloor * sd);
+    robust_scale = sigma_n > 0 ? params.robust_c * noise_sigma : 0.0;
   }
   for (auto* b : {&origin_[0], &normal_[0]}) b->reserve(n_ * sizeof(cl_float4));
   gamma_[0].reserve(n_ * sizeof(cl_float8));
@@ -48,13 +45,13 @@ StageReport OpenCLBackend::estimate_jets(const JetParams& params, double sd, dou
   for_rows("jets", [&](int row0, int rows, int table_row0) {
     KernelCall(k, "pj_estimate_jets")
         .arg(pos_[pos_cur_]).arg(table_).arg(row0).arg(table_row0).arg(rows)
-        .arg(float(sd)).arg(float(weight_scale)).arg(float(quality_scale))
-        .arg(params.frame_iterations).arg(kPlaneIterations)
+        .arg(float(sd)).arg(float(robust_scale)).arg(robust ? 1 : 0).arg(float(noise_sigma))
+        .arg(params.frame_iterations)
         .arg(origin_[0]).arg(normal_[0]).arg(gamma_[0]).arg(flags_).arg(counters_)
         .enqueue(device_->queue(), std::size_t(rows));
   });
   sd_ = sd;
-  sigma_n_ = weight_scale / params.robust_c;
+  sigma_n_ = robust_scale > 0 ? noise_sigma : 0.0;
   have_jets_ = true;
   have_normals_ = false;
   StageReport report;

@@ -203,7 +203,7 @@ void OpenCLBackend::read_jets(JetSet& out) {
     j.frame.col(2) = ez;
     j.k1 = principal[2 * i].s[0];
     j.k2 = principal[2 * i].s[1];
-    j.quality = normal[i].s[3];
+    j.quality = std::exp(double(normal[i].s[3]));  // the device keeps ln q
     j.degenerate = (flags[i] & 1) != 0;
     out.degenerate += j.degenerate ? 1 : 0;
   }
@@ -225,7 +225,7 @@ void OpenCLBackend::set_jets(const JetSet& jets) {
     // reference component, which this one does not link).
     const Mat3 g = 0.5 * j.k1 * j.ex() * j.ex().transpose() + 0.5 * j.k2 * j.ey() * j.ey().transpose();
     origin[i] = {{float(o.x()), float(o.y()), float(o.z()), float(j.offset)}};
-    normal[i] = {{float(n.x()), float(n.y()), float(n.z()), float(j.quality)}};
+    normal[i] = {{float(n.x()), float(n.y()), float(n.z()), float(std::log(std::max(0.0, j.quality)))}};
     gamma[i] = {{float(g(0, 0)), float(g(0, 1)), float(g(0, 2)), float(g(1, 1)), float(g(1, 2)),
                  float(g(2, 2)), 0.0f, 0.0f}};
     flags[i] = j.degenerate ? 1 : 0;
