@@ -94,6 +94,7 @@ PresetParams params_from(const Args& a) {
   f.normal_iterations = int(num(a, "rounds", f.normal_iterations));
   f.crease_angle_deg = num(a, "crease", f.crease_angle_deg);
   f.use_quality = num(a, "quality", 1) != 0;
+  f.quality_in_point_filters = num(a, "pquality", 0) != 0;
   f.filter_curvature = num(a, "curvfilter", 1) != 0;
   f.adaptive = num(a, "adaptive", 1) != 0;
   f.sigma_g_curvature = num(a, "g_curv", f.sigma_g_curvature);

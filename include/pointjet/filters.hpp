@@ -43,6 +43,10 @@ struct FilterParams {
   double sigma_curvature = 1.0;      // robust curvature range width, in median ||dGamma||
   int normal_iterations = 20;        // R7 (robust only: `paper` runs one round)
   bool use_quality = true;           // q_j in W_ij
+  // robust: q_j also in the point filters (paper: always, with use_quality). Off by
+  // default: low quality correlates with the side a point lies on, and weighting the
+  // point predictors by it made a denoised sphere grow pass after pass (docs/sweep.md).
+  bool quality_in_point_filters = false;
   bool filter_curvature = true;      // stage 3 on/off
   // R9: let the pipeline derive the widths that depend on the noise from the measured
   // sigma_n / s_d (docs/sweep.md gives the rule). false: use the numbers above as they are.
@@ -50,8 +54,9 @@ struct FilterParams {
   // R9, feature-aware rounds: after the first normal round, a point whose neighbours'
   // normals all lie within this angle (degrees) of its own is "smooth" and keeps its
   // first-round normal; only points near creases run the further rounds. <= 0: all
-  // points run every round.
-  double crease_angle_deg = 0.0;
+  // points run every round. With `adaptive`, passes whose measured noise is high ignore it
+  // (the first-round normals are too noisy to tell a crease).
+  double crease_angle_deg = 10.0;
 };
 
 // Cloud-wide scales of one pass.

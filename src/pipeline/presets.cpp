@@ -15,6 +15,9 @@ PresetParams preset_params(Profile profile) {
   return p;
 }
 
+// Below this sigma_n / s_d a pass counts as clean (docs/sweep.md).
+constexpr double kCleanPassRatio = 0.3;
+
 FilterParams adapt_filters_to_noise(const FilterParams& params, double noise_ratio) {
   if (!params.adaptive || params.profile == Profile::Paper) return params;
   FilterParams p = params;
@@ -23,6 +26,10 @@ FilterParams adapt_filters_to_noise(const FilterParams& params, double noise_rat
   // rejects the good predictors together with the other side of a crease.
   const double ratio = std::max(0.0, noise_ratio);
   p.sigma_theta_deg = params.sigma_theta_deg * std::max(1.0, ratio / 0.5);
+  // Feature-aware rounds: in a noisy pass the first round's normals are too noisy to tell
+  // a crease from noise, so every point runs every round; in a clean pass (the second of
+  // denoise, smooth, enhance) only crease points do, which keeps repeated passes stable.
+  if (ratio > kCleanPassRatio) p.crease_angle_deg = 0;
   return p;
 }
 

@@ -541,7 +541,10 @@ Points filter_points(const Points& points, const NeighborTable& table, const Jet
                      FilterCounts* counts, const RunOptions& run) {
   const char* stage = "points";
   check_sizes(points, table, jets, stage);
-  const WeightModel w = make_weights(table, params, scales, stage);
+  WeightModel w = make_weights(table, params, scales, stage);
+  // Robust: q_j stays out of the point filters unless asked for (it biased the surface:
+  // a denoised sphere grew under repeated passes, docs/sweep.md).
+  if (params.profile == Profile::Robust && !params.quality_in_point_filters) w.use_quality = false;
   NormalRange range;
   range.use_position = true;
   range.position = position_range(params, scales, params.sigma_g_point, stage);
