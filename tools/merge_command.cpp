@@ -7,6 +7,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 
 namespace pointjet::cli {
@@ -23,16 +24,23 @@ int run_merge(const MergeOptions& o, const GlobalOptions& global) {
   ProgressLine progress(global.quiet);
   progress.step("reading " + o.conf);
   const auto t0 = std::chrono::steady_clock::now();
-  const std::size_t scans = read_stanford_conf(o.conf).size();
+  // The .conf and every scan it names are inputs: none may be overwritten.
+  const auto scans = read_stanford_conf(o.conf);
+  std::vector<std::string> inputs = {o.conf};
+  const std::filesystem::path folder = std::filesystem::path(o.conf).parent_path();
+  for (const StanfordScan& scan : scans) {
+    inputs.push_back((folder / scan.file).string());
+    refuse_overwrite(inputs.back(), o.output);
+  }
   const Cloud cloud = merge_stanford_conf(o.conf);
   const double read_s = seconds_since(t0);
   throw_if_interrupted();
   progress.step("writing " + o.output);
   const auto t1 = std::chrono::steady_clock::now();
-  save_cloud(cloud, o.output, o.write, {o.conf});
+  save_cloud(cloud, o.output, o.write, inputs);
   const double write_s = seconds_since(t1);
   progress.finish();
-  std::printf("merge: %zu scans, %zu points -> %s\n", scans, cloud.size(), o.output.c_str());
+  std::printf("merge: %zu scans, %zu points -> %s\n", scans.size(), cloud.size(), o.output.c_str());
   std::printf("  time           read + pose %.3g s, write %.3g s\n", read_s, write_s);
   return kExitOk;
 }

@@ -48,6 +48,12 @@ TEST(CliMerge, AppliesEachPoseAsTransposedRotationThenTranslation) {
          // 90 degrees about z (qz = qw = sqrt(1/2)), then translate by (1, 2, 3).
          << "bmesh b.ply 1 2 3 0 0 0.70710678118654752 0.70710678118654752\n";
   }
+  // Writing over one of the scans is refused: they are inputs too.
+  const std::string scan_a = pjtest::read_text(dir / "a.ply");
+  auto refused = run_cli({"merge", dir / "pair.conf", "-o", dir / "a.ply", "-q"}, dir);
+  EXPECT_EQ(refused.code, 2) << refused.err;
+  EXPECT_EQ(pjtest::read_text(dir / "a.ply"), scan_a);
+
   const auto r = run_cli({"merge", dir / "pair.conf", "-o", dir / "merged.ply", "-q"}, dir);
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(number_after(r.out, "merge:"), 2) << r.out;
