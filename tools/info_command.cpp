@@ -10,6 +10,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <fstream>
 #include <memory>
 #include <string>
 
@@ -33,6 +34,15 @@ std::string property_list(const Cloud& c) {
   return s;
 }
 
+// The format as detected from the file's first bytes (what the reader goes by).
+std::string detected_format(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::string head(4096, '\0');
+  in.read(head.data(), static_cast<std::streamsize>(head.size()));
+  head.resize(static_cast<std::size_t>(in.gcount()));
+  return to_string(detect_file_format(head));
+}
+
 // Faces, when the file is a mesh (OFF, or PLY with a face element); 0 otherwise.
 std::size_t face_count(const std::string& path) {
   const FileFormat f = file_format_from_path(path);
@@ -52,6 +62,7 @@ int run_info(const InfoOptions& o, const GlobalOptions& global) {
   throw_if_interrupted();
 
   std::printf("%s\n", o.input.c_str());
+  std::printf("  format         %s\n", detected_format(o.input).c_str());
   std::printf("  points         %zu\n", cloud.size());
   if (faces) std::printf("  faces          %zu\n", faces);
   std::printf("  properties     %s\n", property_list(cloud).c_str());

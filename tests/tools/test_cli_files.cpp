@@ -180,6 +180,7 @@ TEST(CliFiles, InfoListsPropertiesItCarries) {
   EXPECT_EQ(number_after(r.out, "points"), 3) << r.out;
   EXPECT_NE(r.out.find("nx ny nz"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("intensity (uchar)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("format         ply"), std::string::npos) << r.out;
 
   const std::string mesh = dir / "tetra.off";
   { std::ofstream(mesh) << "OFF\n4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 1 2\n3 0 1 3\n3 0 2 3\n3 1 2 3\n"; }
