@@ -93,6 +93,10 @@ void check_output_path(const std::string& output) {
   std::error_code ec;
   if (!folder.empty() && !fs::is_directory(folder, ec))
     throw InputError(output + ": cannot write: folder '" + folder.string() + "' does not exist");
+  // The temporary file goes next to the output: the folder must be writable.
+  if (::access(folder.empty() ? "." : folder.c_str(), W_OK) != 0)
+    throw InputError(output + ": cannot write: folder '" +
+                     (folder.empty() ? std::string(".") : folder.string()) + "' is not writable");
 }
 
 double seconds_since(std::chrono::steady_clock::time_point start) {

@@ -59,7 +59,7 @@ class ProgressLine {
 void refuse_overwrite(const std::string& input, const std::string& output);
 
 // Fails fast, before any work, on an output that cannot be written: an unknown format
-// (by extension) or a missing folder. Throws InputError naming the path.
+// (by extension), a missing or read-only folder. Throws InputError naming the path.
 void check_output_path(const std::string& output);
 
 // Seconds since `start`.
