@@ -27,9 +27,12 @@ using Mat6 = Eigen::Matrix<double, 6, 6>;
 // Collinear (or coincident) neighbourhoods: the middle PCA eigenvalue vanishes relative
 // to the largest, so no plane is defined.
 constexpr double kMinPlaneSpread = 1e-12;
-// sigma_n below this fraction of s_d is rounding error, not noise (clean data): the robust
-// weights and the R4 quality use this floor rather than amplify that error.
-constexpr double kSigmaFloor = 1e-3;
+// sigma_n below this fraction of s_d is not noise but the jets' own misfit on clean data
+// (rounding, third-order terms): the robust weights and the R4 quality use this floor
+// rather than measure the misfit in units of itself. Measured on clean samples (20k
+// points): a torus's mean R4 quality is 0.54 with a floor of 1e-3, 0.998 with 1e-2; noisy
+// data (sigma_n >= 0.05 s_d) never reaches the floor.
+constexpr double kSigmaFloor = 1e-2;
 // R3 side selection: half-neighbourhoods cut by lines through p_i in this many tangent
 // directions (2 halves each), and IRLS rounds that polish the chosen plane.
 constexpr int kSplitDirections = 4;
@@ -39,6 +42,8 @@ constexpr double kMinPlaneSupport = 0.5;
 // R4: q = exp(-max(0, E - 1) / tau), E the residual energy in units of the noise (see
 // quality()). tau from a sweep on the noisy cube (k = 25, 0.5 s_d): crease/face mean
 // quality 0.29 / 0.39 / 0.51 for tau = 0.1 / 0.25 / 0.5; 0.25 keeps faces near 0.77.
+// A threshold above 1 (E - 1.5) keeps smooth noisy faces at 1 but lets the 0.5 s_d crease
+// ratio rise to 0.65 (cube and fandisk): the energies of the two overlap at that noise.
 constexpr double kQualityTau = 0.25;
 
 const double kPi = std::acos(-1.0);

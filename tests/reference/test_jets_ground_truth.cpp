@@ -101,6 +101,22 @@ TEST_P(GroundTruth, ParaboloidApexCurvatures) {
   EXPECT_LT(angle_deg(j.ex(), Vec3::UnitX()), 1.0);
 }
 
+// SPEC 1.7: quality is high on smooth, well-sampled, noise-free surfaces. On clean data
+// the robust profile measures residuals against its floor for sigma_n (the measured
+// sigma_n is only the jets' misfit there); without it a torus fell to 0.54.
+TEST_P(GroundTruth, SmoothCleanSurfacesHaveHighQuality) {
+  for (const char* shape : {"sphere", "torus", "cylinder"}) {
+    const SurfaceSample s = make_shape(shape)->sample(20000, 13);
+    const auto f = pjtest::fit_cloud(s.points, GetParam());
+    std::vector<double> q;
+    for (const Jet& j : f.jets.jets) q.push_back(j.quality);
+    const std::string tag = std::string(pjtest::name(GetParam())) + " clean " + shape + " quality ";
+    pjtest::report(tag + "mean", pjtest::mean(q));
+    pjtest::report(tag + "p10", pjtest::quantile(q, 0.1));
+    EXPECT_GT(pjtest::mean(q), 0.95) << shape;
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(Profiles, GroundTruth, ::testing::Values(Profile::Paper, Profile::Robust),
                          [](const auto& info) { return std::string(pjtest::name(info.param)); });
 
