@@ -3,9 +3,11 @@
 //
 //   sweep_defaults run shape=box n=20000 noise=0.5 [preset=denoise] [key=value ...]
 //       one case, one line: RMS distance (in s_d) before/after, normal error mean/p95.
-//   sweep_defaults sweep [n=20000]
-//       the sweep grid on the tuning cases; prints the markdown table of docs/sweep.md.
-//   sweep_defaults heldout [n=20000]
+//   sweep_defaults sweep [n=40000] [configs=name,name]
+//       one-at-a-time variations on the tuning cases: the markdown table of docs/sweep.md.
+//   sweep_defaults rule [n=40000]
+//       R9: the normal range width against the noise level (fixed widths, no rule).
+//   sweep_defaults heldout [n=40000]
 //       the held-back cases with the chosen defaults (never used for choosing).
 //
 // Parameter keys: profile k sigma_f theta pos curv rounds crease quality curvfilter adaptive
@@ -93,6 +95,7 @@ PresetParams params_from(const Args& a) {
   f.sigma_curvature = num(a, "curv", f.sigma_curvature);
   f.normal_iterations = int(num(a, "rounds", f.normal_iterations));
   f.crease_angle_deg = num(a, "crease", f.crease_angle_deg);
+  f.crease_quality = num(a, "creaseq", f.crease_quality);
   f.use_quality = num(a, "quality", 1) != 0;
   f.quality_in_point_filters = num(a, "pquality", 0) != 0;
   f.filter_curvature = num(a, "curvfilter", 1) != 0;
@@ -203,16 +206,108 @@ void print_measure(const char* label, const Measure& m) {
   std::fflush(stdout);
 }
 
+// ---- The sweep ----------------------------------------------------------------------
+
+struct CaseSpec {
+  std::string shape;
+  double noise;
+  std::uint64_t seed;
+};
+
+// Tuning cases: the SPEC 9 protocol on both meshes and all three noise levels, plus the
+// sharp box. Held-back cases: other shapes and other seeds, never used to choose.
+const std::vector<CaseSpec> kTuningCases = {
+    {"fandisk", 0.2, 7}, {"fandisk", 0.5, 7},   {"fandisk", 1.0, 7}, {"armadillo", 0.2, 7},
+    {"armadillo", 0.5, 7}, {"armadillo", 1.0, 7}, {"box", 0.5, 7}};
+const std::vector<CaseSpec> kHeldOutCases = {
+    {"torus", 0.5, 21},   {"rounded-box", 0.5, 21}, {"sphere", 1.0, 21},
+    {"cylinder", 0.2, 21}, {"fandisk", 0.5, 99},     {"armadillo", 1.0, 99}};
+
+// One-at-a-time variations around the defaults (name, settings).
+const std::vector<std::pair<std::string, std::string>> kSweepConfigs = {
+    {"defaults", ""},
+    {"theta=10", "theta=10"},
+    {"theta=25", "theta=25"},
+    {"ptheta=off", "ptheta=0"},
+    {"ptheta=20", "ptheta=20"},
+    {"pos=4", "pos=4"},
+    {"rounds=1", "rounds=1"},
+    {"rounds=5", "rounds=5"},
+    {"sigma_f=0.7", "sigma_f=0.7"},
+    {"sigma_f=1.5", "sigma_f=1.5"},
+    {"quality off", "quality=0"},
+    {"curvature filter off", "curvfilter=0"},
+    {"crease rule off", "crease=0"},
+    {"paper profile", "profile=paper"},
+};
+
+// R9: the normal range width against the noise level, without the adaptive rule.
+const std::vector<std::pair<std::string, std::string>> kRuleConfigs = {
+    {"theta=10 fixed", "adaptive=0 theta=10"},
+    {"theta=15 fixed", "adaptive=0 theta=15"},
+    {"theta=25 fixed", "adaptive=0 theta=25"},
+    {"theta=40 fixed", "adaptive=0 theta=40"},
+};
+const std::vector<CaseSpec> kRuleCases = {
+    {"fandisk", 0.2, 7}, {"fandisk", 1.0, 7}, {"armadillo", 0.2, 7}, {"armadillo", 1.0, 7}};
+
+Args settings(const std::string& text, const Args& base) {
+  Args a = base;
+  std::size_t start = 0;
+  while (start < text.size()) {
+    std::size_t end = text.find(' ', start);
+    if (end == std::string::npos) end = text.size();
+    const std::string kv = text.substr(start, end - start);
+    const auto eq = kv.find('=');
+    if (eq != std::string::npos) a[kv.substr(0, eq)] = kv.substr(eq + 1);
+    start = end + 1;
+  }
+  return a;
+}
+
+void run_table(const std::vector<std::pair<std::string, std::string>>& configs,
+               const std::vector<CaseSpec>& cases, std::size_t n, const Args& base) {
+  std::printf("| setting | case | RMS in / s_d | RMS out / s_d | out / in | normal mean | normal p95 | crease p95 |\n");
+  std::printf("|---|---|---|---|---|---|---|---|\n");
+  for (const auto& [name, text] : configs) {
+    const Args a = settings(text, base);
+    double log_sum = 0;
+    for (const CaseSpec& c : cases) {
+      const Measure m = run_case(c.shape, n, c.noise, c.seed, "denoise", params_from(a));
+      log_sum += std::log(m.rms_out);
+      char crease[32] = "";
+      if (!std::isnan(m.crease_p95)) std::snprintf(crease, sizeof crease, "%.1f", m.crease_p95);
+      std::printf("| %s | %s %.1f (seed %llu) | %.4f | %.4f | %.3f | %.2f | %.2f | %s |\n", name.c_str(),
+                  c.shape.c_str(), c.noise, (unsigned long long)c.seed, m.rms_in, m.rms_out,
+                  m.rms_out / m.rms_in, m.nerr_mean, m.nerr_p95, crease);
+      std::fflush(stdout);
+    }
+    std::printf("| **%s** | geometric mean of RMS out | | **%.4f** | | | | |\n", name.c_str(),
+                std::exp(log_sum / double(cases.size())));
+    std::fflush(stdout);
+  }
+}
+
+std::vector<std::pair<std::string, std::string>> pick(
+    const std::vector<std::pair<std::string, std::string>>& all, const Args& a) {
+  const std::string only = str(a, "configs", "");
+  if (only.empty()) return all;
+  std::vector<std::pair<std::string, std::string>> out;
+  for (const auto& c : all)
+    if (("," + only + ",").find("," + c.first + ",") != std::string::npos) out.push_back(c);
+  return out;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   if (argc < 2) {
-    std::fprintf(stderr, "usage: sweep_defaults run|sweep|heldout [key=value ...]\n");
+    std::fprintf(stderr, "usage: sweep_defaults run|sweep|rule|heldout [key=value ...]\n");
     return 2;
   }
   const std::string mode = argv[1];
-  const Args a = parse(argc, argv, 2);
-  const std::size_t n = std::size_t(num(a, "n", 20000));
+  Args a = parse(argc, argv, 2);
+  const std::size_t n = std::size_t(num(a, "n", mode == "run" ? 20000 : 40000));
   const std::uint64_t seed = std::uint64_t(num(a, "seed", 7));
   if (mode == "run") {
     const Measure m = run_case(str(a, "shape", "box"), n, num(a, "noise", 0.5), seed,
@@ -220,6 +315,20 @@ int main(int argc, char** argv) {
     std::string label;
     for (auto& [k, v] : a) label += k + "=" + v + " ";
     print_measure(label.c_str(), m);
+    return 0;
+  }
+  const Args base;  // sweep rows start from the library defaults
+  std::printf("%zu points per case, denoise preset, reference backend\n\n", n);
+  if (mode == "sweep") {
+    run_table(pick(kSweepConfigs, a), kTuningCases, n, base);
+    return 0;
+  }
+  if (mode == "rule") {
+    run_table(pick(kRuleConfigs, a), kRuleCases, n, base);
+    return 0;
+  }
+  if (mode == "heldout") {
+    run_table({{"defaults", ""}, {"paper profile", "profile=paper"}}, kHeldOutCases, n, base);
     return 0;
   }
   std::fprintf(stderr, "unknown mode '%s'\n", mode.c_str());

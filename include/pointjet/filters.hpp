@@ -28,7 +28,7 @@ struct FilterParams {
   double sigma_g_normal = 1.0;
   double sigma_g_point = 1.0;
   double sigma_theta_deg = 15.0;     // robust normal range width, degrees
-  double sigma_position = 4.0;       // robust position range width, in sigma_n
+  double sigma_position = 2.0;       // robust position range width, in sigma_n
   // robust: position range width (in sigma_n) of the noisy normal filter, which also
   // uses the angle; the less-noisy one uses sigma_position with the angle. <= 0: angle only.
   double sigma_position_normal = 0.0;
@@ -57,6 +57,9 @@ struct FilterParams {
   // points run every round. With `adaptive`, passes whose measured noise is high ignore it
   // (the first-round normals are too noisy to tell a crease).
   double crease_angle_deg = 10.0;
+  // R9, the same by quality: a point whose neighbourhood holds a jet of quality below this
+  // runs the further rounds (in every pass). <= 0: off.
+  double crease_quality = 0.0;
 };
 
 // Cloud-wide scales of one pass.

@@ -485,13 +485,17 @@ Points filter_normals(const Points& points, const NeighborTable& table, const Je
 
   // R9 feature-aware rounds: only points with a neighbour normal beyond the crease angle
   // take part in the further rounds; the others keep their first-round normal.
+  // Or, by quality: only points whose neighbourhood holds a jet of quality below
+  // crease_quality (R4: low near creases).
   std::vector<char> active(n, 1);
-  if (rounds > 1 && params.crease_angle_deg > 0) {
-    const double limit = params.crease_angle_deg * kPi / 180.0;
+  if (rounds > 1 && (params.crease_angle_deg > 0 || params.crease_quality > 0)) {
+    const double limit = params.crease_angle_deg > 0 ? params.crease_angle_deg * kPi / 180.0 : 1e300;
     detail::parallel_for(n, run.threads, [&](std::size_t b, std::size_t e) {
       for (std::size_t i = b; i < e; ++i) {
         const Index* row = table.row(i);
         char crease = 0;
+        for (int m = 0; m < table.k && !crease; ++m)
+          crease = jets.jets[std::size_t(row[m])].quality < params.crease_quality;
         for (int m = 1; m < table.k && !crease; ++m) {
           const Vec3& nj = current[std::size_t(row[m])];
           crease = std::atan2(current[i].cross(nj).norm(), std::abs(current[i].dot(nj))) > limit;
