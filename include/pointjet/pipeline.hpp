@@ -20,6 +20,10 @@ struct PresetParams {
   int iterations = 20;      // enhance: passes, s0 ramps 0 -> s0_max
   double s0_max = 400.0;    // enhance: shock formation control (SPEC 6)
   bool filter_jets = false; // jets preset: also run curvature + normal filters (SPEC 5 steps 3-5)
+  // enhance with the robust profile: filter with the paper's kernels (widths in s_d). The
+  // robust kernels (widths in sigma_n, angle ranges) are made to keep points on their
+  // side of the noise, so a clean rounded edge never moves to its crease (docs/sweep.md).
+  bool enhance_paper_kernels = true;
 };
 
 // Seconds spent in one stage, summed over passes.

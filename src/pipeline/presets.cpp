@@ -72,7 +72,9 @@ Report smooth(Cloud& cloud, const PresetParams& params, Backend& backend, const 
 
 Report enhance(Cloud& cloud, const PresetParams& params, Backend& backend, const RunOptions& run) {
   detail::validate_preset(cloud, params);
-  PassRunner runner(cloud, params, backend, run);
+  PresetParams p = params;
+  if (p.enhance_paper_kernels) p.filters.profile = Profile::Paper;
+  PassRunner runner(cloud, p, backend, run);
   const int n = params.iterations;
   // SPEC 6: s0 ramps linearly from 0 to s0_max over the passes (a single pass uses 0).
   for (int t = 0; t < n; ++t)

@@ -1,0 +1,73 @@
+// Repeated passes (SPEC R8) and shock formation control (SPEC 6): `smooth` must converge
+// on a denoised sphere, `enhance` must sharpen a rounded box without roughening its faces.
+#include <pointjet/pipeline.hpp>
+
+#include "preset_fixtures.hpp"
+
+#include <gtest/gtest.h>
+
+using namespace pointjet;
+using pjtest::NoisyShape;
+
+namespace {
+
+double radial_rms(const Points& pts) {
+  std::vector<double> d;
+  for (const Vec3& p : pts) d.push_back(p.norm() - 1.0);
+  return pjtest::rms(d);
+}
+
+}  // namespace
+
+TEST(Stability, TwentySmoothPassesKeepADenoisedSphereWithin5PercentOfItsBest) {
+  NoisyShape s(make_sphere(1.0), 10000, 0.5);
+  auto backend = make_reference_backend({});
+  denoise(s.cloud, PresetParams{}, *backend);
+  const double denoised = radial_rms(s.cloud.positions);
+  double best = denoised, last = denoised;
+  PresetParams five;
+  five.passes = 5;
+  for (int k = 5; k <= 20; k += 5) {
+    smooth(s.cloud, five, *backend);
+    last = radial_rms(s.cloud.positions);
+    best = std::min(best, last);
+    pjtest::report("sphere radial RMS / s_d after denoise + " + std::to_string(k) + " smooth passes",
+                   last / s.sd);
+  }
+  pjtest::report("sphere radial RMS / s_d after denoise", denoised / s.sd);
+  pjtest::report("sphere radial RMS after 20 smooth passes / best", last / best);
+  EXPECT_LE(last, 1.05 * best);
+}
+
+TEST(Enhance, SharpensARoundedBoxAndKeepsItsFacesFlat) {
+  // A unit box whose edges are rounded with radius 3 s_d, light noise (0.1 s_d) so that
+  // the faces' RMS is measurable. Faces: points farther than r + 2 s_d from every edge.
+  const std::size_t n = 8000;
+  const double sd0 = sampling_distance(build_neighbors(make_box(Vec3(1, 1, 1))->sample(n, 1).points, 25));
+  const double radius = 3 * sd0;
+  NoisyShape s(make_rounded_box(Vec3(1, 1, 1), radius), n, 0.1);
+  auto sharp = make_box(Vec3(1, 1, 1));
+  auto measure = [&](double* face_rms) {
+    std::vector<double> all, face;
+    for (const Vec3& p : s.cloud.positions) {
+      all.push_back(sharp->distance(p));
+      if (pjtest::distance_to_box_edge(p, Vec3(0.5, 0.5, 0.5)) > radius + 2 * s.sd)
+        face.push_back((Vec3(0.5, 0.5, 0.5) - p.cwiseAbs()).cwiseAbs().minCoeff());
+    }
+    *face_rms = pjtest::rms(face);
+    return pjtest::mean(all);
+  };
+  double face_before = 0, face_after = 0;
+  const double before = measure(&face_before);
+  auto backend = make_reference_backend({});
+  const Report r = enhance(s.cloud, PresetParams{}, *backend);
+  const double after = measure(&face_after);
+  pjtest::report("rounded box (r = 3 s_d): mean distance to the sharp box / s_d, before", before / s.sd);
+  pjtest::report("rounded box (r = 3 s_d): mean distance to the sharp box / s_d, after", after / s.sd);
+  pjtest::report("rounded box: drop of the mean distance (%)", 100 * (1 - after / before));
+  pjtest::report("rounded box: face RMS / s_d, before", face_before / s.sd);
+  pjtest::report("rounded box: face RMS / s_d, after", face_after / s.sd);
+  EXPECT_EQ(r.passes, PresetParams{}.iterations);
+  EXPECT_LE(after, 0.7 * before);
+  EXPECT_LE(face_after, face_before);
+}
