@@ -36,8 +36,11 @@ NeighborTable build_neighbors(const Points& points, int k, int threads = 0,
 // (all k-1 others when k < 7).
 double sampling_distance(const NeighborTable& table);
 
-// R1: the same in each point's PCA tangent plane, median over points; noise does not
-// inflate it.
+// R1: the same in each point's tangent plane (the PCA plane of its k neighbours; the 6
+// of them nearest in that plane), median over points; noise barely inflates it. Measured
+// on a sphere (k = 25) against the clean cloud's value: +0.3% / +0.5% / +3.3% at noise
+// 0.2 / 0.5 / 1.0 s_d, where the 3D definition grows 4% / 19% / 44%. 0 when every
+// neighbourhood is a single position.
 double tangent_sampling_distance(const Points& points, const NeighborTable& table, int threads = 0);
 
 // A permutation that sorts points along a Hilbert curve: order[r] = original index of

@@ -1,5 +1,5 @@
 // Internal: the weighted PCA of one neighbourhood (SPEC 1 steps 1-2), shared by the
-// tangent-plane spacing (R1) and the reference jets, so the "PCA plane" is one definition.
+// reference jets and the tangent-plane spacing (R1, with unit weights).
 #pragma once
 #include <pointjet/types.hpp>
 

@@ -20,7 +20,7 @@ double tangent_sampling_distance(const Points& points, const NeighborTable& tabl
 
   detail::parallel_for(table.n, threads, [&](std::size_t begin, std::size_t end) {
     std::vector<Vec3> u(std::size_t(k), Vec3::Zero());
-    std::vector<double> w(std::size_t(k), 0.0), planar(std::size_t(k - 1), 0.0);
+    std::vector<double> w(std::size_t(k), 1.0), planar(std::size_t(k - 1), 0.0);
     for (std::size_t i = begin; i < end; ++i) {
       const Index* row = table.row(i);
       const Vec3& p = points[i];
@@ -30,11 +30,12 @@ double tangent_sampling_distance(const Points& points, const NeighborTable& tabl
         spacing[i] = 0;
         continue;
       }
-      for (int m = 0; m < k; ++m) {
-        u[m] = (points[std::size_t(row[m])] - p) / r;
-        w[m] = detail::gaussian_weight(u[m].squaredNorm());
-      }
-      // The same weighted PCA plane as the jets' initial frame (SPEC 1.2).
+      for (int m = 0; m < k; ++m) u[m] = (points[std::size_t(row[m])] - p) / r;
+      // The PCA plane of the whole neighbourhood, unweighted: under noise, the more points
+      // the less the plane tilts, and a tilted plane leaks the normal component of the
+      // noise into the planar distances. Noise 1.0 s_d on a sphere (k = 25, 4 seeds):
+      // +4.1..5.1% with SPEC 1.1's Gaussian weights, +3.1..4.0% without (+1.0% with the
+      // exact normals: the rest is neighbours the 3D k-NN leaves out).
       const Vec3 n = detail::weighted_pca(u.data(), w.data(), k).frame.col(2);
       for (int m = 1; m < k; ++m) planar[m - 1] = (u[m] - u[m].dot(n) * n).norm() * r;
       // The 6 nearest others *in the plane*: noise reorders 3D distances.
