@@ -182,6 +182,7 @@ TEST(Filters, UnderflowKeepsTheInput) {
   EXPECT_EQ(c.underflowed, s.points.size());
   for (std::size_t i = 0; i < normals.size(); ++i) ASSERT_EQ(normals[i], s.jets.jets[i].normal());
   c = {};
+  s.fp.quality_in_point_filters = true;  // robust point filters leave q_j out by default
   const Points pts = filter_points(s.points, s.table, s.jets, s.fp, s.scales, PointFilter::Drifting, &c);
   EXPECT_EQ(c.underflowed, s.points.size());
   for (std::size_t i = 0; i < pts.size(); ++i) ASSERT_EQ(pts[i], s.points[i]);
