@@ -34,7 +34,7 @@ struct JetSet {
   std::size_t degenerate = 0;  // how many used a fallback
   double sd = 0;               // sampling distance used
   double sigma_n = 0;          // noise level used for robust weights (0 = none), after the
-                               // floor of 1e-2 sd (see estimate_jets)
+                               // floor of 1e-3 sd (see estimate_jets)
 };
 
 // R2 noise sample: per point, |c_i| of a non-robust jet (Gaussian weights, the same
@@ -57,7 +57,9 @@ double noise_level(std::vector<double> samples);
 //    the Gaussian weights of every later fit.
 //  - R4: q = exp(-max(0, E - 1) / 0.25), E the Gaussian-weighted residual energy of the
 //    final fit in units of the energy that noise sigma_n alone would leave.
-//  - sigma_n below 1e-2 sd is raised to that (clean data); sigma_n = 0 turns the robust
+//  - pass sigma_n >= 1e-2 sd (the pipeline floors it there): on clean data the measured
+//    sigma_n is only the jets' misfit, and quality measured in its units is erratic.
+//  - sigma_n below 1e-3 sd is raised to that (clean data); sigma_n = 0 turns the robust
 //    weights off (the quality still uses the floor).
 // Never produces NaN/Inf; degenerate neighbourhoods fall back and get q = 0.
 // Complexity O(N k frame_iterations). Deterministic for any thread count. Throws

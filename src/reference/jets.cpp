@@ -29,10 +29,12 @@ using Mat6 = Eigen::Matrix<double, 6, 6>;
 constexpr double kMinPlaneSpread = 1e-12;
 // sigma_n below this fraction of s_d is not noise but the jets' own misfit on clean data
 // (rounding, third-order terms): the robust weights and the R4 quality use this floor
-// rather than measure the misfit in units of itself. Measured on clean samples (20k
-// points): a torus's mean R4 quality is 0.54 with a floor of 1e-3, 0.998 with 1e-2; noisy
-// data (sigma_n >= 0.05 s_d) never reaches the floor.
-constexpr double kSigmaFloor = 1e-2;
+// rather than measure the misfit in units of itself. kernels/jets.cl uses the same value.
+// It is a last resort: callers should floor sigma_n at 1e-2 s_d as the pipeline does
+// (kMinNoiseRatio): on clean samples (20k points) a torus's mean R4 quality is 0.54 with
+// sigma_n = its measured misfit (3e-4 s_d), 0.998 with 1e-2 s_d. Noisy data
+// (sigma_n >= 0.05 s_d) never reaches either floor.
+constexpr double kSigmaFloor = 1e-3;
 // R3 side selection: half-neighbourhoods cut by lines through p_i in this many tangent
 // directions (2 halves each), and IRLS rounds that polish the chosen plane.
 constexpr int kSplitDirections = 4;

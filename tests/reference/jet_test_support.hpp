@@ -8,6 +8,7 @@
 
 #include "support/test_support.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace pjtest {
@@ -36,7 +37,9 @@ inline Fitted fit_cloud(const pointjet::Points& pts, pointjet::Profile profile, 
     f.sd = sampling_distance(f.table);
   } else {
     f.sd = tangent_sampling_distance(pts, f.table, kThreads);
-    f.sigma_n = noise_level(jet_noise_samples(pts, f.table, params, run));
+    // Floored at 1e-2 s_d as the pipeline does (jets.hpp: on clean data the measured
+    // sigma_n is the jets' own misfit).
+    f.sigma_n = std::max(noise_level(jet_noise_samples(pts, f.table, params, run)), 1e-2 * f.sd);
   }
   f.jets = estimate_jets(pts, f.table, params, f.sd, f.sigma_n, run);
   return f;

@@ -102,8 +102,8 @@ TEST_P(GroundTruth, ParaboloidApexCurvatures) {
 }
 
 // SPEC 1.7: quality is high on smooth, well-sampled, noise-free surfaces. On clean data
-// the robust profile measures residuals against its floor for sigma_n (the measured
-// sigma_n is only the jets' misfit there); without it a torus fell to 0.54.
+// the robust profile measures residuals against sigma_n floored at 1e-2 s_d (fit_cloud,
+// as the pipeline): with the measured sigma_n (only the jets' misfit) a torus fell to 0.54.
 TEST_P(GroundTruth, SmoothCleanSurfacesHaveHighQuality) {
   for (const char* shape : {"sphere", "torus", "cylinder"}) {
     const SurfaceSample s = make_shape(shape)->sample(20000, 13);
