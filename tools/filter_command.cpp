@@ -30,6 +30,12 @@ struct FilterOptions {
   OutputOptions write;
 };
 
+// A true/false option (not a flag: its default can be true); --help shows true/false.
+CLI::Option* add_bool(CLI::App* sub, const std::string& name, bool& value,
+                      const std::string& description) {
+  return sub->add_option(name, value, description)->default_str(value ? "true" : "false");
+}
+
 void add_common_options(CLI::App* sub, FilterOptions& o) {
   sub->add_option("input", o.input, "Input point cloud (.ply, .xyz, .off, .pcd)")
       ->required();
@@ -69,53 +75,57 @@ void add_common_options(CLI::App* sub, FilterOptions& o) {
       ->group("Jets");
 }
 
+// In the order a reader tunes them: widths, the normal rounds (R7, R9), the paper's
+// widths, then the switches.
 void add_filter_options(CLI::App* sub, FilterParams& f, const char* group) {
-  sub->add_option("--sigma-f", f.sigma_f,
-                  "Spatial width (paper: k sigma_f s_d^2; robust: sigma_f r_i)")
-      ->check(CLI::PositiveNumber)->group(group);
-  sub->add_option("--sigma-theta", f.sigma_theta_deg,
-                  "Normal range width in degrees (robust)")
-      ->check(CLI::PositiveNumber)->group(group);
-  sub->add_option("--sigma-position", f.sigma_position,
-                  "Position range width in sigma_n (robust)")
-      ->check(CLI::PositiveNumber)->group(group);
-  sub->add_option("--sigma-position-normal", f.sigma_position_normal,
-                  "Position range width of the noisy normal filter, in sigma_n (robust; "
-                  "<= 0: angle only)")
-      ->group(group);
-  sub->add_option("--sigma-theta-point", f.sigma_theta_point_deg,
-                  "Angle range width of the point filters, degrees (robust; <= 0: off)")
-      ->group(group);
-  sub->add_option("--anchor-width", f.anchor_width,
-                  "First normal round: anchor at the best-supported neighbour jet within "
-                  "this width, in sigma_n (robust; <= 0: the point's own jet)")
-      ->group(group);
-  sub->add_option("--crease-angle", f.crease_angle_deg,
-                  "Further normal rounds only where neighbour normals spread beyond this "
-                  "angle, degrees (R9; <= 0: every point runs every round)")
-      ->group(group);
-  sub->add_option("--adaptive", f.adaptive,
-                  "Derive the noise-dependent widths from the measured sigma_n / s_d (R9); "
-                  "false: use the widths as given")
-      ->default_str(f.adaptive ? "true" : "false")->group(group);
-  sub->add_option("--sigma-curvature", f.sigma_curvature,
-                  "Curvature range width in median ||dGamma|| (robust)")
-      ->check(CLI::PositiveNumber)->group(group);
+  const auto positive = [&](const std::string& name, double& v, const std::string& what) {
+    sub->add_option(name, v, what)->check(CLI::PositiveNumber)->group(group);
+  };
+  const auto any = [&](const std::string& name, double& v, const std::string& what) {
+    sub->add_option(name, v, what)->group(group);
+  };
+  positive("--sigma-f", f.sigma_f, "Spatial width (paper: k sigma_f s_d^2; robust: sigma_f r_i)");
+  positive("--sigma-theta", f.sigma_theta_deg, "Normal range width in degrees (robust)");
+  positive("--sigma-position", f.sigma_position, "Position range width in sigma_n (robust)");
+  any("--sigma-position-normal", f.sigma_position_normal,
+      "Position range width of the noisy normal filter, in sigma_n (robust; <= 0: angle only)");
+  any("--sigma-theta-point", f.sigma_theta_point_deg,
+      "Angle range width of the point filters, degrees (robust; <= 0: off)");
+  positive("--sigma-curvature", f.sigma_curvature,
+           "Curvature range width in median ||dGamma|| (robust)");
+
   sub->add_option("--normal-iterations", f.normal_iterations,
-                  "Rounds of the normal filter per pass (R7)")
+                  "Rounds of the normal filter per pass (R7; paper: one)")
       ->check(CLI::Range(1, 1000))->group(group);
-  sub->add_option("--sigma-g-curvature", f.sigma_g_curvature,
-                  "Curvature influence width (paper)")
-      ->check(CLI::PositiveNumber)->group(group);
-  sub->add_option("--sigma-g-normal", f.sigma_g_normal, "Normal influence width (paper)")
-      ->check(CLI::PositiveNumber)->group(group);
-  sub->add_option("--sigma-g-point", f.sigma_g_point, "Point influence width (paper)")
-      ->check(CLI::PositiveNumber)->group(group);
-  sub->add_option("--use-quality", f.use_quality, "Weight neighbours by their jet quality q_j")
-      ->default_str(f.use_quality ? "true" : "false")->group(group);
-  sub->add_option("--filter-curvature", f.filter_curvature,
-                  "Run the curvature filter (SPEC 5 stage 3)")
-      ->default_str(f.filter_curvature ? "true" : "false")->group(group);
+  sub->add_option("--base-rounds", f.base_rounds,
+                  "Normal rounds every point runs; the further ones only where the crease "
+                  "rules below say so (R9)")
+      ->check(CLI::Range(1, 1000))->group(group);
+  any("--crease-angle", f.crease_angle_deg,
+      "Crease rule: neighbour normals spread beyond this angle, degrees (R9; <= 0: off)");
+  any("--crease-quality", f.crease_quality,
+      "Crease rule: a neighbour jet's quality below this (R9; <= 0: off)");
+  any("--crease-spread", f.crease_spread,
+      "Crease rule: predictor spread above this x its median (R9; <= 0: off)");
+  any("--anchor-width", f.anchor_width,
+      "First normal round: anchor at the best-supported neighbour jet within this width, "
+      "in sigma_n (robust; <= 0: the point's own jet)");
+  add_bool(sub, "--adaptive", f.adaptive,
+           "Derive the noise-dependent widths from the measured sigma_n / s_d (R9); "
+           "false: use the widths as given")
+      ->group(group);
+
+  positive("--sigma-g-curvature", f.sigma_g_curvature, "Curvature influence width (paper)");
+  positive("--sigma-g-normal", f.sigma_g_normal, "Normal influence width (paper)");
+  positive("--sigma-g-point", f.sigma_g_point, "Point influence width (paper)");
+
+  add_bool(sub, "--use-quality", f.use_quality, "Weight neighbours by their jet quality q_j")
+      ->group(group);
+  add_bool(sub, "--quality-in-point-filters", f.quality_in_point_filters,
+           "Also weight the point filters by q_j (robust; paper: with --use-quality)")
+      ->group(group);
+  add_bool(sub, "--filter-curvature", f.filter_curvature, "Run the curvature filter (SPEC 5 stage 3)")
+      ->group(group);
 }
 
 // Read, each stage of the preset (summed over passes), write; total is the wall time.
@@ -222,9 +232,8 @@ void register_filter_commands(CLI::App& app, CommandRegistry& registry, GlobalOp
                "Estimate per-point normals, principal curvatures and directions, and quality; "
                "positions are kept",
                &compute_jets, "Filters (used with --filter-jets true)", [](CLI::App* sub, PresetParams& p) {
-                 sub->add_option("--filter-jets", p.filter_jets,
-                                 "Also run the curvature and normal filters (SPEC 5 steps 3-5)")
-                     ->default_str(p.filter_jets ? "true" : "false");
+                 add_bool(sub, "--filter-jets", p.filter_jets,
+                          "Also run the curvature and normal filters (SPEC 5 steps 3-5)");
                });
 }
 

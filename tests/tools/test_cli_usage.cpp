@@ -69,6 +69,10 @@ TEST(CliUsage, FilterHelpShowsTheLibraryDefaults) {
       {"--anchor-width", shown(d.filters.anchor_width)},
       {"--crease-angle", shown(d.filters.crease_angle_deg)},
       {"--adaptive", d.filters.adaptive ? "true" : "false"},
+      {"--crease-quality", shown(d.filters.crease_quality)},
+      {"--crease-spread", shown(d.filters.crease_spread)},
+      {"--base-rounds", shown(d.filters.base_rounds)},
+      {"--quality-in-point-filters", d.filters.quality_in_point_filters ? "true" : "false"},
       {"--normal-iterations", shown(d.filters.normal_iterations)},
       {"--sigma-g-curvature", shown(d.filters.sigma_g_curvature)},
       {"--sigma-g-normal", shown(d.filters.sigma_g_normal)},
@@ -102,7 +106,7 @@ TEST(CliUsage, OptionsCoverEveryPresetParameter) {
   // The filter commands bind one option per field of PresetParams. When a field is added
   // there, this size changes: add its option in tools/filter_command.cpp (and to the
   // defaults test above), then update the size here.
-  EXPECT_EQ(sizeof(pointjet::PresetParams), 152u)
+  EXPECT_EQ(sizeof(pointjet::PresetParams), 176u)
       << "PresetParams changed: does every field have its option in tools/filter_command.cpp?";
 }
 
