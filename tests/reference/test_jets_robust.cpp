@@ -44,6 +44,38 @@ TEST_P(NoiseScales, TangentSpacingAndNoiseLevelMatchTheTruth) {
 INSTANTIATE_TEST_SUITE_P(Alpha, NoiseScales, ::testing::Values(0.2, 0.5, 1.0),
                          [](const auto& info) { return "alpha" + std::to_string(int(info.param * 10)); });
 
+// R4: the robust quality is normalised by the weight sum, so its range does not depend on
+// k; the paper quality sums over the neighbourhood and falls as k grows. Noisy sphere,
+// 0.5 s_d, k = 25 / 40 / 60.
+TEST(RobustJets, QualityRangeDoesNotDependOnK) {
+  Points p = make_sphere(1.0)->sample(20000, 3).points;
+  add_gaussian_noise(p, 0.5 * sampling_distance(build_neighbors(p, pjtest::kK, pjtest::kThreads)), 4);
+  RunOptions run;
+  run.threads = pjtest::kThreads;
+  std::vector<double> mean_q[2];
+  for (int k : {25, 40, 60}) {
+    const NeighborTable t = build_neighbors(p, k, pjtest::kThreads);
+    for (Profile profile : {Profile::Paper, Profile::Robust}) {
+      JetParams params;
+      params.profile = profile;
+      const bool robust = profile == Profile::Robust;
+      const double sd = robust ? tangent_sampling_distance(p, t, pjtest::kThreads) : sampling_distance(t);
+      const double sigma = robust ? noise_level(jet_noise_samples(p, t, params, run)) : 0.0;
+      const JetSet jets = estimate_jets(p, t, params, sd, sigma, run);
+      std::vector<double> q;
+      for (const Jet& j : jets.jets) q.push_back(j.quality);
+      mean_q[robust].push_back(pjtest::mean(q));
+      pjtest::report(std::string(pjtest::name(profile)) + " noisy sphere mean quality, k = " + std::to_string(k),
+                     mean_q[robust].back());
+    }
+  }
+  const auto spread = [](const std::vector<double>& v) {
+    return *std::max_element(v.begin(), v.end()) - *std::min_element(v.begin(), v.end());
+  };
+  EXPECT_LT(spread(mean_q[1]), 0.1);
+  EXPECT_GT(spread(mean_q[0]), 0.3);  // what normalising removes
+}
+
 // A unit cube with noise 0.5 s_d, and for each point its distance (on the clean surface)
 // to the nearest edge.
 struct NoisyCube {
