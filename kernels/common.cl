@@ -160,6 +160,28 @@ inline int pj_smallest_root(float A, float B, float C, float* t) {
   return isfinite(*t) ? 1 : 0;
 }
 
+// ---- angles ----
+// atan(x) for x >= 0 to float precision (Cephes atanf: reduction to |t| <= tan(pi/8), then
+// a degree-9 odd polynomial). PoCL's atan2 costs two thirds of a normal-filter round;
+// this one is a division and a few multiply-adds, and vectorises.
+inline float pj_atan_pos(float x) {
+  const int big = x > 2.414213562373095f, mid = x > 0.4142135623730950f;
+  const float t = big ? -1.0f / x : (mid ? (x - 1.0f) / (x + 1.0f) : x);
+  const float y0 = big ? M_PI_2_F : (mid ? M_PI_4_F : 0.0f);
+  const float z = t * t;
+  return y0 + ((((8.05374449538e-2f * z - 1.38776856032e-1f) * z + 1.99777106478e-1f) * z -
+                3.33329491539e-1f) * z * t + t);
+}
+
+// The angle between unit vectors a and b, in [0, pi]: atan2(|a x b|, a . b), accurate for
+// small angles (unlike acos).
+inline float pj_angle(float3 a, float3 b) {
+  const float s = length(cross(a, b)), c = dot(a, b);
+  if (c > 0.0f) return pj_atan_pos(s / c);
+  if (c < 0.0f) return M_PI_F - pj_atan_pos(s / -c);
+  return M_PI_2_F;
+}
+
 // ---- a jet seen from a receiving normal (SPEC 1, orientation) ----
 // Flipping e_z negates Gamma; the aligned jet's k1' = -k2, k2' = -k1 follow from it.
 inline float pj_align_sign(float3 nj, float3 ni) { return dot(nj, ni) < 0.0f ? -1.0f : 1.0f; }

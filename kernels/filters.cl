@@ -48,8 +48,6 @@ inline float pj_min_exponent(const float* e) {
   return m;
 }
 
-// Unoriented-safe angle between unit vectors (atan2: accurate for small angles).
-inline float pj_angle(float3 a, float3 b) { return atan2(length(cross(a, b)), dot(a, b)); }
 
 // ---- SPEC 4, curvature filter (R5: robust range in the median ||dGamma||) ----
 // Every jet gets the weighted mean of its neighbours' aligned tensors, re-projected on
@@ -208,7 +206,7 @@ __kernel void pj_crease_mask(__global const int* table, int row0, int table_row0
   int crease = 0;
   for (int m = 1; m < PJ_K; ++m) {
     const float3 nj = current[row[m]].xyz;
-    crease |= atan2(length(cross(ni, nj)), fabs(dot(ni, nj))) > limit_rad;
+    crease |= pj_angle(ni, pj_align_sign(nj, ni) * nj) > limit_rad;  // unoriented
   }
   active[i] = crease;
 }

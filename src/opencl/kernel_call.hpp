@@ -32,6 +32,7 @@ class KernelCall {
   void enqueue(cl_command_queue queue, std::size_t n) {
     if (n == 0) return;
     const std::size_t global = (n + 63) / 64 * 64;
+    // Local size: the runtime's choice. On PoCL (measured: 0 / 8 / 64) it makes no difference.
     cl_check(clEnqueueNDRangeKernel(queue, kernel_, 1, nullptr, &global, nullptr, 0, nullptr,
                                     nullptr),
              "clEnqueueNDRangeKernel", name_);
