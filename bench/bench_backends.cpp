@@ -174,10 +174,17 @@ void BM_DenoiseBunny(benchmark::State& state, Path p) {
 
 // Real time is the figure; CPU time is the whole process's (PoCL's worker threads
 // included), which is the fairer comparison on a machine shared with other work.
-#define PJ_ONCE(b) (b)->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime()->MeasureProcessCPUTime()
-#define PJ_STAGE(fn)                                                                  \
-  PJ_ONCE(BENCHMARK_CAPTURE(fn, reference, Path::Reference)->Arg(100000)->Arg(1000000)); \
-  PJ_ONCE(BENCHMARK_CAPTURE(fn, opencl, Path::OpenCL)->Arg(100000)->Arg(1000000));
+void once(benchmark::internal::Benchmark* b) {
+  b->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime()->MeasureProcessCPUTime();
+}
+void sizes(benchmark::internal::Benchmark* b) {
+  once(b);
+  b->Arg(100000)->Arg(1000000);
+}
+
+#define PJ_STAGE(fn)                                                   \
+  BENCHMARK_CAPTURE(fn, reference, Path::Reference)->Apply(sizes); \
+  BENCHMARK_CAPTURE(fn, opencl, Path::OpenCL)->Apply(sizes);
 
 PJ_STAGE(BM_Jets)
 PJ_STAGE(BM_NoiseSamples)
@@ -186,9 +193,9 @@ PJ_STAGE(BM_Normals)
 PJ_STAGE(BM_Update)
 PJ_STAGE(BM_PointsDrifting)
 PJ_STAGE(BM_PointsNonDrifting)
-PJ_ONCE(BENCHMARK(BM_Knn)->Arg(100000)->Arg(1000000));
-PJ_ONCE(BENCHMARK_CAPTURE(BM_DenoiseBunny, reference, Path::Reference));
-PJ_ONCE(BENCHMARK_CAPTURE(BM_DenoiseBunny, opencl, Path::OpenCL));
+BENCHMARK(BM_Knn)->Apply(sizes);
+BENCHMARK_CAPTURE(BM_DenoiseBunny, reference, Path::Reference)->Apply(once);
+BENCHMARK_CAPTURE(BM_DenoiseBunny, opencl, Path::OpenCL)->Apply(once);
 
 // Kernel build time: the first build of each family in this process (cold when the PoCL
 // cache directory is empty) and the same build again (served by PoCL's cache).
