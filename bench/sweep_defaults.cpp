@@ -96,6 +96,9 @@ PresetParams params_from(const Args& a) {
   f.normal_iterations = int(num(a, "rounds", f.normal_iterations));
   f.crease_angle_deg = num(a, "crease", f.crease_angle_deg);
   f.crease_quality = num(a, "creaseq", f.crease_quality);
+  f.crease_spread = num(a, "spread", f.crease_spread);
+  f.base_rounds = int(num(a, "base", f.base_rounds));
+  f.flat_turn_deg = num(a, "flat", f.flat_turn_deg);
   f.use_quality = num(a, "quality", 1) != 0;
   f.quality_in_point_filters = num(a, "pquality", 0) != 0;
   f.filter_curvature = num(a, "curvfilter", 1) != 0;

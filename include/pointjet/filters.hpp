@@ -42,6 +42,9 @@ struct FilterParams {
   double sigma_theta_point_deg = 10.0;
   double sigma_curvature = 1.0;      // robust curvature range width, in median ||dGamma||
   int normal_iterations = 20;        // R7 (robust only: `paper` runs one round)
+  // R9: rounds that every point runs; the rounds beyond, up to normal_iterations, only
+  // points that a crease rule below marks (all points when no rule is enabled).
+  int base_rounds = 5;
   bool use_quality = true;           // q_j in W_ij
   // robust: q_j also in the point filters (paper: always, with use_quality). Off by
   // default: low quality correlates with the side a point lies on, and weighting the
@@ -56,10 +59,18 @@ struct FilterParams {
   // first-round normal; only points near creases run the further rounds. <= 0: all
   // points run every round. With `adaptive`, passes whose measured noise is high ignore it
   // (the first-round normals are too noisy to tell a crease).
-  double crease_angle_deg = 10.0;
+  double crease_angle_deg = 0.0;
   // R9, the same by quality: a point whose neighbourhood holds a jet of quality below this
   // runs the further rounds (in every pass). <= 0: off.
   double crease_quality = 0.0;
+  // R9, by the spread of the jets' predictions: a point whose first-round predictor spread
+  // (RMS angle to its normal) exceeds crease_spread x the cloud's median spread runs the
+  // further rounds; the others keep their first-round normal. Scale- and noise-free.
+  // <= 0: off. Combined with the rules above, a point must pass each enabled one.
+  double crease_spread = 1.5;
+  // With crease_spread: points whose jet turns its normal by less than this across the
+  // neighbourhood (max |k| r_i, degrees) are flat and run every round as well.
+  double flat_turn_deg = 0.0;
 };
 
 // Cloud-wide scales of one pass.

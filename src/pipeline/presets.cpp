@@ -26,10 +26,14 @@ FilterParams adapt_filters_to_noise(const FilterParams& params, double noise_rat
   // rejects the good predictors together with the other side of a crease.
   const double ratio = std::max(0.0, noise_ratio);
   p.sigma_theta_deg = params.sigma_theta_deg * std::max(1.0, ratio / 0.5);
-  // Feature-aware rounds: in a noisy pass the first round's normals are too noisy to tell
-  // a crease from noise, so every point runs every round; in a clean pass (the second of
-  // denoise, smooth, enhance) only crease points do, which keeps repeated passes stable.
-  if (ratio > kCleanPassRatio) p.crease_angle_deg = 0;
+  // Feature-aware rounds: in a noisy pass every point runs base_rounds rounds (its normals
+  // need the smoothing) and the crease angle is ignored (the first round's normals are
+  // too noisy to tell a crease); in a clean pass (the second of denoise, smooth, enhance)
+  // only crease points run further rounds, which keeps repeated passes stable (R8).
+  if (ratio > kCleanPassRatio)
+    p.crease_angle_deg = 0;
+  else
+    p.base_rounds = 1;
   return p;
 }
 

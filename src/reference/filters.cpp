@@ -211,6 +211,27 @@ Vec3 normal_from_jets_at(std::size_t i, const Points& points, const NeighborTabl
   return sum / len;
 }
 
+// R9 crease indicator at i: the spatially weighted RMS angle between i's first-round
+// normal and the normals its neighbours' jets predict at p_i. On a smooth surface, curved
+// or not, the jets agree up to the noise; across a crease they split into two sides.
+double predictor_spread_at(std::size_t i, const Points& points, const NeighborTable& table,
+                           const std::vector<Jet>& jets, const Vec3& ni, const WeightModel& w) {
+  const Vec3& pi = points[i];
+  const double ri = neighbourhood_radius(table, i);
+  const Index* row = table.row(i);
+  double sum = 0, wsum = 0;
+  for (int m = 0; m < table.k; ++m) {
+    const Jet jj = jets[std::size_t(row[m])].aligned_to(ni);
+    const Vec3 local = jj.frame.transpose() * (pi - jj.origin);
+    const Vec3 pred = predicted_normal(jj, local);
+    const double a = std::atan2(ni.cross(pred).norm(), std::abs(ni.dot(pred)));
+    const double s = std::exp(-w.spatial((pi - jj.origin).squaredNorm(), ri));
+    sum += s * a * a;
+    wsum += s;
+  }
+  return wsum > 0 ? std::sqrt(sum / wsum) : 0.0;
+}
+
 // R7, a later normal round at i: predictors are the neighbours' current normals
 // (first-order: no curvature extrapolation); the position term measures the distance of
 // p_i from the plane (o_j, n_j). `current` holds the previous round.
@@ -483,11 +504,33 @@ Points filter_normals(const Points& points, const NeighborTable& table, const Je
     underflowed[i] = under;
   });
 
-  // R9 feature-aware rounds: only points with a neighbour normal beyond the crease angle
-  // take part in the further rounds; the others keep their first-round normal.
+  // R9 feature-aware rounds: every point runs base_rounds rounds; only crease points run
+  // the further ones, the others keep their normal. A crease point has a neighbour normal
+  // beyond the crease angle (first round).
   // Or, by quality: only points whose neighbourhood holds a jet of quality below
   // crease_quality (R4: low near creases).
+  // Or, by spread (crease_spread > 0): only points whose predictor spread exceeds
+  // crease_spread x its median over the cloud (scale- and noise-free).
   std::vector<char> active(n, 1);
+  if (rounds > 1 && params.crease_spread > 0) {
+    std::vector<double> spread(n);
+    detail::parallel_for(n, run.threads, [&](std::size_t b, std::size_t e) {
+      for (std::size_t i = b; i < e; ++i)
+        spread[i] = predictor_spread_at(i, points, table, jets.jets, current[i], w);
+    });
+    std::vector<double> sorted = spread;
+    auto mid = sorted.begin() + std::ptrdiff_t(n / 2);
+    std::nth_element(sorted.begin(), mid, sorted.end());
+    const double limit = params.crease_spread * *mid;
+    // Flat points (the jet's normal turns less than flat_turn_deg across the
+    // neighbourhood) lose nothing to first-order rounds: they run them too.
+    const double flat = params.flat_turn_deg * kPi / 180.0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const Jet& j = jets.jets[i];
+      const double turn = std::max(std::abs(j.k1), std::abs(j.k2)) * neighbourhood_radius(table, i);
+      active[i] = spread[i] > limit || turn < flat;
+    }
+  }
   if (rounds > 1 && (params.crease_angle_deg > 0 || params.crease_quality > 0)) {
     const double limit = params.crease_angle_deg > 0 ? params.crease_angle_deg * kPi / 180.0 : 1e300;
     detail::parallel_for(n, run.threads, [&](std::size_t b, std::size_t e) {
@@ -500,14 +543,14 @@ Points filter_normals(const Points& points, const NeighborTable& table, const Je
           const Vec3& nj = current[std::size_t(row[m])];
           crease = std::atan2(current[i].cross(nj).norm(), std::abs(current[i].dot(nj))) > limit;
         }
-        active[i] = crease;
+        active[i] = active[i] && crease;
       }
     });
   }
 
   for (int round = 1; round < rounds; ++round) {
     for_each_point(n, run, stage, nullptr, [&](std::size_t i, bool*, std::size_t*) {
-      if (!active[i]) {
+      if (!active[i] && round >= params.base_rounds) {
         next[i] = current[i];
         return;
       }
