@@ -234,13 +234,15 @@ const std::vector<std::pair<std::string, std::string>> kSweepConfigs = {
     {"ptheta=off", "ptheta=0"},
     {"ptheta=20", "ptheta=20"},
     {"pos=4", "pos=4"},
+    {"all rounds everywhere", "spread=0"},
     {"rounds=1", "rounds=1"},
-    {"rounds=5", "rounds=5"},
+    {"base=3", "base=3"},
+    {"base=10", "base=10"},
     {"sigma_f=0.7", "sigma_f=0.7"},
     {"sigma_f=1.5", "sigma_f=1.5"},
     {"quality off", "quality=0"},
     {"curvature filter off", "curvfilter=0"},
-    {"crease rule off", "crease=0"},
+    {"R9 rule off", "adaptive=0"},
     {"paper profile", "profile=paper"},
 };
 
