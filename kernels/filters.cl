@@ -193,22 +193,72 @@ __kernel void pj_normals_from_jets(__global const float4* pos, __global const in
   marks[i] = under;
 }
 
-// R9: a point takes part in the later rounds when some neighbour's normal is more than
-// the crease angle away from its own (unoriented).
+// R9 crease indicator: the spatially weighted RMS angle (unoriented) between the point's
+// first-round normal and the normals its neighbours' aligned jets predict at p_i.
+__kernel void pj_predictor_spread(__global const float4* pos, __global const int* table,
+                                  int row0, int table_row0, int n_rows,
+                                  __global const float4* origin, __global const float4* normal,
+                                  __global const float8* gamma, float spatial_scale,
+                                  int spatial_by_ri, __global const float4* current,
+                                  __global float* spread) {
+  const int li = get_global_id(0);
+  if (li >= n_rows) return;
+  const int i = row0 + li;
+  __global const int* row = table + (size_t)(i - table_row0) * PJ_K;
+  const float4 p4 = pos[i];
+  const float3 pi = p4.xyz, ni = current[i].xyz;
+  float sum = 0.0f, wsum = 0.0f;
+  for (int m = 0; m < PJ_K; ++m) {
+    const int j = row[m];
+    const float s = pj_align_sign(normal[j].xyz, ni);
+    const float3 nj = s * normal[j].xyz;
+    const float8 gj = s * gamma[j];
+    const float3 d = pi - origin[j].xyz;
+    const float3 t = d - dot(d, nj) * nj;
+    const float3 pred = normalize(nj - 2.0f * pj_sym_mul(gj, t));
+    const float a = pj_angle(ni, pj_align_sign(pred, ni) * pred);
+    const float w = exp(-pj_spatial(dot(d, d), p4.w, spatial_scale, spatial_by_ri));
+    sum += w * a * a;
+    wsum += w;
+  }
+  spread[i] = wsum > 0.0f ? sqrt(sum / wsum) : 0.0f;
+}
+
+// R9 by spread: a point is active when its spread exceeds the limit (crease_spread x the
+// cloud's median) or its jet is flat (max |k| r_i below flat_rad).
+__kernel void pj_spread_active(int n_points, __global const float* spread, float limit,
+                               float flat_rad, __global const float4* pos,
+                               __global const float4* normal, __global const float8* gamma,
+                               __global int* active) {
+  const int i = get_global_id(0);
+  if (i >= n_points) return;
+  const float3 n = normal[i].xyz;
+  float3 bx, by, e1;
+  pj_complete_frame(n, &bx, &by);
+  float k1, k2;
+  pj_principal(gamma[i], n, bx, by, &k1, &k2, &e1);
+  const float turn = fmax(fabs(k1), fabs(k2)) * pos[i].w;
+  active[i] = spread[i] > limit || turn < flat_rad;
+}
+
+// R9 by angle / quality: a point stays active when some neighbour's jet has a quality
+// below the limit (log_q_limit = ln crease_quality; -inf = off) or some neighbour's
+// first-round normal is more than limit_rad away from its own (unoriented).
 __kernel void pj_crease_mask(__global const int* table, int row0, int table_row0, int n_rows,
-                             __global const float4* current, float limit_rad,
-                             __global int* active) {
+                             __global const float4* current, __global const float4* normal,
+                             float limit_rad, float log_q_limit, __global int* active) {
   const int li = get_global_id(0);
   if (li >= n_rows) return;
   const int i = row0 + li;
   __global const int* row = table + (size_t)(i - table_row0) * PJ_K;
   const float3 ni = current[i].xyz;
   int crease = 0;
+  for (int m = 0; m < PJ_K; ++m) crease |= normal[row[m]].w < log_q_limit;
   for (int m = 1; m < PJ_K; ++m) {
     const float3 nj = current[row[m]].xyz;
-    crease |= pj_angle(ni, pj_align_sign(nj, ni) * nj) > limit_rad;  // unoriented
+    crease |= pj_angle(ni, pj_align_sign(nj, ni) * nj) > limit_rad;
   }
-  active[i] = crease;
+  active[i] = active[i] && crease;
 }
 
 // R7, a later round: predictors are the neighbours' current normals (no curvature

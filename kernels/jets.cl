@@ -92,12 +92,16 @@ inline float pj_residual(float3 u, float3 ex, float3 ey, float3 ez, const float*
 }
 
 // Loads the scaled offsets u_m = (q_m - p_i) / r_i and the Gaussian weights (SPEC 1.1).
-// Returns r_i.
-inline float pj_load_neighbourhood(__global const float4* pos, __global const int* row,
-                                   float3 p, float3* u, float* w) {
+// Positions come as float hi + lo parts (pos_lo = what float dropped of the double): the
+// offsets then keep float precision relative to their own length, not to the cloud's
+// extent; noise far below the extent (a scanner's, 1e-4 of the model) needs that for the
+// R4 energy. Returns r_i.
+inline float pj_load_neighbourhood(__global const float4* pos, __global const float4* pos_lo,
+                                   __global const int* row, int i, float3* u, float* w) {
+  const float3 p = pos[i].xyz, p_lo = pos_lo[i].xyz;
   float r2 = 0.0f;
   for (int m = 0; m < PJ_K; ++m) {
-    u[m] = pos[row[m]].xyz - p;
+    u[m] = (pos[row[m]].xyz - p) + (pos_lo[row[m]].xyz - p_lo);
     r2 = fmax(r2, dot(u[m], u[m]));
   }
   float r = sqrt(r2);
@@ -222,15 +226,16 @@ typedef struct {
 // Steps 1-5 (R3 when robust_scale > 0): PCA start (side selection), frame_iterations
 // quadric fits each followed by the minimal rotation onto the fit's normal, the final
 // Monge fit. u and w are left with the scaled offsets and Gaussian weights.
-inline PjFit pj_fit_jet(__global const float4* pos, __global const int* row, float3 p,
-                        int frame_iterations, float robust_scale, float3* u, float* w) {
+inline PjFit pj_fit_jet(__global const float4* pos, __global const float4* pos_lo,
+                        __global const int* row, int i, int frame_iterations,
+                        float robust_scale, float3* u, float* w) {
   PjFit f;
   f.status = 2;
   f.ez = (float3)(0.0f, 0.0f, 1.0f);
   f.ex = (float3)(1.0f, 0.0f, 0.0f);
   f.ey = (float3)(0.0f, 1.0f, 0.0f);
   for (int i = 0; i < 6; ++i) f.coef[i] = 0.0f;
-  f.r = pj_load_neighbourhood(pos, row, p, u, w);
+  f.r = pj_load_neighbourhood(pos, pos_lo, row, i, u, w);
   f.pca.defined = 0;
   if (!(f.r > 0.0f) || !isfinite(f.r)) return f;  // all neighbours coincide
 
@@ -283,18 +288,43 @@ inline float pj_world_residual(const float3* u, int m, const PjFit* f) {
   return pj_residual(u[m], f->ex, f->ey, f->ez, f->coef) * f->r;
 }
 
-// sum_m w_m h_m = tr(A^-1 B) for A = X^T W X, B = X^T W^2 X of the plain quadric in the
-// final frame (the fit's effective number of parameters): with sqrt(W) X = Q R,
-// A^-1 B = R^-1 Q^T W Q R. Returns -1 when the design is degenerate.
-inline float pj_effective_parameters(const float3* u, const float* w, const PjFit* f) {
-  float X[6 * PJ_K], b[PJ_K], R[36], x[6];
+// Solves R^T y = v for the upper-triangular R (6 x 6, row-major) that pj_qr_lsq keeps.
+inline void pj_solve_rt(const float* R, const float* v, float* y) {
+  for (int a = 0; a < 6; ++a) {
+    float t = v[a];
+    for (int k = 0; k < a; ++k) t -= R[k * 6 + a] * y[k];
+    y[a] = t / R[a * 6 + a];
+  }
+}
+
+// The plain quadric design of the final frame (Gaussian weights): its QR's R, so that
+// A = X^T W X = R^T R. Only R is used below: MGS's Q loses orthogonality in float by
+// eps cond(X), R does not. Returns 0 when the design is degenerate.
+inline int pj_plain_r(const float3* u, const float* w, const PjFit* f, float* R) {
+  float X[6 * PJ_K], b[PJ_K], x[6];
   pj_design(u, w, f->ex, f->ey, f->ez, 1, X, b);
-  if (!pj_qr_lsq(X, b, 6, R, x)) return -1.0f;
+  return pj_qr_lsq(X, b, 6, R, x);
+}
+
+// The row phi_m = (1, x, y, x^2, xy, y^2) of neighbour m in the final frame.
+inline void pj_quadric_row(float3 u, const PjFit* f, float* phi) {
+  const float x = dot(u, f->ex), y = dot(u, f->ey);
+  phi[0] = 1.0f; phi[1] = x; phi[2] = y; phi[3] = x * x; phi[4] = x * y; phi[5] = y * y;
+}
+
+// tr(A^-1 B) for A = X^T W X, B = X^T W^2 X of the plain quadric in the final frame (the
+// fit's effective number of parameters) = sum_m w_m^2 |R^-T phi_m|^2. -1: degenerate.
+inline float pj_effective_parameters(const float3* u, const float* w, const PjFit* f) {
+  float R[36];
+  if (!pj_plain_r(u, w, f, R)) return -1.0f;
   float tr = 0.0f;
   for (int m = 0; m < PJ_K; ++m) {
-    float h = 0.0f;
-    for (int a = 0; a < 6; ++a) h += X[a * PJ_K + m] * X[a * PJ_K + m];
-    tr += w[m] * h;
+    float phi[6], y[6];
+    pj_quadric_row(u[m], f, phi);
+    pj_solve_rt(R, phi, y);
+    float yy = 0.0f;
+    for (int a = 0; a < 6; ++a) yy += y[a] * y[a];
+    tr += w[m] * w[m] * yy;
   }
   return tr;
 }
@@ -333,7 +363,8 @@ inline float pj_log_quality(const float3* u, const float* w, const PjFit* f, flo
 
 // SPEC 1 for every point. robust_scale = c_r sigma_n (R3; 0 = Gaussian weights only);
 // robust_quality with noise_sigma = max(sigma_n, floor) (R4), else the paper quality.
-__kernel void pj_estimate_jets(__global const float4* pos, __global const int* table,
+__kernel void pj_estimate_jets(__global const float4* pos, __global const float4* pos_lo,
+                               __global const int* table,
                                int row0, int table_row0, int n_rows, float sd,
                                float robust_scale, int robust_quality, float noise_sigma,
                                int frame_iterations, __global float4* origin_out,
@@ -347,7 +378,7 @@ __kernel void pj_estimate_jets(__global const float4* pos, __global const int* t
 
   float3 u[PJ_K];
   float w[PJ_K];
-  PjFit f = pj_fit_jet(pos, row, p, frame_iterations, robust_scale, u, w);
+  PjFit f = pj_fit_jet(pos, pos_lo, row, i, frame_iterations, robust_scale, u, w);
 
   float4 origin = (float4)(p, 0.0f);
   float8 gamma = pj_gamma_zero();
@@ -386,7 +417,8 @@ __kernel void pj_estimate_jets(__global const float4* pos, __global const int* t
 // R2: per point |c| of the plain jet over the standard deviation factor of its own
 // residual (leverage): Var(r_0) = sigma^2 (1 - 2 [A^-1]_00 + e_0^T A^-1 B A^-1 e_0),
 // A = X^T W X, B = X^T W^2 X of the quadric design in the final frame. -1: no sample.
-__kernel void pj_noise_samples(__global const float4* pos, __global const int* table, int row0,
+__kernel void pj_noise_samples(__global const float4* pos, __global const float4* pos_lo,
+                               __global const int* table, int row0,
                                int table_row0, int n_rows, int frame_iterations,
                                __global float* out) {
   const int li = get_global_id(0);
@@ -395,30 +427,28 @@ __kernel void pj_noise_samples(__global const float4* pos, __global const int* t
   __global const int* row = table + (size_t)(i - table_row0) * PJ_K;
   float3 u[PJ_K];
   float w[PJ_K];
-  PjFit f = pj_fit_jet(pos, row, pos[i].xyz, frame_iterations, 0.0f, u, w);
+  PjFit f = pj_fit_jet(pos, pos_lo, row, i, frame_iterations, 0.0f, u, w);
   float sample = -1.0f;
-  if (f.status == 0) {
-    // With sqrt(W) X = Q R: A = R^T R, so [A^-1]_00 = |y|^2 for y = R^-T e_0, and
-    // e_0^T A^-1 B A^-1 e_0 = sum_m w_m (Q y)_m^2.
-    float X[6 * PJ_K], b[PJ_K], R[36], x[6];
-    pj_design(u, w, f.ex, f.ey, f.ez, 1, X, b);
-    if (pj_qr_lsq(X, b, 6, R, x)) {
-      float y[6];
-      for (int a = 0; a < 6; ++a) {  // R^T y = e_0
-        float t = a == 0 ? 1.0f : 0.0f;
-        for (int k = 0; k < a; ++k) t -= R[k * 6 + a] * y[k];
-        y[a] = t / R[a * 6 + a];
-      }
-      float yy = 0.0f, wqy = 0.0f;
-      for (int a = 0; a < 6; ++a) yy += y[a] * y[a];
-      for (int m = 0; m < PJ_K; ++m) {
-        float qy = 0.0f;
-        for (int a = 0; a < 6; ++a) qy += X[a * PJ_K + m] * y[a];
-        wqy += w[m] * qy * qy;
-      }
-      const float factor = 1.0f - 2.0f * yy + wqy;
-      if (factor > 0.0f) sample = fabs(f.coef[0] * f.r) / sqrt(factor);
+  float R[36];
+  if (f.status == 0 && pj_plain_r(u, w, &f, R)) {
+    // z = A^-1 e_0 = R^-1 R^-T e_0; [A^-1]_00 = z_0, e_0^T A^-1 B A^-1 e_0 = sum w^2 (phi.z)^2.
+    float e0[6] = {1.0f, 0.0f, 0.0f, 0.0f, 0.0f, 0.0f}, y[6], z[6];
+    pj_solve_rt(R, e0, y);
+    for (int a = 5; a >= 0; --a) {  // R z = y
+      float t = y[a];
+      for (int k = a + 1; k < 6; ++k) t -= R[a * 6 + k] * z[k];
+      z[a] = t / R[a * 6 + a];
     }
+    float zbz = 0.0f;
+    for (int m = 0; m < PJ_K; ++m) {
+      float phi[6];
+      pj_quadric_row(u[m], &f, phi);
+      float pz = 0.0f;
+      for (int a = 0; a < 6; ++a) pz += phi[a] * z[a];
+      zbz += w[m] * w[m] * pz * pz;
+    }
+    const float factor = 1.0f - 2.0f * z[0] + zbz;
+    if (factor > 0.0f) sample = fabs(f.coef[0] * f.r) / sqrt(factor);
   }
   out[i] = sample;
 }

@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cfloat>
 #include <cmath>
+#include <limits>
 
 namespace pointjet::detail {
 namespace {
@@ -169,20 +170,50 @@ StageReport OpenCLBackend::filter_normals(const FilterParams& params, const Pass
         .enqueue(device_->queue(), std::size_t(rows));
   }, 0.0, share);
 
-  // R9: only points near creases run the later rounds.
-  const bool use_active = rounds > 1 && params.crease_angle_deg > 0;
+  // R9: every point runs base_rounds rounds; the further ones only the points that each
+  // enabled crease rule marks (by spread, then by angle / quality), as the reference.
+  const bool by_spread = rounds > 1 && params.crease_spread > 0;
+  const bool by_crease = rounds > 1 && (params.crease_angle_deg > 0 || params.crease_quality > 0);
+  const bool use_active = by_spread || by_crease;
+  active_.reserve(n_ * sizeof(cl_int));
   if (use_active) {
-    active_.reserve(n_ * sizeof(cl_int));
-    KernelHandle mask = kernel("filters.cl", "pj_crease_mask");
-    const float limit = float(params.crease_angle_deg * kPi / 180.0);
+    const cl_int one = 1;
+    cl_check(clEnqueueFillBuffer(device_->queue(), active_.get(), &one, sizeof(one), 0,
+                                 n_ * sizeof(cl_int), 0, nullptr, nullptr),
+             "clEnqueueFillBuffer", "active");
+  }
+  if (by_spread) {
+    KernelHandle spread = kernel("filters.cl", "pj_predictor_spread");
     for_rows(stage, [&](int row0, int rows, int table_row0) {
-      KernelCall(mask, "pj_crease_mask")
-          .arg(table_).arg(row0).arg(table_row0).arg(rows).arg(filtered_[0]).arg(limit)
-          .arg(active_)
+      KernelCall(spread, "pj_predictor_spread")
+          .arg(pos_[pos_cur_]).arg(table_).arg(row0).arg(table_row0).arg(rows)
+          .arg(origin_[jet_cur_]).arg(normal_[jet_cur_]).arg(gamma_[gamma_cur_])
+          .arg(w.spatial_scale).arg(w.spatial_by_ri).arg(filtered_[0]).arg(scratch_)
           .enqueue(device_->queue(), std::size_t(rows));
     }, share, 0.0);
-  } else {
-    active_.reserve(sizeof(cl_int));
+    std::vector<float> values(n_);
+    scratch_.read(values.data(), n_ * sizeof(float));
+    auto mid = values.begin() + std::ptrdiff_t(n_ / 2);
+    std::nth_element(values.begin(), mid, values.end());
+    const float limit = float(params.crease_spread * double(*mid));
+    const float flat = float(params.flat_turn_deg * kPi / 180.0);
+    KernelCall(kernel("filters.cl", "pj_spread_active"), "pj_spread_active")
+        .arg(int(n_)).arg(scratch_).arg(limit).arg(flat).arg(pos_[pos_cur_])
+        .arg(normal_[jet_cur_]).arg(gamma_[gamma_cur_]).arg(active_)
+        .enqueue(device_->queue(), n_);
+  }
+  if (by_crease) {
+    KernelHandle mask = kernel("filters.cl", "pj_crease_mask");
+    const float limit = params.crease_angle_deg > 0 ? float(params.crease_angle_deg * kPi / 180.0)
+                                                    : FLT_MAX;
+    const float log_q = params.crease_quality > 0 ? float(std::log(params.crease_quality))
+                                                  : -std::numeric_limits<float>::infinity();
+    for_rows(stage, [&](int row0, int rows, int table_row0) {
+      KernelCall(mask, "pj_crease_mask")
+          .arg(table_).arg(row0).arg(table_row0).arg(rows).arg(filtered_[0])
+          .arg(normal_[jet_cur_]).arg(limit).arg(log_q).arg(active_)
+          .enqueue(device_->queue(), std::size_t(rows));
+    }, share, 0.0);
   }
 
   // Rounds 2.. (R7): predictors from the previous round's normals.
@@ -194,7 +225,7 @@ StageReport OpenCLBackend::filter_normals(const FilterParams& params, const Pass
       call.arg(pos_[pos_cur_]).arg(table_).arg(row0).arg(table_row0).arg(rows)
           .arg(origin_[jet_cur_]).arg(normal_[jet_cur_]).arg(gamma_[gamma_cur_]);
       add_weights(call, w).arg(angle).arg(angle_paper).arg(position)
-          .arg(filtered_[src]).arg(active_).arg(use_active ? 1 : 0)
+          .arg(filtered_[src]).arg(active_).arg(use_active && round >= params.base_rounds ? 1 : 0)
           .arg(filtered_[dst]).arg(marks_)
           .enqueue(device_->queue(), std::size_t(rows));
     }, share * round, share);
@@ -252,6 +283,7 @@ StageReport OpenCLBackend::filter_points(const FilterParams& params, const PassS
         .enqueue(device_->queue(), std::size_t(rows));
   });
   pos_cur_ = dst;
+  pos_lo_.fill_zero(n_ * sizeof(cl_float4));  // the moved points are exactly their floats
   StageReport r;
   r.underflowed = std::size_t(read_counter(1));
   r.missed_rays = std::size_t(read_counter(2));

@@ -21,7 +21,8 @@ constexpr std::size_t kProgressRows = std::size_t(1) << 16;
 // Device bytes per point besides the table (all double-buffered state, see the header).
 constexpr std::size_t kBytesPerPoint = 2 * 16 /*pos*/ + 2 * 16 /*origin*/ + 2 * 16 /*normal*/ +
                                        2 * 32 /*gamma*/ + 2 * 16 /*filtered*/ + 4 /*flags*/ +
-                                       4 /*scratch*/ + 32 /*principal*/ + 8 /*marks, active*/;
+                                       4 /*scratch*/ + 32 /*principal*/ + 8 /*marks, active*/ +
+                                       16 /*pos lo*/;
 
 }  // namespace
 
@@ -35,6 +36,7 @@ OpenCLBackend::OpenCLBackend(const BackendOptions& options)
       principal_{device_, "principal"},
       marks_{device_, "marks"},
       active_{device_, "active"},
+      pos_lo_{device_, "pos lo"},
       pos_{{device_, "pos"}, {device_, "pos"}},
       origin_{{device_, "origin"}, {device_, "origin"}},
       normal_{{device_, "normal"}, {device_, "normal"}},
@@ -89,7 +91,7 @@ void OpenCLBackend::set_points(const Points& points, const NeighborTable& table)
     hi = hi.cwiseMax(p);
   }
   center_ = 0.5 * (lo + hi);
-  std::vector<cl_float4> host(n_);
+  std::vector<cl_float4> host(n_), rest(n_);
   for (std::size_t i = 0; i < n_; ++i) {
     // w = r_i, the distance to the farthest neighbour (the robust spatial kernel's unit).
     const Vec3 d = points[i] - center_;
@@ -97,11 +99,15 @@ void OpenCLBackend::set_points(const Points& points, const NeighborTable& table)
                          ? table.distance[i * std::size_t(k_) + std::size_t(k_ - 1)]
                          : 0.0f;
     host[i] = {{float(d.x()), float(d.y()), float(d.z()), ri}};
+    rest[i] = {{float(d.x() - double(host[i].s[0])), float(d.y() - double(host[i].s[1])),
+              float(d.z() - double(host[i].s[2])), 0.0f}};
   }
   pos_cur_ = 0;
   pos_[0].reserve(n_ * sizeof(cl_float4));
   pos_[1].reserve(n_ * sizeof(cl_float4));
   pos_[0].write(host.data(), n_ * sizeof(cl_float4));
+  pos_lo_.reserve(n_ * sizeof(cl_float4));
+  pos_lo_.write(rest.data(), n_ * sizeof(cl_float4));
   flags_.reserve(n_ * sizeof(cl_int));
   scratch_.reserve(n_ * sizeof(cl_float));
 

@@ -74,6 +74,9 @@ class OpenCLBackend final : public Backend {
   // Double-buffered state: [cur] is the input of the next stage.
   int pos_cur_ = 0, jet_cur_ = 0, gamma_cur_ = 0, nrm_cur_ = 0;
   DeviceBuffer table_, counters_, flags_, scratch_, principal_, marks_, active_;
+  // The part of each position that float dropped (jets read p = pos + pos_lo); zero once
+  // a point filter has moved the points on the device.
+  DeviceBuffer pos_lo_;
   DeviceBuffer pos_[2], origin_[2], normal_[2], gamma_[2], filtered_[2];
   std::map<std::string, KernelHandle> kernels_;
 };

@@ -102,17 +102,29 @@ TEST(OpenCLFilters, NormalFiltersMatchReference) {
 }
 
 TEST(OpenCLFilters, FeatureAwareRoundsMatchReference) {
+  // R9's crease rules, each alone and combined: by angle, by quality, by predictor spread
+  // (with the flat-jet exception), with and without base rounds.
   const StageInput& in = input();
-  FilterParams fp;
-  fp.crease_angle_deg = 10.0;
-  const Points ref = filter_normals(in.c.points, in.c.table, in.jets, fp, in.scales, NormalFilter::LessNoisy);
-  auto& b = loaded(in, in.jets);
-  b.filter_normals(fp, in.scales, NormalFilter::LessNoisy);
-  Points got;
-  b.read_filtered_normals(got);
-  const double ok = fraction_normals_close(ref, got, 0.01);
-  report("feature-aware rounds: normals within 0.01 deg (fraction)", ok);
-  EXPECT_GE(ok, 0.999);
+  struct Rule { const char* name; double angle, quality, spread, flat; int base; };
+  const Rule rules[] = {{"angle", 10, 0, 0, 0, 1},     {"quality", 0, 0.5, 0, 0, 1},
+                        {"spread", 0, 0, 1.5, 0, 5},   {"spread+flat", 0, 0, 1.5, 5, 3},
+                        {"spread+angle", 8, 0, 1.2, 0, 2}};
+  for (const Rule& r : rules) {
+    FilterParams fp;
+    fp.crease_angle_deg = r.angle;
+    fp.crease_quality = r.quality;
+    fp.crease_spread = r.spread;
+    fp.flat_turn_deg = r.flat;
+    fp.base_rounds = r.base;
+    const Points ref = filter_normals(in.c.points, in.c.table, in.jets, fp, in.scales, NormalFilter::LessNoisy);
+    auto& b = loaded(in, in.jets);
+    b.filter_normals(fp, in.scales, NormalFilter::LessNoisy);
+    Points got;
+    b.read_filtered_normals(got);
+    const double ok = fraction_normals_close(ref, got, 0.01);
+    report(std::string("feature-aware rounds (") + r.name + "): normals within 0.01 deg (fraction)", ok);
+    EXPECT_GE(ok, 0.999) << r.name;
+  }
 }
 
 TEST(OpenCLFilters, JetUpdateMatchesReference) {
