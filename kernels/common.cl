@@ -95,49 +95,53 @@ inline float8 pj_reproject(float8 g, float3 n) {
 }
 
 // ---- symmetric 3x3 eigen-decomposition (cyclic Jacobi), eigenvalues ascending ----
-inline void pj_sym3_eigen(float8 g, float* ev, float3* v0, float3* v1, float3* v2) {
-  float a[3][3] = {{g.s0, g.s1, g.s2}, {g.s1, g.s3, g.s4}, {g.s2, g.s4, g.s5}};
-  float v[3][3] = {{1.0f, 0.0f, 0.0f}, {0.0f, 1.0f, 0.0f}, {0.0f, 0.0f, 1.0f}};
-  for (int sweep = 0; sweep < 12; ++sweep) {
-    float off = a[0][1] * a[0][1] + a[0][2] * a[0][2] + a[1][2] * a[1][2];
-    float diag = a[0][0] * a[0][0] + a[1][1] * a[1][1] + a[2][2] * a[2][2];
-    if (off <= 1e-14f * diag || off == 0.0f) break;
-    for (int p = 0; p < 2; ++p) {
-      for (int q = p + 1; q < 3; ++q) {
-        float apq = a[p][q];
-        if (apq == 0.0f) continue;
-        float theta = (a[q][q] - a[p][p]) / (2.0f * apq);
-        float t = sign(theta) / (fabs(theta) + sqrt(theta * theta + 1.0f));
-        if (theta == 0.0f) t = 1.0f;
-        float c = rsqrt(t * t + 1.0f), s = t * c;
-        for (int r = 0; r < 3; ++r) {  // A := A J (columns p, q)
-          float arp = a[r][p], arq = a[r][q];
-          a[r][p] = c * arp - s * arq;
-          a[r][q] = s * arp + c * arq;
-        }
-        for (int r = 0; r < 3; ++r) {  // A := J^T A (rows p, q)
-          float apr = a[p][r], aqr = a[q][r];
-          a[p][r] = c * apr - s * aqr;
-          a[q][r] = s * apr + c * aqr;
-        }
-        for (int r = 0; r < 3; ++r) {
-          float vrp = v[r][p], vrq = v[r][q];
-          v[r][p] = c * vrp - s * vrq;
-          v[r][q] = s * vrp + c * vrq;
-        }
-      }
-    }
+// A fixed number of sweeps on named scalars, without early exits: uniform work across
+// work-items (PoCL runs a work-group as one loop) and float converges in 4 sweeps.
+#define PJ_JACOBI_SWEEPS 6
+
+// One rotation annihilating a_pq (Numerical Recipes' form, stable for tiny a_pq); the
+// third index is r. v_p, v_q are the eigenvector columns p and q.
+#define PJ_JACOBI_ROTATE(app, aqq, apq, arp, arq, vp, vq)                         \
+  {                                                                             \
+    const float theta_ = (aqq - app) / (2.0f * apq);                            \
+    const float t_ = apq == 0.0f ? 0.0f                                         \
+                                 : sign(theta_) / (fabs(theta_) + sqrt(theta_ * theta_ + 1.0f)); \
+    const float c_ = rsqrt(t_ * t_ + 1.0f), s_ = t_ * c_;                        \
+    app -= t_ * apq;                                                            \
+    aqq += t_ * apq;                                                            \
+    apq = 0.0f;                                                                 \
+    const float g_ = arp, h_ = arq;                                             \
+    arp = c_ * g_ - s_ * h_;                                                    \
+    arq = s_ * g_ + c_ * h_;                                                    \
+    const float3 vp_ = vp, vq_ = vq;                                            \
+    vp = c_ * vp_ - s_ * vq_;                                                   \
+    vq = s_ * vp_ + c_ * vq_;                                                   \
   }
-  int o0 = 0, o1 = 1, o2 = 2, t;
-  if (a[o0][o0] > a[o1][o1]) { t = o0; o0 = o1; o1 = t; }
-  if (a[o1][o1] > a[o2][o2]) { t = o1; o1 = o2; o2 = t; }
-  if (a[o0][o0] > a[o1][o1]) { t = o0; o0 = o1; o1 = t; }
-  ev[0] = a[o0][o0];
-  ev[1] = a[o1][o1];
-  ev[2] = a[o2][o2];
-  *v0 = (float3)(v[0][o0], v[1][o0], v[2][o0]);
-  *v1 = (float3)(v[0][o1], v[1][o1], v[2][o1]);
-  *v2 = (float3)(v[0][o2], v[1][o2], v[2][o2]);
+
+inline void pj_sym3_eigen(float8 g, float* ev, float3* v0, float3* v1, float3* v2) {
+  float a00 = g.s0, a01 = g.s1, a02 = g.s2, a11 = g.s3, a12 = g.s4, a22 = g.s5;
+  float3 c0 = (float3)(1.0f, 0.0f, 0.0f), c1 = (float3)(0.0f, 1.0f, 0.0f),
+         c2 = (float3)(0.0f, 0.0f, 1.0f);
+  for (int sweep = 0; sweep < PJ_JACOBI_SWEEPS; ++sweep) {
+    PJ_JACOBI_ROTATE(a00, a11, a01, a02, a12, c0, c1)  // (p, q, r) = (0, 1, 2)
+    PJ_JACOBI_ROTATE(a00, a22, a02, a01, a12, c0, c2)  // (0, 2, 1): a_10 = a01, a_12 = a12
+    PJ_JACOBI_ROTATE(a11, a22, a12, a01, a02, c1, c2)  // (1, 2, 0): a_01, a_02
+  }
+  // Sort ascending (eigenvalue, column) pairs.
+  float e0 = a00, e1 = a11, e2 = a22, t;
+  float3 w;
+#define PJ_SWAP_IF_GREATER(ea, eb, va, vb) \
+  if (ea > eb) { t = ea; ea = eb; eb = t; w = va; va = vb; vb = w; }
+  PJ_SWAP_IF_GREATER(e0, e1, c0, c1)
+  PJ_SWAP_IF_GREATER(e1, e2, c1, c2)
+  PJ_SWAP_IF_GREATER(e0, e1, c0, c1)
+#undef PJ_SWAP_IF_GREATER
+  ev[0] = e0;
+  ev[1] = e1;
+  ev[2] = e2;
+  *v0 = c0;
+  *v1 = c1;
+  *v2 = c2;
 }
 
 // ---- the stable quadratic (SPEC 4, non-drifting) ----
