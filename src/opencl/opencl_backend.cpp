@@ -43,9 +43,10 @@ OpenCLBackend::OpenCLBackend(const BackendOptions& options)
       gamma_{{device_, "gamma"}, {device_, "gamma"}},
       filtered_{{device_, "filtered"}, {device_, "filtered"}} {
   counters_.reserve(4 * sizeof(cl_int));
-  // Build the jets program now: a broken toolchain fails here, where `auto` can still
-  // fall back, rather than in the middle of a pass.
+  // Build both programs now (once per process; cached): a broken toolchain fails here,
+  // where `auto` can still fall back, rather than in the middle of a pass.
   kernel("jets.cl", "pj_estimate_jets");
+  kernel("filters.cl", "pj_filter_curvature");
 }
 
 OpenCLBackend::~OpenCLBackend() {

@@ -4,9 +4,11 @@
 #include "opencl/opencl_backend.hpp"
 
 #include <pointjet/errors.hpp>
+#include <pointjet/neighbors.hpp>
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <string>
 
 using namespace pointjet;
@@ -74,6 +76,27 @@ TEST(OpenCLErrors, StagesOutOfOrderAreInputErrors) {
   Points p;
   EXPECT_THROW(b.read_points(p), InputError);
   EXPECT_NE(b.name().find("opencl"), std::string::npos);
+}
+
+TEST(OpenCLErrors, ProgressCanCancelAStage) {
+  // The table is processed in chunks; the callback runs after each and can stop the work.
+  Points pts;
+  for (int i = 0; i < 200; ++i)
+    for (int j = 0; j < 400; ++j) pts.emplace_back(i * 0.01, j * 0.01, 0.001 * std::sin(i + j));
+  const NeighborTable table = build_neighbors(pts, 25);
+  int calls = 0;
+  BackendOptions o;
+  o.progress = [&](std::string_view stage, double fraction) {
+    ++calls;
+    EXPECT_EQ(stage, "jets");
+    EXPECT_GT(fraction, 0.0);
+    return fraction < 0.5;  // stop half-way
+  };
+  OpenCLBackend b{o};
+  b.set_points(pts, table);
+  EXPECT_THROW(b.estimate_jets({}, 0.01, 0.0), Cancelled);
+  EXPECT_GE(calls, 1);
+  EXPECT_LT(calls, 3);  // 80,000 points in chunks of 65,536: stopped after the first
 }
 
 TEST(OpenCLErrors, BackendNamesRoundTrip) {

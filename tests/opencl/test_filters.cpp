@@ -127,6 +127,32 @@ TEST(OpenCLFilters, FeatureAwareRoundsMatchReference) {
   }
 }
 
+TEST(OpenCLFilters, StreamedTableGivesTheSameFilters) {
+  // Clouds whose table does not fit the device stream it in chunks: every gather stage
+  // must give the same result as with the resident table.
+  const StageInput& in = input();
+  detail::OpenCLBackend streamed{BackendOptions{}};
+  streamed.set_max_table_rows(4093);
+  streamed.set_points(in.c.points, in.c.table);
+  ASSERT_TRUE(streamed.table_streamed());
+  auto& whole = loaded(in, in.jets);
+  streamed.set_jets(in.jets);
+  const FilterParams fp;
+  for (auto* b : {static_cast<detail::OpenCLBackend*>(&streamed), &whole}) {
+    b->filter_curvature(fp, in.scales);
+    b->filter_normals(fp, in.scales, NormalFilter::Noisy);
+    b->update_jets();
+    b->filter_points(fp, in.scales, PointFilter::NonDrifting);
+  }
+  Points a, c;
+  streamed.read_points(a);
+  whole.read_points(c);
+  std::size_t same = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) same += a[i] == c[i];
+  report("streamed vs resident table: identical positions (fraction)", double(same) / a.size());
+  EXPECT_EQ(same, a.size());
+}
+
 TEST(OpenCLFilters, JetUpdateMatchesReference) {
   const StageInput& in = input();
   const Points normals = filter_normals(in.c.points, in.c.table, in.jets, {}, in.scales, NormalFilter::Noisy);
