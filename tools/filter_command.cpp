@@ -107,6 +107,9 @@ void add_filter_options(CLI::App* sub, FilterParams& f, const char* group) {
       "Crease rule: a neighbour jet's quality below this (R9; <= 0: off)");
   any("--crease-spread", f.crease_spread,
       "Crease rule: predictor spread above this x its median (R9; <= 0: off)");
+  any("--flat-turn", f.flat_turn_deg,
+      "With --crease-spread: points whose jet turns its normal by less than this across "
+      "the neighbourhood (degrees) are flat and run every round too (<= 0: off)");
   any("--anchor-width", f.anchor_width,
       "First normal round: anchor at the best-supported neighbour jet within this width, "
       "in sigma_n (robust; <= 0: the point's own jet)");
@@ -227,6 +230,9 @@ void register_filter_commands(CLI::App& app, CommandRegistry& registry, GlobalOp
                      ->check(CLI::Range(1, 1000));
                  sub->add_option("--s0-max", p.s0_max, "Shock formation control at the last pass")
                      ->check(CLI::NonNegativeNumber);
+                 add_bool(sub, "--enhance-paper-kernels", p.enhance_paper_kernels,
+                          "Robust profile: filter with the paper's kernels (widths in s_d), "
+                          "which let rounded edges move to their crease");
                });
   register_one(app, registry, global, "jets",
                "Estimate per-point normals, principal curvatures and directions, and quality; "

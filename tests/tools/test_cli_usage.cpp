@@ -72,6 +72,7 @@ TEST(CliUsage, FilterHelpShowsTheLibraryDefaults) {
       {"--crease-quality", shown(d.filters.crease_quality)},
       {"--crease-spread", shown(d.filters.crease_spread)},
       {"--base-rounds", shown(d.filters.base_rounds)},
+      {"--flat-turn", shown(d.filters.flat_turn_deg)},
       {"--quality-in-point-filters", d.filters.quality_in_point_filters ? "true" : "false"},
       {"--normal-iterations", shown(d.filters.normal_iterations)},
       {"--sigma-g-curvature", shown(d.filters.sigma_g_curvature)},
@@ -100,13 +101,16 @@ TEST(CliUsage, FilterHelpShowsTheLibraryDefaults) {
   EXPECT_TRUE(shows_default(help_line(enhance.out, "--iterations"), shown(d.iterations)))
       << enhance.out;
   EXPECT_TRUE(shows_default(help_line(enhance.out, "--s0-max"), shown(d.s0_max))) << enhance.out;
+  EXPECT_TRUE(shows_default(help_line(enhance.out, "--enhance-paper-kernels"),
+                            d.enhance_paper_kernels ? "true" : "false"))
+      << enhance.out;
 }
 
 TEST(CliUsage, OptionsCoverEveryPresetParameter) {
   // The filter commands bind one option per field of PresetParams. When a field is added
   // there, this size changes: add its option in tools/filter_command.cpp (and to the
   // defaults test above), then update the size here.
-  EXPECT_EQ(sizeof(pointjet::PresetParams), 176u)
+  EXPECT_EQ(sizeof(pointjet::PresetParams), 184u)
       << "PresetParams changed: does every field have its option in tools/filter_command.cpp?";
 }
 
