@@ -21,7 +21,22 @@ struct EvalOptions {
   std::string input, reference;
   EvaluateOptions evaluate;
   bool json = false;
+  std::string per_point;  // optional output: the cloud with its per-point figures
+  OutputOptions write;
 };
+
+// The cloud with a `distance` property (and `normal_error_deg` when it has normals), to
+// see where the error lies in a viewer.
+void write_per_point(const EvalOptions& o, Cloud cloud, const Shape& surface) {
+  ExtraProperty distance{"distance", "double",
+                         point_distances(cloud.positions, surface, o.evaluate.threads)};
+  cloud.extras.push_back(std::move(distance));
+  if (cloud.has_normals())
+    cloud.extras.push_back(ExtraProperty{
+        "normal_error_deg", "double",
+        normal_errors_deg(cloud.positions, cloud.normals, surface, o.evaluate.threads)});
+  save_cloud(cloud, o.per_point, o.write, {o.input});
+}
 
 void require_finite(const Cloud& cloud, const std::string& path) {
   if (cloud.empty()) throw InputError(path + ": no points to evaluate");
@@ -75,6 +90,10 @@ void print_text(const EvalOptions& o, const SurfaceSource& surface, const Metric
 }
 
 int run_eval(const EvalOptions& o, const GlobalOptions& global) {
+  if (!o.per_point.empty()) {
+    refuse_overwrite(o.input, o.per_point);
+    check_output_path(o.per_point);
+  }
   ProgressLine progress(global.quiet);
   progress.step("reading " + o.input);
   const Cloud cloud = load_cloud(o.input);
@@ -85,6 +104,10 @@ int run_eval(const EvalOptions& o, const GlobalOptions& global) {
   progress.step("measuring");
   const Metrics m = evaluate(cloud.positions, cloud.normals, *surface.shape, o.evaluate);
   throw_if_interrupted();
+  if (!o.per_point.empty()) {
+    progress.step("writing " + o.per_point);
+    write_per_point(o, cloud, *surface.shape);
+  }
   progress.finish();
   const bool sd_given = o.evaluate.sd > 0;
   if (o.json)
@@ -110,6 +133,10 @@ void register_eval_command(CLI::App& app, CommandRegistry& registry, GlobalOptio
   sub->add_option("--threads", o->evaluate.threads, "Threads (0 = all cores)")
       ->check(CLI::NonNegativeNumber);
   sub->add_flag("--json", o->json, "Print the figures as one JSON object, one key per line");
+  sub->add_option("--per-point", o->per_point,
+                  "Also write the cloud with per-point `distance` (and `normal_error_deg`) "
+                  "properties to this file, for a viewer");
+  add_output_options(sub, o->write);
   add_quiet_flag(sub, global);
   registry.add(sub, [o, &global] { return run_eval(*o, global); });
 }

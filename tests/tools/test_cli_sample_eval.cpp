@@ -184,6 +184,33 @@ TEST(CliSampleEval, JsonAndTextAgreeAndSdCanBeGiven) {
   EXPECT_NEAR(json_number(given.out, "rms_sd"), rms / 0.5, 1e-6 * rms) << given.out;
 }
 
+TEST(CliSampleEval, PerPointFiguresAreTheExactDistances) {
+  TempDir dir;
+  const std::string noisy = dir / "noisy.ply", figures = dir / "figures.ply";
+  ASSERT_EQ(run_cli({"sample", "sphere", "-n", "5000", "--noise", "1", "--normals", "-o", noisy, "-q"}, dir).code, 0);
+  const auto r = run_cli({"eval", noisy, "sphere", "--per-point", figures, "-q"}, dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto cloud = pointjet::read_cloud(figures);
+  ASSERT_EQ(cloud.size(), 5000u);
+  const pointjet::ExtraProperty* distance = nullptr;
+  const pointjet::ExtraProperty* error = nullptr;
+  for (const auto& e : cloud.extras) {
+    if (e.name == "distance") distance = &e;
+    if (e.name == "normal_error_deg") error = &e;
+  }
+  ASSERT_NE(distance, nullptr);
+  ASSERT_NE(error, nullptr);
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    // Unit sphere: the distance is | |p| - 1 |, the normal error the angle to the radius.
+    const Vec3 p = cloud.positions[i];
+    EXPECT_NEAR(distance->values[i], std::abs(p.norm() - 1.0), 1e-12) << i;
+    const double cosine = std::min(1.0, std::abs(cloud.normals[i].dot(p.normalized())));
+    EXPECT_NEAR(error->values[i], std::acos(cosine) * 180.0 / M_PI, 1e-6) << i;
+  }
+  EXPECT_EQ(run_cli({"eval", noisy, "sphere", "--per-point", noisy, "-q"}, dir).code, 2)
+      << "refuses to overwrite its input";
+}
+
 TEST(CliSampleEval, BadSourcesAreRefused) {
   TempDir dir;
   auto r = run_cli({"sample", "dodecahedron", "-o", dir / "o.ply", "-q"}, dir);
