@@ -67,5 +67,9 @@ PresetParams preset_params(Profile profile);
 // noise_ratio = sigma_n / s_d (params.adaptive; the rule is documented in docs/sweep.md).
 // Returns params unchanged when params.adaptive is false or the profile is `paper`.
 FilterParams adapt_filters_to_noise(const FilterParams& params, double noise_ratio);
+// The same where the preset's first pass measured scan_noise_ratio (how noisy the scan is:
+// the feature-aware rounds follow it, the widths follow the pass's own noise).
+FilterParams adapt_filters_to_noise(const FilterParams& params, double noise_ratio,
+                                    double scan_noise_ratio);
 
 }  // namespace pointjet

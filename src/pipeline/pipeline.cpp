@@ -86,7 +86,7 @@ void PassRunner::run(const PassPlan& plan) {
   report_.degenerate += r.degenerate;
   add_time("jets", t);
 
-  const FilterParams fp = adapt_filters_to_noise(params_.filters, sigma_n / sd);
+  const FilterParams fp = adapt_filters_to_noise(params_.filters, sigma_n / sd, report_.noise_ratio);
   auto add = [&](const StageReport& s) {
     report_.underflowed += s.underflowed;
     report_.missed_rays += s.missed_rays;

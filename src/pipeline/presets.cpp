@@ -19,21 +19,25 @@ PresetParams preset_params(Profile profile) {
 constexpr double kCleanPassRatio = 0.3;
 
 FilterParams adapt_filters_to_noise(const FilterParams& params, double noise_ratio) {
+  return adapt_filters_to_noise(params, noise_ratio, noise_ratio);
+}
+
+FilterParams adapt_filters_to_noise(const FilterParams& params, double noise_ratio,
+                                    double scan_noise_ratio) {
   if (!params.adaptive || params.profile == Profile::Paper) return params;
   FilterParams p = params;
-  // R9 (docs/sweep.md): the normal range width grows with the noise. The jets' normal
-  // scatter is proportional to sigma_n / s_d, and a range narrower than that scatter
-  // rejects the good predictors together with the other side of a crease.
+  // R9 (docs/sweep.md): above 0.5 s_d of noise the position range widens with it. The
+  // jets' own prediction error grows faster than sigma_n there (their curvature is
+  // noisier), and a range narrower than that error rejects the good predictors.
   const double ratio = std::max(0.0, noise_ratio);
-  p.sigma_theta_deg = params.sigma_theta_deg * std::max(1.0, ratio / 0.5);
-  // Feature-aware rounds: in a noisy pass every point runs base_rounds rounds (its normals
-  // need the smoothing) and the crease angle is ignored (the first round's normals are
-  // too noisy to tell a crease); in a clean pass (the second of denoise, smooth, enhance)
-  // only crease points run further rounds, which keeps repeated passes stable (R8).
-  if (ratio > kCleanPassRatio)
-    p.crease_angle_deg = 0;
-  else
-    p.base_rounds = 1;
+  p.sigma_position = params.sigma_position * std::max(1.0, std::max(ratio, scan_noise_ratio) / 0.5);
+  // Feature-aware rounds: on a noisy scan (the preset's first pass measured more than
+  // 0.3 s_d) every point runs base_rounds rounds in every pass: its normals need the
+  // smoothing. On a clean one (smooth or enhance after denoise, a good scan) only crease
+  // points run further rounds, which keeps repeated passes stable (R8). The crease angle
+  // rule is ignored in noisy passes: their first-round normals are too noisy for it.
+  if (ratio > kCleanPassRatio) p.crease_angle_deg = 0;
+  if (scan_noise_ratio <= kCleanPassRatio) p.base_rounds = 1;
   return p;
 }
 
