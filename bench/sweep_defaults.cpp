@@ -6,7 +6,7 @@
 //   sweep_defaults sweep [n=40000] [configs=name,name]
 //       one-at-a-time variations on the tuning cases: the markdown table of docs/sweep.md.
 //   sweep_defaults rule [n=40000]
-//       R9: the normal range width against the noise level (fixed widths, no rule).
+//       R9: the position range width against the noise level (fixed widths, no rule).
 //   sweep_defaults heldout [n=40000]
 //       the held-back cases with the chosen defaults (never used for choosing).
 //
@@ -246,12 +246,14 @@ const std::vector<std::pair<std::string, std::string>> kSweepConfigs = {
     {"paper profile", "profile=paper"},
 };
 
-// R9: the normal range width against the noise level, without the adaptive rule.
+// R9: the position range width against the noise level, fixed (adaptive=0 also turns
+// the feature-aware rounds' clean-scan gating off, so compare these rows with each other).
 const std::vector<std::pair<std::string, std::string>> kRuleConfigs = {
-    {"theta=10 fixed", "adaptive=0 theta=10"},
-    {"theta=15 fixed", "adaptive=0 theta=15"},
+    {"pos=2 fixed", "adaptive=0 pos=2"},
+    {"pos=3 fixed", "adaptive=0 pos=3"},
+    {"pos=4 fixed", "adaptive=0 pos=4"},
     {"theta=25 fixed", "adaptive=0 theta=25"},
-    {"theta=40 fixed", "adaptive=0 theta=40"},
+    {"defaults (rule on)", ""},
 };
 const std::vector<CaseSpec> kRuleCases = {
     {"fandisk", 0.2, 7}, {"fandisk", 1.0, 7}, {"armadillo", 0.2, 7}, {"armadillo", 1.0, 7}};
