@@ -34,3 +34,10 @@ foreach(component core eval io reference opencl pipeline tools)
     gtest_discover_tests(${t} DISCOVERY_TIMEOUT 120 PROPERTIES ENVIRONMENT "${PJ_TEST_ENV}")
   endforeach()
 endforeach()
+
+# The installed package, used by a separate project through find_package(pointjet).
+add_test(NAME Package.FindPackageBuildsAndRunsTheExample
+  COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${CMAKE_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+          -DWORK_DIR=${CMAKE_BINARY_DIR}/package-test -P ${CMAKE_CURRENT_SOURCE_DIR}/package/test_package.cmake)
+set_tests_properties(Package.FindPackageBuildsAndRunsTheExample PROPERTIES
+  ENVIRONMENT "${PJ_TEST_ENV}" TIMEOUT 600)

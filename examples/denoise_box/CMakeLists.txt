@@ -1,0 +1,5 @@
+cmake_minimum_required(VERSION 3.18)
+project(denoise_box LANGUAGES CXX)
+find_package(pointjet REQUIRED)
+add_executable(denoise_box main.cpp)
+target_link_libraries(denoise_box PRIVATE pointjet::pointjet)
