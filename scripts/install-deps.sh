@@ -9,4 +9,5 @@ $SUDO apt-get install -y --no-install-recommends \
   build-essential cmake git ca-certificates \
   libeigen3-dev libnanoflann-dev libcli11-dev \
   ocl-icd-opencl-dev opencl-headers opencl-clhpp-headers pocl-opencl-icd clinfo \
-  libgtest-dev libgmock-dev libbenchmark-dev
+  libgtest-dev libgmock-dev libbenchmark-dev \
+  clang libclang-rt-14-dev  # the libFuzzer targets (scripts/run-fuzzers.sh)
