@@ -167,7 +167,7 @@ int main(int argc, char** argv) try {
   for (auto& m : all_methods())
     if (selected(o, m.name)) methods.push_back(std::move(m));
 
-  std::printf("peers: %zu points, %u hardware threads, PCL %s\n\n", o.points, std::thread::hardware_concurrency(),
+  std::printf("peers: sampled cases of %zu points, %u hardware threads, PCL %s\n\n", o.points, std::thread::hardware_concurrency(),
               peers::have_pcl() ? "found" : "not found");
   std::printf("| method | case | points | time (s) | us/point | RMS (s_d) | max (s_d) | normal mean (deg) | normal p95 (deg) | note |\n");
   std::printf("|---|---|---:|---:|---:|---:|---:|---:|---:|---|\n");
