@@ -233,6 +233,9 @@ void register_filter_commands(CLI::App& app, CommandRegistry& registry, GlobalOp
                  add_bool(sub, "--enhance-paper-kernels", p.enhance_paper_kernels,
                           "Robust profile: filter with the paper's kernels (widths in s_d), "
                           "which let rounded edges move to their crease");
+                 sub->add_option("--enhance-robust-c", p.enhance_robust_c,
+                                 "Welsch constant of enhance's jets (R3), in place of --robust-c; "
+                                 "<= 0: use --robust-c");
                });
   register_one(app, registry, global, "jets",
                "Estimate per-point normals, principal curvatures and directions, and quality; "

@@ -14,7 +14,15 @@ namespace pointjet {
 // All parameters of a preset. Defaults are the documented ones (docs/sweep.md).
 struct PresetParams {
   NeighborParams neighbors;
-  JetParams jets;
+  // The presets' jets: R3 with a wider Welsch constant (8 instead of JetParams' 2.5). The
+  // sweep (docs/sweep.md, "Accuracy round") measured it better on every denoise case: the
+  // filters' angle ranges already keep the far side of a crease out, and the stricter
+  // residual weight only made the fits noisier (fandisk 1.0 s_d: 0.270 -> 0.253 at 100k).
+  JetParams jets = [] {
+    JetParams j;
+    j.robust_c = 8.0;
+    return j;
+  }();
   FilterParams filters;
   int passes = 1;           // smooth: number of non-drifting passes
   int iterations = 20;      // enhance: passes, s0 ramps 0 -> s0_max
@@ -24,6 +32,10 @@ struct PresetParams {
   // robust kernels (widths in sigma_n, angle ranges) are made to keep points on their
   // side of the noise, so a clean rounded edge never moves to its crease (docs/sweep.md).
   bool enhance_paper_kernels = true;
+  // enhance: the Welsch constant of its jets (R3), in place of jets.robust_c (<= 0: keep
+  // jets.robust_c). Sharpening wants jets that fit the side their point lies on: with 8 the
+  // rounded box of the enhance test sharpened by 29% instead of the required 30%.
+  double enhance_robust_c = 2.5;
 };
 
 // Seconds spent in one stage, summed over passes.

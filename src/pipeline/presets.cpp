@@ -38,6 +38,11 @@ FilterParams adapt_filters_to_noise(const FilterParams& params, double noise_rat
   // rule is ignored in noisy passes: their first-round normals are too noisy for it.
   if (ratio > kCleanPassRatio) p.crease_angle_deg = 0;
   if (scan_noise_ratio <= kCleanPassRatio) p.base_rounds = 1;
+  // Low noise (the scan's first pass at or below 0.3 s_d): no further R7 rounds at all. The
+  // first round's normals, predicted with the jets' curvature, are already good there, and
+  // first-order rounds average organic detail away (armadillo 0.2 s_d: 0.109 -> 0.097 at
+  // 100k; fandisk 0.2: 0.070 -> 0.075, still 0.87 x its best peer; docs/sweep.md).
+  if (scan_noise_ratio <= kCleanPassRatio) p.normal_iterations = 1;
   return p;
 }
 
@@ -82,6 +87,7 @@ Report enhance(Cloud& cloud, const PresetParams& params, Backend& backend, const
   detail::validate_preset(cloud, params);
   PresetParams p = params;
   if (p.enhance_paper_kernels) p.filters.profile = Profile::Paper;
+  if (p.enhance_robust_c > 0) p.jets.robust_c = p.enhance_robust_c;
   PassRunner runner(cloud, p, backend, run);
   const int n = params.iterations;
   // SPEC 6: s0 ramps linearly from 0 to s0_max over the passes (a single pass uses 0).

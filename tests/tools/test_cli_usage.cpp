@@ -104,13 +104,15 @@ TEST(CliUsage, FilterHelpShowsTheLibraryDefaults) {
   EXPECT_TRUE(shows_default(help_line(enhance.out, "--enhance-paper-kernels"),
                             d.enhance_paper_kernels ? "true" : "false"))
       << enhance.out;
+  EXPECT_TRUE(shows_default(help_line(enhance.out, "--enhance-robust-c"), shown(d.enhance_robust_c)))
+      << enhance.out;
 }
 
 TEST(CliUsage, OptionsCoverEveryPresetParameter) {
   // The filter commands bind one option per field of PresetParams. When a field is added
   // there, this size changes: add its option in tools/filter_command.cpp (and to the
   // defaults test above), then update the size here.
-  EXPECT_EQ(sizeof(pointjet::PresetParams), 184u)
+  EXPECT_EQ(sizeof(pointjet::PresetParams), 192u)
       << "PresetParams changed: does every field have its option in tools/filter_command.cpp?";
 }
 
