@@ -39,9 +39,15 @@ class PassRunner {
   std::vector<Index> order_;  // order_[r] = caller's index of the point at rank r
   Points work_;
   bool moved_ = false;
+  int k_ = 0;  // the passes' neighbourhood size (R9: set by the first pass)
   Report report_;
 };
 
 void validate_preset(const Cloud& cloud, const PresetParams& params);
+
+// R9: the neighbourhood size for a scan whose first pass measured scan_noise_ratio =
+// sigma_n / s_d with params.neighbors.k: k x max(1, ratio / 0.6), at most n - 1 points
+// (robust profile with params.filters.adaptive; else params.neighbors.k). docs/sweep.md.
+int adapt_neighbors_to_noise(const PresetParams& params, double scan_noise_ratio, std::size_t n);
 
 }  // namespace pointjet::detail

@@ -15,7 +15,19 @@ namespace {
 // are round-off, and position widths of "4 sigma_n" would then reject every predictor.
 constexpr double kMinNoiseRatio = 0.01;
 
+// R9: above this sigma_n / s_d of scan noise the neighbourhoods grow with it.
+constexpr double kNeighborGrowthRatio = 0.6;
+
 }  // namespace
+
+int adapt_neighbors_to_noise(const PresetParams& params, double scan_noise_ratio, std::size_t n) {
+  const int k = params.neighbors.k;
+  if (!params.filters.adaptive || params.filters.profile != Profile::Robust) return k;
+  if (!(scan_noise_ratio > kNeighborGrowthRatio) || !std::isfinite(scan_noise_ratio)) return k;
+  const double grown = std::round(double(k) * scan_noise_ratio / kNeighborGrowthRatio);
+  const double cap = double(n > 1 ? n - 1 : 1);
+  return std::max(k, int(std::min(grown, cap)));
+}
 
 void validate_preset(const Cloud& cloud, const PresetParams& params) {
   validate_points(cloud.positions, params.neighbors.k);
@@ -52,22 +64,39 @@ void PassRunner::run(const PassPlan& plan) {
   using clock = std::chrono::steady_clock;
   const bool first = report_.passes == 0;
 
+  if (first) k_ = params_.neighbors.k;
+
   // Step 1: neighbours and spacing of the current points.
   auto t = clock::now();
-  const NeighborTable table = build_neighbors(work_, params_.neighbors.k, run_.threads, run_.progress);
+  NeighborTable table = build_neighbors(work_, k_, run_.threads, run_.progress);
   add_time("knn", t);
 
-  t = clock::now();
-  const double sd = params_.filters.profile == Profile::Robust
-                        ? tangent_sampling_distance(work_, table, run_.threads)
-                        : sampling_distance(table);
-  if (!(sd > 0) || !std::isfinite(sd))
-    throw InputError("the points have no spacing (all neighbourhoods coincide): cannot filter");
-  backend_.set_points(work_, table);
-  double sigma_n = 0;
-  if (robust_scales()) sigma_n = noise_level(backend_.jet_noise_samples(params_.jets));
-  if (!std::isfinite(sigma_n)) sigma_n = 0;
-  add_time("scales", t);
+  double sd = 0, sigma_n = 0;
+  auto measure = [&] {
+    t = clock::now();
+    sd = params_.filters.profile == Profile::Robust ? tangent_sampling_distance(work_, table, run_.threads)
+                                                    : sampling_distance(table);
+    if (!(sd > 0) || !std::isfinite(sd))
+      throw InputError("the points have no spacing (all neighbourhoods coincide): cannot filter");
+    backend_.set_points(work_, table);
+    sigma_n = 0;
+    if (robust_scales()) sigma_n = noise_level(backend_.jet_noise_samples(params_.jets));
+    if (!std::isfinite(sigma_n)) sigma_n = 0;
+    add_time("scales", t);
+  };
+  measure();
+  if (first) {
+    // R9: a noisy scan gets larger neighbourhoods for all its passes (docs/sweep.md); the
+    // scales are measured again on them.
+    const int k = adapt_neighbors_to_noise(params_, sigma_n / sd, work_.size());
+    if (k != k_) {
+      k_ = k;
+      t = clock::now();
+      table = build_neighbors(work_, k_, run_.threads, run_.progress);
+      add_time("knn", t);
+      measure();
+    }
+  }
   if (first) {
     report_.sd = sd;
     report_.sigma_n = sigma_n;
@@ -75,7 +104,7 @@ void PassRunner::run(const PassPlan& plan) {
   }
 
   PassScales scales;
-  scales.k = params_.neighbors.k;
+  scales.k = k_;
   scales.sd = sd;
   scales.sigma_n = robust_scales() ? std::max(sigma_n, kMinNoiseRatio * sd) : 0.0;
   scales.s0 = plan.s0;
