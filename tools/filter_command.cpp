@@ -114,8 +114,8 @@ void add_filter_options(CLI::App* sub, FilterParams& f, const char* group) {
       "First normal round: anchor at the best-supported neighbour jet within this width, "
       "in sigma_n (robust; <= 0: the point's own jet)");
   add_bool(sub, "--adaptive", f.adaptive,
-           "Derive the noise-dependent widths from the measured sigma_n / s_d (R9); "
-           "false: use the widths as given")
+           "Derive the noise-dependent widths, normal rounds and k from the measured "
+           "sigma_n / s_d (R9); false: use them as given")
       ->group(group);
 
   positive("--sigma-g-curvature", f.sigma_g_curvature, "Curvature influence width (paper)");
