@@ -114,8 +114,8 @@ void add_filter_options(CLI::App* sub, FilterParams& f, const char* group) {
       "First normal round: anchor at the best-supported neighbour jet within this width, "
       "in sigma_n (robust; <= 0: the point's own jet)");
   add_bool(sub, "--adaptive", f.adaptive,
-           "Derive the noise-dependent widths from the measured sigma_n / s_d (R9); "
-           "false: use the widths as given")
+           "Derive the noise-dependent widths, normal rounds and k from the measured "
+           "sigma_n / s_d (R9); false: use them as given")
       ->group(group);
 
   positive("--sigma-g-curvature", f.sigma_g_curvature, "Curvature influence width (paper)");
@@ -233,6 +233,9 @@ void register_filter_commands(CLI::App& app, CommandRegistry& registry, GlobalOp
                  add_bool(sub, "--enhance-paper-kernels", p.enhance_paper_kernels,
                           "Robust profile: filter with the paper's kernels (widths in s_d), "
                           "which let rounded edges move to their crease");
+                 sub->add_option("--enhance-robust-c", p.enhance_robust_c,
+                                 "Welsch constant of enhance's jets (R3), in place of --robust-c; "
+                                 "<= 0: use --robust-c");
                });
   register_one(app, registry, global, "jets",
                "Estimate per-point normals, principal curvatures and directions, and quality; "
