@@ -56,6 +56,12 @@ void ProgressLine::step(const std::string& what) {
 }
 
 void ProgressLine::show(const std::string& text) {
+  if (!terminal_) {
+    // A log or a pipe: one line per update (\r would run the updates together).
+    std::fprintf(stderr, "%s\n", text.c_str());
+    last_text_ = text;
+    return;
+  }
   // Pad with spaces to erase a longer previous text; no terminal escapes needed.
   std::string line = "\r" + text;
   if (text.size() < width_) line.append(width_ - text.size(), ' ');

@@ -152,7 +152,9 @@ TEST(CliFilter, ProgressLineOnStderrUnlessQuiet) {
   sample(dir, "plane", "plane.xyz", "5000", "0.5");
   const auto r = run_cli({"jets", dir / "plane.xyz", "-o", dir / "jets.ply", "--backend", "cpu"}, dir);
   ASSERT_EQ(r.code, 0) << r.err;
-  EXPECT_NE(r.err.find('\r'), std::string::npos) << "the line is rewritten in place";
+  // stderr is a pipe here: one line per update, no \r (that is for terminals only).
+  EXPECT_EQ(r.err.find('\r'), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("jets 100%\n"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("jets 100%"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("knn"), std::string::npos) << r.err;
   EXPECT_EQ(r.out.find('\r'), std::string::npos) << "stdout holds only the summary";
