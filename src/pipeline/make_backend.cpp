@@ -31,12 +31,12 @@ std::unique_ptr<Backend> make_backend(const BackendOptions& options, std::string
   switch (options.kind) {
     case BackendKind::Reference: {
       auto b = make_reference_backend(options);
-      say("using " + b->name() + " (requested)");
+      say("requested");
       return b;
     }
     case BackendKind::OpenCL: {
       auto b = make_opencl_backend(options);  // throws OpenCLError with the reason
-      say("using " + b->name() + " (requested)");
+      say("requested");
       return b;
     }
     case BackendKind::Auto:
@@ -44,7 +44,7 @@ std::unique_ptr<Backend> make_backend(const BackendOptions& options, std::string
   }
   try {
     auto b = make_opencl_backend(options);
-    say("using " + b->name());
+    say("auto: an OpenCL device was found");
     return b;
   } catch (const OpenCLError& e) {
     auto b = make_reference_backend(options);
