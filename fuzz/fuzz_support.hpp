@@ -43,4 +43,24 @@ inline void check_round_trip(const pointjet::Cloud& c) {
   }
 }
 
+// A format that holds meshes and clouds (OFF, PLY): a mesh that reads must index only its
+// own vertices; a cloud that reads must round-trip. Malformed input may only raise InputError.
+inline int fuzz_mesh_and_cloud(std::string_view text, pointjet::FileFormat format, const char* name) {
+  try {
+    const pointjet::Mesh m = pointjet::read_mesh_from_buffer(text, format, name);
+    for (const auto& t : m.faces)
+      for (pointjet::Index v : t)
+        if (v < 0 || static_cast<std::size_t>(v) >= m.vertices.size()) __builtin_trap();
+  } catch (const pointjet::InputError&) {
+  }
+  pointjet::Cloud cloud;
+  try {
+    cloud = pointjet::read_cloud_from_buffer(text, format, name);
+  } catch (const pointjet::InputError&) {
+    return 0;
+  }
+  check_round_trip(cloud);  // outside the try: an InputError from writing is a bug
+  return 0;
+}
+
 }  // namespace pjfuzz

@@ -146,6 +146,17 @@ Jet curvature_at(std::size_t i, const Points& points, const NeighborTable& table
   return out;
 }
 
+// The normal filters' output: the normalised weighted sum, or the input normal (counted as
+// underflowed) when the weights underflowed or the predictions cancelled out.
+Vec3 normalized_or_input(const Vec3& sum, double wsum, const Vec3& ni, bool* underflow) {
+  const double len = sum.norm();
+  if (!(wsum > 0) || !(len > 0)) {
+    *underflow = true;
+    return ni;
+  }
+  return sum / len;
+}
+
 // Robust anchor of point i's normal (R3 at the filter level): among the normals of the
 // jets in N_k(i), the one whose plane through p_i is supported by the most neighbours,
 //   S(m) = sum_l spatial_l * exp(-(m . (p_l - p_i))^2 / (2 width^2)).
@@ -203,12 +214,7 @@ Vec3 normal_from_jets_at(std::size_t i, const Points& points, const NeighborTabl
     sum += W * pred;
     wsum += W;
   }
-  const double len = sum.norm();
-  if (!(wsum > 0) || !(len > 0)) {
-    *underflow = true;
-    return ni;
-  }
-  return sum / len;
+  return normalized_or_input(sum, wsum, ni, underflow);
 }
 
 // R9 crease indicator at i: the spatially weighted RMS angle between i's first-round
@@ -255,12 +261,7 @@ Vec3 normal_from_normals_at(std::size_t i, const Points& points, const NeighborT
     sum += W * pred;
     wsum += W;
   }
-  const double len = sum.norm();
-  if (!(wsum > 0) || !(len > 0)) {
-    *underflow = true;
-    return ni;
-  }
-  return sum / len;
+  return normalized_or_input(sum, wsum, ni, underflow);
 }
 
 // SPEC 4, drifting point filter at i: the weighted mean of the vertical projections

@@ -8,10 +8,12 @@
 
 #include "eval/triangle_distance.hpp"
 #include "support/test_support.hpp"
+#include "eval/eval_test_support.hpp"
 
 #include <random>
 
 using namespace pointjet;
+using pjtest::torus_mesh;
 
 namespace {
 
@@ -30,24 +32,6 @@ Vec3 reference_closest(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& 
   for (const Vec3& q : {detail::closest_on_segment(p, b, c), detail::closest_on_segment(p, c, a)})
     if ((q - p).squaredNorm() < (best - p).squaredNorm()) best = q;
   return best;
-}
-
-// A closed torus mesh from a parametric grid (curved, every face different).
-Mesh torus_mesh(int nu, int nv, double R = 1.0, double r = 0.4) {
-  Mesh m;
-  for (int i = 0; i < nu; ++i)
-    for (int j = 0; j < nv; ++j) {
-      const double u = 2 * kPi * i / nu, v = 2 * kPi * j / nv;
-      m.vertices.emplace_back((R + r * std::cos(v)) * std::cos(u), (R + r * std::cos(v)) * std::sin(u),
-                              r * std::sin(v));
-    }
-  auto id = [&](int i, int j) { return Index(((i + nu) % nu) * nv + (j + nv) % nv); };
-  for (int i = 0; i < nu; ++i)
-    for (int j = 0; j < nv; ++j) {
-      m.faces.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1)});
-      m.faces.push_back({id(i, j), id(i + 1, j + 1), id(i, j + 1)});
-    }
-  return m;
 }
 
 // The unit cube [0,1]^3 as 12 triangles, outward.

@@ -7,10 +7,12 @@
 #include <gtest/gtest.h>
 
 #include "support/test_support.hpp"
+#include "eval/eval_test_support.hpp"
 
 #include <random>
 
 using namespace pointjet;
+using pjtest::torus_mesh;
 
 namespace {
 
@@ -29,23 +31,6 @@ std::vector<double> coordinate_offsets(const Points& a, const Points& b) {
   for (std::size_t i = 0; i < a.size(); ++i)
     for (int c = 0; c < 3; ++c) d.push_back(a[i][c] - b[i][c]);
   return d;
-}
-
-Mesh torus_mesh(int nu, int nv, double R, double r) {
-  Mesh m;
-  for (int i = 0; i < nu; ++i)
-    for (int j = 0; j < nv; ++j) {
-      const double u = 2 * kPi * i / nu, v = 2 * kPi * j / nv;
-      m.vertices.emplace_back((R + r * std::cos(v)) * std::cos(u), (R + r * std::cos(v)) * std::sin(u),
-                              r * std::sin(v));
-    }
-  auto id = [&](int i, int j) { return Index(((i + nu) % nu) * nv + (j + nv) % nv); };
-  for (int i = 0; i < nu; ++i)
-    for (int j = 0; j < nv; ++j) {
-      m.faces.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1)});
-      m.faces.push_back({id(i, j), id(i + 1, j + 1), id(i, j + 1)});
-    }
-  return m;
 }
 
 TEST(Protocol, SampledCaseHasTheExpectedSpacingAndNoise) {
