@@ -212,7 +212,7 @@ void report_build_times() {
   try {
     const detail::DeviceInfo info = detail::select_device("");
     auto dev = detail::DeviceContext::get(info);
-    const std::string options = "-DPJ_K=25 -cl-denorms-are-zero";
+    const std::string options = detail::kernel_options(25, detail::jet_lanes(info));
     for (const char* family : {"jets.cl", "filters.cl"}) {
       double seconds[2];
       for (double& s : seconds) {

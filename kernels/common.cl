@@ -22,13 +22,6 @@ inline float8 pj_outer_sym(float3 a, float s) {
                   s * a.z * a.z, 0.0f, 0.0f);
 }
 
-// s (a b^T + b a^T)
-inline float8 pj_sym_pair(float3 a, float3 b, float s) {
-  return (float8)(2.0f * s * a.x * b.x, s * (a.x * b.y + a.y * b.x), s * (a.x * b.z + a.z * b.x),
-                  2.0f * s * a.y * b.y, s * (a.y * b.z + a.z * b.y), 2.0f * s * a.z * b.z, 0.0f,
-                  0.0f);
-}
-
 // Gamma = 1/2 k1 e_x e_x^T + 1/2 k2 e_y e_y^T (SPEC 2).
 inline float8 pj_gamma_from(float k1, float k2, float3 ex, float3 ey) {
   return pj_outer_sym(ex, 0.5f * k1) + pj_outer_sym(ey, 0.5f * k2);
@@ -59,14 +52,6 @@ inline void pj_complete_frame(float3 n, float3* ex, float3* ey) {
   *ey = cross(n, x);
 }
 
-// The rotation of least angle taking unit `from` to unit `to`, applied to v
-// (Rodrigues with w = from x to, c = from . to; c > -1 assumed).
-inline float3 pj_min_rotate(float3 from, float3 to, float3 v) {
-  float3 w = cross(from, to);
-  float c = dot(from, to);
-  return v * c + cross(w, v) + w * (dot(w, v) / (1.0f + c));
-}
-
 // SPEC 2 re-projection of symmetric G onto the plane orthogonal to unit n, in the basis
 // (bx, by) of that plane: the eigenvalues of the 2x2 T are 1/2 k1 >= 1/2 k2 and *ex is the
 // eigenvector of k1 (closed form; atan2 stays stable when the eigenvalues are close).
@@ -92,56 +77,6 @@ inline float8 pj_reproject(float8 g, float3 n) {
   float3 e1;
   pj_principal(g, n, ex, ey, &k1, &k2, &e1);
   return pj_gamma_from(k1, k2, e1, cross(n, e1));
-}
-
-// ---- symmetric 3x3 eigen-decomposition (cyclic Jacobi), eigenvalues ascending ----
-// A fixed number of sweeps on named scalars, without early exits: uniform work across
-// work-items (PoCL runs a work-group as one loop) and float converges in 4 sweeps.
-#define PJ_JACOBI_SWEEPS 6
-
-// One rotation annihilating a_pq (Numerical Recipes' form, stable for tiny a_pq); the
-// third index is r. v_p, v_q are the eigenvector columns p and q.
-#define PJ_JACOBI_ROTATE(app, aqq, apq, arp, arq, vp, vq)                         \
-  {                                                                             \
-    const float theta_ = (aqq - app) / (2.0f * apq);                            \
-    const float t_ = apq == 0.0f ? 0.0f                                         \
-                                 : sign(theta_) / (fabs(theta_) + sqrt(theta_ * theta_ + 1.0f)); \
-    const float c_ = rsqrt(t_ * t_ + 1.0f), s_ = t_ * c_;                        \
-    app -= t_ * apq;                                                            \
-    aqq += t_ * apq;                                                            \
-    apq = 0.0f;                                                                 \
-    const float g_ = arp, h_ = arq;                                             \
-    arp = c_ * g_ - s_ * h_;                                                    \
-    arq = s_ * g_ + c_ * h_;                                                    \
-    const float3 vp_ = vp, vq_ = vq;                                            \
-    vp = c_ * vp_ - s_ * vq_;                                                   \
-    vq = s_ * vp_ + c_ * vq_;                                                   \
-  }
-
-inline void pj_sym3_eigen(float8 g, float* ev, float3* v0, float3* v1, float3* v2) {
-  float a00 = g.s0, a01 = g.s1, a02 = g.s2, a11 = g.s3, a12 = g.s4, a22 = g.s5;
-  float3 c0 = (float3)(1.0f, 0.0f, 0.0f), c1 = (float3)(0.0f, 1.0f, 0.0f),
-         c2 = (float3)(0.0f, 0.0f, 1.0f);
-  for (int sweep = 0; sweep < PJ_JACOBI_SWEEPS; ++sweep) {
-    PJ_JACOBI_ROTATE(a00, a11, a01, a02, a12, c0, c1)  // (p, q, r) = (0, 1, 2)
-    PJ_JACOBI_ROTATE(a00, a22, a02, a01, a12, c0, c2)  // (0, 2, 1): a_10 = a01, a_12 = a12
-    PJ_JACOBI_ROTATE(a11, a22, a12, a01, a02, c1, c2)  // (1, 2, 0): a_01, a_02
-  }
-  // Sort ascending (eigenvalue, column) pairs.
-  float e0 = a00, e1 = a11, e2 = a22, t;
-  float3 w;
-#define PJ_SWAP_IF_GREATER(ea, eb, va, vb) \
-  if (ea > eb) { t = ea; ea = eb; eb = t; w = va; va = vb; vb = w; }
-  PJ_SWAP_IF_GREATER(e0, e1, c0, c1)
-  PJ_SWAP_IF_GREATER(e1, e2, c1, c2)
-  PJ_SWAP_IF_GREATER(e0, e1, c0, c1)
-#undef PJ_SWAP_IF_GREATER
-  ev[0] = e0;
-  ev[1] = e1;
-  ev[2] = e2;
-  *v0 = c0;
-  *v1 = c1;
-  *v2 = c2;
 }
 
 // ---- the stable quadratic (SPEC 4, non-drifting) ----

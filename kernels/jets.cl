@@ -1,7 +1,149 @@
-// SPEC 1 (and R2-R4 of the robust profile): one work-item per point fits its jet.
+// SPEC 1 (and R2-R4 of the robust profile): jet fitting, PJ_W points per work-item.
 // Port of src/reference/jets.cpp in float: local coordinates are scaled by 1/r_i before
 // any system is formed (SPEC 1.3), which is what keeps float32 accurate.
+//
+// Why lanes: PoCL runs the work-items of a work-group as a loop and only vectorises that
+// loop when the kernel body has no inner loops, which a jet fit is made of. So each
+// work-item carries PJ_W points, one per lane of a floatW vector, and every operation
+// below is one SIMD instruction on a CPU (a GPU runs narrow vectors as well; the host
+// picks PJ_W per device). Branches become lane masks: a lane whose fit fails keeps
+// computing harmless numbers that are never stored, and `select` keeps the others.
+// Masks are intW with -1 = true, as vector comparisons give them.
 
+#if PJ_W == 2
+typedef float2 vf;
+typedef int2 vi;
+#define pj_vload vload2
+#define pj_vstore vstore2
+#elif PJ_W == 4
+typedef float4 vf;
+typedef int4 vi;
+#define pj_vload vload4
+#define pj_vstore vstore4
+#elif PJ_W == 8
+typedef float8 vf;
+typedef int8 vi;
+#define pj_vload vload8
+#define pj_vstore vstore8
+#elif PJ_W == 16
+typedef float16 vf;
+typedef int16 vi;
+#define pj_vload vload16
+#define pj_vstore vstore16
+#else
+#error "build with -DPJ_W=2, 4, 8 or 16 (points per work-item)"
+#endif
+
+#define PJ_ALL ((vi)(-1))
+#define PJ_NONE ((vi)(0))
+
+// ---- 3-vectors and symmetric 3x3 tensors of PJ_W lanes ----
+typedef struct {
+  vf x, y, z;
+} v3;
+
+typedef struct {
+  vf xx, xy, xz, yy, yz, zz;
+} vsym;
+
+inline v3 v3_make(vf x, vf y, vf z) {
+  v3 r;
+  r.x = x; r.y = y; r.z = z;
+  return r;
+}
+inline v3 v3_splat(float x, float y, float z) { return v3_make((vf)(x), (vf)(y), (vf)(z)); }
+inline v3 v3_add(v3 a, v3 b) { return v3_make(a.x + b.x, a.y + b.y, a.z + b.z); }
+inline v3 v3_sub(v3 a, v3 b) { return v3_make(a.x - b.x, a.y - b.y, a.z - b.z); }
+inline v3 v3_scale(v3 a, vf s) { return v3_make(a.x * s, a.y * s, a.z * s); }
+inline vf v3_dot(v3 a, v3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+inline v3 v3_cross(v3 a, v3 b) {
+  return v3_make(a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x);
+}
+inline v3 v3_normalize(v3 a) { return v3_scale(a, rsqrt(v3_dot(a, a))); }
+// b where m, else a (as select).
+inline v3 v3_select(v3 a, v3 b, vi m) {
+  return v3_make(select(a.x, b.x, m), select(a.y, b.y, m), select(a.z, b.z, m));
+}
+
+inline vsym vsym_zero(void) {
+  vsym g;
+  g.xx = g.xy = g.xz = g.yy = g.yz = g.zz = (vf)(0.0f);
+  return g;
+}
+// g + s a a^T
+inline vsym vsym_add_outer(vsym g, v3 a, vf s) {
+  const v3 sa = v3_scale(a, s);
+  g.xx += sa.x * a.x; g.xy += sa.x * a.y; g.xz += sa.x * a.z;
+  g.yy += sa.y * a.y; g.yz += sa.y * a.z; g.zz += sa.z * a.z;
+  return g;
+}
+// g + s (a b^T + b a^T)
+inline vsym vsym_add_pair(vsym g, v3 a, v3 b, vf s) {
+  g.xx += 2.0f * s * a.x * b.x; g.xy += s * (a.x * b.y + a.y * b.x);
+  g.xz += s * (a.x * b.z + a.z * b.x); g.yy += 2.0f * s * a.y * b.y;
+  g.yz += s * (a.y * b.z + a.z * b.y); g.zz += 2.0f * s * a.z * b.z;
+  return g;
+}
+
+// The rotation of least angle taking unit `from` to unit `to`, applied to v
+// (Rodrigues with w = from x to, c = from . to; c > -1 assumed).
+inline v3 v3_min_rotate(v3 from, v3 to, v3 v) {
+  const v3 w = v3_cross(from, to);
+  const vf c = v3_dot(from, to);
+  return v3_add(v3_add(v3_scale(v, c), v3_cross(w, v)), v3_scale(w, v3_dot(w, v) / (1.0f + c)));
+}
+
+// ---- symmetric 3x3 eigen-decomposition (cyclic Jacobi), eigenvalues ascending ----
+// A fixed number of sweeps without early exits (every lane does the same work); float
+// converges in 4.
+#define PJ_JACOBI_SWEEPS 6
+
+// One rotation annihilating a_pq (Numerical Recipes' form, stable for tiny a_pq); the
+// third index is r. v_p, v_q are the eigenvector columns p and q.
+#define PJ_JACOBI_ROTATE(app, aqq, apq, arp, arq, vp, vq)                              \
+  {                                                                                  \
+    const vf theta_ = (aqq - app) / (2.0f * apq);                                    \
+    const vf t_ = select(sign(theta_) / (fabs(theta_) + sqrt(theta_ * theta_ + 1.0f)), \
+                         (vf)(0.0f), apq == 0.0f);                                   \
+    const vf c_ = rsqrt(t_ * t_ + 1.0f), s_ = t_ * c_;                               \
+    app -= t_ * apq;                                                                 \
+    aqq += t_ * apq;                                                                 \
+    apq = 0.0f;                                                                      \
+    const vf g_ = arp, h_ = arq;                                                     \
+    arp = c_ * g_ - s_ * h_;                                                         \
+    arq = s_ * g_ + c_ * h_;                                                         \
+    const v3 vp_ = vp, vq_ = vq;                                                     \
+    vp = v3_sub(v3_scale(vp_, c_), v3_scale(vq_, s_));                               \
+    vq = v3_add(v3_scale(vp_, s_), v3_scale(vq_, c_));                               \
+  }
+
+// Swaps (ea, va) and (eb, vb) in the lanes where ea > eb.
+#define PJ_SORT_PAIR(ea, eb, va, vb)                  \
+  {                                                   \
+    const vi m_ = ea > eb;                            \
+    const vf ea_ = ea;                                \
+    const v3 va_ = va;                                \
+    ea = select(ea, eb, m_); eb = select(eb, ea_, m_); \
+    va = v3_select(va, vb, m_); vb = v3_select(vb, va_, m_); \
+  }
+
+inline void pj_sym3_eigen(vsym g, vf* ev, v3* v0, v3* v1, v3* v2) {
+  vf a00 = g.xx, a01 = g.xy, a02 = g.xz, a11 = g.yy, a12 = g.yz, a22 = g.zz;
+  v3 c0 = v3_splat(1.0f, 0.0f, 0.0f), c1 = v3_splat(0.0f, 1.0f, 0.0f),
+     c2 = v3_splat(0.0f, 0.0f, 1.0f);
+  for (int sweep = 0; sweep < PJ_JACOBI_SWEEPS; ++sweep) {
+    PJ_JACOBI_ROTATE(a00, a11, a01, a02, a12, c0, c1)  // (p, q, r) = (0, 1, 2)
+    PJ_JACOBI_ROTATE(a00, a22, a02, a01, a12, c0, c2)  // (0, 2, 1): a_10 = a01, a_12 = a12
+    PJ_JACOBI_ROTATE(a11, a22, a12, a01, a02, c1, c2)  // (1, 2, 0): a_01, a_02
+  }
+  PJ_SORT_PAIR(a00, a11, c0, c1)
+  PJ_SORT_PAIR(a11, a22, c1, c2)
+  PJ_SORT_PAIR(a00, a11, c0, c1)
+  ev[0] = a00; ev[1] = a11; ev[2] = a22;
+  *v0 = c0; *v1 = c1; *v2 = c2;
+}
+
+// ---- weighted least squares ----
 // Reciprocal condition below which a fit is degenerate (SPEC 1: collinear points, fewer
 // than 6 distinct points, points on one conic). The reference path asks LDLT's rcond of
 // the normal equations for 1e-10; the QR below sees cond(sqrt(W) X) = sqrt(cond(A)), so
@@ -11,46 +153,56 @@
 // Weighted least squares by modified Gram-Schmidt QR of sqrt(W) X: float keeps
 // eps * cond(X) digits instead of the normal equations' eps * cond(X)^2.
 // X is PJ_K x n (column-major, overwritten by Q), b (length PJ_K) the right-hand side.
-// On success x = argmin |sqrt(W) (X x - b)| and R (n x n, upper, row-major) is kept.
-inline int pj_qr_lsq(float* X, float* b, int n, float* R, float* x) {
-  float rmax = 0.0f;
+// x = argmin |sqrt(W) (X x - b)| and R (n x n, upper, row-major) in the lanes of the
+// returned mask; the other lanes are degenerate.
+inline vi pj_qr_lsq(vf* X, vf* b, int n, vf* R, vf* x) {
+  vf rmax = 0.0f;
+  vi ok = PJ_ALL;
   for (int j = 0; j < n; ++j) {
-    float* aj = X + j * PJ_K;
+    vf* aj = X + j * PJ_K;
     for (int i = 0; i < j; ++i) {
-      const float* qi = X + i * PJ_K;
-      float r = 0.0f;
+      const vf* qi = X + i * PJ_K;
+      vf r = 0.0f;
       for (int m = 0; m < PJ_K; ++m) r += qi[m] * aj[m];
       R[i * 6 + j] = r;
       for (int m = 0; m < PJ_K; ++m) aj[m] -= r * qi[m];
     }
-    float nn = 0.0f;
+    vf nn = 0.0f;
     for (int m = 0; m < PJ_K; ++m) nn += aj[m] * aj[m];
-    const float rjj = sqrt(nn);
+    vf rjj = sqrt(nn);
     rmax = fmax(rmax, rjj);
-    if (!(rjj > PJ_MIN_RDIAG_RATIO * rmax)) return 0;
+    const vi good = rjj > PJ_MIN_RDIAG_RATIO * rmax;
+    ok &= good;
+    rjj = select((vf)(1.0f), rjj, good);
     R[j * 6 + j] = rjj;
-    for (int m = 0; m < PJ_K; ++m) aj[m] /= rjj;
+    const vf inv = 1.0f / rjj;
+    for (int m = 0; m < PJ_K; ++m) aj[m] *= inv;
     // The right-hand side as one more column (MGS): c_j = q_j . b, b -= c_j q_j.
-    float c = 0.0f;
+    vf c = 0.0f;
     for (int m = 0; m < PJ_K; ++m) c += aj[m] * b[m];
     for (int m = 0; m < PJ_K; ++m) b[m] -= c * aj[m];
     x[j] = c;
   }
   for (int i = n - 1; i >= 0; --i) {  // R x = c
-    float t = x[i];
+    vf t = x[i];
     for (int k = i + 1; k < n; ++k) t -= R[i * 6 + k] * x[k];
     x[i] = t / R[i * 6 + i];
+    ok &= isfinite(x[i]);
   }
-  return all(isfinite(vload4(0, x))) && (n < 6 || (isfinite(x[4]) && isfinite(x[5])));
+  return ok;
 }
 
+// The local frame a fit works in.
+typedef struct {
+  v3 ex, ey, ez;
+} vframe;
+
 // The weighted design sqrt(w) X of SPEC 1.3 (full = 1: 1, x, y, x^2, xy, y^2) or SPEC 1.5
-// (full = 0: 1, x^2, xy, y^2) and the weighted heights sqrt(w) z, in the frame (ex, ey, ez).
-inline int pj_design(const float3* u, const float* w, float3 ex, float3 ey, float3 ez, int full,
-                     float* X, float* b) {
+// (full = 0: 1, x^2, xy, y^2) and the weighted heights sqrt(w) z, in the frame fr.
+inline int pj_design(const v3* u, const vf* w, vframe fr, int full, vf* X, vf* b) {
   for (int m = 0; m < PJ_K; ++m) {
-    const float x = dot(u[m], ex), y = dot(u[m], ey), z = dot(u[m], ez);
-    const float s = sqrt(w[m]);
+    const vf x = v3_dot(u[m], fr.ex), y = v3_dot(u[m], fr.ey), z = v3_dot(u[m], fr.ez);
+    const vf s = sqrt(w[m]);
     X[0 * PJ_K + m] = s;
     if (full) {
       X[1 * PJ_K + m] = s * x;
@@ -69,96 +221,126 @@ inline int pj_design(const float3* u, const float* w, float3 ex, float3 ey, floa
 }
 
 // Weighted least squares of z = c + a x + b y + d x^2 + e x y + f y^2 (full = 1, SPEC 1.3)
-// or z = c + d x^2 + e x y + f y^2 (full = 0, SPEC 1.5) in the frame (ex, ey, ez), on the
-// scaled offsets u. coef = (c, a, b, d, e, f) in scaled units (a, b = 0 when !full).
-inline int pj_fit(const float3* u, const float* w, float3 ex, float3 ey, float3 ez, int full,
-                  float* coef) {
-  float X[6 * PJ_K], b[PJ_K], R[36], x[6];
-  const int n = pj_design(u, w, ex, ey, ez, full, X, b);
-  if (!pj_qr_lsq(X, b, n, R, x)) return 0;
+// or z = c + d x^2 + e x y + f y^2 (full = 0, SPEC 1.5) on the scaled offsets u.
+// coef = (c, a, b, d, e, f) in scaled units (a, b = 0 when !full). Returns the lanes that
+// have a fit.
+inline vi pj_fit(const v3* u, const vf* w, vframe fr, int full, vf* coef) {
+  vf X[6 * PJ_K], b[PJ_K], R[36], x[6];
+  const int n = pj_design(u, w, fr, full, X, b);
+  const vi ok = pj_qr_lsq(X, b, n, R, x);
   if (full) {
     for (int i = 0; i < 6; ++i) coef[i] = x[i];
   } else {
     coef[0] = x[0]; coef[1] = 0.0f; coef[2] = 0.0f; coef[3] = x[1]; coef[4] = x[2]; coef[5] = x[3];
   }
-  return 1;
+  return ok;
 }
 
 // Residual n_m = h(x, y) - z of one scaled offset under coef (scaled units).
-inline float pj_residual(float3 u, float3 ex, float3 ey, float3 ez, const float* coef) {
-  float x = dot(u, ex), y = dot(u, ey), z = dot(u, ez);
+inline vf pj_residual(v3 u, vframe fr, const vf* coef) {
+  const vf x = v3_dot(u, fr.ex), y = v3_dot(u, fr.ey), z = v3_dot(u, fr.ez);
   return coef[0] + coef[1] * x + coef[2] * y + coef[3] * x * x + coef[4] * x * y +
          coef[5] * y * y - z;
 }
 
-// Loads the scaled offsets u_m = (q_m - p_i) / r_i and the Gaussian weights (SPEC 1.1).
-// Positions come as float hi + lo parts (pos_lo = what float dropped of the double): the
-// offsets then keep float precision relative to their own length, not to the cloud's
-// extent; noise far below the extent (a scanner's, 1e-4 of the model) needs that for the
-// R4 energy. Returns r_i.
-inline float pj_load_neighbourhood(__global const float4* pos, __global const float4* pos_lo,
-                                   __global const int* row, int i, float3* u, float* w) {
-  const float3 p = pos[i].xyz, p_lo = pos_lo[i].xyz;
-  float r2 = 0.0f;
-  for (int m = 0; m < PJ_K; ++m) {
-    u[m] = (pos[row[m]].xyz - p) + (pos_lo[row[m]].xyz - p_lo);
-    r2 = fmax(r2, dot(u[m], u[m]));
+// ---- neighbourhoods and planes ----
+// The points of a work-item's lanes: `first` + lane, the lanes past the last row repeat it
+// (they compute, nothing of theirs is stored).
+inline int pj_lane_point(int first, int last, int lane) { return min(first + lane, last); }
+
+// Loads the scaled offsets u_m = (q_m - p_i) / r_i and the Gaussian weights (SPEC 1.1) of
+// every lane. Positions come as float hi + lo parts (pos_lo = what float dropped of the
+// double): the offsets then keep float precision relative to their own length, not to the
+// cloud's extent; noise far below the extent (a scanner's, 1e-4 of the model) needs that
+// for the R4 energy. rows[l] is lane l's row of the table. Returns r_i.
+inline vf pj_load_neighbourhood(__global const float4* pos, __global const float4* pos_lo,
+                                __global const int* const* rows, const int* pts, v3* u,
+                                vf* w) {
+  float3 p[PJ_W], p_lo[PJ_W];
+  for (int l = 0; l < PJ_W; ++l) {
+    p[l] = pos[pts[l]].xyz;
+    p_lo[l] = pos_lo[pts[l]].xyz;
   }
-  float r = sqrt(r2);
-  float inv = r > 0.0f ? 1.0f / r : 0.0f;
+  vf r2 = 0.0f;
   for (int m = 0; m < PJ_K; ++m) {
-    u[m] *= inv;
-    w[m] = r > 0.0f ? exp(-dot(u[m], u[m])) : 1.0f;
+    float dx[PJ_W], dy[PJ_W], dz[PJ_W];
+    for (int l = 0; l < PJ_W; ++l) {
+      const int j = rows[l][m];
+      const float3 d = (pos[j].xyz - p[l]) + (pos_lo[j].xyz - p_lo[l]);
+      dx[l] = d.x; dy[l] = d.y; dz[l] = d.z;
+    }
+    u[m] = v3_make(pj_vload(0, dx), pj_vload(0, dy), pj_vload(0, dz));
+    r2 = fmax(r2, v3_dot(u[m], u[m]));
+  }
+  const vf r = sqrt(r2);
+  const vi has_r = r > 0.0f;
+  const vf inv = select((vf)(0.0f), 1.0f / r, has_r);
+  for (int m = 0; m < PJ_K; ++m) {
+    u[m] = v3_scale(u[m], inv);
+    w[m] = select((vf)(1.0f), exp(-v3_dot(u[m], u[m])), has_r);
   }
   return r;
 }
 
 // A weighted PCA plane (SPEC 1.2) in scaled coordinates: centroid c, frame with e_x the
-// largest and e_z the smallest eigenvector (as the reference's LocalPca), and whether a
-// plane is defined (not collinear nor coincident: the middle eigenvalue does not vanish
-// against the largest; float's threshold sits above its rounding, the reference's 1e-12
-// below it).
+// largest and e_z the smallest eigenvector (as the reference's LocalPca), and the lanes
+// where a plane is defined (not collinear nor coincident: the middle eigenvalue does not
+// vanish against the largest; float's threshold sits above its rounding, the reference's
+// 1e-12 below it).
 typedef struct {
-  float3 c, ex, ey, ez;
-  int defined;
+  v3 c;
+  vframe fr;
+  vi defined;
 } PjPlane;
 
-inline PjPlane pj_pca(const float3* u, const float* w) {
+inline PjPlane pj_plane_select(PjPlane a, PjPlane b, vi m) {
+  PjPlane r;
+  r.c = v3_select(a.c, b.c, m);
+  r.fr.ex = v3_select(a.fr.ex, b.fr.ex, m);
+  r.fr.ey = v3_select(a.fr.ey, b.fr.ey, m);
+  r.fr.ez = v3_select(a.fr.ez, b.fr.ez, m);
+  r.defined = select(a.defined, b.defined, m);
+  return r;
+}
+
+inline PjPlane pj_pca(const v3* u, const vf* w) {
   PjPlane pl;
-  float wsum = 0.0f;
-  float3 c = (float3)(0.0f);
+  vf wsum = 0.0f;
+  v3 c = v3_splat(0.0f, 0.0f, 0.0f);
   for (int m = 0; m < PJ_K; ++m) {
     wsum += w[m];
-    c += w[m] * u[m];
+    c = v3_add(c, v3_scale(u[m], w[m]));
   }
   pl.defined = wsum > 0.0f;
-  c = pl.defined ? c / wsum : (float3)(0.0f);
-  float8 cov = pj_gamma_zero();
-  for (int m = 0; m < PJ_K; ++m) cov += pj_outer_sym(u[m] - c, w[m]);
-  if (pl.defined) cov /= wsum;
-  float ev[3];
-  float3 v0, v1, v2;
+  const vf inv = select((vf)(0.0f), 1.0f / wsum, pl.defined);
+  c = v3_scale(c, inv);
+  vsym cov = vsym_zero();
+  for (int m = 0; m < PJ_K; ++m) cov = vsym_add_outer(cov, v3_sub(u[m], c), w[m]);
+  const vf cs = select((vf)(1.0f), inv, pl.defined);
+  cov.xx *= cs; cov.xy *= cs; cov.xz *= cs; cov.yy *= cs; cov.yz *= cs; cov.zz *= cs;
+  vf ev[3];
+  v3 v0, v1, v2;
   pj_sym3_eigen(cov, ev, &v0, &v1, &v2);
-  pl.defined = pl.defined && ev[1] > 1e-6f * ev[2] && ev[2] > 0.0f;
+  pl.defined &= (ev[1] > 1e-6f * ev[2]) & (ev[2] > 0.0f);
   pl.c = c;
-  pl.ez = normalize(v0);
-  pl.ex = normalize(v2 - pl.ez * dot(pl.ez, v2));
-  pl.ey = cross(pl.ez, pl.ex);
+  pl.fr.ez = v3_normalize(v0);
+  pl.fr.ex = v3_normalize(v3_sub(v2, v3_scale(pl.fr.ez, v3_dot(pl.fr.ez, v2))));
+  pl.fr.ey = v3_cross(pl.fr.ez, pl.fr.ex);
   return pl;
 }
 
 // Welsch weight of a residual t (already divided by c_r sigma_n).
-inline float pj_welsch(float t) { return exp(-t * t); }
+inline vf pj_welsch(vf t) { return exp(-t * t); }
 
 // Welsch support sum w exp(-(d / (c_r sigma_n))^2) of the plane (c, n); ros = r_i / (c_r sigma_n).
-inline float pj_plane_support(const float3* u, const float* w, float3 c, float3 n, float ros) {
-  float sum = 0.0f;
-  for (int m = 0; m < PJ_K; ++m) sum += w[m] * pj_welsch(dot(u[m] - c, n) * ros);
+inline vf pj_plane_support(const v3* u, const vf* w, v3 c, v3 n, vf ros) {
+  vf sum = 0.0f;
+  for (int m = 0; m < PJ_K; ++m) sum += w[m] * pj_welsch(v3_dot(v3_sub(u[m], c), n) * ros);
   return sum;
 }
 
-inline void pj_plane_rho(const float3* u, float3 c, float3 n, float ros, float* rho) {
-  for (int m = 0; m < PJ_K; ++m) rho[m] = pj_welsch(dot(u[m] - c, n) * ros);
+inline void pj_plane_rho(const v3* u, v3 c, v3 n, vf ros, vf* rho) {
+  for (int m = 0; m < PJ_K; ++m) rho[m] = pj_welsch(v3_dot(v3_sub(u[m], c), n) * ros);
 }
 
 // R3, side selection (the reference's select_side): candidates are the PCA plane and the
@@ -169,129 +351,141 @@ inline void pj_plane_rho(const float3* u, float3 c, float3 n, float ros, float* 
 #define PJ_SPLIT_DIRECTIONS 4
 #define PJ_PLANE_ITERATIONS 3
 #define PJ_MIN_PLANE_SUPPORT 0.5f
-inline PjPlane pj_select_side(const float3* u, const float* w, PjPlane pca, float ros,
-                              float* plane_rho) {
+inline vframe pj_select_side(const v3* u, const vf* w, PjPlane pca, vf ros, vf* plane_rho) {
   PjPlane best = pca;
-  float best_support = pj_plane_support(u, w, best.c, best.ez, ros);
-  float v[PJ_K];
+  vf best_support = pj_plane_support(u, w, best.c, best.fr.ez, ros);
+  vf v[PJ_K];
   for (int d = 0; d < PJ_SPLIT_DIRECTIONS; ++d) {
     const float angle = M_PI_F * (float)d / (float)PJ_SPLIT_DIRECTIONS;
-    const float3 cut = cos(angle) * pca.ex + sin(angle) * pca.ey;
+    const v3 cut = v3_add(v3_scale(pca.fr.ex, (vf)(cos(angle))), v3_scale(pca.fr.ey, (vf)(sin(angle))));
     for (int side = -1; side <= 1; side += 2) {
-      for (int m = 0; m < PJ_K; ++m) v[m] = (float)side * dot(u[m], cut) >= 0.0f ? w[m] : 0.0f;
+      for (int m = 0; m < PJ_K; ++m)
+        v[m] = select((vf)(0.0f), w[m], (float)side * v3_dot(u[m], cut) >= 0.0f);
       const PjPlane part = pj_pca(u, v);
-      if (!part.defined) continue;
-      const float support = pj_plane_support(u, w, part.c, part.ez, ros);
-      if (support > best_support) {
-        best_support = support;
-        best = part;
-      }
+      const vf support = pj_plane_support(u, w, part.c, part.fr.ez, ros);
+      const vi better = part.defined & (support > best_support);
+      best_support = select(best_support, support, better);
+      best = pj_plane_select(best, part, better);
     }
   }
+  vi live = PJ_ALL;  // the polishing of a lane stops at its first undefined plane
   for (int it = 0; it < PJ_PLANE_ITERATIONS; ++it) {
-    pj_plane_rho(u, best.c, best.ez, ros, plane_rho);
+    pj_plane_rho(u, best.c, best.fr.ez, ros, plane_rho);
     for (int m = 0; m < PJ_K; ++m) v[m] = w[m] * plane_rho[m];
     const PjPlane polished = pj_pca(u, v);
-    if (!polished.defined) break;
-    best = polished;
+    live &= polished.defined;
+    best = pj_plane_select(best, polished, live);
   }
-  pj_plane_rho(u, best.c, best.ez, ros, plane_rho);
-  float support = 0.0f, total = 0.0f;
+  pj_plane_rho(u, best.c, best.fr.ez, ros, plane_rho);
+  vf support = 0.0f, total = 0.0f;
   for (int m = 0; m < PJ_K; ++m) {
     support += w[m] * plane_rho[m];
     total += w[m];
   }
-  if (support < PJ_MIN_PLANE_SUPPORT * total) {
-    for (int m = 0; m < PJ_K; ++m) plane_rho[m] = 1.0f;
-    return pca;
-  }
-  return best;
+  const vi none = support < PJ_MIN_PLANE_SUPPORT * total;
+  for (int m = 0; m < PJ_K; ++m) plane_rho[m] = select(plane_rho[m], (vf)(1.0f), none);
+  // Oriented like the PCA frame (and right-handed), as the reference keeps it.
+  const vi flip = v3_dot(best.fr.ez, pca.fr.ez) < 0.0f;
+  const vf sgn = select((vf)(1.0f), (vf)(-1.0f), flip);
+  vframe fr = best.fr;
+  fr.ez = v3_scale(fr.ez, sgn);
+  fr.ey = v3_scale(fr.ey, sgn);
+  fr.ex = v3_select(fr.ex, pca.fr.ex, none);
+  fr.ey = v3_select(fr.ey, pca.fr.ey, none);
+  fr.ez = v3_select(fr.ez, pca.fr.ez, none);
+  return fr;
 }
 
 // The fit weights: Gaussian, times the robust ones (R3) when asked.
-inline void pj_fit_weights(const float* w, const float* plane_rho, const float* fit_rho,
-                           int robust, float* v) {
+inline void pj_fit_weights(const vf* w, const vf* plane_rho, const vf* fit_rho, int robust,
+                           vf* v) {
   for (int m = 0; m < PJ_K; ++m) v[m] = robust ? w[m] * plane_rho[m] * fit_rho[m] : w[m];
 }
 
-// What SPEC 1 steps 1-5 leave for one point.
+// One fit with the robust weights; where they leave too few points for the model (R3), the
+// Gaussian weights alone. Returns the lanes with a fit.
+inline vi pj_robust_fit(const v3* u, const vf* w, const vf* plane_rho, const vf* fit_rho,
+                        int robust, vframe fr, int full, vi alive, vf* coef) {
+  vf v[PJ_K];
+  pj_fit_weights(w, plane_rho, fit_rho, robust, v);
+  vi ok = pj_fit(u, v, fr, full, coef);
+  const vi retry = alive & ~ok;
+  if (robust && any(retry)) {
+    vf again[6];
+    const vi ok2 = pj_fit(u, w, fr, full, again);
+    for (int a = 0; a < 6; ++a) coef[a] = select(coef[a], again[a], retry);
+    ok = select(ok, ok2, retry);
+  }
+  return ok;
+}
+
+// What SPEC 1 steps 1-5 leave for the lanes.
 typedef struct {
-  float r;            // r_i
-  float3 ex, ey, ez;  // final frame (before the Monge rotation)
-  float coef[6];      // final 4-parameter fit (c, 0, 0, d, e, f), scaled units
-  int status;         // 0 = jet, 1 = plane fallback, 2 = no plane
-  PjPlane pca;        // the PCA plane (the fallback)
+  vf r;          // r_i
+  vframe fr;     // final frame (before the Monge rotation)
+  vf coef[6];    // final 4-parameter fit (c, 0, 0, d, e, f), scaled units
+  vi jet;        // lanes with a jet
+  vi planar;     // lanes with a PCA plane (the fallback where there is no jet)
+  PjPlane pca;   // the PCA plane
 } PjFit;
 
 // Steps 1-5 (R3 when robust_scale > 0): PCA start (side selection), frame_iterations
 // quadric fits each followed by the minimal rotation onto the fit's normal, the final
 // Monge fit. u and w are left with the scaled offsets and Gaussian weights.
 inline PjFit pj_fit_jet(__global const float4* pos, __global const float4* pos_lo,
-                        __global const int* row, int i, int frame_iterations,
-                        float robust_scale, float3* u, float* w) {
+                        __global const int* const* rows, const int* pts, int frame_iterations,
+                        float robust_scale, v3* u, vf* w) {
   PjFit f;
-  f.status = 2;
-  f.ez = (float3)(0.0f, 0.0f, 1.0f);
-  f.ex = (float3)(1.0f, 0.0f, 0.0f);
-  f.ey = (float3)(0.0f, 1.0f, 0.0f);
-  for (int i = 0; i < 6; ++i) f.coef[i] = 0.0f;
-  f.r = pj_load_neighbourhood(pos, pos_lo, row, i, u, w);
-  f.pca.defined = 0;
-  if (!(f.r > 0.0f) || !isfinite(f.r)) return f;  // all neighbours coincide
-
+  f.r = pj_load_neighbourhood(pos, pos_lo, rows, pts, u, w);
+  const vi has_r = (f.r > 0.0f) & isfinite(f.r);  // else all neighbours coincide
   f.pca = pj_pca(u, w);
-  f.ex = f.pca.ex; f.ey = f.pca.ey; f.ez = f.pca.ez;
-  if (!f.pca.defined) return f;  // collinear
-  f.status = 1;
+  f.planar = has_r & f.pca.defined;  // else collinear
+  f.fr.ex = v3_select(v3_splat(1.0f, 0.0f, 0.0f), f.pca.fr.ex, has_r);
+  f.fr.ey = v3_select(v3_splat(0.0f, 1.0f, 0.0f), f.pca.fr.ey, has_r);
+  f.fr.ez = v3_select(v3_splat(0.0f, 0.0f, 1.0f), f.pca.fr.ez, has_r);
+  for (int a = 0; a < 6; ++a) f.coef[a] = 0.0f;
+  vi alive = f.planar;
 
   const int robust = robust_scale > 0.0f;
-  const float ros = robust ? f.r / robust_scale : 0.0f;
-  float plane_rho[PJ_K], fit_rho[PJ_K], v[PJ_K], coef[6];
+  const vf ros = robust ? f.r / robust_scale : (vf)(0.0f);
+  vf plane_rho[PJ_K], fit_rho[PJ_K], coef[6];
   for (int m = 0; m < PJ_K; ++m) { plane_rho[m] = 1.0f; fit_rho[m] = 1.0f; }
-  PjPlane start = robust ? pj_select_side(u, w, f.pca, ros, plane_rho) : f.pca;
-  float3 ex = start.ex, ey = start.ey, ez = start.ez;
+  vframe fr = robust ? pj_select_side(u, w, f.pca, ros, plane_rho) : f.pca.fr;
   for (int it = 0; it < frame_iterations; ++it) {
-    // R3: weights w plane_rho fit_rho, fit_rho from the previous fit's residuals (IRLS);
-    // if they leave too few points for a quadric, this round uses w alone.
-    pj_fit_weights(w, plane_rho, fit_rho, robust, v);
-    if (!pj_fit(u, v, ex, ey, ez, 1, coef)) {
-      if (!robust) return f;
-      pj_fit_weights(w, plane_rho, fit_rho, 0, v);
-      if (!pj_fit(u, v, ex, ey, ez, 1, coef)) return f;
-    }
+    // R3: weights w plane_rho fit_rho, fit_rho from the previous fit's residuals (IRLS).
+    alive &= pj_robust_fit(u, w, plane_rho, fit_rho, robust, fr, 1, alive, coef);
     if (robust)
-      for (int m = 0; m < PJ_K; ++m) fit_rho[m] = pj_welsch(pj_residual(u[m], ex, ey, ez, coef) * ros);
+      for (int m = 0; m < PJ_K; ++m) fit_rho[m] = pj_welsch(pj_residual(u[m], fr, coef) * ros);
     // SPEC 1.4: normal normalize(-a, -b, 1) in the current frame, minimal rotation;
     // a, b are slopes, unchanged by the 1/r scaling.
-    const float3 nl = normalize((float3)(-coef[1], -coef[2], 1.0f));
-    const float3 nz = normalize(nl.x * ex + nl.y * ey + nl.z * ez);
-    ex = pj_min_rotate(ez, nz, ex);
-    ex = normalize(ex - nz * dot(nz, ex));
-    ez = nz;
-    ey = cross(ez, ex);
+    const v3 nl = v3_normalize(v3_make(-coef[1], -coef[2], (vf)(1.0f)));
+    const v3 nz = v3_normalize(v3_add(v3_add(v3_scale(fr.ex, nl.x), v3_scale(fr.ey, nl.y)),
+                                      v3_scale(fr.ez, nl.z)));
+    v3 ex = v3_min_rotate(fr.ez, nz, fr.ex);
+    ex = v3_normalize(v3_sub(ex, v3_scale(nz, v3_dot(nz, ex))));
+    fr.ex = ex;
+    fr.ez = nz;
+    fr.ey = v3_cross(nz, ex);
   }
   // Step 5 with the same robust weights.
-  pj_fit_weights(w, plane_rho, fit_rho, robust, v);
-  if (!pj_fit(u, v, ex, ey, ez, 0, coef)) {
-    if (!robust) return f;
-    pj_fit_weights(w, plane_rho, fit_rho, 0, v);
-    if (!pj_fit(u, v, ex, ey, ez, 0, coef)) return f;
-  }
-  f.status = 0;
-  f.ex = ex; f.ey = ey; f.ez = ez;
-  for (int i = 0; i < 6; ++i) f.coef[i] = coef[i];
+  alive &= pj_robust_fit(u, w, plane_rho, fit_rho, robust, fr, 0, alive, coef);
+  f.jet = alive;
+  f.fr.ex = v3_select(f.fr.ex, fr.ex, alive);
+  f.fr.ey = v3_select(f.fr.ey, fr.ey, alive);
+  f.fr.ez = v3_select(f.fr.ez, fr.ez, alive);
+  for (int a = 0; a < 6; ++a) f.coef[a] = select(f.coef[a], coef[a], alive);
   return f;
 }
 
 // Residual n_m of the final fit, world units.
-inline float pj_world_residual(const float3* u, int m, const PjFit* f) {
-  return pj_residual(u[m], f->ex, f->ey, f->ez, f->coef) * f->r;
+inline vf pj_world_residual(const v3* u, int m, const PjFit* f) {
+  return pj_residual(u[m], f->fr, f->coef) * f->r;
 }
 
 // Solves R^T y = v for the upper-triangular R (6 x 6, row-major) that pj_qr_lsq keeps.
-inline void pj_solve_rt(const float* R, const float* v, float* y) {
+inline void pj_solve_rt(const vf* R, const vf* v, vf* y) {
   for (int a = 0; a < 6; ++a) {
-    float t = v[a];
+    vf t = v[a];
     for (int k = 0; k < a; ++k) t -= R[k * 6 + a] * y[k];
     y[a] = t / R[a * 6 + a];
   }
@@ -299,34 +493,34 @@ inline void pj_solve_rt(const float* R, const float* v, float* y) {
 
 // The plain quadric design of the final frame (Gaussian weights): its QR's R, so that
 // A = X^T W X = R^T R. Only R is used below: MGS's Q loses orthogonality in float by
-// eps cond(X), R does not. Returns 0 when the design is degenerate.
-inline int pj_plain_r(const float3* u, const float* w, const PjFit* f, float* R) {
-  float X[6 * PJ_K], b[PJ_K], x[6];
-  pj_design(u, w, f->ex, f->ey, f->ez, 1, X, b);
+// eps cond(X), R does not. Returns the lanes where the design is not degenerate.
+inline vi pj_plain_r(const v3* u, const vf* w, const PjFit* f, vf* R) {
+  vf X[6 * PJ_K], b[PJ_K], x[6];
+  pj_design(u, w, f->fr, 1, X, b);
   return pj_qr_lsq(X, b, 6, R, x);
 }
 
 // The row phi_m = (1, x, y, x^2, xy, y^2) of neighbour m in the final frame.
-inline void pj_quadric_row(float3 u, const PjFit* f, float* phi) {
-  const float x = dot(u, f->ex), y = dot(u, f->ey);
+inline void pj_quadric_row(v3 u, const PjFit* f, vf* phi) {
+  const vf x = v3_dot(u, f->fr.ex), y = v3_dot(u, f->fr.ey);
   phi[0] = 1.0f; phi[1] = x; phi[2] = y; phi[3] = x * x; phi[4] = x * y; phi[5] = y * y;
 }
 
 // tr(A^-1 B) for A = X^T W X, B = X^T W^2 X of the plain quadric in the final frame (the
 // fit's effective number of parameters) = sum_m w_m^2 |R^-T phi_m|^2. -1: degenerate.
-inline float pj_effective_parameters(const float3* u, const float* w, const PjFit* f) {
-  float R[36];
-  if (!pj_plain_r(u, w, f, R)) return -1.0f;
-  float tr = 0.0f;
+inline vf pj_effective_parameters(const v3* u, const vf* w, const PjFit* f) {
+  vf R[36];
+  const vi ok = pj_plain_r(u, w, f, R);
+  vf tr = 0.0f;
   for (int m = 0; m < PJ_K; ++m) {
-    float phi[6], y[6];
+    vf phi[6], y[6];
     pj_quadric_row(u[m], f, phi);
     pj_solve_rt(R, phi, y);
-    float yy = 0.0f;
+    vf yy = 0.0f;
     for (int a = 0; a < 6; ++a) yy += y[a] * y[a];
     tr += w[m] * w[m] * yy;
   }
-  return tr;
+  return select((vf)(-1.0f), tr, ok);
 }
 
 // ln of the quality, which is what the device keeps: robust qualities reach exp(-400) at
@@ -336,29 +530,40 @@ inline float pj_effective_parameters(const float3* u, const float* w, const PjFi
 // dof = sum w - tr(A^-1 B); ln q = -max(0, E - 1) / 0.25. Residuals n of the final fit,
 // world units, c included; w the Gaussian weights.
 #define PJ_QUALITY_TAU 0.25f
-inline float pj_log_quality(const float3* u, const float* w, const PjFit* f, float sd,
-                            int robust_quality, float noise_sigma) {
+inline vf pj_log_quality(const v3* u, const vf* w, const PjFit* f, float sd,
+                         int robust_quality, float noise_sigma) {
   if (robust_quality) {
-    float energy = 0.0f, total = 0.0f;
+    vf energy = 0.0f, total = 0.0f;
     for (int m = 0; m < PJ_K; ++m) {
-      const float n = pj_world_residual(u, m, f);
+      const vf n = pj_world_residual(u, m, f);
       energy += w[m] * n * n;
       total += w[m];
     }
-    const float tr = pj_effective_parameters(u, w, f);
-    const float dof = total - tr;
-    if (!(tr >= 0.0f) || !(dof > 0.0f) || !(noise_sigma > 0.0f))
-      return energy == 0.0f ? 0.0f : -INFINITY;
-    const float e = energy / (noise_sigma * noise_sigma * dof);
-    return -fmax(0.0f, e - 1.0f) / PJ_QUALITY_TAU;
+    const vf tr = pj_effective_parameters(u, w, f);
+    const vf dof = total - tr;
+    const vi defined = (tr >= 0.0f) & (dof > 0.0f) & (vi)(noise_sigma > 0.0f ? -1 : 0);
+    const vf e = energy / (noise_sigma * noise_sigma * dof);
+    const vf undefined = select((vf)(-INFINITY), (vf)(0.0f), energy == 0.0f);
+    return select(undefined, -fmax(0.0f, e - 1.0f) / PJ_QUALITY_TAU, defined);
   }
   const float sd2 = sd * sd;
-  float cost = 0.0f;
+  vf cost = 0.0f;
   for (int m = 0; m < PJ_K; ++m) {
-    const float n = pj_world_residual(u, m, f);
-    if (n != 0.0f) cost += w[m] * exp(-sd2 / (n * n));
+    const vf n = pj_world_residual(u, m, f);
+    cost += select((vf)(0.0f), w[m] * exp(-sd2 / (n * n)), n != 0.0f);
   }
   return -cost;
+}
+
+// The lanes of a work-item: their points and table rows; returns how many are real.
+inline int pj_lanes(__global const int* table, int row0, int table_row0, int n_rows,
+                    int* pts, __global const int** rows) {
+  const int first = (int)get_global_id(0) * PJ_W;
+  for (int l = 0; l < PJ_W; ++l) {
+    pts[l] = row0 + pj_lane_point(first, n_rows - 1, l);
+    rows[l] = table + (size_t)(pts[l] - table_row0) * PJ_K;
+  }
+  return min(PJ_W, n_rows - first);
 }
 
 // SPEC 1 for every point. robust_scale = c_r sigma_n (R3; 0 = Gaussian weights only);
@@ -370,48 +575,54 @@ __kernel void pj_estimate_jets(__global const float4* pos, __global const float4
                                int frame_iterations, __global float4* origin_out,
                                __global float4* normal_out, __global float8* gamma_out,
                                __global int* flags_out, __global int* counters) {
-  const int li = get_global_id(0);
-  if (li >= n_rows) return;
-  const int i = row0 + li;
-  __global const int* row = table + (size_t)(i - table_row0) * PJ_K;
-  const float3 p = pos[i].xyz;
+  if ((int)get_global_id(0) * PJ_W >= n_rows) return;
+  int pts[PJ_W];
+  __global const int* rows[PJ_W];
+  const int lanes = pj_lanes(table, row0, table_row0, n_rows, pts, rows);
 
-  float3 u[PJ_K];
-  float w[PJ_K];
-  PjFit f = pj_fit_jet(pos, pos_lo, row, i, frame_iterations, robust_scale, u, w);
+  v3 u[PJ_K];
+  vf w[PJ_K];
+  PjFit f = pj_fit_jet(pos, pos_lo, rows, pts, frame_iterations, robust_scale, u, w);
 
-  float4 origin = (float4)(p, 0.0f);
-  float8 gamma = pj_gamma_zero();
-  float log_q = -INFINITY;  // q = 0
-  int ok = f.status == 0;
-  if (ok) {
-    log_q = pj_log_quality(u, w, &f, sd, robust_quality, noise_sigma);
-    // SPEC 1.6: origin moves along the normal by c; Gamma = 1/2 Hessian, world units:
-    // d x^2 + e x y + f y^2 = t^T Gamma t with t = x e_x + y e_y.
-    const float c = f.coef[0] * f.r, inv_r = 1.0f / f.r;
-    origin = (float4)(p + c * f.ez, c);
-    gamma = pj_outer_sym(f.ex, f.coef[3] * inv_r) + pj_outer_sym(f.ey, f.coef[5] * inv_r) +
-            pj_sym_pair(f.ex, f.ey, 0.5f * f.coef[4] * inv_r);
-    ok = !isnan(log_q) && all(isfinite(origin)) && all(isfinite(gamma));
+  // SPEC 1.6: origin moves along the normal by c; Gamma = 1/2 Hessian, world units:
+  // d x^2 + e x y + f y^2 = t^T Gamma t with t = x e_x + y e_y.
+  const vf log_q = pj_log_quality(u, w, &f, sd, robust_quality, noise_sigma);
+  const vf c = f.coef[0] * f.r, inv_r = 1.0f / f.r;
+  vsym gamma = vsym_zero();
+  gamma = vsym_add_outer(gamma, f.fr.ex, f.coef[3] * inv_r);
+  gamma = vsym_add_outer(gamma, f.fr.ey, f.coef[5] * inv_r);
+  gamma = vsym_add_pair(gamma, f.fr.ex, f.fr.ey, 0.5f * f.coef[4] * inv_r);
+  const vi ok = f.jet & ~isnan(log_q) & isfinite(c) & isfinite(gamma.xx) & isfinite(gamma.xy) &
+                isfinite(gamma.xz) & isfinite(gamma.yy) & isfinite(gamma.yz) &
+                isfinite(gamma.zz);
+  // Degenerate with a plane (SPEC 1): p_i moved onto its PCA plane, zero curvature;
+  // without one: kept, any unit normal.
+  const vi plane = ~ok & f.planar;
+  const v3 normal = v3_select(f.fr.ez, f.pca.fr.ez, plane);
+  const vf plane_c = v3_dot(f.pca.c, f.pca.fr.ez) * f.r;
+  const vf offset = select(select((vf)(0.0f), plane_c, plane), c, ok);
+  const vf lq = select((vf)(-INFINITY), log_q, ok);
+
+  float nx[PJ_W], ny[PJ_W], nz[PJ_W], off[PJ_W], q[PJ_W], g[6][PJ_W];
+  int good[PJ_W];
+  pj_vstore(normal.x, 0, nx); pj_vstore(normal.y, 0, ny); pj_vstore(normal.z, 0, nz);
+  pj_vstore(offset, 0, off); pj_vstore(lq, 0, q);
+  const vf zero = 0.0f;
+  pj_vstore(select(zero, gamma.xx, ok), 0, g[0]); pj_vstore(select(zero, gamma.xy, ok), 0, g[1]);
+  pj_vstore(select(zero, gamma.xz, ok), 0, g[2]); pj_vstore(select(zero, gamma.yy, ok), 0, g[3]);
+  pj_vstore(select(zero, gamma.yz, ok), 0, g[4]); pj_vstore(select(zero, gamma.zz, ok), 0, g[5]);
+  pj_vstore(ok, 0, good);
+  int degenerate = 0;
+  for (int l = 0; l < lanes; ++l) {
+    const int i = pts[l];
+    const float3 n = (float3)(nx[l], ny[l], nz[l]);
+    origin_out[i] = (float4)(pos[i].xyz + off[l] * n, off[l]);
+    normal_out[i] = (float4)(n, q[l]);
+    gamma_out[i] = (float8)(g[0][l], g[1][l], g[2][l], g[3][l], g[4][l], g[5][l], 0.0f, 0.0f);
+    flags_out[i] = good[l] ? 0 : PJ_FLAG_DEGENERATE;
+    degenerate += good[l] ? 0 : 1;
   }
-  float3 normal = f.ez;
-  if (!ok && f.status != 2) {
-    // Degenerate with a plane (SPEC 1): p_i moved onto its PCA plane, zero curvature.
-    normal = f.pca.ez;
-    const float c = dot(f.pca.c, f.pca.ez) * f.r;
-    origin = (float4)(p + c * normal, c);
-    gamma = pj_gamma_zero();
-    log_q = -INFINITY;
-  }
-  if (!ok) {
-    flags_out[i] = PJ_FLAG_DEGENERATE;
-    atomic_inc(&counters[0]);
-  } else {
-    flags_out[i] = 0;
-  }
-  normal_out[i] = (float4)(normal, log_q);
-  origin_out[i] = origin;
-  gamma_out[i] = gamma;
+  if (degenerate > 0) atomic_add(&counters[0], degenerate);
 }
 
 // R2: per point |c| of the plain jet over the standard deviation factor of its own
@@ -421,36 +632,37 @@ __kernel void pj_noise_samples(__global const float4* pos, __global const float4
                                __global const int* table, int row0,
                                int table_row0, int n_rows, int frame_iterations,
                                __global float* out) {
-  const int li = get_global_id(0);
-  if (li >= n_rows) return;
-  const int i = row0 + li;
-  __global const int* row = table + (size_t)(i - table_row0) * PJ_K;
-  float3 u[PJ_K];
-  float w[PJ_K];
-  PjFit f = pj_fit_jet(pos, pos_lo, row, i, frame_iterations, 0.0f, u, w);
-  float sample = -1.0f;
-  float R[36];
-  if (f.status == 0 && pj_plain_r(u, w, &f, R)) {
-    // z = A^-1 e_0 = R^-1 R^-T e_0; [A^-1]_00 = z_0, e_0^T A^-1 B A^-1 e_0 = sum w^2 (phi.z)^2.
-    float e0[6] = {1.0f, 0.0f, 0.0f, 0.0f, 0.0f, 0.0f}, y[6], z[6];
-    pj_solve_rt(R, e0, y);
-    for (int a = 5; a >= 0; --a) {  // R z = y
-      float t = y[a];
-      for (int k = a + 1; k < 6; ++k) t -= R[a * 6 + k] * z[k];
-      z[a] = t / R[a * 6 + a];
-    }
-    float zbz = 0.0f;
-    for (int m = 0; m < PJ_K; ++m) {
-      float phi[6];
-      pj_quadric_row(u[m], &f, phi);
-      float pz = 0.0f;
-      for (int a = 0; a < 6; ++a) pz += phi[a] * z[a];
-      zbz += w[m] * w[m] * pz * pz;
-    }
-    const float factor = 1.0f - 2.0f * z[0] + zbz;
-    if (factor > 0.0f) sample = fabs(f.coef[0] * f.r) / sqrt(factor);
+  if ((int)get_global_id(0) * PJ_W >= n_rows) return;
+  int pts[PJ_W];
+  __global const int* rows[PJ_W];
+  const int lanes = pj_lanes(table, row0, table_row0, n_rows, pts, rows);
+  v3 u[PJ_K];
+  vf w[PJ_K];
+  PjFit f = pj_fit_jet(pos, pos_lo, rows, pts, frame_iterations, 0.0f, u, w);
+  vf R[36];
+  const vi ok = f.jet & pj_plain_r(u, w, &f, R);
+  // z = A^-1 e_0 = R^-1 R^-T e_0; [A^-1]_00 = z_0, e_0^T A^-1 B A^-1 e_0 = sum w^2 (phi.z)^2.
+  vf e0[6], y[6], z[6];
+  for (int a = 0; a < 6; ++a) e0[a] = a == 0 ? 1.0f : 0.0f;
+  pj_solve_rt(R, e0, y);
+  for (int a = 5; a >= 0; --a) {  // R z = y
+    vf t = y[a];
+    for (int k = a + 1; k < 6; ++k) t -= R[a * 6 + k] * z[k];
+    z[a] = t / R[a * 6 + a];
   }
-  out[i] = sample;
+  vf zbz = 0.0f;
+  for (int m = 0; m < PJ_K; ++m) {
+    vf phi[6];
+    pj_quadric_row(u[m], &f, phi);
+    vf pz = 0.0f;
+    for (int a = 0; a < 6; ++a) pz += phi[a] * z[a];
+    zbz += w[m] * w[m] * pz * pz;
+  }
+  const vf factor = 1.0f - 2.0f * z[0] + zbz;
+  const vf sample = select((vf)(-1.0f), fabs(f.coef[0] * f.r) / sqrt(factor), ok & (factor > 0.0f));
+  float s[PJ_W];
+  pj_vstore(sample, 0, s);
+  for (int l = 0; l < lanes; ++l) out[pts[l]] = s[l];
 }
 
 // Principal curvatures and direction of every jet, for reading results back (SPEC 7).

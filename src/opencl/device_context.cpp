@@ -70,6 +70,7 @@ std::vector<DeviceInfo> list_devices() {
       info.type = device_value<cl_device_type>(devices[di], CL_DEVICE_TYPE);
       info.global_mem = std::size_t(device_value<cl_ulong>(devices[di], CL_DEVICE_GLOBAL_MEM_SIZE));
       info.max_alloc = std::size_t(device_value<cl_ulong>(devices[di], CL_DEVICE_MAX_MEM_ALLOC_SIZE));
+      info.float_width = int(device_value<cl_uint>(devices[di], CL_DEVICE_PREFERRED_VECTOR_WIDTH_FLOAT));
       out.push_back(std::move(info));
     }
   }
@@ -116,6 +117,23 @@ std::string embedded_source(const std::string& name) {
   for (std::size_t i = 0; i < n; ++i)
     if (s[i].name && name == s[i].name) return s[i].text;
   throw OpenCLError("kernel_sources", CL_INVALID_VALUE, "no embedded kernel source " + name);
+}
+
+int jet_lanes(const DeviceInfo& device) {
+  // A CPU runs each work-item's floatW operations as SIMD instructions: as many lanes as
+  // its registers hold (PoCL: 8 with AVX2, 16 with AVX-512, where 16 halves the CPU time
+  // of the jets against 8). A GPU already runs work-items in SIMD groups: narrow vectors
+  // leave registers for occupancy.
+  if (!(device.type & CL_DEVICE_TYPE_CPU)) return 2;
+  int lanes = 2;
+  while (lanes < 16 && lanes < device.float_width) lanes *= 2;
+  return lanes;
+}
+
+std::string kernel_options(int k, int lanes) {
+  // k as a build option: uniform trip counts, private arrays of known size.
+  return "-DPJ_K=" + std::to_string(k) + " -DPJ_W=" + std::to_string(lanes) +
+         " -cl-denorms-are-zero";
 }
 
 ProgramHandle build_program(cl_context context, cl_device_id device,

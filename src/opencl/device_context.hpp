@@ -19,7 +19,13 @@ struct DeviceInfo {
   std::string platform_name, device_name;
   cl_device_type type = 0;
   std::size_t global_mem = 0, max_alloc = 0;
+  int float_width = 1;  // CL_DEVICE_PREFERRED_VECTOR_WIDTH_FLOAT (a CPU: its SIMD lanes)
 };
+
+// Points per work-item of the jet kernels (PJ_W in kernels/jets.cl) on a device.
+int jet_lanes(const DeviceInfo& device);
+// The build options of every kernel family: neighbourhood size k (PJ_K) and lanes (PJ_W).
+std::string kernel_options(int k, int lanes);
 
 // Every device of every platform. Throws OpenCLError when there is no platform
 // (clGetPlatformIDs -1001 with an empty vendors directory) or no device at all.

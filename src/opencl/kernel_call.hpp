@@ -27,14 +27,16 @@ class KernelCall {
   KernelCall& arg(int v) { return set(sizeof(v), &v); }
   KernelCall& arg(float v) { return set(sizeof(v), &v); }
 
-  // Global size padded to a multiple of 64 (kernels guard with `if (i >= n) return;`);
-  // the runtime picks the local size.
-  void enqueue(cl_command_queue queue, std::size_t n) {
+  // Global size padded to a multiple of 64 (kernels guard with `if (i >= n) return;`).
+  // local = 0: the runtime picks the local size (on PoCL, measured 0 / 8 / 64 make no
+  // difference for the gather kernels). Kernels with large private state pass a small
+  // one: PoCL may keep every work-item's private arrays of a group on its stack at once.
+  void enqueue(cl_command_queue queue, std::size_t n, std::size_t local = 0) {
     if (n == 0) return;
-    const std::size_t global = (n + 63) / 64 * 64;
-    // Local size: the runtime's choice. On PoCL (measured: 0 / 8 / 64) it makes no difference.
-    cl_check(clEnqueueNDRangeKernel(queue, kernel_, 1, nullptr, &global, nullptr, 0, nullptr,
-                                    nullptr),
+    const std::size_t step = local > 64 ? local : 64;
+    const std::size_t global = (n + step - 1) / step * step;
+    cl_check(clEnqueueNDRangeKernel(queue, kernel_, 1, nullptr, &global, local ? &local : nullptr,
+                                    0, nullptr, nullptr),
              "clEnqueueNDRangeKernel", name_);
   }
 

@@ -64,8 +64,7 @@ KernelHandle OpenCLBackend::kernel(const std::string& family, const char* name) 
   const std::string key = family + "/" + name + "/" + std::to_string(k);
   auto it = kernels_.find(key);
   if (it != kernels_.end()) return it->second;
-  // k as a build option: uniform trip counts let PoCL vectorise across work-items.
-  const std::string options = "-DPJ_K=" + std::to_string(k) + " -cl-denorms-are-zero";
+  const std::string options = kernel_options(k, jet_lanes(device_->info()));
   KernelHandle kh = make_kernel(device_->program(family, options), name);
   kernels_.emplace(key, kh);
   return kh;

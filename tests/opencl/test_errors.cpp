@@ -32,13 +32,14 @@ TEST(OpenCLErrors, FailedBuildShowsTheLog) {
 }
 
 TEST(OpenCLErrors, EveryEmbeddedFamilyBuilds) {
-  // The sources that ship: each family with common.cl, for two neighbourhood sizes.
+  // The sources that ship: each family with common.cl, for two neighbourhood sizes and
+  // every lane count of the jet kernels (a GPU gets 2: built here on PoCL too).
   auto dev = DeviceContext::get(select_device(""));
   for (const char* family : {"jets.cl", "filters.cl"})
-    for (int k : {8, 25}) {
-      const std::string options = "-DPJ_K=" + std::to_string(k) + " -cl-denorms-are-zero";
-      EXPECT_NO_THROW(dev->program(family, options)) << family << " k=" << k;
-    }
+    for (int k : {8, 25})
+      for (int lanes : {2, 4, 8, 16})
+        EXPECT_NO_THROW(dev->program(family, kernel_options(k, lanes)))
+            << family << " k=" << k << " lanes=" << lanes;
   EXPECT_THROW(embedded_source("no_such_file.cl"), OpenCLError);
 }
 
