@@ -317,19 +317,19 @@ __kernel void pj_count_marks(__global const int* marks, int n, __global int* cou
 // ---- SPEC 5 step 5: the jet update ----
 // e_z := the filtered normal (its jet aligned to it first, so the rotation is the small
 // one: an aligned jet negates Gamma and its offset), Gamma re-projected onto it.
-__kernel void pj_update_jets(int n_points, __global const float4* origin,
-                             __global const float4* normal, __global const float8* gamma,
-                             __global const float4* filtered, __global float4* origin_out,
-                             __global float4* normal_out, __global float8* gamma_out) {
+// In place: each work-item reads its own jet whole before writing it back.
+__kernel void pj_update_jets(int n_points, __global float4* origin, __global float4* normal,
+                             __global float8* gamma, __global const float4* filtered) {
   const int i = get_global_id(0);
   if (i >= n_points) return;
   const float4 nj = normal[i];
   const float3 n = normalize(filtered[i].xyz);
   const float s = pj_align_sign(nj.xyz, n);
   const float4 o = origin[i];
-  origin_out[i] = (float4)(o.xyz, s * o.w);
-  normal_out[i] = (float4)(n, nj.w);
-  gamma_out[i] = pj_reproject(s * gamma[i], n);
+  const float8 g = gamma[i];
+  origin[i] = (float4)(o.xyz, s * o.w);
+  normal[i] = (float4)(n, nj.w);
+  gamma[i] = pj_reproject(s * g, n);
 }
 
 // Robust point filters: the angle between n_i and jet j's normal (flipped towards n_i),

@@ -11,8 +11,19 @@
 #include <filesystem>
 #include <new>
 
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
+
 int main(int argc, char** argv) {
   using namespace pointjet::cli;
+#if defined(__GLIBC__)
+  // Every array of 1 MiB or more gets its own mapping, returned to the system when freed.
+  // glibc's default raises this threshold to the size of each large block freed (up to
+  // 32 MiB), after which per-point arrays (16-24 MiB at 1M points) come from the heap and
+  // its holes stay resident: 117 MB of a 1M-point denoise's peak (docs/benchmarks.md 3).
+  mallopt(M_MMAP_THRESHOLD, 1 << 20);
+#endif
   CLI::App app{
       "pointjet: robust higher-order (jet) filtering of 3D point clouds.\n"
       "Denoise, smooth or sharpen a scan, estimate normals and curvatures, and measure\n"

@@ -5,6 +5,7 @@
 #include <pointjet/neighbors.hpp>
 #include <pointjet/params.hpp>
 
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -29,6 +30,21 @@ class Backend {
 
   // Stage 0: the current points and their neighbour table (rebuilt every pass).
   virtual void set_points(const Points& points, const NeighborTable& table) = 0;
+  // The same, handing the table over: a backend that keeps it on the host moves it in
+  // instead of copying, one that uploads it frees the host copy once uploaded. The
+  // pipeline uses this one (docs/benchmarks.md section 3: peak memory).
+  virtual void set_points(const Points& points, NeighborTable&& table) {
+    set_points(points, static_cast<const NeighborTable&>(table));
+  }
+  // What the caller still needs of the state until the next set_points.
+  enum class Keep {
+    Results,  // read_jets and read_points: the table and every stage's scratch may go
+    Nothing,  // nothing: a new set_points follows
+  };
+  // Lets a backend free the state the caller no longer needs (the pipeline calls it
+  // between passes and before reading the results). Afterwards, until the next
+  // set_points, only read_jets / read_points (Keep::Results) are valid. Default: keeps all.
+  virtual void release(Keep keep) { (void)keep; }
   // R2: per-point noise samples (see jet_noise_samples in jets.hpp).
   virtual std::vector<double> jet_noise_samples(const JetParams& params) = 0;
   // SPEC 1: jets and quality of every point.
@@ -47,6 +63,15 @@ class Backend {
   // Results, converted to double on the host.
   virtual void read_jets(JetSet& out) = 0;
   virtual void read_points(Points& out) = 0;
+  // The jets of read_jets in chunks of consecutive points, in order: visit(first, jets)
+  // with jets[m] the jet of point first + m. A caller that converts them (the pipeline's
+  // outputs) then never holds every jet in double at once. Default: one chunk.
+  using JetVisitor = std::function<void(std::size_t first, const std::vector<Jet>& jets)>;
+  virtual void visit_jets(const JetVisitor& visit) {
+    JetSet all;
+    read_jets(all);
+    visit(0, all.jets);
+  }
 };
 
 enum class BackendKind { Auto, OpenCL, Reference };

@@ -112,6 +112,15 @@ Points filter_normals(const Points& points, const NeighborTable& table, const Je
 // frame) and its Gamma is re-projected onto it; origin, offset and quality stay.
 JetSet update_jets(const JetSet& jets, const Points& normals, const RunOptions& run = {});
 
+// The two jet stages in place, for a caller that holds one JetSet (the reference
+// backend): the same results, bit for bit, without a second copy of every jet. In place
+// is safe here: filter_curvature changes only Gamma (k1, k2, e_x, e_y) and computes all
+// of them before writing any; update_jets reads and writes each jet alone.
+void filter_curvature_in_place(const Points& points, const NeighborTable& table, JetSet& jets,
+                               const FilterParams& params, const PassScales& scales,
+                               FilterCounts* counts = nullptr, const RunOptions& run = {});
+void update_jets_in_place(JetSet& jets, const Points& normals, const RunOptions& run = {});
+
 // SPEC 4, points: the filtered positions. NonDrifting moves each point only along its
 // jet's normal (the filtered normal after update_jets).
 Points filter_points(const Points& points, const NeighborTable& table, const JetSet& jets,

@@ -9,15 +9,19 @@
 namespace pointjet {
 
 // N x k table of neighbour indices, row-major. Row i is N_k(i): the point itself first,
-// then the others sorted by (distance, index), so that ties are reproducible.
+// then the others sorted by (distance, index), so that ties are reproducible. Per entry
+// only the index is kept (4 bytes; no distances: callers that need one recompute it from
+// the positions); per row the radius r_i, and the table's SPEC 0 sampling distance.
 struct NeighborTable {
   std::size_t n = 0;
   int k = 0;
-  std::vector<Index> index;      // n * k
-  std::vector<float> distance;   // n * k, Euclidean distance to row's point (0 first)
+  std::vector<Index> index;   // n * k
+  std::vector<float> radius;  // n: r_i, the distance from point i to the last of its row
+  double spacing = 0;         // SPEC 0 sampling distance of the rows (sampling_distance)
 
   const Index* row(std::size_t i) const { return index.data() + i * std::size_t(k); }
-  const float* row_distance(std::size_t i) const { return distance.data() + i * std::size_t(k); }
+  // Bytes held (the regression test of docs/benchmarks.md section 3 bounds it per point).
+  std::size_t bytes() const { return index.capacity() * sizeof(Index) + radius.capacity() * sizeof(float); }
 };
 
 // Throws InputError for an empty cloud, k < 3, fewer points than k, or a non-finite
@@ -33,7 +37,8 @@ NeighborTable build_neighbors(const Points& points, int k, int threads = 0,
                               const ProgressCallback& progress = {});
 
 // SPEC 0: mean over points of the mean distance to the 6 nearest other points
-// (all k-1 others when k < 7).
+// (all k-1 others when k < 7). build_neighbors measures it (table.spacing) while the
+// distances are at hand; this returns it, and throws InputError for an empty table.
 double sampling_distance(const NeighborTable& table);
 
 // R1: the same in each point's tangent plane (the PCA plane of its k neighbours; the 6

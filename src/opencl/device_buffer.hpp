@@ -5,6 +5,7 @@
 
 #include <memory>
 #include <string>
+#include <utility>
 
 namespace pointjet::detail {
 
@@ -21,6 +22,18 @@ class DeviceBuffer {
     if (mem_ && bytes_ >= bytes) return;
     device_->return_buffer(role_, std::move(mem_), bytes_);
     mem_ = device_->take_buffer(role_, bytes, &bytes_);
+  }
+  // Frees the storage now (not into the pool: on a CPU device it is host memory that
+  // the process's peak size counts); the next reserve allocates again.
+  void release() {
+    mem_ = MemHandle();
+    bytes_ = 0;
+  }
+  // Exchanges the storage (not the roles) of two buffers: a stage can write into storage
+  // another buffer no longer needs.
+  void swap_storage(DeviceBuffer& other) noexcept {
+    std::swap(mem_, other.mem_);
+    std::swap(bytes_, other.bytes_);
   }
   cl_mem get() const { return mem_.get(); }
   std::size_t bytes() const { return bytes_; }

@@ -121,6 +121,7 @@ StageReport OpenCLBackend::filter_curvature(const FilterParams& params, const Pa
         .enqueue(device_->queue(), std::size_t(rows));
   });
   gamma_cur_ = dst;  // origin and normal are unchanged
+  gamma_[src].release();  // stale until read_jets or the next curvature filter needs it
   StageReport r;
   r.underflowed = std::size_t(read_counter(1));
   return r;
@@ -236,24 +237,21 @@ StageReport OpenCLBackend::filter_normals(const FilterParams& params, const Pass
       .enqueue(device_->queue(), n_);
   have_normals_ = true;
   StageReport r;
-  r.underflowed = std::size_t(read_counter(1));
+  r.underflowed = std::size_t(read_counter(1));  // blocking: the queue has drained
+  marks_.release();  // both only serve this stage
+  active_.release();
   return r;
 }
 
 void OpenCLBackend::update_jets() {
   require_jets("update_jets");
   if (!have_normals_) throw InputError("update_jets: filter_normals must run first");
-  const int src = jet_cur_, dst = 1 - jet_cur_, gsrc = gamma_cur_, gdst = 1 - gamma_cur_;
-  origin_[dst].reserve(n_ * sizeof(cl_float4));
-  normal_[dst].reserve(n_ * sizeof(cl_float4));
-  gamma_[gdst].reserve(n_ * sizeof(cl_float8));
+  // In place: each point reads and writes only its own jet (no second buffer).
   KernelCall(kernel("filters.cl", "pj_update_jets"), "pj_update_jets")
-      .arg(int(n_)).arg(origin_[src]).arg(normal_[src]).arg(gamma_[gsrc]).arg(filtered_[nrm_cur_])
-      .arg(origin_[dst]).arg(normal_[dst]).arg(gamma_[gdst])
+      .arg(int(n_)).arg(origin_[jet_cur_]).arg(normal_[jet_cur_]).arg(gamma_[gamma_cur_])
+      .arg(filtered_[nrm_cur_])
       .enqueue(device_->queue(), n_);
   cl_check(clFinish(device_->queue()), "clFinish", "update");
-  jet_cur_ = dst;
-  gamma_cur_ = gdst;
   if (progress_ && !progress_("update", 1.0)) throw Cancelled();
 }
 
@@ -273,6 +271,9 @@ StageReport OpenCLBackend::filter_points(const FilterParams& params, const PassS
   const char* name = drifting ? "pj_points_drifting" : "pj_points_non_drifting";
   KernelHandle k = kernel("filters.cl", name);
   const int src = pos_cur_, dst = 1 - pos_cur_;
+  // The output goes into pos_lo_'s storage (the point kernels do not read it, and the
+  // moved points have no low part): the stage holds two position arrays, not three.
+  pos_[dst].swap_storage(pos_lo_);
   pos_[dst].reserve(n_ * sizeof(cl_float4));
   counters_.fill_zero(4 * sizeof(cl_int));
   for_rows(stage, [&](int row0, int rows, int table_row0) {
@@ -283,6 +284,8 @@ StageReport OpenCLBackend::filter_points(const FilterParams& params, const PassS
         .enqueue(device_->queue(), std::size_t(rows));
   });
   pos_cur_ = dst;
+  pos_[src].release();  // the input points: stale now (for_rows drained the queue)
+  pos_lo_.reserve(n_ * sizeof(cl_float4));
   pos_lo_.fill_zero(n_ * sizeof(cl_float4));  // the moved points are exactly their floats
   StageReport r;
   r.underflowed = std::size_t(read_counter(1));

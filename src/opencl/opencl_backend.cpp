@@ -18,11 +18,15 @@ namespace {
 // cancellation, large enough that draining the queue costs nothing measurable.
 constexpr std::size_t kProgressRows = std::size_t(1) << 16;
 
-// Device bytes per point besides the table (all double-buffered state, see the header).
-constexpr std::size_t kBytesPerPoint = 2 * 16 /*pos*/ + 2 * 16 /*origin*/ + 2 * 16 /*normal*/ +
+// Device bytes per point besides the table, at most (see the header: the second
+// buffers of gamma, filtered and pos are only held while their stages run).
+constexpr std::size_t kBytesPerPoint = 2 * 16 /*pos*/ + 16 /*origin*/ + 16 /*normal*/ +
                                        2 * 32 /*gamma*/ + 2 * 16 /*filtered*/ + 4 /*flags*/ +
-                                       4 /*scratch*/ + 32 /*principal*/ + 8 /*marks, active*/ +
-                                       16 /*pos lo*/;
+                                       4 /*scratch*/ + 8 /*marks, active*/ + 16 /*pos lo*/;
+
+// Points per host staging chunk when uploading positions and reading jets back, so that
+// no host copy of a whole per-point array is made.
+constexpr std::size_t kStagingPoints = std::size_t(1) << 16;
 
 }  // namespace
 
@@ -33,7 +37,6 @@ OpenCLBackend::OpenCLBackend(const BackendOptions& options)
       counters_{device_, "counters"},
       flags_{device_, "flags"},
       scratch_{device_, "scratch"},
-      principal_{device_, "principal"},
       marks_{device_, "marks"},
       active_{device_, "active"},
       pos_lo_{device_, "pos lo"},
@@ -71,9 +74,18 @@ KernelHandle OpenCLBackend::kernel(const std::string& family, const char* name) 
 }
 
 void OpenCLBackend::set_points(const Points& points, const NeighborTable& table) {
+  load_points(points, table, nullptr);
+}
+
+void OpenCLBackend::set_points(const Points& points, NeighborTable&& table) {
+  load_points(points, table, &table);
+}
+
+void OpenCLBackend::load_points(const Points& points, const NeighborTable& table,
+                                NeighborTable* owned) {
   if (points.empty()) throw InputError("opencl backend: empty cloud");
   if (table.n != points.size() || table.k < 3 ||
-      table.index.size() != table.n * std::size_t(table.k))
+      table.index.size() != table.n * std::size_t(table.k) || table.radius.size() != table.n)
     throw InputError("opencl backend: neighbour table does not match the points (" +
                      std::to_string(table.n) + " rows of " + std::to_string(table.k) + " for " +
                      std::to_string(points.size()) + " points)");
@@ -82,37 +94,13 @@ void OpenCLBackend::set_points(const Points& points, const NeighborTable& table)
   n_ = points.size();
   k_ = table.k;
   have_jets_ = have_normals_ = false;
+  table_released_ = false;
 
-  // Float coordinates relative to the bounding-box centre keep their digits wherever
-  // the cloud sits in space.
-  Vec3 lo = points.front(), hi = points.front();
-  for (const auto& p : points) {
-    lo = lo.cwiseMin(p);
-    hi = hi.cwiseMax(p);
-  }
-  center_ = 0.5 * (lo + hi);
-  std::vector<cl_float4> host(n_), rest(n_);
-  for (std::size_t i = 0; i < n_; ++i) {
-    // w = r_i, the distance to the farthest neighbour (the robust spatial kernel's unit).
-    const Vec3 d = points[i] - center_;
-    const float ri = table.distance.size() == table.index.size()
-                         ? table.distance[i * std::size_t(k_) + std::size_t(k_ - 1)]
-                         : 0.0f;
-    host[i] = {{float(d.x()), float(d.y()), float(d.z()), ri}};
-    rest[i] = {{float(d.x() - double(host[i].s[0])), float(d.y() - double(host[i].s[1])),
-              float(d.z() - double(host[i].s[2])), 0.0f}};
-  }
-  pos_cur_ = 0;
-  pos_[0].reserve(n_ * sizeof(cl_float4));
-  pos_[1].reserve(n_ * sizeof(cl_float4));
-  pos_[0].write(host.data(), n_ * sizeof(cl_float4));
-  pos_lo_.reserve(n_ * sizeof(cl_float4));
-  pos_lo_.write(rest.data(), n_ * sizeof(cl_float4));
-  flags_.reserve(n_ * sizeof(cl_int));
-  scratch_.reserve(n_ * sizeof(cl_float));
-
-  // The table stays on the device when it fits beside the per-point state; otherwise it
-  // is streamed in chunks of rows (SPEC's N x k table is the one array that grows with k).
+  // The table first, while the device holds nothing else of this pass: on a CPU device
+  // (device memory is host memory) its host and device copies then coexist beside the
+  // least other state. The table stays on the device when it fits beside the per-point
+  // state; otherwise it is streamed in chunks of rows (SPEC's N x k table is the one
+  // array that grows with k), and the host keeps it.
   const DeviceInfo& info = device_->info();
   const std::size_t row_bytes = std::size_t(k_) * sizeof(cl_int);
   const std::size_t state = n_ * kBytesPerPoint;
@@ -129,17 +117,71 @@ void OpenCLBackend::set_points(const Points& points, const NeighborTable& table)
   table_rows_ = std::min(rows, n_);
   table_.reserve(table_rows_ * row_bytes);
   if (table_resident_) {
-    table_host_.clear();
-    table_host_.shrink_to_fit();
+    table_host_ = std::vector<Index>();
     table_.write(table.index.data(), n_ * row_bytes);
+    if (owned) owned->index = std::vector<Index>();  // uploaded: the host copy goes
+  } else if (owned) {
+    table_host_ = std::move(owned->index);
   } else {
     table_host_ = table.index;
+  }
+
+  // Float coordinates relative to the bounding-box centre keep their digits wherever
+  // the cloud sits in space.
+  Vec3 lo = points.front(), hi = points.front();
+  for (const auto& p : points) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  center_ = 0.5 * (lo + hi);
+  pos_cur_ = 0;
+  pos_[0].reserve(n_ * sizeof(cl_float4));
+  pos_lo_.reserve(n_ * sizeof(cl_float4));
+  std::vector<cl_float4> host(std::min(n_, kStagingPoints)), rest(host.size());
+  for (std::size_t b = 0; b < n_; b += host.size()) {
+    const std::size_t e = std::min(n_, b + host.size());
+    for (std::size_t i = b; i < e; ++i) {
+      // w = r_i, the distance to the farthest neighbour (the robust spatial kernel's unit).
+      const Vec3 d = points[i] - center_;
+      const float ri = table.radius[i];
+      cl_float4& h = host[i - b];
+      h = {{float(d.x()), float(d.y()), float(d.z()), ri}};
+      rest[i - b] = {{float(d.x() - double(h.s[0])), float(d.y() - double(h.s[1])),
+                      float(d.z() - double(h.s[2])), 0.0f}};
+    }
+    pos_[0].write(host.data(), (e - b) * sizeof(cl_float4), b * sizeof(cl_float4));
+    pos_lo_.write(rest.data(), (e - b) * sizeof(cl_float4), b * sizeof(cl_float4));
+  }
+  if (owned) owned->radius = std::vector<float>();
+  flags_.reserve(n_ * sizeof(cl_int));
+  scratch_.reserve(n_ * sizeof(cl_float));
+}
+
+void OpenCLBackend::release(Keep keep) {
+  // Nothing runs on the buffers any more once the queue has drained.
+  cl_check(clFinish(device_->queue()), "clFinish", "release");
+  table_.release();
+  table_host_ = std::vector<Index>();
+  table_released_ = true;
+  for (DeviceBuffer* b : {&pos_lo_, &scratch_, &marks_, &active_, &filtered_[0], &filtered_[1],
+                          &pos_[1 - pos_cur_], &origin_[1 - jet_cur_], &normal_[1 - jet_cur_],
+                          &gamma_[1 - gamma_cur_]})
+    b->release();
+  have_normals_ = false;
+  if (keep == Keep::Nothing) {
+    for (DeviceBuffer* b : {&pos_[pos_cur_], &origin_[jet_cur_], &normal_[jet_cur_],
+                            &gamma_[gamma_cur_], &flags_})
+      b->release();
+    n_ = 0;
+    have_jets_ = false;
   }
 }
 
 void OpenCLBackend::for_rows(std::string_view stage,
                              const std::function<void(int, int, int)>& launch, double offset,
                              double scale) {
+  if (table_released_)
+    throw InputError("opencl backend: " + std::string(stage) + " after release: set_points first");
   const std::size_t chunk = table_resident_ ? kProgressRows : table_rows_;
   const std::size_t row_bytes = std::size_t(k_) * sizeof(cl_int);
   for (std::size_t b = 0; b < n_; b += chunk) {
@@ -173,45 +215,68 @@ void OpenCLBackend::require_jets(const char* stage) const {
 
 void OpenCLBackend::read_points(Points& out) {
   require_points("read_points");
-  std::vector<cl_float4> host(n_);
-  pos_[pos_cur_].read(host.data(), n_ * sizeof(cl_float4));
   out.resize(n_);
-  for (std::size_t i = 0; i < n_; ++i)
-    out[i] = center_ + Vec3(host[i].s[0], host[i].s[1], host[i].s[2]);
+  std::vector<cl_float4> host(std::min(n_, kStagingPoints));
+  for (std::size_t b = 0; b < n_; b += host.size()) {
+    const std::size_t m = std::min(n_, b + host.size()) - b;
+    pos_[pos_cur_].read(host.data(), m * sizeof(cl_float4), b * sizeof(cl_float4));
+    for (std::size_t i = 0; i < m; ++i)
+      out[b + i] = center_ + Vec3(host[i].s[0], host[i].s[1], host[i].s[2]);
+  }
 }
 
 void OpenCLBackend::read_jets(JetSet& out) {
   require_jets("read_jets");
-  principal_.reserve(2 * n_ * sizeof(cl_float4));
-  KernelCall(kernel("jets.cl", "pj_jet_principal"), "pj_jet_principal")
-      .arg(normal_[jet_cur_]).arg(gamma_[gamma_cur_]).arg(int(n_)).arg(principal_)
-      .enqueue(device_->queue(), n_);
-  std::vector<cl_float4> origin(n_), normal(n_), principal(2 * n_);
-  std::vector<cl_int> flags(n_);
-  origin_[jet_cur_].read(origin.data(), n_ * sizeof(cl_float4));
-  normal_[jet_cur_].read(normal.data(), n_ * sizeof(cl_float4));
-  principal_.read(principal.data(), 2 * n_ * sizeof(cl_float4));
-  flags_.read(flags.data(), n_ * sizeof(cl_int));
   out.jets.resize(n_);
   out.degenerate = 0;
   out.sd = sd_;
   out.sigma_n = sigma_n_;
-  for (std::size_t i = 0; i < n_; ++i) {
-    Jet& j = out.jets[i];
-    auto v3 = [](const cl_float4& v) { return Vec3(v.s[0], v.s[1], v.s[2]); };
-    j.origin = center_ + v3(origin[i]);
-    j.offset = origin[i].s[3];
-    const Vec3 ez = v3(normal[i]).normalized();
-    Vec3 ex = v3(principal[2 * i + 1]);
-    ex = (ex - ez * ez.dot(ex)).normalized();
-    j.frame.col(0) = ex;
-    j.frame.col(1) = ez.cross(ex);
-    j.frame.col(2) = ez;
-    j.k1 = principal[2 * i].s[0];
-    j.k2 = principal[2 * i].s[1];
-    j.quality = std::exp(double(normal[i].s[3]));  // the device keeps ln q
-    j.degenerate = (flags[i] & 1) != 0;
-    out.degenerate += j.degenerate ? 1 : 0;
+  visit_jets([&](std::size_t first, const std::vector<Jet>& jets) {
+    for (std::size_t m = 0; m < jets.size(); ++m) {
+      out.jets[first + m] = jets[m];
+      out.degenerate += jets[m].degenerate ? 1 : 0;
+    }
+  });
+}
+
+void OpenCLBackend::visit_jets(const JetVisitor& visit) {
+  require_jets("read_jets");
+  // The principal frames go into gamma's second buffer (2 float4 = one float8 per point):
+  // it is free between stages, and a later curvature filter overwrites it whole.
+  DeviceBuffer& principal = gamma_[1 - gamma_cur_];
+  principal.reserve(2 * n_ * sizeof(cl_float4));
+  KernelCall(kernel("jets.cl", "pj_jet_principal"), "pj_jet_principal")
+      .arg(normal_[jet_cur_]).arg(gamma_[gamma_cur_]).arg(int(n_)).arg(principal)
+      .enqueue(device_->queue(), n_);
+  // Read back and converted a chunk at a time (blocking reads drain the kernel first).
+  const std::size_t chunk = std::min(n_, kStagingPoints);
+  std::vector<cl_float4> origin(chunk), normal(chunk), frames(2 * chunk);
+  std::vector<cl_int> flags(chunk);
+  std::vector<Jet> jets(chunk);
+  for (std::size_t b = 0; b < n_; b += chunk) {
+    const std::size_t m = std::min(n_, b + chunk) - b;
+    origin_[jet_cur_].read(origin.data(), m * sizeof(cl_float4), b * sizeof(cl_float4));
+    normal_[jet_cur_].read(normal.data(), m * sizeof(cl_float4), b * sizeof(cl_float4));
+    principal.read(frames.data(), 2 * m * sizeof(cl_float4), 2 * b * sizeof(cl_float4));
+    flags_.read(flags.data(), m * sizeof(cl_int), b * sizeof(cl_int));
+    jets.resize(m);
+    for (std::size_t i = 0; i < m; ++i) {
+      Jet& j = jets[i];
+      auto v3 = [](const cl_float4& v) { return Vec3(v.s[0], v.s[1], v.s[2]); };
+      j.origin = center_ + v3(origin[i]);
+      j.offset = origin[i].s[3];
+      const Vec3 ez = v3(normal[i]).normalized();
+      Vec3 ex = v3(frames[2 * i + 1]);
+      ex = (ex - ez * ez.dot(ex)).normalized();
+      j.frame.col(0) = ex;
+      j.frame.col(1) = ez.cross(ex);
+      j.frame.col(2) = ez;
+      j.k1 = frames[2 * i].s[0];
+      j.k2 = frames[2 * i].s[1];
+      j.quality = std::exp(double(normal[i].s[3]));  // the device keeps ln q
+      j.degenerate = (flags[i] & 1) != 0;
+    }
+    visit(b, jets);
   }
 }
 

@@ -1,6 +1,6 @@
 // The OpenCL backend (float, kernels/*.cl): the Backend stages as kernels over the
-// neighbour table. Host code keeps the table on the CPU side and streams it in chunks
-// when a cloud's table does not fit the device.
+// neighbour table. The table lives on the device (no host copy once uploaded) unless a
+// cloud's table does not fit it: then the host keeps it and streams it in chunks.
 #pragma once
 #include "opencl/device_buffer.hpp"
 #include "opencl/device_context.hpp"
@@ -20,6 +20,8 @@ class OpenCLBackend final : public Backend {
 
   std::string name() const override;
   void set_points(const Points& points, const NeighborTable& table) override;
+  void set_points(const Points& points, NeighborTable&& table) override;
+  void release(Keep keep) override;
   std::vector<double> jet_noise_samples(const JetParams& params) override;
   StageReport estimate_jets(const JetParams& params, double sd, double sigma_n) override;
   StageReport filter_curvature(const FilterParams& params, const PassScales& scales) override;
@@ -30,6 +32,7 @@ class OpenCLBackend final : public Backend {
                             PointFilter variant) override;
   void read_jets(JetSet& out) override;
   void read_points(Points& out) override;
+  void visit_jets(const JetVisitor& visit) override;
 
   // Beyond the interface, for tests and callers that mix paths:
   // replace the device jets (e.g. by the reference path's jets, to test one stage alone);
@@ -46,6 +49,8 @@ class OpenCLBackend final : public Backend {
  private:
   // The program of a family for the current k, and one of its kernels.
   KernelHandle kernel(const std::string& family, const char* name);
+  // set_points; `owned` is the same table when the caller handed it over.
+  void load_points(const Points& points, const NeighborTable& table, NeighborTable* owned);
   // Runs launch(row0, rows, table_row0) over all points in chunks; the table rows of each
   // chunk are on the device when it runs. Drains the queue and reports progress (as
   // fraction offset + scale x done) after each chunk; throws Cancelled when told to stop.
@@ -66,14 +71,19 @@ class OpenCLBackend final : public Backend {
   double sd_ = 0, sigma_n_ = 0;
 
   // The table: resident when it fits, else a host copy streamed chunk by chunk.
-  bool table_resident_ = true;
+  // Released (release(Keep::Results)): gone until the next set_points.
+  bool table_resident_ = true, table_released_ = false;
   std::size_t table_rows_ = 0;  // rows the device buffer holds
   std::size_t max_table_rows_override_ = 0;
   std::vector<Index> table_host_;
 
-  // Double-buffered state: [cur] is the input of the next stage.
+  // Double-buffered state: [cur] is the input of the next stage. Only the gather stages
+  // need a second buffer, and only while they run: the curvature filter (gamma), the
+  // normal rounds (filtered) and the point filter (pos). The jet update works in place
+  // (origin_[1] and normal_[1] stay empty) and a stale second buffer is freed after its
+  // stage; read_jets computes the principal frames into gamma's free second buffer.
   int pos_cur_ = 0, jet_cur_ = 0, gamma_cur_ = 0, nrm_cur_ = 0;
-  DeviceBuffer table_, counters_, flags_, scratch_, principal_, marks_, active_;
+  DeviceBuffer table_, counters_, flags_, scratch_, marks_, active_;
   // The part of each position that float dropped (jets read p = pos + pos_lo); zero once
   // a point filter has moved the points on the device.
   DeviceBuffer pos_lo_;

@@ -65,6 +65,9 @@ void PassRunner::run(const PassPlan& plan) {
   const bool first = report_.passes == 0;
 
   if (first) k_ = params_.neighbors.k;
+  // The previous pass's state is dead (work_ holds its points): the backend frees it
+  // before the new table is built, so that the two never coexist.
+  if (!first) backend_.release(Backend::Keep::Nothing);
 
   // Step 1: neighbours and spacing of the current points.
   auto t = clock::now();
@@ -78,7 +81,9 @@ void PassRunner::run(const PassPlan& plan) {
                                                     : sampling_distance(table);
     if (!(sd > 0) || !std::isfinite(sd))
       throw InputError("the points have no spacing (all neighbourhoods coincide): cannot filter");
-    backend_.set_points(work_, table);
+    // The backend takes the table over (and frees what it uploads): nothing below needs it.
+    backend_.set_points(work_, std::move(table));
+    table = NeighborTable{};
     sigma_n = 0;
     if (robust_scales()) sigma_n = noise_level(backend_.jet_noise_samples(params_.jets));
     if (!std::isfinite(sigma_n)) sigma_n = 0;
@@ -91,12 +96,16 @@ void PassRunner::run(const PassPlan& plan) {
     const int k = adapt_neighbors_to_noise(params_, sigma_n / sd, work_.size());
     if (k != k_) {
       k_ = k;
+      backend_.release(Backend::Keep::Nothing);
       t = clock::now();
       table = build_neighbors(work_, k_, run_.threads, run_.progress);
       add_time("knn", t);
       measure();
     }
   }
+  // A pass that moves the points reads them back at its end: until then the backend's
+  // copy is the only one needed (work_ is rebuilt by read_points below).
+  if (plan.move_points) work_ = Points{};
   if (first) {
     report_.sd = sd;
     report_.sigma_n = sigma_n;
@@ -138,6 +147,8 @@ void PassRunner::run(const PassPlan& plan) {
     // Step 6: the point filter; the next pass starts from its output.
     t = clock::now();
     add(backend_.filter_points(fp, scales, plan.points));
+    // The pass is done: only its results (jets, points) are still needed.
+    backend_.release(Backend::Keep::Results);
     backend_.read_points(work_);
     moved_ = true;
     add_time("points", t);
@@ -146,25 +157,33 @@ void PassRunner::run(const PassPlan& plan) {
 }
 
 Report PassRunner::finish(Cloud& cloud) {
-  JetSet jets;
-  backend_.read_jets(jets);
+  if (report_.passes == 0) throw InputError("no pass ran: nothing to report");
+  // Only the results are needed now: the backend may free its table and scratch state.
+  backend_.release(Backend::Keep::Results);
   const std::size_t n = order_.size();
-  if (jets.jets.size() != n) throw InputError("no pass ran: nothing to report");
-  // Build every output first, then move them in: nothing below can fail half-way.
-  Points positions = moved_ ? Points(n) : Points();
+  // Build every output first, then move them in: nothing below can fail half-way. The
+  // jets arrive in chunks, so that they are never all held in double beside the outputs.
   Points normals(n), d1(n);
   std::vector<double> k1(n), k2(n), quality(n);
-  for (std::size_t r = 0; r < n; ++r) {
-    const std::size_t i = std::size_t(order_[r]);
-    const Jet& j = jets.jets[r];
-    if (moved_) positions[i] = work_[r];
-    normals[i] = j.normal();
-    d1[i] = j.ex();
-    k1[i] = j.k1;
-    k2[i] = j.k2;
-    quality[i] = j.quality;
-  }
-  if (moved_) cloud.positions = std::move(positions);
+  std::size_t seen = 0;
+  backend_.visit_jets([&](std::size_t first, const std::vector<Jet>& jets) {
+    if (first != seen || first + jets.size() > n) throw InputError("the backend returned the jets out of order");
+    for (std::size_t m = 0; m < jets.size(); ++m) {
+      const std::size_t i = std::size_t(order_[first + m]);
+      const Jet& j = jets[m];
+      normals[i] = j.normal();
+      d1[i] = j.ex();
+      k1[i] = j.k1;
+      k2[i] = j.k2;
+      quality[i] = j.quality;
+    }
+    seen += jets.size();
+  });
+  if (seen != n) throw InputError("no pass ran: nothing to report");
+  if (moved_ && cloud.positions.size() != n) cloud.positions.resize(n);
+  // The positions go straight into the caller's array (no throw from here on).
+  if (moved_)
+    for (std::size_t r = 0; r < n; ++r) cloud.positions[std::size_t(order_[r])] = work_[r];
   cloud.normals = std::move(normals);
   cloud.d1 = std::move(d1);
   cloud.k1 = std::move(k1);

@@ -91,7 +91,7 @@ struct NormalRange {
 };
 
 double neighbourhood_radius(const NeighborTable& table, std::size_t i) {
-  return double(table.row_distance(i)[table.k - 1]);
+  return double(table.radius[i]);
 }
 
 // The vertical projection pi_j(i) of p onto jet j (SPEC 4), in world coordinates.
@@ -110,40 +110,46 @@ Vec3 predicted_normal(const Jet& j, const Vec3& local) {
 
 // ---- Per-point filters (one receiving point i each) --------------------------------
 
-// SPEC 4, curvature filter at i. `gammas` are the jets' tensors; a neighbour's is
-// aligned to n_i by its sign (an aligned jet has Gamma' = -Gamma). Returns i's jet with
-// the filtered tensor re-projected on n_i; `underflow` when the weights sum to 0.
-Jet curvature_at(std::size_t i, const Points& points, const NeighborTable& table,
-                 const std::vector<Jet>& jets, const std::vector<Mat3>& gammas,
-                 const WeightModel& w, const RangeKernel& range, bool* underflow) {
+// SPEC 4, curvature filter at i. Each jet's tensor Gamma_j = jets[j].gamma() (computed
+// where it is used: the same bits as a precomputed array, without its 72 bytes per
+// point); a neighbour's is aligned to n_i by its sign (an aligned jet has Gamma' =
+// -Gamma). Returns i's new Gamma, re-projected on n_i, as the frame's e_x, e_y and k1, k2
+// (origin, normal, offset, quality unchanged); `underflow` (and i's own values) when the
+// weights sum to 0.
+struct CurvatureResult {
+  Vec3 ex, ey;
+  double k1, k2;
+};
+
+CurvatureResult curvature_at(std::size_t i, const Points& points, const NeighborTable& table,
+                             const std::vector<Jet>& jets, const WeightModel& w,
+                             const RangeKernel& range, bool* underflow) {
   const Jet& ji = jets[i];
   const Vec3 ni = ji.normal();
   const Vec3& pi = points[i];
   const double ri = neighbourhood_radius(table, i);
   const Index* row = table.row(i);
+  const Mat3 Gi = ji.gamma();
   Mat3 sum = Mat3::Zero();
   double wsum = 0;
   for (int m = 0; m < table.k; ++m) {
     const std::size_t j = std::size_t(row[m]);
     const Jet& jj = jets[j];
     const double sign = jj.normal().dot(ni) < 0 ? -1.0 : 1.0;
-    const Mat3 Gj = sign * gammas[j];
+    const Mat3 Gj = sign * jj.gamma();
     const double e = w.spatial((pi - jj.origin).squaredNorm(), ri) +
-                     range.exponent((Gj - gammas[i]).norm()) + w.shock(jj);
+                     range.exponent((Gj - Gi).norm()) + w.shock(jj);
     const double W = w.weight(jj, e);
     sum += W * Gj;
     wsum += W;
   }
   if (!(wsum > 0)) {
     *underflow = true;
-    return ji;
+    return {ji.ex(), ji.ey(), ji.k1, ji.k2};
   }
-  Jet out = reproject_gamma(sum / wsum, ni, ji.ex(), ji.ey());
-  out.origin = ji.origin;
-  out.offset = ji.offset;
-  out.quality = ji.quality;
-  out.degenerate = ji.degenerate;
-  return out;
+  // reproject_gamma's frame is (e_x, e_y, n_i): the normal stays.
+  const Jet out = reproject_gamma(sum / wsum, ni, ji.ex(), ji.ey());
+  return {out.ex(), out.ey(), out.k1, out.k2};
 }
 
 // The normal filters' output: the normalised weighted sum, or the input normal (counted as
@@ -330,7 +336,7 @@ void check_sizes(const Points& points, const NeighborTable& table, const JetSet&
                  const char* stage) {
   if (table.n != points.size() || jets.jets.size() != points.size() || table.k < 1 ||
       table.index.size() != table.n * std::size_t(table.k) ||
-      table.distance.size() != table.index.size())
+      table.radius.size() != table.n)
     throw InputError(std::string(stage) + ": points (" + std::to_string(points.size()) +
                      "), neighbour table (" + std::to_string(table.n) + ") and jets (" +
                      std::to_string(jets.jets.size()) + ") disagree");
@@ -401,8 +407,7 @@ void for_each_point(std::size_t n, const RunOptions& run, const char* stage, Fil
 
 // R5: the median over the cloud of ||Gamma_j - Gamma_i||_F (j != i, aligned), from at
 // most ~1M deterministic samples. The robust curvature range is measured in it.
-double median_gamma_difference(const NeighborTable& table, const std::vector<Jet>& jets,
-                               const std::vector<Mat3>& gammas) {
+double median_gamma_difference(const NeighborTable& table, const std::vector<Jet>& jets) {
   const std::size_t per_row = std::size_t(std::max(0, table.k - 1));
   if (per_row == 0 || table.n == 0) return 0;
   const std::size_t stride = std::max<std::size_t>(1, table.n * per_row / 1000000);
@@ -411,10 +416,11 @@ double median_gamma_difference(const NeighborTable& table, const std::vector<Jet
   for (std::size_t i = 0; i < table.n; i += stride) {
     const Index* row = table.row(i);
     const Vec3 ni = jets[i].normal();
+    const Mat3 Gi = jets[i].gamma();
     for (int m = 1; m < table.k; ++m) {
       const std::size_t j = std::size_t(row[m]);
       const double sign = jets[j].normal().dot(ni) < 0 ? -1.0 : 1.0;
-      d.push_back((sign * gammas[j] - gammas[i]).norm());
+      d.push_back((sign * jets[j].gamma() - Gi).norm());
     }
   }
   auto mid = d.begin() + std::ptrdiff_t(d.size() / 2);
@@ -424,16 +430,12 @@ double median_gamma_difference(const NeighborTable& table, const std::vector<Jet
 
 }  // namespace
 
-JetSet filter_curvature(const Points& points, const NeighborTable& table, const JetSet& jets,
-                        const FilterParams& params, const PassScales& scales, FilterCounts* counts,
-                        const RunOptions& run) {
+void filter_curvature_in_place(const Points& points, const NeighborTable& table, JetSet& jets,
+                               const FilterParams& params, const PassScales& scales,
+                               FilterCounts* counts, const RunOptions& run) {
   const char* stage = "curvature";
   check_sizes(points, table, jets, stage);
   const WeightModel w = make_weights(table, params, scales, stage);
-  std::vector<Mat3> gammas(points.size());
-  detail::parallel_for(points.size(), run.threads, [&](std::size_t b, std::size_t e) {
-    for (std::size_t i = b; i < e; ++i) gammas[i] = jets.jets[i].gamma();
-  });
 
   RangeKernel range;
   range.profile = params.profile;
@@ -443,19 +445,30 @@ JetSet filter_curvature(const Points& points, const NeighborTable& table, const 
     range.width = params.sigma_g_curvature;
   } else {
     require_positive(params.sigma_curvature, "sigma_curvature", stage);
-    const double median = median_gamma_difference(table, jets.jets, gammas);
+    const double median = median_gamma_difference(table, jets.jets);
     // A cloud of identical tensors (a plane): any difference is infinitely far.
     range.width = params.sigma_curvature * (median > 0 ? median : 1e-300);
   }
 
-  JetSet out;
-  out.jets.resize(points.size());
-  out.degenerate = jets.degenerate;
-  out.sd = jets.sd;
-  out.sigma_n = jets.sigma_n;
+  // Every point's result from the unchanged jets first (64 bytes per point), then written.
+  std::vector<CurvatureResult> out(points.size());
   for_each_point(points.size(), run, stage, counts, [&](std::size_t i, bool* under, std::size_t*) {
-    out.jets[i] = curvature_at(i, points, table, jets.jets, gammas, w, range, under);
+    out[i] = curvature_at(i, points, table, jets.jets, w, range, under);
   });
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    Jet& j = jets.jets[i];
+    j.frame.col(0) = out[i].ex;
+    j.frame.col(1) = out[i].ey;
+    j.k1 = out[i].k1;
+    j.k2 = out[i].k2;
+  }
+}
+
+JetSet filter_curvature(const Points& points, const NeighborTable& table, const JetSet& jets,
+                        const FilterParams& params, const PassScales& scales, FilterCounts* counts,
+                        const RunOptions& run) {
+  JetSet out = jets;
+  filter_curvature_in_place(points, table, out, params, scales, counts, run);
   return out;
 }
 
@@ -490,7 +503,7 @@ Points filter_normals(const Points& points, const NeighborTable& table, const Je
 
   const std::size_t n = points.size();
   std::vector<char> underflowed(n, 0);
-  Points current(n), next(n);
+  Points current(n);
   // Robust: the first round's range is anchored at each point's robust anchor normal
   // (anchor_width > 0), else at its own jet's normal.
   const bool anchored = params.profile == Profile::Robust && params.anchor_width > 0;
@@ -549,6 +562,8 @@ Points filter_normals(const Points& points, const NeighborTable& table, const Je
     });
   }
 
+  // The second buffer only now: the crease rules' arrays above are gone.
+  Points next(rounds > 1 ? n : 0);
   for (int round = 1; round < rounds; ++round) {
     for_each_point(n, run, stage, nullptr, [&](std::size_t i, bool*, std::size_t*) {
       if (!active[i] && round >= params.base_rounds) {
@@ -566,21 +581,21 @@ Points filter_normals(const Points& points, const NeighborTable& table, const Je
   return current;
 }
 
-JetSet update_jets(const JetSet& jets, const Points& normals, const RunOptions& run) {
+void update_jets_in_place(JetSet& jets, const Points& normals, const RunOptions& run) {
   if (normals.size() != jets.jets.size())
     throw InputError("update_jets: " + std::to_string(normals.size()) + " normals for " +
                      std::to_string(jets.jets.size()) + " jets");
-  JetSet out;
-  out.jets.resize(jets.jets.size());
-  out.degenerate = jets.degenerate;
-  out.sd = jets.sd;
-  out.sigma_n = jets.sigma_n;
   detail::parallel_for(
       jets.jets.size(), run.threads,
       [&](std::size_t b, std::size_t e) {
-        for (std::size_t i = b; i < e; ++i) out.jets[i] = detail::reorient_jet(jets.jets[i], normals[i]);
+        for (std::size_t i = b; i < e; ++i) jets.jets[i] = detail::reorient_jet(jets.jets[i], normals[i]);
       },
       run.progress, "update");
+}
+
+JetSet update_jets(const JetSet& jets, const Points& normals, const RunOptions& run) {
+  JetSet out = jets;
+  update_jets_in_place(out, normals, run);
   return out;
 }
 

@@ -22,13 +22,27 @@ class ReferenceBackend final : public Backend {
   }
 
   void set_points(const Points& points, const NeighborTable& table) override {
+    set_points(points, NeighborTable(table));
+  }
+
+  void set_points(const Points& points, NeighborTable&& table) override {
     if (table.n != points.size())
       throw InputError("set_points: neighbour table has " + std::to_string(table.n) +
                        " rows for " + std::to_string(points.size()) + " points");
-    points_ = points;
-    table_ = table;
+    // The previous pass's state goes first, so that it and the new one never coexist.
     jets_ = JetSet{};
-    normals_.clear();
+    normals_ = Points{};
+    points_ = points;
+    table_ = std::move(table);
+  }
+
+  void release(Keep keep) override {
+    table_ = NeighborTable{};
+    normals_ = Points{};
+    if (keep == Keep::Nothing) {
+      jets_ = JetSet{};
+      points_ = Points{};
+    }
   }
 
   std::vector<double> jet_noise_samples(const JetParams& params) override {
@@ -46,7 +60,7 @@ class ReferenceBackend final : public Backend {
   StageReport filter_curvature(const FilterParams& params, const PassScales& scales) override {
     require_jets("filter_curvature");
     FilterCounts c;
-    jets_ = pointjet::filter_curvature(points_, table_, jets_, params, scales, &c, run_);
+    pointjet::filter_curvature_in_place(points_, table_, jets_, params, scales, &c, run_);
     return to_report(c);
   }
 
@@ -62,7 +76,7 @@ class ReferenceBackend final : public Backend {
     require_jets("update_jets");
     if (normals_.size() != jets_.jets.size())
       throw InputError("update_jets: filter_normals must run first");
-    jets_ = pointjet::update_jets(jets_, normals_, run_);
+    pointjet::update_jets_in_place(jets_, normals_, run_);
   }
 
   StageReport filter_points(const FilterParams& params, const PassScales& scales,
@@ -74,6 +88,7 @@ class ReferenceBackend final : public Backend {
   }
 
   void read_jets(JetSet& out) override { out = jets_; }
+  void visit_jets(const JetVisitor& visit) override { visit(0, jets_.jets); }  // no copy
   void read_points(Points& out) override { out = points_; }
 
  private:

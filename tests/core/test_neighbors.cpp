@@ -45,10 +45,18 @@ void expect_matches_brute_force(const Points& p, int k) {
   for (std::size_t i = 0; i < p.size(); ++i) {
     const auto expected = brute_row(p, i, k);
     mismatches += !std::equal(expected.begin(), expected.end(), t.row(i));
-    for (int m = 0; m < k; ++m)
-      EXPECT_NEAR(t.row_distance(i)[m], (p[std::size_t(t.row(i)[m])] - p[i]).norm(), 1e-6);
+    EXPECT_NEAR(t.radius[i], (p[std::size_t(t.row(i)[k - 1])] - p[i]).norm(), 1e-6);
   }
   EXPECT_EQ(mismatches, 0u);
+  // SPEC 0's s_d from the same rows by hand: the mean of each row's 6 nearest others.
+  double total = 0;
+  const int others = std::min(6, k - 1);
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    double s = 0;
+    for (int m = 1; m <= others; ++m) s += (p[std::size_t(t.row(i)[m])] - p[i]).norm();
+    total += s / others;
+  }
+  EXPECT_NEAR(sampling_distance(t), total / double(p.size()), 1e-6 * total / double(p.size()));
 }
 
 TEST(Neighbors, RandomCloudMatchesBruteForce) { expect_matches_brute_force(random_points(2000, 1), 25); }
@@ -85,7 +93,8 @@ TEST(Neighbors, SameTableForAnyThreadCount) {
   const NeighborTable a = build_neighbors(p, 25, 1), b = build_neighbors(p, 25, 2), c = build_neighbors(p, 25, 7);
   EXPECT_EQ(a.index, b.index);
   EXPECT_EQ(a.index, c.index);
-  EXPECT_EQ(a.distance, c.distance);
+  EXPECT_EQ(a.radius, c.radius);
+  EXPECT_EQ(a.spacing, c.spacing);
 }
 
 // Square grid of spacing h: the 6 nearest others of an interior point are 4 at h and 2 at
@@ -104,7 +113,7 @@ TEST(Neighbors, SamplingDistanceOfAGrid) {
     const int x = int(i) / 60, y = int(i) % 60;
     if (x < 3 || y < 3 || x > 56 || y > 56) continue;
     double s = 0;
-    for (int m = 1; m <= 6; ++m) s += t.row_distance(i)[m];
+    for (int m = 1; m <= 6; ++m) s += (p[std::size_t(t.row(i)[m])] - p[i]).norm();
     sum += s / 6;
     ++count;
   }
@@ -125,6 +134,21 @@ TEST(Neighbors, SamplingDistanceWithSmallK) {
   const NeighborTable t = build_neighbors(p, 3, 1);
   // Interior: 1, 1; the ends: 1, 2. Mean = (8 * 1 + 2 * 1.5) / 10.
   EXPECT_NEAR(sampling_distance(t), 1.1, 1e-6);
+}
+
+// docs/benchmarks.md section 3 (peak memory): the table keeps one index per entry and
+// nothing else per entry (no distances), so that it costs k x 4 bytes and a few bytes per
+// row: at most 104 bytes per point at k = 25.
+TEST(Neighbors, TableHoldsIndicesOnly) {
+  const Points p = random_points(20000, 6);
+  const NeighborTable t = build_neighbors(p, 25, 2);
+  const double per_point = double(t.bytes()) / double(p.size());
+  pjtest::report("neighbour table bytes per point at k = 25", per_point);
+  EXPECT_LE(per_point, 104.0);
+  EXPECT_EQ(t.index.size(), p.size() * 25u);
+  EXPECT_EQ(t.radius.size(), p.size());
+  static_assert(sizeof(NeighborTable) <= 2 * sizeof(std::vector<Index>) + 3 * sizeof(double),
+                "a new array in NeighborTable? see docs/benchmarks.md section 3");
 }
 
 TEST(Validation, ClearErrors) {
