@@ -14,6 +14,147 @@
 
 #define PJ_FLAG_DEGENERATE 1
 
+// ---- lanes: PJ_W points per work-item ----
+// PoCL runs the work-items of a work-group as a loop and vectorises that loop only when
+// the kernel body has no inner loops, which every pointjet kernel is made of. So the
+// heavy kernels carry PJ_W points per work-item, one per lane of a floatW vector: every
+// operation is one SIMD instruction on a CPU (a GPU runs narrow vectors as well; the
+// host picks PJ_W per device, see jet_lanes). Branches become lane masks (intW, -1 =
+// true, as vector comparisons give them) and `select`. One-point helpers below are the
+// lane versions read at lane 0: on a CPU a vector operation costs what a scalar one does.
+#ifndef PJ_W
+#error "build with -DPJ_W=<points per work-item>"
+#endif
+#if PJ_W == 2
+typedef float2 vf;
+typedef int2 vi;
+#define pj_vload vload2
+#define pj_vstore vstore2
+#elif PJ_W == 4
+typedef float4 vf;
+typedef int4 vi;
+#define pj_vload vload4
+#define pj_vstore vstore4
+#elif PJ_W == 8
+typedef float8 vf;
+typedef int8 vi;
+#define pj_vload vload8
+#define pj_vstore vstore8
+#elif PJ_W == 16
+typedef float16 vf;
+typedef int16 vi;
+#define pj_vload vload16
+#define pj_vstore vstore16
+#else
+#error "build with -DPJ_W=2, 4, 8 or 16 (points per work-item)"
+#endif
+
+#define PJ_ALL ((vi)(-1))
+#define PJ_NONE ((vi)(0))
+
+// ---- 3-vectors and symmetric 3x3 tensors of PJ_W lanes ----
+typedef struct {
+  vf x, y, z;
+} v3;
+
+typedef struct {
+  vf xx, xy, xz, yy, yz, zz;
+} vsym;
+
+inline v3 v3_make(vf x, vf y, vf z) {
+  v3 r;
+  r.x = x; r.y = y; r.z = z;
+  return r;
+}
+inline v3 v3_splat(float x, float y, float z) { return v3_make((vf)(x), (vf)(y), (vf)(z)); }
+inline v3 v3_add(v3 a, v3 b) { return v3_make(a.x + b.x, a.y + b.y, a.z + b.z); }
+inline v3 v3_sub(v3 a, v3 b) { return v3_make(a.x - b.x, a.y - b.y, a.z - b.z); }
+inline v3 v3_scale(v3 a, vf s) { return v3_make(a.x * s, a.y * s, a.z * s); }
+inline vf v3_dot(v3 a, v3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+inline v3 v3_cross(v3 a, v3 b) {
+  return v3_make(a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x);
+}
+inline v3 v3_normalize(v3 a) { return v3_scale(a, rsqrt(v3_dot(a, a))); }
+// b where m, else a (as select).
+inline v3 v3_select(v3 a, v3 b, vi m) {
+  return v3_make(select(a.x, b.x, m), select(a.y, b.y, m), select(a.z, b.z, m));
+}
+
+inline vsym vsym_zero(void) {
+  vsym g;
+  g.xx = g.xy = g.xz = g.yy = g.yz = g.zz = (vf)(0.0f);
+  return g;
+}
+// g + s a a^T
+inline vsym vsym_add_outer(vsym g, v3 a, vf s) {
+  const v3 sa = v3_scale(a, s);
+  g.xx += sa.x * a.x; g.xy += sa.x * a.y; g.xz += sa.x * a.z;
+  g.yy += sa.y * a.y; g.yz += sa.y * a.z; g.zz += sa.z * a.z;
+  return g;
+}
+// g + s (a b^T + b a^T)
+inline vsym vsym_add_pair(vsym g, v3 a, v3 b, vf s) {
+  g.xx += 2.0f * s * a.x * b.x; g.xy += s * (a.x * b.y + a.y * b.x);
+  g.xz += s * (a.x * b.z + a.z * b.x); g.yy += 2.0f * s * a.y * b.y;
+  g.yz += s * (a.y * b.z + a.z * b.y); g.zz += 2.0f * s * a.z * b.z;
+  return g;
+}
+
+// The points of a work-item's lanes: `first` + lane, the lanes past the last row repeat it
+// (they compute, nothing of theirs is stored).
+inline int pj_lane_point(int first, int last, int lane) { return min(first + lane, last); }
+
+// The lanes of a work-item: their points and table rows; returns how many are real.
+inline int pj_lanes(__global const int* table, int row0, int table_row0, int n_rows,
+                    int* pts, __global const int** rows) {
+  const int first = (int)get_global_id(0) * PJ_W;
+  for (int l = 0; l < PJ_W; ++l) {
+    pts[l] = row0 + pj_lane_point(first, n_rows - 1, l);
+    rows[l] = table + (size_t)(pts[l] - table_row0) * PJ_K;
+  }
+  return min(PJ_W, n_rows - first);
+}
+
+// Lane l of a per-point float4 array at idx[l]: xyz, and w.
+inline v3 pj_gather3(__global const float4* a, const int* idx) {
+  float x[PJ_W], y[PJ_W], z[PJ_W];
+  for (int l = 0; l < PJ_W; ++l) {
+    const float4 v = a[idx[l]];
+    x[l] = v.x; y[l] = v.y; z[l] = v.z;
+  }
+  return v3_make(pj_vload(0, x), pj_vload(0, y), pj_vload(0, z));
+}
+inline vf pj_gather_w(__global const float4* a, const int* idx) {
+  float x[PJ_W];
+  for (int l = 0; l < PJ_W; ++l) x[l] = a[idx[l]].w;
+  return pj_vload(0, x);
+}
+// Lane l of the tensors at idx[l].
+inline vsym pj_gather_sym(__global const float8* a, const int* idx) {
+  float g[6][PJ_W];
+  for (int l = 0; l < PJ_W; ++l) {
+    const float8 v = a[idx[l]];
+    g[0][l] = v.s0; g[1][l] = v.s1; g[2][l] = v.s2; g[3][l] = v.s3; g[4][l] = v.s4; g[5][l] = v.s5;
+  }
+  vsym s;
+  s.xx = pj_vload(0, g[0]); s.xy = pj_vload(0, g[1]); s.xz = pj_vload(0, g[2]);
+  s.yy = pj_vload(0, g[3]); s.yz = pj_vload(0, g[4]); s.zz = pj_vload(0, g[5]);
+  return s;
+}
+// The table entries m of the lanes' rows.
+inline void pj_lane_column(__global const int* const* rows, int m, int* idx) {
+  for (int l = 0; l < PJ_W; ++l) idx[l] = rows[l][m];
+}
+inline v3 vsym_mul(vsym g, v3 v) {
+  return v3_make(g.xx * v.x + g.xy * v.y + g.xz * v.z, g.xy * v.x + g.yy * v.y + g.yz * v.z,
+                 g.xz * v.x + g.yz * v.y + g.zz * v.z);
+}
+inline vf vsym_norm2(vsym g) {
+  return g.xx * g.xx + g.yy * g.yy + g.zz * g.zz + 2.0f * (g.xy * g.xy + g.xz * g.xz + g.yz * g.yz);
+}
+inline v3 v3_from(float3 a) { return v3_splat(a.x, a.y, a.z); }
+
+
 // ---- symmetric 3x3 tensors as float8 ----
 inline float8 pj_gamma_zero(void) { return (float8)(0.0f); }
 
@@ -103,23 +244,25 @@ inline int pj_smallest_root(float A, float B, float C, float* t) {
 // atan(x) for x >= 0 to float precision (Cephes atanf: reduction to |t| <= tan(pi/8), then
 // a degree-9 odd polynomial). PoCL's atan2 costs two thirds of a normal-filter round;
 // this one is a division and a few multiply-adds, and vectorises.
-inline float pj_atan_pos(float x) {
-  const int big = x > 2.414213562373095f, mid = x > 0.4142135623730950f;
-  const float t = big ? -1.0f / x : (mid ? (x - 1.0f) / (x + 1.0f) : x);
-  const float y0 = big ? M_PI_2_F : (mid ? M_PI_4_F : 0.0f);
-  const float z = t * t;
+inline vf pj_atan_pos_v(vf x) {
+  const vi big = x > 2.414213562373095f, mid = x > 0.4142135623730950f;
+  const vf t = select(select(x, (x - 1.0f) / (x + 1.0f), mid), -1.0f / x, big);
+  const vf y0 = select(select((vf)(0.0f), (vf)(M_PI_4_F), mid), (vf)(M_PI_2_F), big);
+  const vf z = t * t;
   return y0 + ((((8.05374449538e-2f * z - 1.38776856032e-1f) * z + 1.99777106478e-1f) * z -
                 3.33329491539e-1f) * z * t + t);
 }
 
 // The angle between unit vectors a and b, in [0, pi]: atan2(|a x b|, a . b), accurate for
 // small angles (unlike acos).
-inline float pj_angle(float3 a, float3 b) {
-  const float s = length(cross(a, b)), c = dot(a, b);
-  if (c > 0.0f) return pj_atan_pos(s / c);
-  if (c < 0.0f) return M_PI_F - pj_atan_pos(s / -c);
-  return M_PI_2_F;
+inline vf pj_angle_v(v3 a, v3 b) {
+  const v3 x = v3_cross(a, b);
+  const vf s = sqrt(v3_dot(x, x)), c = v3_dot(a, b);
+  const vf ac = fabs(c);
+  const vf t = pj_atan_pos_v(s / select(ac, (vf)(1.0f), ac == 0.0f));
+  return select(select((vf)(M_PI_2_F), M_PI_F - t, c < 0.0f), t, c > 0.0f);
 }
+inline float pj_angle(float3 a, float3 b) { return pj_angle_v(v3_from(a), v3_from(b)).s0; }
 
 // ---- a jet seen from a receiving normal (SPEC 1, orientation) ----
 // Flipping e_z negates Gamma; the aligned jet's k1' = -k2, k2' = -k1 follow from it.

@@ -24,22 +24,39 @@
 // below sqrt(4.94e-324): the sum then counts as underflowed (the point keeps n_i). With
 // the smallest exponent emin taken out, that length is exp(-emin) len.
 #define PJ_DOUBLE_UNDERFLOW_SQUARED 372.22f
+inline vi pj_normal_sum_underflows_v(vf emin, vf len) {
+  return ~(emin <= PJ_DOUBLE_UNDERFLOW) | ~(len > 0.0f) |
+         (emin - log(len) > PJ_DOUBLE_UNDERFLOW_SQUARED);
+}
 inline int pj_normal_sum_underflows(float emin, float len) {
-  return !(emin <= PJ_DOUBLE_UNDERFLOW) || !(len > 0.0f) ||
-         emin - log(len) > PJ_DOUBLE_UNDERFLOW_SQUARED;
+  return pj_normal_sum_underflows_v((vf)(emin), (vf)(len)).s0 != 0;
 }
 
 #define WEIGHT_ARGS float spatial_scale, int spatial_by_ri, float shock_scale, int use_quality
 
-inline float pj_spatial(float d2, float ri, float spatial_scale, int spatial_by_ri) {
+inline vf pj_spatial_v(vf d2, vf ri, float spatial_scale, int spatial_by_ri) {
   if (!spatial_by_ri) return d2 * spatial_scale;
-  return ri > 0.0f ? d2 * spatial_scale / (ri * ri) : 0.0f;
+  return select((vf)(0.0f), d2 * spatial_scale / (ri * ri), ri > 0.0f);
+}
+inline float pj_spatial(float d2, float ri, float spatial_scale, int spatial_by_ri) {
+  return pj_spatial_v((vf)(d2), (vf)(ri), spatial_scale, spatial_by_ri).s0;
 }
 
-// -ln q_j (+inf for q_j = 0: no say), plus the shock term of jet j.
-inline float pj_jet_exponent(float log_q, float8 gj, float shock_scale, int use_quality) {
-  float e = shock_scale > 0.0f ? shock_scale * pj_sym_norm2(gj) : 0.0f;
+// -ln q_j (+inf for q_j = 0: no say), plus the shock term of jet j (g2 = ||Gamma_j||^2).
+inline vf pj_jet_exponent_v(vf log_q, vf g2, float shock_scale, int use_quality) {
+  const vf e = shock_scale > 0.0f ? shock_scale * g2 : (vf)(0.0f);
   return use_quality ? e - log_q : e;
+}
+inline float pj_jet_exponent(float log_q, float8 gj, float shock_scale, int use_quality) {
+  const float g2 = shock_scale > 0.0f ? pj_sym_norm2(gj) : 0.0f;
+  return pj_jet_exponent_v((vf)(log_q), (vf)(g2), shock_scale, use_quality).s0;
+}
+
+// The lanes' -ln q_j + shock terms of the jets at idx (Gamma read only when shock is on).
+inline vf pj_jet_exponent_at(__global const float4* normal, __global const float8* gamma,
+                             const int* idx, float shock_scale, int use_quality) {
+  const vf g2 = shock_scale > 0.0f ? vsym_norm2(pj_gather_sym(gamma, idx)) : (vf)(0.0f);
+  return pj_jet_exponent_v(pj_gather_w(normal, idx), g2, shock_scale, use_quality);
 }
 
 inline float pj_min_exponent(const float* e) {
@@ -201,27 +218,32 @@ __kernel void pj_predictor_spread(__global const float4* pos, __global const int
                                   __global const float8* gamma, float spatial_scale,
                                   int spatial_by_ri, __global const float4* current,
                                   __global float* spread) {
-  const int li = get_global_id(0);
-  if (li >= n_rows) return;
-  const int i = row0 + li;
-  __global const int* row = table + (size_t)(i - table_row0) * PJ_K;
-  const float4 p4 = pos[i];
-  const float3 pi = p4.xyz, ni = current[i].xyz;
-  float sum = 0.0f, wsum = 0.0f;
+  if ((int)get_global_id(0) * PJ_W >= n_rows) return;
+  int pts[PJ_W], idx[PJ_W];
+  __global const int* rows[PJ_W];
+  const int lanes = pj_lanes(table, row0, table_row0, n_rows, pts, rows);
+  const v3 pi = pj_gather3(pos, pts), ni = pj_gather3(current, pts);
+  const vf ri = pj_gather_w(pos, pts);
+  vf sum = 0.0f, wsum = 0.0f;
   for (int m = 0; m < PJ_K; ++m) {
-    const int j = row[m];
-    const float s = pj_align_sign(normal[j].xyz, ni);
-    const float3 nj = s * normal[j].xyz;
-    const float8 gj = s * gamma[j];
-    const float3 d = pi - origin[j].xyz;
-    const float3 t = d - dot(d, nj) * nj;
-    const float3 pred = normalize(nj - 2.0f * pj_sym_mul(gj, t));
-    const float a = pj_angle(ni, pj_align_sign(pred, ni) * pred);
-    const float w = exp(-pj_spatial(dot(d, d), p4.w, spatial_scale, spatial_by_ri));
+    pj_lane_column(rows, m, idx);
+    v3 nj = pj_gather3(normal, idx);
+    const vf s = select((vf)(1.0f), (vf)(-1.0f), v3_dot(nj, ni) < 0.0f);
+    nj = v3_scale(nj, s);
+    vsym gj = pj_gather_sym(gamma, idx);
+    gj.xx *= s; gj.xy *= s; gj.xz *= s; gj.yy *= s; gj.yz *= s; gj.zz *= s;
+    const v3 d = v3_sub(pi, pj_gather3(origin, idx));
+    const v3 t = v3_sub(d, v3_scale(nj, v3_dot(d, nj)));
+    v3 pred = v3_normalize(v3_sub(nj, v3_scale(vsym_mul(gj, t), (vf)(2.0f))));
+    pred = v3_scale(pred, select((vf)(1.0f), (vf)(-1.0f), v3_dot(pred, ni) < 0.0f));
+    const vf a = pj_angle_v(ni, pred);
+    const vf w = exp(-pj_spatial_v(v3_dot(d, d), ri, spatial_scale, spatial_by_ri));
     sum += w * a * a;
     wsum += w;
   }
-  spread[i] = wsum > 0.0f ? sqrt(sum / wsum) : 0.0f;
+  float out[PJ_W];
+  pj_vstore(select((vf)(0.0f), sqrt(sum / wsum), wsum > 0.0f), 0, out);
+  for (int l = 0; l < lanes; ++l) spread[pts[l]] = out[l];
 }
 
 // R9 by spread: a point is active when its spread exceeds the limit (crease_spread x the
@@ -262,49 +284,61 @@ __kernel void pj_crease_mask(__global const int* table, int row0, int table_row0
 }
 
 // R7, a later round: predictors are the neighbours' current normals (no curvature
-// extrapolation), position = distance of p_i from the plane (p_j, m_j). Inactive points
-// (R9) keep their normal. marks accumulate the underflows of all rounds.
+// extrapolation), position = distance of p_i from the plane (p_j, m_j). With use_list the
+// work-items cover the points list[row0 ..] (R9: the active ones; the others keep their
+// normal in both buffers), else the rows row0 ..; n_rows counts either. marks
+// accumulate the underflows of all rounds.
 __kernel void pj_normals_from_normals(__global const float4* pos, __global const int* table,
                                       int row0, int table_row0, int n_rows,
                                       __global const float4* origin,
                                       __global const float4* normal, __global const float8* gamma,
                                       WEIGHT_ARGS, float angle_coef, int angle_paper,
                                       float position_coef, __global const float4* current,
-                                      __global const int* active, int use_active,
+                                      __global const int* list, int use_list,
                                       __global float4* normal_out, __global int* marks) {
-  const int li = get_global_id(0);
-  if (li >= n_rows) return;
-  const int i = row0 + li;
-  const float3 ni = current[i].xyz;
-  if (use_active && !active[i]) {
-    normal_out[i] = (float4)(ni, 0.0f);
-    return;
+  if ((int)get_global_id(0) * PJ_W >= n_rows) return;
+  int pts[PJ_W], idx[PJ_W];
+  __global const int* rows[PJ_W];
+  const int lanes = pj_lanes(table, row0, table_row0, n_rows, pts, rows);
+  if (use_list) {
+    for (int l = 0; l < PJ_W; ++l) {
+      pts[l] = list[pts[l]];
+      rows[l] = table + (size_t)(pts[l] - table_row0) * PJ_K;
+    }
   }
-  __global const int* row = table + (size_t)(i - table_row0) * PJ_K;
-  const float4 p4 = pos[i];
-  const float3 pi = p4.xyz;
-  float e[PJ_K];
-  float3 pred[PJ_K];
+  const v3 pi = pj_gather3(pos, pts), ni = pj_gather3(current, pts);
+  const vf ri = pj_gather_w(pos, pts);
+  vf e[PJ_K];
+  v3 pred[PJ_K];
   for (int m = 0; m < PJ_K; ++m) {
-    const int j = row[m];
-    float3 mj = current[j].xyz;
-    if (dot(mj, ni) < 0.0f) mj = -mj;
+    pj_lane_column(rows, m, idx);
+    v3 mj = pj_gather3(current, idx);
+    mj = v3_scale(mj, select((vf)(1.0f), (vf)(-1.0f), v3_dot(mj, ni) < 0.0f));
     pred[m] = mj;
-    const float3 d = pi - origin[j].xyz;
-    const float dist = fabs(dot(mj, pi - pos[j].xyz));  // p_i from the plane (p_j, m_j)
-    const float raw = angle_paper ? 1.0f - fabs(dot(ni, mj)) : pj_angle(ni, mj);
-    e[m] = pj_spatial(dot(d, d), p4.w, spatial_scale, spatial_by_ri) + angle_coef * raw * raw +
+    const v3 d = v3_sub(pi, pj_gather3(origin, idx));
+    const vf dist = fabs(v3_dot(mj, v3_sub(pi, pj_gather3(pos, idx))));  // p_i from the plane (p_j, m_j)
+    const vf raw = angle_paper ? 1.0f - fabs(v3_dot(ni, mj)) : pj_angle_v(ni, mj);
+    e[m] = pj_spatial_v(v3_dot(d, d), ri, spatial_scale, spatial_by_ri) + angle_coef * raw * raw +
            position_coef * dist * dist +
-           pj_jet_exponent(normal[j].w, gamma[j], shock_scale, use_quality);
+           pj_jet_exponent_at(normal, gamma, idx, shock_scale, use_quality);
   }
-  const float emin = pj_min_exponent(e);
-  float3 sum = (float3)(0.0f);
-  if (emin <= PJ_DOUBLE_UNDERFLOW)
-    for (int m = 0; m < PJ_K; ++m) sum += exp(emin - e[m]) * pred[m];
-  const float len = length(sum);
-  const int under = pj_normal_sum_underflows(emin, len);
-  normal_out[i] = (float4)(under ? ni : sum / len, 0.0f);
-  marks[i] |= under;
+  vf emin = INFINITY;
+  for (int m = 0; m < PJ_K; ++m) emin = fmin(emin, e[m]);
+  const vi summed = emin <= PJ_DOUBLE_UNDERFLOW;
+  v3 sum = v3_splat(0.0f, 0.0f, 0.0f);
+  for (int m = 0; m < PJ_K; ++m)
+    sum = v3_add(sum, v3_scale(pred[m], select((vf)(0.0f), exp(emin - e[m]), summed)));
+  const vf len = sqrt(v3_dot(sum, sum));
+  const vi under = pj_normal_sum_underflows_v(emin, len);
+  const v3 out = v3_select(v3_scale(sum, 1.0f / len), ni, under);
+  float ox[PJ_W], oy[PJ_W], oz[PJ_W];
+  int ou[PJ_W];
+  pj_vstore(out.x, 0, ox); pj_vstore(out.y, 0, oy); pj_vstore(out.z, 0, oz);
+  pj_vstore(under, 0, ou);
+  for (int l = 0; l < lanes; ++l) {
+    normal_out[pts[l]] = (float4)(ox[l], oy[l], oz[l], 0.0f);
+    marks[pts[l]] |= ou[l] != 0;
+  }
 }
 
 // Counts the non-zero marks (underflowed points of the normal stage).

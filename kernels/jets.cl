@@ -2,88 +2,8 @@
 // Port of src/reference/jets.cpp in float: local coordinates are scaled by 1/r_i before
 // any system is formed (SPEC 1.3), which is what keeps float32 accurate.
 //
-// Why lanes: PoCL runs the work-items of a work-group as a loop and only vectorises that
-// loop when the kernel body has no inner loops, which a jet fit is made of. So each
-// work-item carries PJ_W points, one per lane of a floatW vector, and every operation
-// below is one SIMD instruction on a CPU (a GPU runs narrow vectors as well; the host
-// picks PJ_W per device). Branches become lane masks: a lane whose fit fails keeps
-// computing harmless numbers that are never stored, and `select` keeps the others.
-// Masks are intW with -1 = true, as vector comparisons give them.
-
-#if PJ_W == 2
-typedef float2 vf;
-typedef int2 vi;
-#define pj_vload vload2
-#define pj_vstore vstore2
-#elif PJ_W == 4
-typedef float4 vf;
-typedef int4 vi;
-#define pj_vload vload4
-#define pj_vstore vstore4
-#elif PJ_W == 8
-typedef float8 vf;
-typedef int8 vi;
-#define pj_vload vload8
-#define pj_vstore vstore8
-#elif PJ_W == 16
-typedef float16 vf;
-typedef int16 vi;
-#define pj_vload vload16
-#define pj_vstore vstore16
-#else
-#error "build with -DPJ_W=2, 4, 8 or 16 (points per work-item)"
-#endif
-
-#define PJ_ALL ((vi)(-1))
-#define PJ_NONE ((vi)(0))
-
-// ---- 3-vectors and symmetric 3x3 tensors of PJ_W lanes ----
-typedef struct {
-  vf x, y, z;
-} v3;
-
-typedef struct {
-  vf xx, xy, xz, yy, yz, zz;
-} vsym;
-
-inline v3 v3_make(vf x, vf y, vf z) {
-  v3 r;
-  r.x = x; r.y = y; r.z = z;
-  return r;
-}
-inline v3 v3_splat(float x, float y, float z) { return v3_make((vf)(x), (vf)(y), (vf)(z)); }
-inline v3 v3_add(v3 a, v3 b) { return v3_make(a.x + b.x, a.y + b.y, a.z + b.z); }
-inline v3 v3_sub(v3 a, v3 b) { return v3_make(a.x - b.x, a.y - b.y, a.z - b.z); }
-inline v3 v3_scale(v3 a, vf s) { return v3_make(a.x * s, a.y * s, a.z * s); }
-inline vf v3_dot(v3 a, v3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
-inline v3 v3_cross(v3 a, v3 b) {
-  return v3_make(a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x);
-}
-inline v3 v3_normalize(v3 a) { return v3_scale(a, rsqrt(v3_dot(a, a))); }
-// b where m, else a (as select).
-inline v3 v3_select(v3 a, v3 b, vi m) {
-  return v3_make(select(a.x, b.x, m), select(a.y, b.y, m), select(a.z, b.z, m));
-}
-
-inline vsym vsym_zero(void) {
-  vsym g;
-  g.xx = g.xy = g.xz = g.yy = g.yz = g.zz = (vf)(0.0f);
-  return g;
-}
-// g + s a a^T
-inline vsym vsym_add_outer(vsym g, v3 a, vf s) {
-  const v3 sa = v3_scale(a, s);
-  g.xx += sa.x * a.x; g.xy += sa.x * a.y; g.xz += sa.x * a.z;
-  g.yy += sa.y * a.y; g.yz += sa.y * a.z; g.zz += sa.z * a.z;
-  return g;
-}
-// g + s (a b^T + b a^T)
-inline vsym vsym_add_pair(vsym g, v3 a, v3 b, vf s) {
-  g.xx += 2.0f * s * a.x * b.x; g.xy += s * (a.x * b.y + a.y * b.x);
-  g.xz += s * (a.x * b.z + a.z * b.x); g.yy += 2.0f * s * a.y * b.y;
-  g.yz += s * (a.y * b.z + a.z * b.y); g.zz += 2.0f * s * a.z * b.z;
-  return g;
-}
+// Each work-item fits PJ_W points, one per lane (common.cl, "lanes"). A lane whose fit
+// fails keeps computing harmless numbers that are never stored.
 
 // The rotation of least angle taking unit `from` to unit `to`, applied to v
 // (Rodrigues with w = from x to, c = from . to; c > -1 assumed).
@@ -244,10 +164,6 @@ inline vf pj_residual(v3 u, vframe fr, const vf* coef) {
 }
 
 // ---- neighbourhoods and planes ----
-// The points of a work-item's lanes: `first` + lane, the lanes past the last row repeat it
-// (they compute, nothing of theirs is stored).
-inline int pj_lane_point(int first, int last, int lane) { return min(first + lane, last); }
-
 // Loads the scaled offsets u_m = (q_m - p_i) / r_i and the Gaussian weights (SPEC 1.1) of
 // every lane. Positions come as float hi + lo parts (pos_lo = what float dropped of the
 // double): the offsets then keep float precision relative to their own length, not to the
@@ -553,17 +469,6 @@ inline vf pj_log_quality(const v3* u, const vf* w, const PjFit* f, float sd,
     cost += select((vf)(0.0f), w[m] * exp(-sd2 / (n * n)), n != 0.0f);
   }
   return -cost;
-}
-
-// The lanes of a work-item: their points and table rows; returns how many are real.
-inline int pj_lanes(__global const int* table, int row0, int table_row0, int n_rows,
-                    int* pts, __global const int** rows) {
-  const int first = (int)get_global_id(0) * PJ_W;
-  for (int l = 0; l < PJ_W; ++l) {
-    pts[l] = row0 + pj_lane_point(first, n_rows - 1, l);
-    rows[l] = table + (size_t)(pts[l] - table_row0) * PJ_K;
-  }
-  return min(PJ_W, n_rows - first);
 }
 
 // SPEC 1 for every point. robust_scale = c_r sigma_n (R3; 0 = Gaussian weights only);

@@ -190,7 +190,7 @@ StageReport OpenCLBackend::filter_normals(const FilterParams& params, const Pass
           .arg(pos_[pos_cur_]).arg(table_).arg(row0).arg(table_row0).arg(rows)
           .arg(origin_[jet_cur_]).arg(normal_[jet_cur_]).arg(gamma_[gamma_cur_])
           .arg(w.spatial_scale).arg(w.spatial_by_ri).arg(filtered_[0]).arg(scratch_)
-          .enqueue(device_->queue(), std::size_t(rows));
+          .enqueue_lanes(device_->queue(), std::size_t(rows), device_->info());
     }, share, 0.0);
     std::vector<float> values(n_);
     scratch_.read(values.data(), n_ * sizeof(float));
@@ -217,18 +217,44 @@ StageReport OpenCLBackend::filter_normals(const FilterParams& params, const Pass
     }, share, 0.0);
   }
 
-  // Rounds 2.. (R7): predictors from the previous round's normals.
+  // Rounds 2.. (R7): predictors from the previous round's normals. From base_rounds on
+  // (R9) only the active points run, as a list: a lane kernel over the rows would compute
+  // whole groups of PJ_W points for the few active ones among them. The list is
+  // ascending, so each table chunk's points are one range of it.
   KernelHandle later = kernel("filters.cl", "pj_normals_from_normals");
+  std::vector<cl_int> listed;
+  bool listing = false;
   for (int round = 1; round < rounds; ++round) {
     const int src = nrm_cur_, dst = 1 - nrm_cur_;
+    const bool by_list = use_active && round >= params.base_rounds;
+    if (by_list && !listing) {
+      std::vector<cl_int> on(n_);
+      active_.read(on.data(), n_ * sizeof(cl_int));
+      for (std::size_t i = 0; i < n_; ++i)
+        if (on[i]) listed.push_back(cl_int(i));
+      scratch_.reserve(std::max<std::size_t>(1, listed.size()) * sizeof(cl_int));
+      if (!listed.empty()) scratch_.write(listed.data(), listed.size() * sizeof(cl_int));
+      // The points off the list keep their normal: make both buffers hold it.
+      cl_check(clEnqueueCopyBuffer(device_->queue(), filtered_[src].get(), filtered_[dst].get(), 0,
+                                   0, n_ * sizeof(cl_float4), 0, nullptr, nullptr),
+               "clEnqueueCopyBuffer", "normals");
+      listing = true;
+    }
     for_rows(stage, [&](int row0, int rows, int table_row0) {
+      int first = row0, count = rows;
+      if (by_list) {
+        const auto lo = std::lower_bound(listed.begin(), listed.end(), cl_int(row0));
+        const auto hi = std::lower_bound(lo, listed.end(), cl_int(row0 + rows));
+        first = int(lo - listed.begin());
+        count = int(hi - lo);
+      }
       KernelCall call(later, "pj_normals_from_normals");
-      call.arg(pos_[pos_cur_]).arg(table_).arg(row0).arg(table_row0).arg(rows)
+      call.arg(pos_[pos_cur_]).arg(table_).arg(first).arg(table_row0).arg(count)
           .arg(origin_[jet_cur_]).arg(normal_[jet_cur_]).arg(gamma_[gamma_cur_]);
       add_weights(call, w).arg(angle).arg(angle_paper).arg(position)
-          .arg(filtered_[src]).arg(active_).arg(use_active && round >= params.base_rounds ? 1 : 0)
+          .arg(filtered_[src]).arg(by_list ? scratch_ : active_).arg(by_list ? 1 : 0)
           .arg(filtered_[dst]).arg(marks_)
-          .enqueue(device_->queue(), std::size_t(rows));
+          .enqueue_lanes(device_->queue(), std::size_t(count), device_->info());
     }, share * round, share);
     nrm_cur_ = dst;
   }

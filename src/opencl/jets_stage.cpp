@@ -25,16 +25,6 @@ void check_jet_params(const JetParams& params, double sd, double sigma_n) {
     throw InputError("sigma_n must be finite and >= 0");
 }
 
-// Work-items for `rows` points at `lanes` points each.
-std::size_t work_items(int rows, int lanes) { return std::size_t((rows + lanes - 1) / lanes); }
-
-// Work-group size of the jet kernels. On a CPU each work-item holds ~12 KB of private
-// arrays at 8 lanes and PoCL keeps a whole group's on its worker's stack (the runtime's
-// choice of 1888 work-items crashed); a GPU wants full warps.
-std::size_t jet_group(const DeviceInfo& device) {
-  return (device.type & CL_DEVICE_TYPE_CPU) ? 16 : 64;
-}
-
 }  // namespace
 
 StageReport OpenCLBackend::estimate_jets(const JetParams& params, double sd, double sigma_n) {
@@ -58,8 +48,7 @@ StageReport OpenCLBackend::estimate_jets(const JetParams& params, double sd, dou
         .arg(float(sd)).arg(float(robust_scale)).arg(robust ? 1 : 0).arg(float(noise_sigma))
         .arg(params.frame_iterations)
         .arg(origin_[0]).arg(normal_[0]).arg(gamma_[0]).arg(flags_).arg(counters_)
-        .enqueue(device_->queue(), work_items(rows, jet_lanes(device_->info())),
-                 jet_group(device_->info()));
+        .enqueue_lanes(device_->queue(), std::size_t(rows), device_->info());
   });
   sd_ = sd;
   sigma_n_ = robust_scale > 0 ? noise_sigma : 0.0;
@@ -78,8 +67,7 @@ std::vector<double> OpenCLBackend::jet_noise_samples(const JetParams& params) {
     KernelCall(k, "pj_noise_samples")
         .arg(pos_[pos_cur_]).arg(pos_lo_).arg(table_).arg(row0).arg(table_row0).arg(rows)
         .arg(params.frame_iterations).arg(scratch_)
-        .enqueue(device_->queue(), work_items(rows, jet_lanes(device_->info())),
-                 jet_group(device_->info()));
+        .enqueue_lanes(device_->queue(), std::size_t(rows), device_->info());
   });
   std::vector<float> host(n_);
   scratch_.read(host.data(), n_ * sizeof(float));

@@ -2,6 +2,7 @@
 #pragma once
 #include "opencl/cl_handle.hpp"
 #include "opencl/device_buffer.hpp"
+#include "opencl/device_context.hpp"
 
 #include <string>
 
@@ -38,6 +39,15 @@ class KernelCall {
     cl_check(clEnqueueNDRangeKernel(queue, kernel_, 1, nullptr, &global, local ? &local : nullptr,
                                     0, nullptr, nullptr),
              "clEnqueueNDRangeKernel", name_);
+  }
+
+  // A lane kernel (PJ_W points per work-item, kernels/common.cl) over `rows` points. The
+  // work-group is small on a CPU: each work-item holds kilobytes of private arrays and
+  // PoCL keeps a whole group's on its worker's stack (its own choice, 1888 work-items,
+  // crashed the jets); a GPU wants full warps.
+  void enqueue_lanes(cl_command_queue queue, std::size_t rows, const DeviceInfo& device) {
+    const std::size_t lanes = std::size_t(jet_lanes(device));
+    enqueue(queue, (rows + lanes - 1) / lanes, (device.type & CL_DEVICE_TYPE_CPU) ? 16 : 64);
   }
 
  private:

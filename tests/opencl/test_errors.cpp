@@ -20,7 +20,8 @@ TEST(OpenCLErrors, FailedBuildShowsTheLog) {
   const std::string broken =
       "__kernel void pj_broken(__global float* x) { x[get_global_id(0)] = undeclared_name; }\n";
   try {
-    build_program(dev->context(), info.device, {embedded_source("common.cl"), broken}, "-DPJ_K=25");
+    build_program(dev->context(), info.device, {embedded_source("common.cl"), broken},
+                  kernel_options(25, jet_lanes(info)));
     FAIL() << "expected OpenCLError";
   } catch (const OpenCLError& e) {
     EXPECT_EQ(e.call, "clBuildProgram");
