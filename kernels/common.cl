@@ -156,25 +156,6 @@ inline v3 v3_from(float3 a) { return v3_splat(a.x, a.y, a.z); }
 
 
 // ---- symmetric 3x3 tensors as float8 ----
-inline float8 pj_gamma_zero(void) { return (float8)(0.0f); }
-
-inline float8 pj_outer_sym(float3 a, float s) {
-  return (float8)(s * a.x * a.x, s * a.x * a.y, s * a.x * a.z, s * a.y * a.y, s * a.y * a.z,
-                  s * a.z * a.z, 0.0f, 0.0f);
-}
-
-// Gamma = 1/2 k1 e_x e_x^T + 1/2 k2 e_y e_y^T (SPEC 2).
-inline float8 pj_gamma_from(float k1, float k2, float3 ex, float3 ey) {
-  return pj_outer_sym(ex, 0.5f * k1) + pj_outer_sym(ey, 0.5f * k2);
-}
-
-inline float3 pj_sym_mul(float8 g, float3 v) {
-  return (float3)(g.s0 * v.x + g.s1 * v.y + g.s2 * v.z, g.s1 * v.x + g.s3 * v.y + g.s4 * v.z,
-                  g.s2 * v.x + g.s4 * v.y + g.s5 * v.z);
-}
-
-inline float pj_sym_quad(float8 g, float3 v) { return dot(v, pj_sym_mul(g, v)); }
-
 // ||G||_F^2 with the off-diagonal entries counted twice.
 inline float pj_sym_norm2(float8 g) {
   return g.s0 * g.s0 + g.s3 * g.s3 + g.s5 * g.s5 +
@@ -182,62 +163,94 @@ inline float pj_sym_norm2(float8 g) {
 }
 
 // ---- frames ----
+inline vsym vsym_from(float8 g) {
+  vsym r;
+  r.xx = g.s0; r.xy = g.s1; r.xz = g.s2; r.yy = g.s3; r.yz = g.s4; r.zz = g.s5;
+  return r;
+}
+inline float8 vsym_lane0(vsym g) {
+  return (float8)(g.xx.s0, g.xy.s0, g.xz.s0, g.yy.s0, g.yz.s0, g.zz.s0, 0.0f, 0.0f);
+}
+inline float3 v3_lane0(v3 a) { return (float3)(a.x.s0, a.y.s0, a.z.s0); }
+inline vsym vsym_scale(vsym g, vf s) {
+  g.xx *= s; g.xy *= s; g.xz *= s; g.yy *= s; g.yz *= s; g.zz *= s;
+  return g;
+}
+
 // Any right-handed orthonormal (e_x, e_y) completing the unit normal n.
-inline void pj_complete_frame(float3 n, float3* ex, float3* ey) {
+inline void pj_complete_frame_v(v3 n, v3* ex, v3* ey) {
   // The axis least aligned with n gives a well-conditioned cross product.
-  float3 a = fabs(n.x) < 0.6f ? (float3)(1.0f, 0.0f, 0.0f)
-                              : (fabs(n.y) < 0.6f ? (float3)(0.0f, 1.0f, 0.0f)
-                                                  : (float3)(0.0f, 0.0f, 1.0f));
-  float3 x = normalize(a - n * dot(a, n));
+  const vi use_x = fabs(n.x) < 0.6f, use_y = ~use_x & (fabs(n.y) < 0.6f);
+  const vf ax = select((vf)(0.0f), (vf)(1.0f), use_x), ay = select((vf)(0.0f), (vf)(1.0f), use_y);
+  const v3 a = v3_make(ax, ay, 1.0f - ax - ay);
+  const v3 x = v3_normalize(v3_sub(a, v3_scale(n, v3_dot(a, n))));
   *ex = x;
-  *ey = cross(n, x);
+  *ey = v3_cross(n, x);
+}
+inline void pj_complete_frame(float3 n, float3* ex, float3* ey) {
+  v3 x, y;
+  pj_complete_frame_v(v3_from(n), &x, &y);
+  *ex = v3_lane0(x);
+  *ey = v3_lane0(y);
 }
 
 // SPEC 2 re-projection of symmetric G onto the plane orthogonal to unit n, in the basis
 // (bx, by) of that plane: the eigenvalues of the 2x2 T are 1/2 k1 >= 1/2 k2 and *ex is the
 // eigenvector of k1 (closed form; atan2 stays stable when the eigenvalues are close).
-inline void pj_principal(float8 g, float3 n, float3 bx, float3 by, float* k1, float* k2,
-                         float3* ex) {
-  float a = pj_sym_quad(g, bx);
-  float b = dot(bx, pj_sym_mul(g, by));
-  float c = pj_sym_quad(g, by);
-  float mean = 0.5f * (a + c);
-  float radius = hypot(0.5f * (a - c), b);
-  float phi = 0.5f * atan2(2.0f * b, a - c);
-  *ex = normalize(cos(phi) * bx + sin(phi) * by);
+inline void pj_principal_v(vsym g, v3 bx, v3 by, vf* k1, vf* k2, v3* ex) {
+  const vf a = v3_dot(bx, vsym_mul(g, bx));
+  const vf b = v3_dot(bx, vsym_mul(g, by));
+  const vf c = v3_dot(by, vsym_mul(g, by));
+  const vf mean = 0.5f * (a + c);
+  const vf radius = hypot(0.5f * (a - c), b);
+  const vf phi = 0.5f * atan2(2.0f * b, a - c);
+  *ex = v3_normalize(v3_add(v3_scale(bx, cos(phi)), v3_scale(by, sin(phi))));
   *k1 = 2.0f * (mean + radius);
   *k2 = 2.0f * (mean - radius);
 }
+inline void pj_principal(float8 g, float3 n, float3 bx, float3 by, float* k1, float* k2,
+                         float3* ex) {
+  vf a, b;
+  v3 e;
+  pj_principal_v(vsym_from(g), v3_from(bx), v3_from(by), &a, &b, &e);
+  *k1 = a.s0;
+  *k2 = b.s0;
+  *ex = v3_lane0(e);
+}
 
 // T = P G P with P = I - n n^T: the tensor re-projected onto n, kept as a tensor (its
-// eigen-decomposition in the plane rebuilds exactly this matrix).
+// eigen-decomposition in the plane rebuilds exactly this matrix):
+// Gamma = 1/2 k1 e_x e_x^T + 1/2 k2 e_y e_y^T (SPEC 2).
+inline vsym pj_reproject_v(vsym g, v3 n) {
+  v3 bx, by, e1;
+  pj_complete_frame_v(n, &bx, &by);
+  vf k1, k2;
+  pj_principal_v(g, bx, by, &k1, &k2, &e1);
+  return vsym_add_outer(vsym_add_outer(vsym_zero(), e1, 0.5f * k1), v3_cross(n, e1), 0.5f * k2);
+}
 inline float8 pj_reproject(float8 g, float3 n) {
-  float3 ex, ey;
-  pj_complete_frame(n, &ex, &ey);
-  float k1, k2;
-  float3 e1;
-  pj_principal(g, n, ex, ey, &k1, &k2, &e1);
-  return pj_gamma_from(k1, k2, e1, cross(n, e1));
+  return vsym_lane0(pj_reproject_v(vsym_from(g), v3_from(n)));
 }
 
 // ---- the stable quadratic (SPEC 4, non-drifting) ----
-// Smallest-|t| real root of A t^2 + B t + C = 0; 0 when there is none.
-inline int pj_smallest_root(float A, float B, float C, float* t) {
-  if (B != 0.0f && fabs(A * C) <= 1e-9f * B * B) {  // flat jet: the linear root is exact
-    *t = -C / B;
-    return 1;
-  }
-  if (A == 0.0f) {
-    if (C == 0.0f) { *t = 0.0f; return 1; }
-    return 0;
-  }
-  float disc = B * B - 4.0f * A * C;
-  if (!(disc >= 0.0f) || isinf(disc)) return 0;
-  float q = -0.5f * (B + copysign(sqrt(disc), B));
-  if (q == 0.0f) { *t = 0.0f; return 1; }
-  float r1 = q / A, r2 = C / q;
-  *t = fabs(r1) < fabs(r2) ? r1 : r2;
-  return isfinite(*t) ? 1 : 0;
+// Smallest-|t| real root of A t^2 + B t + C = 0 in *t, in the lanes of the returned mask
+// (the others have none).
+inline vi pj_smallest_root_v(vf A, vf B, vf C, vf* t) {
+  // A flat jet: the linear root is exact.
+  const vi flat = (B != 0.0f) & (fabs(A * C) <= 1e-9f * B * B);
+  const vf disc = B * B - 4.0f * A * C;
+  const vf q = -0.5f * (B + copysign(sqrt(disc), B));
+  const vf r1 = q / A, r2 = C / q;
+  const vf tq = select(r2, r1, fabs(r1) < fabs(r2));
+  const vi real = (disc >= 0.0f) & ~isinf(disc);
+  // Neither flat nor linear: the stable quadratic (q = 0: t = 0).
+  vf root = select(tq, (vf)(0.0f), q == 0.0f);
+  vi hit = real & ((q == 0.0f) | isfinite(tq));
+  // A = 0 and not flat: only C = 0 has a root, t = 0.
+  root = select(root, (vf)(0.0f), A == 0.0f);
+  hit = select(hit, C == 0.0f, A == 0.0f);
+  *t = select(root, -C / B, flat);
+  return flat | hit;
 }
 
 // ---- angles ----

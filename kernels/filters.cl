@@ -28,9 +28,6 @@ inline vi pj_normal_sum_underflows_v(vf emin, vf len) {
   return ~(emin <= PJ_DOUBLE_UNDERFLOW) | ~(len > 0.0f) |
          (emin - log(len) > PJ_DOUBLE_UNDERFLOW_SQUARED);
 }
-inline int pj_normal_sum_underflows(float emin, float len) {
-  return pj_normal_sum_underflows_v((vf)(emin), (vf)(len)).s0 != 0;
-}
 
 #define WEIGHT_ARGS float spatial_scale, int spatial_by_ri, float shock_scale, int use_quality
 
@@ -38,18 +35,11 @@ inline vf pj_spatial_v(vf d2, vf ri, float spatial_scale, int spatial_by_ri) {
   if (!spatial_by_ri) return d2 * spatial_scale;
   return select((vf)(0.0f), d2 * spatial_scale / (ri * ri), ri > 0.0f);
 }
-inline float pj_spatial(float d2, float ri, float spatial_scale, int spatial_by_ri) {
-  return pj_spatial_v((vf)(d2), (vf)(ri), spatial_scale, spatial_by_ri).s0;
-}
 
 // -ln q_j (+inf for q_j = 0: no say), plus the shock term of jet j (g2 = ||Gamma_j||^2).
 inline vf pj_jet_exponent_v(vf log_q, vf g2, float shock_scale, int use_quality) {
   const vf e = shock_scale > 0.0f ? shock_scale * g2 : (vf)(0.0f);
   return use_quality ? e - log_q : e;
-}
-inline float pj_jet_exponent(float log_q, float8 gj, float shock_scale, int use_quality) {
-  const float g2 = shock_scale > 0.0f ? pj_sym_norm2(gj) : 0.0f;
-  return pj_jet_exponent_v((vf)(log_q), (vf)(g2), shock_scale, use_quality).s0;
 }
 
 // The lanes' -ln q_j + shock terms of the jets at idx (Gamma read only when shock is on).
@@ -59,12 +49,33 @@ inline vf pj_jet_exponent_at(__global const float4* normal, __global const float
   return pj_jet_exponent_v(pj_gather_w(normal, idx), g2, shock_scale, use_quality);
 }
 
-inline float pj_min_exponent(const float* e) {
-  float m = INFINITY;
+// The smallest exponent of the neighbourhood, per lane.
+inline vf pj_min_exponent_v(const vf* e) {
+  vf m = INFINITY;
   for (int t = 0; t < PJ_K; ++t) m = fmin(m, e[t]);
   return m;
 }
 
+// The aligned jet's sign: -1 in the lanes where n_j points away from n_i.
+inline vf pj_align_sign_v(v3 nj, v3 ni) {
+  return select((vf)(1.0f), (vf)(-1.0f), v3_dot(nj, ni) < 0.0f);
+}
+
+// How many of the work-item's real lanes have m set.
+inline int pj_count_lanes(vi m, int lanes) {
+  int flags[PJ_W];
+  pj_vstore(m, 0, flags);
+  int n = 0;
+  for (int l = 0; l < lanes; ++l) n += flags[l] != 0;
+  return n;
+}
+
+// Stores the lanes' 3-vectors as (xyz, w[l]) at their points.
+inline void pj_store3(__global float4* out, const int* pts, int lanes, v3 v, const float* w) {
+  float x[PJ_W], y[PJ_W], z[PJ_W];
+  pj_vstore(v.x, 0, x); pj_vstore(v.y, 0, y); pj_vstore(v.z, 0, z);
+  for (int l = 0; l < lanes; ++l) out[pts[l]] = (float4)(x[l], y[l], z[l], w[l]);
+}
 
 // ---- SPEC 4, curvature filter (R5: robust range in the median ||dGamma||) ----
 // Every jet gets the weighted mean of its neighbours' aligned tensors, re-projected on
@@ -74,37 +85,45 @@ __kernel void pj_filter_curvature(__global const float4* pos, __global const int
                                   __global const float4* origin, __global const float4* normal,
                                   __global const float8* gamma, WEIGHT_ARGS, float range_coef,
                                   __global float8* gamma_out, __global int* counters) {
-  const int li = get_global_id(0);
-  if (li >= n_rows) return;
-  const int i = row0 + li;
-  __global const int* row = table + (size_t)(i - table_row0) * PJ_K;
-  const float4 p4 = pos[i];
-  const float3 pi = p4.xyz, ni = normal[i].xyz;
-  const float8 gi = gamma[i];
-  float e[PJ_K];
+  if ((int)get_global_id(0) * PJ_W >= n_rows) return;
+  int pts[PJ_W], idx[PJ_W];
+  __global const int* rows[PJ_W];
+  const int lanes = pj_lanes(table, row0, table_row0, n_rows, pts, rows);
+  const v3 pi = pj_gather3(pos, pts), ni = pj_gather3(normal, pts);
+  const vf ri = pj_gather_w(pos, pts);
+  const vsym gi = pj_gather_sym(gamma, pts);
+  vf e[PJ_K];
+  vsym g[PJ_K];
   for (int m = 0; m < PJ_K; ++m) {
-    const int j = row[m];
-    const float4 nj = normal[j];
-    const float8 gj = pj_align_sign(nj.xyz, ni) * gamma[j];
-    const float3 d = pi - origin[j].xyz;
-    e[m] = pj_spatial(dot(d, d), p4.w, spatial_scale, spatial_by_ri) +
-           range_coef * pj_sym_norm2(gj - gi) + pj_jet_exponent(nj.w, gj, shock_scale, use_quality);
+    pj_lane_column(rows, m, idx);
+    const vsym gj = vsym_scale(pj_gather_sym(gamma, idx), pj_align_sign_v(pj_gather3(normal, idx), ni));
+    g[m] = gj;
+    vsym dg = gj;
+    dg.xx -= gi.xx; dg.xy -= gi.xy; dg.xz -= gi.xz; dg.yy -= gi.yy; dg.yz -= gi.yz; dg.zz -= gi.zz;
+    const v3 d = v3_sub(pi, pj_gather3(origin, idx));
+    e[m] = pj_spatial_v(v3_dot(d, d), ri, spatial_scale, spatial_by_ri) +
+           range_coef * vsym_norm2(dg) +
+           pj_jet_exponent_v(pj_gather_w(normal, idx), vsym_norm2(gj), shock_scale, use_quality);
   }
-  const float emin = pj_min_exponent(e);
-  if (!(emin <= PJ_DOUBLE_UNDERFLOW)) {
-    gamma_out[i] = gi;
-    atomic_inc(&counters[1]);
-    return;
-  }
-  float8 sum = pj_gamma_zero();
-  float wsum = 0.0f;
+  const vf emin = pj_min_exponent_v(e);
+  const vi under = ~(emin <= PJ_DOUBLE_UNDERFLOW);
+  vsym sum = vsym_zero();
+  vf wsum = 0.0f;
   for (int m = 0; m < PJ_K; ++m) {
-    const int j = row[m];
-    const float w = exp(emin - e[m]);
-    sum += (w * pj_align_sign(normal[j].xyz, ni)) * gamma[j];
+    const vf w = select(exp(emin - e[m]), (vf)(1.0f), under);  // under: any finite mean
+    sum.xx += w * g[m].xx; sum.xy += w * g[m].xy; sum.xz += w * g[m].xz;
+    sum.yy += w * g[m].yy; sum.yz += w * g[m].yz; sum.zz += w * g[m].zz;
     wsum += w;
   }
-  gamma_out[i] = pj_reproject(sum / wsum, ni);
+  const vsym out = pj_reproject_v(vsym_scale(sum, 1.0f / wsum), ni);
+  float o[6][PJ_W], k[6][PJ_W];
+  pj_vstore(select(out.xx, gi.xx, under), 0, o[0]); pj_vstore(select(out.xy, gi.xy, under), 0, o[1]);
+  pj_vstore(select(out.xz, gi.xz, under), 0, o[2]); pj_vstore(select(out.yy, gi.yy, under), 0, o[3]);
+  pj_vstore(select(out.yz, gi.yz, under), 0, o[4]); pj_vstore(select(out.zz, gi.zz, under), 0, o[5]);
+  for (int l = 0; l < lanes; ++l)
+    gamma_out[pts[l]] = (float8)(o[0][l], o[1][l], o[2][l], o[3][l], o[4][l], o[5][l], 0.0f, 0.0f);
+  const int n_under = pj_count_lanes(under, lanes);
+  if (n_under) atomic_add(&counters[1], n_under);
 }
 
 // ---- SPEC 4, normal filter, first round: predictors from the neighbours' jets ----
@@ -171,43 +190,57 @@ __kernel void pj_normals_from_jets(__global const float4* pos, __global const in
                                    WEIGHT_ARGS, float angle_coef, int angle_paper,
                                    float position_coef, float anchor_coef,
                                    __global float4* normal_out, __global int* marks) {
-  const int li = get_global_id(0);
-  if (li >= n_rows) return;
-  const int i = row0 + li;
-  __global const int* row = table + (size_t)(i - table_row0) * PJ_K;
-  const float4 p4 = pos[i];
-  const float3 pi = p4.xyz;
+  if ((int)get_global_id(0) * PJ_W >= n_rows) return;
+  int pts[PJ_W], idx[PJ_W];
+  __global const int* rows[PJ_W];
+  const int lanes = pj_lanes(table, row0, table_row0, n_rows, pts, rows);
+  const v3 pi = pj_gather3(pos, pts);
+  const vf ri = pj_gather_w(pos, pts);
   // n_i of the range term: the robust anchor, or the point's own jet normal.
-  const float3 ni = pj_anchor_normal(pos, row, p4, normal, flags, normal[i].xyz, spatial_scale,
-                                     spatial_by_ri, anchor_coef);
-  float e[PJ_K];
-  float3 pred[PJ_K];
-  for (int m = 0; m < PJ_K; ++m) {
-    const int j = row[m];
-    const float4 nj4 = normal[j];
-    const float s = pj_align_sign(nj4.xyz, ni);
-    const float3 nj = s * nj4.xyz;
-    const float8 gj = s * gamma[j];
-    const float3 d = pi - origin[j].xyz;
-    const float3 t = d - dot(d, nj) * nj;
-    const float h = pj_sym_quad(gj, t);
-    // |p_i - pi_j(i)|: pi_j(i) = o_j + t + h n_j, so p_i - pi_j(i) = (d.n_j - h) n_j.
-    const float dist = fabs(dot(d, nj) - h);
-    float3 mj = normalize(nj - 2.0f * pj_sym_mul(gj, t));
-    if (dot(mj, ni) < 0.0f) mj = -mj;
-    pred[m] = mj;
-    const float raw = angle_paper ? 1.0f - fabs(dot(ni, mj)) : pj_angle(ni, mj);
-    e[m] = pj_spatial(dot(d, d), p4.w, spatial_scale, spatial_by_ri) + angle_coef * raw * raw +
-           position_coef * dist * dist + pj_jet_exponent(nj4.w, gj, shock_scale, use_quality);
+  v3 ni = pj_gather3(normal, pts);
+  if (anchor_coef > 0.0f) {
+    float ax[PJ_W], ay[PJ_W], az[PJ_W];
+    for (int l = 0; l < PJ_W; ++l) {
+      const float3 a = pj_anchor_normal(pos, rows[l], pos[pts[l]], normal, flags,
+                                        normal[pts[l]].xyz, spatial_scale, spatial_by_ri,
+                                        anchor_coef);
+      ax[l] = a.x; ay[l] = a.y; az[l] = a.z;
+    }
+    ni = v3_make(pj_vload(0, ax), pj_vload(0, ay), pj_vload(0, az));
   }
-  const float emin = pj_min_exponent(e);
-  float3 sum = (float3)(0.0f);
-  if (emin <= PJ_DOUBLE_UNDERFLOW)
-    for (int m = 0; m < PJ_K; ++m) sum += exp(emin - e[m]) * pred[m];
-  const float len = length(sum);
-  const int under = pj_normal_sum_underflows(emin, len);
-  normal_out[i] = (float4)(under ? ni : sum / len, 0.0f);
-  marks[i] = under;
+  vf e[PJ_K];
+  v3 pred[PJ_K];
+  for (int m = 0; m < PJ_K; ++m) {
+    pj_lane_column(rows, m, idx);
+    const vf s = pj_align_sign_v(pj_gather3(normal, idx), ni);
+    const v3 nj = v3_scale(pj_gather3(normal, idx), s);
+    const vsym gj = vsym_scale(pj_gather_sym(gamma, idx), s);
+    const v3 d = v3_sub(pi, pj_gather3(origin, idx));
+    const v3 t = v3_sub(d, v3_scale(nj, v3_dot(d, nj)));
+    const v3 gt = vsym_mul(gj, t);
+    const vf h = v3_dot(t, gt);
+    // |p_i - pi_j(i)|: pi_j(i) = o_j + t + h n_j, so p_i - pi_j(i) = (d.n_j - h) n_j.
+    const vf dist = fabs(v3_dot(d, nj) - h);
+    v3 mj = v3_normalize(v3_sub(nj, v3_scale(gt, (vf)(2.0f))));
+    mj = v3_scale(mj, pj_align_sign_v(mj, ni));
+    pred[m] = mj;
+    const vf raw = angle_paper ? 1.0f - fabs(v3_dot(ni, mj)) : pj_angle_v(ni, mj);
+    e[m] = pj_spatial_v(v3_dot(d, d), ri, spatial_scale, spatial_by_ri) + angle_coef * raw * raw +
+           position_coef * dist * dist +
+           pj_jet_exponent_v(pj_gather_w(normal, idx), vsym_norm2(gj), shock_scale, use_quality);
+  }
+  const vf emin = pj_min_exponent_v(e);
+  const vi summed = emin <= PJ_DOUBLE_UNDERFLOW;
+  v3 sum = v3_splat(0.0f, 0.0f, 0.0f);
+  for (int m = 0; m < PJ_K; ++m)
+    sum = v3_add(sum, v3_scale(pred[m], select((vf)(0.0f), exp(emin - e[m]), summed)));
+  const vf len = sqrt(v3_dot(sum, sum));
+  const vi under = pj_normal_sum_underflows_v(emin, len);
+  const float zero[PJ_W] = {0.0f};
+  pj_store3(normal_out, pts, lanes, v3_select(v3_scale(sum, 1.0f / len), ni, under), zero);
+  int u[PJ_W];
+  pj_vstore(under, 0, u);
+  for (int l = 0; l < lanes; ++l) marks[pts[l]] = u[l] != 0;
 }
 
 // R9 crease indicator: the spatially weighted RMS angle (unoriented) between the point's
@@ -368,9 +401,9 @@ __kernel void pj_update_jets(int n_points, __global float4* origin, __global flo
 
 // Robust point filters: the angle between n_i and jet j's normal (flipped towards n_i),
 // so that a jet of the other side of a crease does not pull the point. 0 = off.
-inline float pj_point_angle(float3 ni, float3 nj, float angle_coef) {
+inline vf pj_point_angle_v(v3 ni, v3 nj, float angle_coef) {
   if (!(angle_coef > 0.0f)) return 0.0f;
-  const float a = pj_angle(ni, pj_align_sign(nj, ni) * nj);
+  const vf a = pj_angle_v(ni, v3_scale(nj, pj_align_sign_v(nj, ni)));
   return angle_coef * a * a;
 }
 
@@ -382,43 +415,42 @@ __kernel void pj_points_drifting(__global const float4* pos, __global const int*
                                  __global const float8* gamma, WEIGHT_ARGS, float position_coef,
                                  float angle_coef, __global float4* pos_out,
                                  __global int* counters) {
-  const int li = get_global_id(0);
-  if (li >= n_rows) return;
-  const int i = row0 + li;
-  __global const int* row = table + (size_t)(i - table_row0) * PJ_K;
-  const float4 p4 = pos[i];
-  const float3 pi = p4.xyz, ni = normal[i].xyz;
-  float e[PJ_K];
-  float3 proj[PJ_K];
+  if ((int)get_global_id(0) * PJ_W >= n_rows) return;
+  int pts[PJ_W], idx[PJ_W];
+  __global const int* rows[PJ_W];
+  const int lanes = pj_lanes(table, row0, table_row0, n_rows, pts, rows);
+  const v3 pi = pj_gather3(pos, pts), ni = pj_gather3(normal, pts);
+  const vf ri = pj_gather_w(pos, pts);
+  vf e[PJ_K];
+  v3 off[PJ_K];
   for (int m = 0; m < PJ_K; ++m) {
-    const int j = row[m];
-    const float4 nj4 = normal[j];
-    const float3 nj = nj4.xyz;
-    const float8 gj = gamma[j];
-    const float3 oj = origin[j].xyz;
-    const float3 d = pi - oj;
-    const float3 t = d - dot(d, nj) * nj;
+    pj_lane_column(rows, m, idx);
+    const v3 nj = pj_gather3(normal, idx);
+    const vsym gj = pj_gather_sym(gamma, idx);
+    const v3 d = v3_sub(pi, pj_gather3(origin, idx));
+    const v3 t = v3_sub(d, v3_scale(nj, v3_dot(d, nj)));
     // pi_j(i) = o_j + t + h n_j: the sign of n_j cancels (an aligned jet negates h too).
-    proj[m] = oj + t + pj_sym_quad(gj, t) * nj;
-    const float3 r = pi - proj[m];
-    e[m] = pj_spatial(dot(d, d), p4.w, spatial_scale, spatial_by_ri) + position_coef * dot(r, r) +
-           pj_point_angle(ni, nj, angle_coef) + pj_jet_exponent(nj4.w, gj, shock_scale, use_quality);
+    // Kept as the offset pi_j(i) - p_i = t + h n_j - d: nearby points keep their digits.
+    off[m] = v3_sub(v3_add(t, v3_scale(nj, v3_dot(t, vsym_mul(gj, t)))), d);
+    e[m] = pj_spatial_v(v3_dot(d, d), ri, spatial_scale, spatial_by_ri) +
+           position_coef * v3_dot(off[m], off[m]) + pj_point_angle_v(ni, nj, angle_coef) +
+           pj_jet_exponent_v(pj_gather_w(normal, idx), vsym_norm2(gj), shock_scale, use_quality);
   }
-  const float emin = pj_min_exponent(e);
-  if (!(emin <= PJ_DOUBLE_UNDERFLOW)) {
-    pos_out[i] = p4;
-    atomic_inc(&counters[1]);
-    return;
-  }
-  // The mean of the offsets from p_i: nearby points keep their digits.
-  float3 sum = (float3)(0.0f);
-  float wsum = 0.0f;
+  const vf emin = pj_min_exponent_v(e);
+  const vi under = ~(emin <= PJ_DOUBLE_UNDERFLOW);
+  v3 sum = v3_splat(0.0f, 0.0f, 0.0f);
+  vf wsum = 0.0f;
   for (int m = 0; m < PJ_K; ++m) {
-    const float w = exp(emin - e[m]);
-    sum += w * (proj[m] - pi);
+    const vf w = select(exp(emin - e[m]), (vf)(1.0f), under);
+    sum = v3_add(sum, v3_scale(off[m], w));
     wsum += w;
   }
-  pos_out[i] = (float4)(pi + sum / wsum, p4.w);
+  const v3 moved = v3_add(pi, v3_scale(sum, select(1.0f / wsum, (vf)(0.0f), under)));
+  float w[PJ_W];
+  pj_vstore(ri, 0, w);
+  pj_store3(pos_out, pts, lanes, moved, w);
+  const int n_under = pj_count_lanes(under, lanes);
+  if (n_under) atomic_add(&counters[1], n_under);
 }
 
 // ---- SPEC 4, non-drifting point filter: along n_i only ----
@@ -432,47 +464,49 @@ __kernel void pj_points_non_drifting(__global const float4* pos, __global const 
                                      __global const float8* gamma, WEIGHT_ARGS,
                                      float position_coef, float angle_coef,
                                      __global float4* pos_out, __global int* counters) {
-  const int li = get_global_id(0);
-  if (li >= n_rows) return;
-  const int i = row0 + li;
-  __global const int* row = table + (size_t)(i - table_row0) * PJ_K;
-  const float4 p4 = pos[i];
-  const float3 pi = p4.xyz, ni = normal[i].xyz;
-  float e[PJ_K], tj[PJ_K];
+  if ((int)get_global_id(0) * PJ_W >= n_rows) return;
+  int pts[PJ_W], idx[PJ_W];
+  __global const int* rows[PJ_W];
+  const int lanes = pj_lanes(table, row0, table_row0, n_rows, pts, rows);
+  const v3 pi = pj_gather3(pos, pts), ni = pj_gather3(normal, pts);
+  const vf ri = pj_gather_w(pos, pts);
+  vf e[PJ_K], tj[PJ_K];
   int missed = 0;
   for (int m = 0; m < PJ_K; ++m) {
-    const int j = row[m];
-    const float4 nj4 = normal[j];
-    const float3 nj = nj4.xyz;
-    const float8 gj = gamma[j];
-    const float3 d = pi - origin[j].xyz;
-    const float3 gn = pj_sym_mul(gj, ni);
-    const float A = dot(ni, gn);
-    const float B = 2.0f * dot(d, gn) - dot(nj, ni);
-    const float C = pj_sym_quad(gj, d) - dot(nj, d);
-    float t = 0.0f;
-    const int hit = pj_smallest_root(A, B, C, &t);
-    missed += !hit;
-    tj[m] = hit ? t : 0.0f;
-    e[m] = hit ? pj_spatial(dot(d, d), p4.w, spatial_scale, spatial_by_ri) +
-                     position_coef * t * t + pj_point_angle(ni, nj, angle_coef) +
-                     pj_jet_exponent(nj4.w, gj, shock_scale, use_quality)
-               : INFINITY;
+    pj_lane_column(rows, m, idx);
+    const v3 nj = pj_gather3(normal, idx);
+    const vsym gj = pj_gather_sym(gamma, idx);
+    const v3 d = v3_sub(pi, pj_gather3(origin, idx));
+    const v3 gn = vsym_mul(gj, ni);
+    const vf A = v3_dot(ni, gn);
+    const vf B = 2.0f * v3_dot(d, gn) - v3_dot(nj, ni);
+    const vf C = v3_dot(d, vsym_mul(gj, d)) - v3_dot(nj, d);
+    vf t;
+    const vi hit = pj_smallest_root_v(A, B, C, &t);
+    missed += lanes - pj_count_lanes(hit, lanes);
+    tj[m] = select((vf)(0.0f), t, hit);
+    e[m] = select((vf)(INFINITY),
+                  pj_spatial_v(v3_dot(d, d), ri, spatial_scale, spatial_by_ri) +
+                      position_coef * t * t + pj_point_angle_v(ni, nj, angle_coef) +
+                      pj_jet_exponent_v(pj_gather_w(normal, idx), vsym_norm2(gj), shock_scale,
+                                        use_quality),
+                  hit);
   }
   if (missed) atomic_add(&counters[2], missed);
-  const float emin = pj_min_exponent(e);
-  if (!(emin <= PJ_DOUBLE_UNDERFLOW)) {
-    pos_out[i] = p4;
-    atomic_inc(&counters[1]);
-    return;
-  }
-  float sum = 0.0f, wsum = 0.0f;
+  const vf emin = pj_min_exponent_v(e);
+  const vi under = ~(emin <= PJ_DOUBLE_UNDERFLOW);
+  vf sum = 0.0f, wsum = 0.0f;
   for (int m = 0; m < PJ_K; ++m) {
-    const float w = exp(emin - e[m]);
+    const vf w = select(exp(emin - e[m]), (vf)(1.0f), under);
     sum += w * tj[m];
     wsum += w;
   }
-  pos_out[i] = (float4)(pi + (sum / wsum) * ni, p4.w);
+  const vf step = select(sum / wsum, (vf)(0.0f), under);
+  float w[PJ_W];
+  pj_vstore(ri, 0, w);
+  pj_store3(pos_out, pts, lanes, v3_add(pi, v3_scale(ni, step)), w);
+  const int n_under = pj_count_lanes(under, lanes);
+  if (n_under) atomic_add(&counters[1], n_under);
 }
 
 // R5: the ||Gamma_j' - Gamma_i||_F of the sampled rows (every stride-th row, all m >= 1),

@@ -118,7 +118,7 @@ StageReport OpenCLBackend::filter_curvature(const FilterParams& params, const Pa
     call.arg(pos_[pos_cur_]).arg(table_).arg(row0).arg(table_row0).arg(rows)
         .arg(origin_[jet_cur_]).arg(normal_[jet_cur_]).arg(gamma_[src]);
     add_weights(call, w).arg(coef).arg(gamma_[dst]).arg(counters_)
-        .enqueue(device_->queue(), std::size_t(rows));
+        .enqueue_lanes(device_->queue(), std::size_t(rows), device_->info());
   });
   gamma_cur_ = dst;  // origin and normal are unchanged
   gamma_[src].release();  // stale until read_jets or the next curvature filter needs it
@@ -168,7 +168,7 @@ StageReport OpenCLBackend::filter_normals(const FilterParams& params, const Pass
         .arg(origin_[jet_cur_]).arg(normal_[jet_cur_]).arg(gamma_[gamma_cur_]).arg(flags_);
     add_weights(call, w).arg(angle).arg(angle_paper).arg(position).arg(anchor)
         .arg(filtered_[0]).arg(marks_)
-        .enqueue(device_->queue(), std::size_t(rows));
+        .enqueue_lanes(device_->queue(), std::size_t(rows), device_->info());
   }, 0.0, share);
 
   // R9: every point runs base_rounds rounds; the further ones only the points that each
@@ -307,7 +307,7 @@ StageReport OpenCLBackend::filter_points(const FilterParams& params, const PassS
     call.arg(pos_[src]).arg(table_).arg(row0).arg(table_row0).arg(rows)
         .arg(origin_[jet_cur_]).arg(normal_[jet_cur_]).arg(gamma_[gamma_cur_]);
     add_weights(call, w).arg(position).arg(angle).arg(pos_[dst]).arg(counters_)
-        .enqueue(device_->queue(), std::size_t(rows));
+        .enqueue_lanes(device_->queue(), std::size_t(rows), device_->info());
   });
   pos_cur_ = dst;
   pos_[src].release();  // the input points: stale now (for_rows drained the queue)
