@@ -25,7 +25,9 @@ struct LocalPca {
 // Weighted covariance about the weighted centroid of u[0..k) and its eigenvectors.
 // Callers pass coordinates relative to the query point and divided by r, so that every
 // threshold on the eigenvalues is scale-free.
-inline LocalPca weighted_pca(const Vec3* u, const double* w, int k) {
+// precise = false takes Eigen's closed form (about 3x faster): for callers that only
+// need the plane to within a small angle, such as the tangent-plane spacing.
+inline LocalPca weighted_pca(const Vec3* u, const double* w, int k, bool precise = true) {
   LocalPca out;
   double wsum = 0;
   for (int m = 0; m < k; ++m) {
@@ -42,7 +44,9 @@ inline LocalPca weighted_pca(const Vec3* u, const double* w, int k) {
   cov /= wsum;
   // The iterative solver, not computeDirect: the closed form loses digits on the flat
   // neighbourhoods that matter most (plane test: normal error < 1e-6 degrees).
-  Eigen::SelfAdjointEigenSolver<Mat3> eig(cov);
+  Eigen::SelfAdjointEigenSolver<Mat3> eig;
+  if (precise) eig.compute(cov);
+  else eig.computeDirect(cov);
   out.eigenvalues = eig.eigenvalues();
   const Mat3 v = eig.eigenvectors();  // columns by ascending eigenvalue
   out.frame.col(0) = v.col(2);

@@ -36,7 +36,8 @@ double tangent_sampling_distance(const Points& points, const NeighborTable& tabl
       // noise into the planar distances. Noise 1.0 s_d on a sphere (k = 25, 4 seeds):
       // +4.1..5.1% with SPEC 1.1's Gaussian weights, +3.1..4.0% without (+1.0% with the
       // exact normals: the rest is neighbours the 3D k-NN leaves out).
-      const Vec3 n = detail::weighted_pca(u.data(), w.data(), k).frame.col(2);
+      // The closed-form eigen-solver: a plane off by 1e-6 degrees changes no planar distance.
+      const Vec3 n = detail::weighted_pca(u.data(), w.data(), k, false).frame.col(2);
       for (int m = 1; m < k; ++m) planar[m - 1] = (u[m] - u[m].dot(n) * n).norm() * r;
       // The 6 nearest others *in the plane*: noise reorders 3D distances.
       std::partial_sort(planar.begin(), planar.begin() + others, planar.end());

@@ -28,23 +28,23 @@ class KernelCall {
   KernelCall& arg(int v) { return set(sizeof(v), &v); }
   KernelCall& arg(float v) { return set(sizeof(v), &v); }
 
-  // Global size padded to a multiple of 64 (kernels guard with `if (i >= n) return;`).
-  // local = 0: the runtime picks the local size (on PoCL, measured 0 / 8 / 64 make no
-  // difference for the gather kernels). Kernels with large private state pass a small
-  // one: PoCL may keep every work-item's private arrays of a group on its stack at once.
-  void enqueue(cl_command_queue queue, std::size_t n, std::size_t local = 0) {
+  // Global size padded to a multiple of the work-group size (kernels guard with
+  // `if (i >= n) return;`), 64 unless given. Always an explicit one: PoCL compiles a
+  // kernel for each work-group size on first use, and left to choose it picks one per
+  // global size, so every new cloud size cost a compile (0.1-0.2 s per kernel).
+  // Kernels with large private state pass a small size: PoCL may keep every work-item's
+  // private arrays of a group on its stack at once.
+  void enqueue(cl_command_queue queue, std::size_t n, std::size_t local = 64) {
     if (n == 0) return;
-    const std::size_t step = local > 64 ? local : 64;
-    const std::size_t global = (n + step - 1) / step * step;
-    cl_check(clEnqueueNDRangeKernel(queue, kernel_, 1, nullptr, &global, local ? &local : nullptr,
-                                    0, nullptr, nullptr),
+    const std::size_t global = (n + local - 1) / local * local;
+    cl_check(clEnqueueNDRangeKernel(queue, kernel_, 1, nullptr, &global, &local, 0, nullptr,
+                                    nullptr),
              "clEnqueueNDRangeKernel", name_);
   }
 
   // A lane kernel (PJ_W points per work-item, kernels/common.cl) over `rows` points. The
-  // work-group is small on a CPU: each work-item holds kilobytes of private arrays and
-  // PoCL keeps a whole group's on its worker's stack (its own choice, 1888 work-items,
-  // crashed the jets); a GPU wants full warps.
+  // work-group is small on a CPU: each work-item holds kilobytes of private arrays (1888
+  // work-items, PoCL's own choice, overflowed its worker's stack); a GPU wants full warps.
   void enqueue_lanes(cl_command_queue queue, std::size_t rows, const DeviceInfo& device) {
     const std::size_t lanes = std::size_t(jet_lanes(device));
     enqueue(queue, (rows + lanes - 1) / lanes, (device.type & CL_DEVICE_TYPE_CPU) ? 16 : 64);
