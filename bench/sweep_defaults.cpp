@@ -9,12 +9,16 @@
 //       R9: the position range width against the noise level (fixed widths, no rule).
 //   sweep_defaults heldout [n=40000]
 //       the held-back cases with the chosen defaults (never used for choosing).
+//   sweep_defaults noise shape=sphere n=100000 noise=0.5 [key=value ...]
+//       R2: sigma_n on the scan and after the drifting pass against the true residual,
+//       and the quality that denoise writes (fandisk: crease / face means).
 //
 // Parameter keys: profile k sigma_f theta pos curv rounds crease quality curvfilter adaptive
 // frame robust_c passes. Cases: analytic shapes of shapes.hpp with exact distances; noise is
 // Gaussian of sigma = noise x s_d, s_d by SPEC 0 on the clean samples.
 #include <pointjet/eval.hpp>
 #include <pointjet/io.hpp>
+#include <pointjet/jets.hpp>
 #include <pointjet/neighbors.hpp>
 #include <pointjet/pipeline.hpp>
 #include <pointjet/shapes.hpp>
@@ -305,11 +309,105 @@ std::vector<std::pair<std::string, std::string>> pick(
   return out;
 }
 
+// ---- R2 after a filtering pass (docs/sweep.md, "R2 after a filtering pass") ----------
+
+// The mesh edges whose two faces meet at more than 30 degrees (as
+// tests/reference/test_jets_fandisk.cpp).
+std::vector<std::pair<Vec3, Vec3>> crease_segments(const Mesh& mesh) {
+  std::map<std::pair<Index, Index>, std::vector<Vec3>> edge_normals;
+  for (const auto& f : mesh.faces) {
+    const Vec3 nf = (mesh.vertices[f[1]] - mesh.vertices[f[0]]).cross(mesh.vertices[f[2]] - mesh.vertices[f[0]]);
+    if (nf.norm() == 0) continue;
+    for (int e = 0; e < 3; ++e) {
+      Index a = f[e], b = f[(e + 1) % 3];
+      if (a > b) std::swap(a, b);
+      edge_normals[{a, b}].push_back(nf.normalized());
+    }
+  }
+  const double cos_max = std::cos(30 * kPi / 180);
+  std::vector<std::pair<Vec3, Vec3>> out;
+  for (const auto& [edge, normals] : edge_normals)
+    if (normals.size() == 2 && normals[0].dot(normals[1]) < cos_max)
+      out.push_back({mesh.vertices[edge.first], mesh.vertices[edge.second]});
+  return out;
+}
+
+// sigma_n on the scan and after the drifting pass (what the second pass measures, with
+// the pass's k) against the true noise / residual, and the quality that denoise writes:
+// median, and for fandisk the mean within 1 s_d of a crease over the mean on faces
+// (>= 3 s_d). Distances in s_d of the clean samples.
+int noise_report(const Args& a, std::size_t n, std::uint64_t seed) {
+  const std::string shape_name = str(a, "shape", "sphere");
+  const double alpha = num(a, "noise", 0.5);
+  const Shape& shape = shape_by_name(shape_name);
+  const NoisyCase input = make_sampled_case(shape, n, alpha, seed);
+  const PresetParams params = params_from(a);
+  const double sd = input.sd;
+  EvaluateOptions eo;
+  eo.sd = sd;
+  auto sigma_of = [&](const Points& pts, int k) {
+    const NeighborTable t = build_neighbors(pts, k);
+    return noise_level(jet_noise_samples(pts, t, params.jets));
+  };
+  const int k0 = params.neighbors.k;
+  const NeighborTable t0 = build_neighbors(input.noisy, k0);
+  const double ratio0 = noise_level(jet_noise_samples(input.noisy, t0, params.jets)) /
+                        tangent_sampling_distance(input.noisy, t0);
+  const int k = detail::adapt_neighbors_to_noise(params, ratio0, n);
+  std::printf("%s %.1f s_d, %zu points, seed %llu, k %d (pass k %d)\n", shape_name.c_str(), alpha, n,
+              (unsigned long long)seed, k0, k);
+  std::printf("  scan:       sigma_n %.4f s_d, true noise %.4f s_d (x%.3f)\n", sigma_of(input.noisy, k) / sd,
+              input.sigma / sd, sigma_of(input.noisy, k) / input.sigma);
+  auto backend = make_reference_backend({});
+  Cloud first;
+  first.positions = input.noisy;
+  {
+    detail::validate_preset(first, params);
+    detail::PassRunner runner(first, params, *backend, {});
+    detail::PassPlan plan;
+    plan.normals = NormalFilter::Noisy;
+    plan.points = PointFilter::Drifting;
+    runner.run(plan);
+    runner.finish(first);
+  }
+  const double resid = evaluate(first.positions, {}, shape, eo).rms_sd;
+  const double s1 = sigma_of(first.positions, k) / sd;
+  std::printf("  pass 2 in:  sigma_n %.4f s_d, true residual (RMS) %.4f s_d (x%.3f)\n", s1, resid, s1 / resid);
+  Cloud cloud;
+  cloud.positions = input.noisy;
+  denoise(cloud, params, *backend);
+  const Metrics out = evaluate(cloud.positions, cloud.normals, shape, eo);
+  std::vector<double> q = cloud.quality;
+  double qmean = 0;
+  for (double v : q) qmean += v / double(q.size());
+  std::printf("  denoise:    rms_out %.4f s_d, quality median %.3f mean %.3f\n", out.rms_sd, quantile(q, 0.5), qmean);
+  if (shape_name == "fandisk") {
+    const auto creases = crease_segments(read_mesh(std::string(PJ_SHARED_DATA_DIR) + "/meshes/fandisk.off"));
+    double near = 0, face = 0;
+    std::size_t nn = 0, nf = 0;
+    for (std::size_t i = 0; i < input.clean.size(); ++i) {
+      double d = 1e300;
+      for (const auto& [s, e] : creases) {
+        const Vec3 se = e - s;
+        const double t = std::clamp((input.clean[i] - s).dot(se) / se.squaredNorm(), 0.0, 1.0);
+        d = std::min(d, (input.clean[i] - (s + t * se)).norm());
+      }
+      if (d <= sd) { near += cloud.quality[i]; ++nn; }
+      if (d >= 3 * sd) { face += cloud.quality[i]; ++nf; }
+    }
+    near /= double(nn);
+    face /= double(nf);
+    std::printf("  fandisk:    quality within 1 s_d of a crease %.3f, on faces %.3f, ratio %.3f\n", near, face,
+                near / face);
+  }
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   if (argc < 2) {
-    std::fprintf(stderr, "usage: sweep_defaults run|sweep|rule|heldout [key=value ...]\n");
+    std::fprintf(stderr, "usage: sweep_defaults run|sweep|rule|heldout|noise [key=value ...]\n");
     return 2;
   }
   const std::string mode = argv[1];
@@ -324,6 +422,7 @@ int main(int argc, char** argv) {
     print_measure(label.c_str(), m);
     return 0;
   }
+  if (mode == "noise") return noise_report(a, n, seed);
   const Args base;  // sweep rows start from the library defaults
   std::printf("%zu points per case, denoise preset, reference backend\n\n", n);
   if (mode == "sweep") {
