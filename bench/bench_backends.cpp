@@ -130,7 +130,7 @@ void BM_Jets(benchmark::State& s, Path p) {
 }
 void BM_NoiseSamples(benchmark::State& s, Path p) {
   run_stage(s, p, Load::Points, [](Backend& b, const Input&) {
-    benchmark::DoNotOptimize(b.jet_noise_samples({}));
+    benchmark::DoNotOptimize(b.jet_noise_samples({}).residual.data());
   });
 }
 void BM_Curvature(benchmark::State& s, Path p) {

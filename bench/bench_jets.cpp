@@ -63,7 +63,7 @@ void BM_NoiseSamples(benchmark::State& state) {
   const Input& in = input(std::size_t(state.range(0)));
   RunOptions run;
   run.threads = kThreads;
-  for (auto _ : state) benchmark::DoNotOptimize(jet_noise_samples(in.points, in.table, JetParams{}, run).data());
+  for (auto _ : state) benchmark::DoNotOptimize(jet_noise_samples(in.points, in.table, JetParams{}, run).residual.data());
   state.SetItemsProcessed(state.iterations() * state.range(0));
 }
 

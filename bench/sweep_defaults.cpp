@@ -371,8 +371,37 @@ int noise_report(const Args& a, std::size_t n, std::uint64_t seed) {
     runner.finish(first);
   }
   const double resid = evaluate(first.positions, {}, shape, eo).rms_sd;
-  const double s1 = sigma_of(first.positions, k) / sd;
-  std::printf("  pass 2 in:  sigma_n %.4f s_d, true residual (RMS) %.4f s_d (x%.3f)\n", s1, resid, s1 / resid);
+  const NoiseSamples second = jet_noise_samples(first.positions, build_neighbors(first.positions, k), params.jets);
+  const double s1 = noise_level(second.residual) / sd, c1 = offset_level(second.offset) / sd;
+  std::printf("  pass 2 in:  sigma_n %.4f s_d, offset level (range widths) %.4f s_d, true residual (RMS) %.4f s_d (sigma_n x%.3f)\n",
+              s1, c1, resid, s1 / resid);
+  if (shape_name == "sphere") {
+    // How much of that residual is scatter about the neighbourhood (what a jet cannot
+    // follow): the signed radial error minus its Gaussian-weighted mean over the pass's
+    // k neighbours (the weights of SPEC 1.1), against the smooth part (that mean).
+    const NeighborTable t = build_neighbors(first.positions, k);
+    std::vector<double> d(first.positions.size());
+    for (std::size_t i = 0; i < d.size(); ++i) d[i] = first.positions[i].norm() - 0.5;
+    double smooth2 = 0, local2 = 0;
+    for (std::size_t i = 0; i < d.size(); ++i) {
+      const Index* row = t.row(i);
+      double r2 = 0;
+      for (int m = 0; m < k; ++m)
+        r2 = std::max(r2, (first.positions[std::size_t(row[m])] - first.positions[i]).squaredNorm());
+      double sw = 0, sd_w = 0;
+      for (int m = 0; m < k; ++m) {
+        const double w = r2 > 0 ? std::exp(-(first.positions[std::size_t(row[m])] - first.positions[i]).squaredNorm() / r2) : 1.0;
+        sw += w;
+        sd_w += w * d[std::size_t(row[m])];
+      }
+      const double mean = sd_w / sw;
+      smooth2 += mean * mean;
+      local2 += (d[i] - mean) * (d[i] - mean);
+    }
+    const double nn = double(d.size());
+    std::printf("  sphere:     radial error, neighbourhood mean (smooth part) RMS %.4f s_d, scatter about it RMS %.4f s_d\n",
+                std::sqrt(smooth2 / nn) / sd, std::sqrt(local2 / nn) / sd);
+  }
   Cloud cloud;
   cloud.positions = input.noisy;
   denoise(cloud, params, *backend);

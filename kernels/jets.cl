@@ -414,9 +414,67 @@ __kernel void pj_estimate_jets(__global const float4* pos, __global const float4
   gamma_out[i] = gamma;
 }
 
-// R2: per point |c| of the plain jet over the standard deviation factor of its own
-// residual (leverage): Var(r_0) = sigma^2 (1 - 2 [A^-1]_00 + e_0^T A^-1 B A^-1 e_0),
-// A = X^T W X, B = X^T W^2 X of the quadric design in the final frame. -1: no sample.
+// R2 and R4 (the reference's residual_energy): the Gaussian-weighted residual energy
+// sum w n^2 of the final fit (world units) and its degrees of freedom
+// dof = sum w - tr(A^-1 B), A = X^T W X, B = X^T W^2 X of the plain quadric in the final
+// frame (pj_effective_parameters); energy / dof is unbiased for sigma^2 on a quadric: the
+// numbers of pj_log_quality's normaliser. Returns dof (< 0: none).
+inline float pj_residual_energy(const float3* u, const float* w, const PjFit* f, float* energy) {
+  float e = 0.0f, total = 0.0f;
+  for (int m = 0; m < PJ_K; ++m) {
+    const float n = pj_world_residual(u, m, f);
+    e += w[m] * n * n;
+    total += w[m];
+  }
+  *energy = e;
+  const float tr = pj_effective_parameters(u, w, f);
+  return tr >= 0.0f ? total - tr : -1.0f;
+}
+
+// R2: the noise sample's calibration (the reference's noise_sample): s^2 = energy / dof
+// is close to sigma^2 chi2_nu / nu, nu = dof^2 / tr(M^2) (Satterthwaite), tr(M^2) =
+// sum w^2 - 2 tr(A^-1 C) + tr((A^-1 B)^2), C = X^T W^3 X; with y_m = R^-T phi_m:
+// tr(A^-1 C) = sum w^3 |y|^2 and A^-1 B ~ S = sum w^2 y y^T (R^-T B R^-1), tr(S^2) = |S|_F^2.
+// Returns s / sqrt(h^3 seen): h^3 the Wilson-Hilferty median (1 - 2 / (9 nu))^3, seen the
+// k-NN selection's 1 - 2.9 (s / r_i)^2 (at least 0.5); r in world units. -1: none.
+#define PJ_NOISE_SELECTION 2.9f
+#define PJ_NOISE_MAX_UNSEEN 0.5f
+inline float pj_noise_calibrated(const float3* u, const float* w, const PjFit* f, const float* R,
+                                 float energy, float dof) {
+  float S[21];
+  for (int a = 0; a < 21; ++a) S[a] = 0.0f;
+  float w2 = 0.0f, trc = 0.0f;
+  for (int m = 0; m < PJ_K; ++m) {
+    float phi[6], y[6];
+    pj_quadric_row(u[m], f, phi);
+    pj_solve_rt(R, phi, y);
+    const float ww = w[m] * w[m];
+    float yy = 0.0f;
+    for (int a = 0; a < 6; ++a) yy += y[a] * y[a];
+    w2 += ww;
+    trc += ww * w[m] * yy;
+    int idx = 0;
+    for (int a = 0; a < 6; ++a)
+      for (int b = a; b < 6; ++b) S[idx++] += ww * y[a] * y[b];
+  }
+  float trs2 = 0.0f;
+  int idx = 0;
+  for (int a = 0; a < 6; ++a)
+    for (int b = a; b < 6; ++b, ++idx) trs2 += (a == b ? 1.0f : 2.0f) * S[idx] * S[idx];
+  const float trm2 = w2 - 2.0f * trc + trs2;
+  const float nu = trm2 > 0.0f ? dof * dof / trm2 : dof;
+  const float h = 1.0f - 2.0f / (9.0f * nu);
+  const float s2 = energy / dof;
+  const float seen = fmax(1.0f - PJ_NOISE_MAX_UNSEEN, 1.0f - PJ_NOISE_SELECTION * s2 / (f->r * f->r));
+  return h > 0.0f ? sqrt(s2 / (h * h * h * seen)) : -1.0f;
+}
+
+// R2, per point of the plain jet, out[2i] and out[2i + 1] (-1: no sample; both together):
+//  - residual: sqrt(energy / dof) (pj_residual_energy), calibrated (pj_noise_calibrated)
+//    so that its median over points is sigma_n, for R3 and R4;
+//  - offset: |c| over the standard deviation factor of its own residual (leverage):
+//    Var(r_0) = sigma^2 (1 - 2 [A^-1]_00 + e_0^T A^-1 B A^-1 e_0), the unit of the
+//    filters' range widths.
 __kernel void pj_noise_samples(__global const float4* pos, __global const float4* pos_lo,
                                __global const int* table, int row0,
                                int table_row0, int n_rows, int frame_iterations,
@@ -428,7 +486,7 @@ __kernel void pj_noise_samples(__global const float4* pos, __global const float4
   float3 u[PJ_K];
   float w[PJ_K];
   PjFit f = pj_fit_jet(pos, pos_lo, row, i, frame_iterations, 0.0f, u, w);
-  float sample = -1.0f;
+  float offset = -1.0f, residual = -1.0f;
   float R[36];
   if (f.status == 0 && pj_plain_r(u, w, &f, R)) {
     // z = A^-1 e_0 = R^-1 R^-T e_0; [A^-1]_00 = z_0, e_0^T A^-1 B A^-1 e_0 = sum w^2 (phi.z)^2.
@@ -448,9 +506,15 @@ __kernel void pj_noise_samples(__global const float4* pos, __global const float4
       zbz += w[m] * w[m] * pz * pz;
     }
     const float factor = 1.0f - 2.0f * z[0] + zbz;
-    if (factor > 0.0f) sample = fabs(f.coef[0] * f.r) / sqrt(factor);
+    if (factor > 0.0f) {
+      offset = fabs(f.coef[0] * f.r) / sqrt(factor);
+      float energy;
+      const float dof = pj_residual_energy(u, w, &f, &energy);
+      if (dof > 0.0f && isfinite(energy)) residual = pj_noise_calibrated(u, w, &f, R, energy, dof);
+    }
   }
-  out[i] = sample;
+  out[2 * i] = offset >= 0.0f ? residual : -1.0f;
+  out[2 * i + 1] = residual >= 0.0f ? offset : -1.0f;
 }
 
 // Principal curvatures and direction of every jet, for reading results back (SPEC 7).

@@ -29,8 +29,8 @@ class Backend {
 
   // Stage 0: the current points and their neighbour table (rebuilt every pass).
   virtual void set_points(const Points& points, const NeighborTable& table) = 0;
-  // R2: per-point noise samples (see jet_noise_samples in jets.hpp).
-  virtual std::vector<double> jet_noise_samples(const JetParams& params) = 0;
+  // R2: per-point noise samples, residual and offset (see jet_noise_samples in jets.hpp).
+  virtual NoiseSamples jet_noise_samples(const JetParams& params) = 0;
   // SPEC 1: jets and quality of every point.
   virtual StageReport estimate_jets(const JetParams& params, double sd, double sigma_n) = 0;
   // SPEC 4, curvature: every jet gets its filtered Gamma (re-projected on its normal).

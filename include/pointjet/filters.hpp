@@ -79,7 +79,9 @@ struct FilterParams {
 struct PassScales {
   int k = 25;
   double sd = 0;        // sampling distance
-  double sigma_n = 0;   // noise level (robust)
+  double sigma_n = 0;   // robust: the unit of the range widths (position, anchor): R2's
+                        // offset level (offset_level in jets.hpp; the pipeline floors it
+                        // at 1e-2 sd), the noise on a raw scan
   double s0 = 0;        // shock formation control (SPEC 6), 0 = off
 };
 

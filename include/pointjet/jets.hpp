@@ -37,16 +37,38 @@ struct JetSet {
                                // floor of 1e-3 sd (see estimate_jets)
 };
 
-// R2 noise sample: per point, |c_i| of a non-robust jet (Gaussian weights, the same
-// frame_iterations), divided by the standard deviation factor of its own residual
-// (leverage correction, exact for the weighted quadric fit). A negative entry (-1) marks
-// a degenerate neighbourhood that has no sample. params.profile is not used.
-std::vector<double> jet_noise_samples(const Points& points, const NeighborTable& table,
-                                      const JetParams& params, const RunOptions& run = {});
-// sigma_n = 1.4826 x the median of the non-negative samples (0 when there are none).
-// Measured on a sphere with known noise (k = 25): +0.4% / -1.0% / -13% at 0.2 / 0.5 /
-// 1.0 s_d: at high noise the k-NN prefers neighbours whose noise resembles the point's.
-double noise_level(std::vector<double> samples);
+// R2, per point, from one non-robust jet (Gaussian weights, the same frame_iterations)
+// and A = X^T W X, B = X^T W^2 X of its weighted quadric in the final frame:
+//  - residual: from s_i^2 = sum w n^2 / (sum w - tr(A^-1 B)), the residual energy of the
+//    final fit over its degrees of freedom (the R4 quality uses the same two numbers;
+//    unbiased for the noise variance), calibrated so that its median over points is the
+//    noise: divided by the chi-square median (1 - 2 / (9 nu))^3 (Wilson-Hilferty, nu the
+//    fit's Satterthwaite degrees of freedom) and by the share 1 - 2.9 (s_i / r_i)^2 of
+//    the variance that the k-NN's selection leaves in a neighbourhood (measured;
+//    src/reference/jets.cpp). It reads the scatter of the neighbourhood about the jet,
+//    which a filtering pass does not hide: sigma_n (noise_level), the unit of the R3
+//    weights and the R4 quality.
+//  - offset: |c_i| divided by the standard deviation factor of the point's own residual
+//    (leverage correction, exact for the weighted quadric fit). After a filtering pass the
+//    point lies near its own jet and this reads low (0.7-0.8 x the residual level on a
+//    denoised sphere, fandisk or armadillo): offset_level, the unit of the filters' range
+//    widths (PassScales::sigma_n), where the sweep tuned them (docs/sweep.md).
+// On a raw scan both read the noise. A negative entry (-1) marks a degenerate
+// neighbourhood that has no sample (both are -1 together). params.profile is not used.
+struct NoiseSamples {
+  std::vector<double> residual;
+  std::vector<double> offset;
+};
+NoiseSamples jet_noise_samples(const Points& points, const NeighborTable& table,
+                               const JetParams& params, const RunOptions& run = {});
+// sigma_n = the median of the non-negative residual samples (0 when there are none).
+// Measured on a sphere with known noise (k = 25): +0.1% / -0.3% / -7% at 0.2 / 0.5 / 1.0
+// s_d (tests/reference/test_jets_robust.cpp), +0.1% at 0.5 s_d with k = 40 and 60.
+double noise_level(std::vector<double> residual_samples);
+double noise_level(const NoiseSamples& samples);  // of samples.residual
+// 1.4826 x the median of the non-negative offset samples (0 when there are none): on a
+// raw sphere +0.4% / -1.0% / -13% of the noise at 0.2 / 0.5 / 1.0 s_d.
+double offset_level(std::vector<double> offset_samples);
 
 // SPEC 1 for every point. `sd` is the sampling distance (paper quality; robust: the floor
 // below); `sigma_n` the noise level for the robust weights and quality.

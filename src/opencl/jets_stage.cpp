@@ -59,9 +59,10 @@ StageReport OpenCLBackend::estimate_jets(const JetParams& params, double sd, dou
   return report;
 }
 
-std::vector<double> OpenCLBackend::jet_noise_samples(const JetParams& params) {
+NoiseSamples OpenCLBackend::jet_noise_samples(const JetParams& params) {
   require_points("jet_noise_samples");
   check_jet_params(params, 0.0, 0.0);
+  scratch_.reserve(2 * n_ * sizeof(cl_float));  // (residual, offset) per point
   KernelHandle k = kernel("jets.cl", "pj_noise_samples");
   for_rows("noise", [&](int row0, int rows, int table_row0) {
     KernelCall(k, "pj_noise_samples")
@@ -69,9 +70,16 @@ std::vector<double> OpenCLBackend::jet_noise_samples(const JetParams& params) {
         .arg(params.frame_iterations).arg(scratch_)
         .enqueue(device_->queue(), std::size_t(rows));
   });
-  std::vector<float> host(n_);
-  scratch_.read(host.data(), n_ * sizeof(float));
-  return std::vector<double>(host.begin(), host.end());
+  std::vector<float> host(2 * n_);
+  scratch_.read(host.data(), 2 * n_ * sizeof(float));
+  NoiseSamples out;
+  out.residual.resize(n_);
+  out.offset.resize(n_);
+  for (std::size_t i = 0; i < n_; ++i) {
+    out.residual[i] = host[2 * i];
+    out.offset[i] = host[2 * i + 1];
+  }
+  return out;
 }
 
 }  // namespace pointjet::detail

@@ -20,7 +20,7 @@ class OpenCLBackend final : public Backend {
 
   std::string name() const override;
   void set_points(const Points& points, const NeighborTable& table) override;
-  std::vector<double> jet_noise_samples(const JetParams& params) override;
+  NoiseSamples jet_noise_samples(const JetParams& params) override;
   StageReport estimate_jets(const JetParams& params, double sd, double sigma_n) override;
   StageReport filter_curvature(const FilterParams& params, const PassScales& scales) override;
   StageReport filter_normals(const FilterParams& params, const PassScales& scales,

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 namespace pointjet::detail {
 namespace {
@@ -71,7 +72,11 @@ void PassRunner::run(const PassPlan& plan) {
   NeighborTable table = build_neighbors(work_, k_, run_.threads, run_.progress);
   add_time("knn", t);
 
-  double sd = 0, sigma_n = 0;
+  // R2 (jets.hpp): sigma_n from the plain jets' residual energy, the unit of R3 and R4;
+  // sigma_c from the points' offsets to their jets, the unit of the filters' range widths.
+  // Both read the noise of a raw scan; after a filtering pass the points lie near their
+  // jets and sigma_c reads 0.7-0.8 sigma_n (docs/sweep.md, "R2 after a filtering pass").
+  double sd = 0, sigma_n = 0, sigma_c = 0;
   auto measure = [&] {
     t = clock::now();
     sd = params_.filters.profile == Profile::Robust ? tangent_sampling_distance(work_, table, run_.threads)
@@ -79,9 +84,14 @@ void PassRunner::run(const PassPlan& plan) {
     if (!(sd > 0) || !std::isfinite(sd))
       throw InputError("the points have no spacing (all neighbourhoods coincide): cannot filter");
     backend_.set_points(work_, table);
-    sigma_n = 0;
-    if (robust_scales()) sigma_n = noise_level(backend_.jet_noise_samples(params_.jets));
+    sigma_n = sigma_c = 0;
+    if (robust_scales()) {
+      NoiseSamples samples = backend_.jet_noise_samples(params_.jets);
+      sigma_n = noise_level(std::move(samples.residual));
+      sigma_c = offset_level(std::move(samples.offset));
+    }
     if (!std::isfinite(sigma_n)) sigma_n = 0;
+    if (!std::isfinite(sigma_c)) sigma_c = 0;
     add_time("scales", t);
   };
   measure();
@@ -106,12 +116,13 @@ void PassRunner::run(const PassPlan& plan) {
   PassScales scales;
   scales.k = k_;
   scales.sd = sd;
-  scales.sigma_n = robust_scales() ? std::max(sigma_n, kMinNoiseRatio * sd) : 0.0;
+  scales.sigma_n = robust_scales() ? std::max(sigma_c, kMinNoiseRatio * sd) : 0.0;
   scales.s0 = plan.s0;
 
-  // Step 2: jets.
+  // Step 2: jets (R3, R4 in units of sigma_n).
   t = clock::now();
-  StageReport r = backend_.estimate_jets(params_.jets, sd, scales.sigma_n);
+  StageReport r = backend_.estimate_jets(params_.jets, sd,
+                                         robust_scales() ? std::max(sigma_n, kMinNoiseRatio * sd) : 0.0);
   report_.degenerate += r.degenerate;
   add_time("jets", t);
 

@@ -14,6 +14,7 @@
 #include <algorithm>
 #include <cmath>
 #include <string>
+#include <utility>
 
 namespace pointjet {
 
@@ -47,6 +48,14 @@ constexpr double kMinPlaneSupport = 0.5;
 // A threshold above 1 (E - 1.5) keeps smooth noisy faces at 1 but lets the 0.5 s_d crease
 // ratio rise to 0.65 (cube and fandisk): the energies of the two overlap at that noise.
 constexpr double kQualityTau = 0.25;
+// R2, the noise sample's k-NN selection term (noise_sample()): the energy sees
+// 1 - kSelection (s / r_i)^2 of the noise variance. Measured on a sphere (20k points,
+// k = 25): the median of the chi-square-corrected samples read 0.959 / 1.002 of the noise
+// at 0.5 / 0.1 s_d, and 1 / (1 - kSelection (s / r_i)^2) with 2.9 gives 1.000 / 1.003; it
+// then reads 1.001 at 0.5 s_d with k = 40 and 60, 0.961 at 1.0 s_d (k = 25). At most half
+// the variance is taken as unseen (the samples stay monotonic in s).
+constexpr double kSelection = 2.9;
+constexpr double kMaxUnseen = 0.5;
 
 const double kPi = std::acos(-1.0);
 
@@ -82,6 +91,7 @@ struct FitSettings {
 struct PointFit {
   Jet jet;
   double noise_sample = -1;  // < 0: none (degenerate neighbourhood)
+  double offset_sample = -1;  // R2, the filters' range widths: |c| over its leverage
 };
 
 // Fits one neighbourhood. Holds per-thread scratch space so that the loop allocates once
@@ -150,8 +160,14 @@ class NeighborhoodFitter {
 
     // Step 7 (before step 6 moves the origin): quality from the final fit's residuals.
     if (s.quality) jet.quality = quality(g, s);
-    // R2: the point's noise sample, in the final frame.
-    if (s.noise_sample) out.noise_sample = noise_sample(c);
+    // R2: the point's noise samples, in the final frame.
+    if (s.noise_sample) {
+      Mat6 A, B;
+      plain_moments(A, B);
+      out.offset_sample = offset_sample(c, A, B);  // -1 also when A is ill-conditioned
+      out.noise_sample = out.offset_sample >= 0 ? noise_sample(g, A, B) : -1;
+      if (out.noise_sample < 0) out.offset_sample = -1;
+    }
 
     // Step 6: Monge form. H = [[2d, e], [e, 2f]]: k1 >= k2 and the angle of k1's direction.
     const double mean = d + f, radius = std::hypot(d - f, e);
@@ -297,23 +313,37 @@ class NeighborhoodFitter {
       return std::exp(-cost);
     }
     // R4: the residual energy of the (robust) fit in units of what noise sigma_n alone
-    // would leave, E = sum w n^2 / (sigma_n^2 (sum w - tr(A^-1 B))): the trace is the
-    // fit's effective number of parameters (A = X^T W X, B = X^T W^2 X), so E = 1 on
-    // average on a smooth noisy surface, for any k (it is a weighted mean). Gaussian
-    // weights: the neighbours the robust fit rejects (the far side of a crease, outliers)
-    // count against the quality. q = exp(-max(0, E - 1) / tau).
-    double energy = 0, total = 0;
-    for (int m = 0; m < k_; ++m) {
-      const double n = residual(g, m);
-      energy += w_[m] * n * n;
-      total += w_[m];
-    }
+    // would leave, E = sum w n^2 / (sigma_n^2 (sum w - tr(A^-1 B))) (residual_energy()), so
+    // E = 1 on average on a smooth noisy surface, for any k (it is a weighted mean).
+    // Gaussian weights: the neighbours the robust fit rejects (the far side of a crease,
+    // outliers) count against the quality. q = exp(-max(0, E - 1) / tau).
     Mat6 A, B;
     plain_moments(A, B);
-    const double dof = total - Eigen::LDLT<Mat6>(A).solve(B).trace();
-    if (!(dof > 0) || !(s.noise_sigma > 0)) return energy == 0 ? 1.0 : 0.0;
-    const double e = energy / (s.noise_sigma * s.noise_sigma * dof);
+    const ResidualEnergy re = residual_energy(g, A, B);
+    if (!(re.dof > 0) || !(s.noise_sigma > 0)) return re.energy == 0 ? 1.0 : 0.0;
+    const double e = re.energy / (s.noise_sigma * s.noise_sigma * re.dof);
     return std::exp(-std::max(0.0, e - 1.0) / kQualityTau);
+  }
+
+  // R2 and R4: the Gaussian-weighted residual energy of the final fit g, sum w n^2, and
+  // its degrees of freedom, dof = sum w - tr(A^-1 B), A = X^T W X and B = X^T W^2 X of the
+  // plain quadric in the final frame (tr(A^-1 B) is the fit's effective number of
+  // parameters). For a linear smoother with residuals r = (I - H) y, H = X A^-1 X^T W, and
+  // noise of variance sigma^2: E[sum w r^2] = sigma^2 (tr W - 2 tr(W H) + tr(H^T W H)) =
+  // sigma^2 (sum w - tr(A^-1 B)), so energy / dof is unbiased for sigma^2 on a quadric.
+  struct ResidualEnergy {
+    double energy = 0, dof = 0;
+  };
+  ResidualEnergy residual_energy(const Vec4& g, const Mat6& A, const Mat6& B) const {
+    ResidualEnergy out;
+    double total = 0;
+    for (int m = 0; m < k_; ++m) {
+      const double n = residual(g, m);
+      out.energy += w_[m] * n * n;
+      total += w_[m];
+    }
+    out.dof = total - Eigen::LDLT<Mat6>(A).solve(B).trace();
+    return out;
   }
 
   // A = X^T W X and B = X^T W^2 X of the plain (Gaussian-weighted) quadric in the current
@@ -328,12 +358,47 @@ class NeighborhoodFitter {
     }
   }
 
-  // R2: |c| / sd(r_0 / sigma) with A, B of the plain quadric fit in the final frame. The
-  // point sits at (0, 0) (design row e_0, weight 1) and its residual is -c, so
-  // Var(r_0) = sigma^2 (1 - 2 [A^-1]_00 + e_0^T A^-1 B A^-1 e_0) (its own leverage).
-  double noise_sample(double c) const {
-    Mat6 A, B;
-    plain_moments(A, B);
+  // R2: the point's noise sample from its plain jet's final fit: s^2 = energy / dof (see
+  // residual_energy(); unbiased for sigma^2), calibrated so that its median over points
+  // is sigma (noise_level() takes the plain median):
+  //  - s^2 is a quadratic form of the noise, sigma^2 e^T M e / dof, M = W - W X A^-1 X^T W;
+  //    it is close to sigma^2 chi2_nu / nu with nu = tr(M)^2 / tr(M^2) (Satterthwaite),
+  //    tr(M) = dof, tr(M^2) = sum w^2 - 2 tr(A^-1 C) + tr((A^-1 B)^2), C = X^T W^3 X.
+  //    Its median is (1 - 2 / (9 nu))^3 (Wilson-Hilferty): nu ~ 16 at k = 25 (median
+  //    0.958 sigma^2), more for larger k;
+  //  - the k-NN picks, at the rim of the neighbourhood, the neighbours nearer the point's
+  //    own height: the energy sees (1 - kSelection (s / r_i)^2) of the noise variance.
+  // It reads the scatter of the whole neighbourhood about the jet, so it still sees the
+  // noise left after a filtering pass, when the point itself lies on its jet (its offset
+  // c ~ 0). -1: no sample (no degrees of freedom left).
+  double noise_sample(const Vec4& g, const Mat6& A, const Mat6& B) const {
+    const ResidualEnergy re = residual_energy(g, A, B);
+    if (!(re.dof > 0) || !std::isfinite(re.energy)) return -1;
+    Mat6 C = Mat6::Zero();
+    double w2 = 0;
+    for (int m = 0; m < k_; ++m) {
+      const Vec6 phi = quadric_row(loc_[m].x(), loc_[m].y());
+      C.noalias() += (w_[m] * w_[m] * w_[m]) * phi * phi.transpose();
+      w2 += w_[m] * w_[m];
+    }
+    const Eigen::LDLT<Mat6> ldlt(A);
+    const Mat6 AB = ldlt.solve(B);
+    const double trm2 = w2 - 2 * ldlt.solve(C).trace() + (AB * AB).trace();
+    const double nu = trm2 > 0 ? re.dof * re.dof / trm2 : re.dof;
+    const double h = 1 - 2 / (9 * nu);
+    const double s2 = re.energy / re.dof;
+    const double seen = std::max(1 - kMaxUnseen, 1 - kSelection * s2 / (r_ * r_));
+    if (!(h > 0)) return -1;
+    return std::sqrt(s2 / (h * h * h * seen));
+  }
+
+  // R2, the unit of the filters' range widths: |c| / sd(r_0 / sigma) with A, B of the
+  // plain quadric fit in the final frame. The point sits at (0, 0) (design row e_0, weight
+  // 1) and its residual is -c, so Var(r_0) = sigma^2 (1 - 2 [A^-1]_00 + e_0^T A^-1 B A^-1
+  // e_0) (its own leverage). On a raw scan it reads the noise as noise_sample does; after
+  // a filtering pass, which moves each point towards its predictors, it reads the
+  // distance left between points and their jets (0.7-0.8 x noise_sample's level).
+  double offset_sample(double c, const Mat6& A, const Mat6& B) const {
     Vec6 z;
     if (!detail::solve_normal_equations<6>(A, Vec6::Unit(0), z)) return -1;
     const double factor = 1.0 - 2.0 * z[0] + z.dot(B * z);
@@ -347,7 +412,7 @@ class NeighborhoodFitter {
     out.jet.quality = 0;
     out.jet.offset = 0;
     out.jet.degenerate = true;
-    out.noise_sample = -1;
+    out.noise_sample = out.offset_sample = -1;
     return out;
   }
   // SPEC 1, degenerate, when a plane is defined: p_i moved onto its PCA plane.
@@ -407,28 +472,43 @@ JetSet estimate_jets(const Points& points, const NeighborTable& table, const Jet
   return out;
 }
 
-std::vector<double> jet_noise_samples(const Points& points, const NeighborTable& table,
-                                      const JetParams& params, const RunOptions& run) {
+NoiseSamples jet_noise_samples(const Points& points, const NeighborTable& table,
+                               const JetParams& params, const RunOptions& run) {
   check_table(points, table);
   FitSettings s = settings_for(params, 0.0, 0.0);
   s.robust_scale = 0;  // R2 reads the plain (non-robust) jets
   s.quality = false;
   s.noise_sample = true;
-  std::vector<double> samples(points.size(), -1.0);
+  NoiseSamples out;
+  out.residual.assign(points.size(), -1.0);
+  out.offset.assign(points.size(), -1.0);
   detail::parallel_for(points.size(), run.threads, [&](std::size_t begin, std::size_t end) {
     NeighborhoodFitter fitter(table.k);
-    for (std::size_t i = begin; i < end; ++i) samples[i] = fitter.fit(points, table.row(i), s).noise_sample;
+    for (std::size_t i = begin; i < end; ++i) {
+      const PointFit f = fitter.fit(points, table.row(i), s);
+      out.residual[i] = f.noise_sample;
+      out.offset[i] = f.offset_sample;
+    }
   }, run.progress, "noise");
-  return samples;
+  return out;
 }
 
-double noise_level(std::vector<double> samples) {
+namespace {
+double scaled_median(std::vector<double> samples, double factor) {
   samples.erase(std::remove_if(samples.begin(), samples.end(), [](double v) { return !(v >= 0); }),
                 samples.end());
   if (samples.empty()) return 0;
   const auto mid = samples.begin() + std::ptrdiff_t(samples.size() / 2);
   std::nth_element(samples.begin(), mid, samples.end());
-  return 1.4826 * *mid;
+  return factor * *mid;
 }
+}  // namespace
+
+double noise_level(std::vector<double> samples) { return scaled_median(std::move(samples), 1.0); }
+
+double noise_level(const NoiseSamples& samples) { return noise_level(samples.residual); }
+
+// 1.4826: the median of |Gaussian| is 0.6745 sigma.
+double offset_level(std::vector<double> samples) { return scaled_median(std::move(samples), 1.4826); }
 
 }  // namespace pointjet

@@ -31,7 +31,7 @@ class ReferenceBackend final : public Backend {
     normals_.clear();
   }
 
-  std::vector<double> jet_noise_samples(const JetParams& params) override {
+  NoiseSamples jet_noise_samples(const JetParams& params) override {
     return pointjet::jet_noise_samples(points_, table_, params, run_);
   }
 

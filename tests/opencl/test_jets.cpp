@@ -55,20 +55,31 @@ TEST(OpenCLJets, NoisyTorusMatchesReference) {
 
 TEST(OpenCLJets, NoiseSamplesMatchReference) {
   const Case c = noisy_shape("sphere noise 0.5 sd", *make_sphere(1.0), 20000, 0.5);
-  const std::vector<double> ref = jet_noise_samples(c.points, c.table, {});
+  const NoiseSamples ref = jet_noise_samples(c.points, c.table, {});
   auto& b = ocl();
   b.set_points(c.points, c.table);
-  const std::vector<double> got = b.jet_noise_samples({});
-  ASSERT_EQ(got.size(), ref.size());
-  const double sref = noise_level(ref), sgot = noise_level(got);
+  const NoiseSamples got = b.jet_noise_samples({});
+  ASSERT_EQ(got.residual.size(), ref.residual.size());
+  ASSERT_EQ(got.offset.size(), ref.offset.size());
+  const double sref = noise_level(ref.residual), sgot = noise_level(got.residual);
+  const double cref = offset_level(ref.offset), cgot = offset_level(got.offset);
   report("sigma_n reference / s_d", sref / c.sd);
   report("sigma_n opencl / s_d", sgot / c.sd);
+  report("offset level reference / s_d", cref / c.sd);
+  report("offset level opencl / s_d", cgot / c.sd);
   EXPECT_NEAR(sgot / sref, 1.0, 1e-3);
-  std::size_t close = 0;
-  for (std::size_t i = 0; i < ref.size(); ++i)
-    close += std::abs(got[i] - ref[i]) <= 1e-3 * std::max(std::abs(ref[i]), 1e-3 * c.sd);
-  report("noise samples within 1e-3 relative (fraction)", double(close) / ref.size());
-  EXPECT_GE(double(close) / ref.size(), 0.999);
+  EXPECT_NEAR(cgot / cref, 1.0, 1e-3);
+  for (auto kind : {&NoiseSamples::residual, &NoiseSamples::offset}) {
+    const std::vector<double>& r = ref.*kind;
+    const std::vector<double>& g = got.*kind;
+    std::size_t close = 0;
+    for (std::size_t i = 0; i < r.size(); ++i)
+      close += std::abs(g[i] - r[i]) <= 1e-3 * std::max(std::abs(r[i]), 1e-3 * c.sd);
+    const bool residual = kind == &NoiseSamples::residual;
+    report(std::string(residual ? "residual" : "offset") + " samples within 1e-3 relative (fraction)",
+           double(close) / r.size());
+    EXPECT_GE(double(close) / r.size(), 0.999) << (residual ? "residual" : "offset");
+  }
 }
 
 TEST(OpenCLJets, StreamedTableGivesTheSameJets) {

@@ -104,9 +104,11 @@ TEST(EstimateJets, ProgressCancellationAndErrors) {
 }
 
 TEST(NoiseLevel, IgnoresMissingSamples) {
-  EXPECT_EQ(noise_level({}), 0.0);
+  EXPECT_EQ(noise_level(std::vector<double>{}), 0.0);
   EXPECT_EQ(noise_level({-1, -1}), 0.0);
-  EXPECT_DOUBLE_EQ(noise_level({-1, 1, 2, 3, -1}), 1.4826 * 2);
+  EXPECT_DOUBLE_EQ(noise_level({-1, 1, 2, 3, -1}), 2.0);
+  EXPECT_EQ(offset_level({}), 0.0);
+  EXPECT_DOUBLE_EQ(offset_level({-1, 1, 2, 3, -1}), 1.4826 * 2);
 }
 
 }  // namespace
