@@ -53,7 +53,7 @@ struct FilterParams {
   bool filter_curvature = true;      // stage 3 on/off
   // R9: let the pipeline derive the widths that depend on the noise from the measured
   // sigma_n / s_d (docs/sweep.md gives the rule): the position range, the normal rounds (none
-  // beyond the first at or below 0.3 s_d) and, in the presets, k (grown above 0.6 s_d).
+  // beyond the first at or below 0.3 s_d) and, in the presets, k (grown above 0.65 s_d).
   // false: use the numbers above (and PresetParams::neighbors.k) as they are.
   bool adaptive = true;
   // R9, feature-aware rounds: after the first normal round, a point whose neighbours'

@@ -50,7 +50,7 @@ struct JetSet {
 //    weights and the R4 quality.
 //  - offset: |c_i| divided by the standard deviation factor of the point's own residual
 //    (leverage correction, exact for the weighted quadric fit). After a filtering pass the
-//    point lies near its own jet and this reads low (0.7-0.8 x the residual level on a
+//    point lies near its own jet and this reads low (0.55-0.85 x the residual level on a
 //    denoised sphere, fandisk or armadillo): offset_level, the unit of the filters' range
 //    widths (PassScales::sigma_n), where the sweep tuned them (docs/sweep.md).
 // On a raw scan both read the noise. A negative entry (-1) marks a degenerate

@@ -46,7 +46,7 @@ class PassRunner {
 void validate_preset(const Cloud& cloud, const PresetParams& params);
 
 // R9: the neighbourhood size for a scan whose first pass measured scan_noise_ratio =
-// sigma_n / s_d with params.neighbors.k: k x max(1, ratio / 0.6), at most n - 1 points
+// sigma_n / s_d with params.neighbors.k: k x max(1, ratio / 0.65), at most n - 1 points
 // (robust profile with params.filters.adaptive; else params.neighbors.k). docs/sweep.md.
 int adapt_neighbors_to_noise(const PresetParams& params, double scan_noise_ratio, std::size_t n);
 

@@ -16,8 +16,11 @@ namespace {
 // are round-off, and position widths of "4 sigma_n" would then reject every predictor.
 constexpr double kMinNoiseRatio = 0.01;
 
-// R9: above this sigma_n / s_d of scan noise the neighbourhoods grow with it.
-constexpr double kNeighborGrowthRatio = 0.6;
+// R9: above this sigma_n / s_d of scan noise the neighbourhoods grow with it. Set at 0.6
+// with the |c_i| estimate of R2, which read 7-9% low near 1.0 s_d; the residual estimate
+// reads within 4% there, and 0.65 gives the same k for the same scan (fandisk 1.0: 35 ->
+// 36; docs/sweep.md, "R2 after a filtering pass").
+constexpr double kNeighborGrowthRatio = 0.65;
 
 }  // namespace
 
@@ -75,7 +78,7 @@ void PassRunner::run(const PassPlan& plan) {
   // R2 (jets.hpp): sigma_n from the plain jets' residual energy, the unit of R3 and R4;
   // sigma_c from the points' offsets to their jets, the unit of the filters' range widths.
   // Both read the noise of a raw scan; after a filtering pass the points lie near their
-  // jets and sigma_c reads 0.7-0.8 sigma_n (docs/sweep.md, "R2 after a filtering pass").
+  // jets and sigma_c reads 0.55-0.85 sigma_n (docs/sweep.md, "R2 after a filtering pass").
   double sd = 0, sigma_n = 0, sigma_c = 0;
   auto measure = [&] {
     t = clock::now();

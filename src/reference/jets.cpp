@@ -397,7 +397,7 @@ class NeighborhoodFitter {
   // 1) and its residual is -c, so Var(r_0) = sigma^2 (1 - 2 [A^-1]_00 + e_0^T A^-1 B A^-1
   // e_0) (its own leverage). On a raw scan it reads the noise as noise_sample does; after
   // a filtering pass, which moves each point towards its predictors, it reads the
-  // distance left between points and their jets (0.7-0.8 x noise_sample's level).
+  // distance left between points and their jets (0.55-0.85 x noise_sample's level).
   double offset_sample(double c, const Mat6& A, const Mat6& B) const {
     Vec6 z;
     if (!detail::solve_normal_equations<6>(A, Vec6::Unit(0), z)) return -1;
