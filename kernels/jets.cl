@@ -414,37 +414,26 @@ __kernel void pj_estimate_jets(__global const float4* pos, __global const float4
   gamma_out[i] = gamma;
 }
 
-// R2 and R4 (the reference's residual_energy): the Gaussian-weighted residual energy
-// sum w n^2 of the final fit (world units) and its degrees of freedom
-// dof = sum w - tr(A^-1 B), A = X^T W X, B = X^T W^2 X of the plain quadric in the final
-// frame (pj_effective_parameters); energy / dof is unbiased for sigma^2 on a quadric: the
-// numbers of pj_log_quality's normaliser. Returns dof (< 0: none).
-inline float pj_residual_energy(const float3* u, const float* w, const PjFit* f, float* energy) {
-  float e = 0.0f, total = 0.0f;
-  for (int m = 0; m < PJ_K; ++m) {
-    const float n = pj_world_residual(u, m, f);
-    e += w[m] * n * n;
-    total += w[m];
-  }
-  *energy = e;
-  const float tr = pj_effective_parameters(u, w, f);
-  return tr >= 0.0f ? total - tr : -1.0f;
-}
-
-// R2: the noise sample's calibration (the reference's noise_sample): s^2 = energy / dof
-// is close to sigma^2 chi2_nu / nu, nu = dof^2 / tr(M^2) (Satterthwaite), tr(M^2) =
-// sum w^2 - 2 tr(A^-1 C) + tr((A^-1 B)^2), C = X^T W^3 X; with y_m = R^-T phi_m:
-// tr(A^-1 C) = sum w^3 |y|^2 and A^-1 B ~ S = sum w^2 y y^T (R^-T B R^-1), tr(S^2) = |S|_F^2.
+// R2 (the reference's noise_sample), from R of the plain quadric in the final frame
+// (pj_plain_r): s^2 = energy / dof, the Gaussian-weighted residual energy sum w n^2 of
+// the final fit (world units) over dof = sum w - tr(A^-1 B), A = X^T W X, B = X^T W^2 X
+// (the numbers of pj_log_quality's R4 normaliser; tr as pj_effective_parameters sums it,
+// from the R at hand), unbiased for sigma^2. s^2 is close to sigma^2 chi2_nu / nu,
+// nu = dof^2 / tr(M^2) (Satterthwaite), tr(M^2) = sum w^2 - 2 tr(A^-1 C) + tr((A^-1 B)^2),
+// C = X^T W^3 X; with y_m = R^-T phi_m: tr(A^-1 B) = sum w^2 |y|^2, tr(A^-1 C) =
+// sum w^3 |y|^2, and A^-1 B ~ S = sum w^2 y y^T (R^-T B R^-1), tr(S^2) = |S|_F^2.
 // Returns s / sqrt(h^3 seen): h^3 the Wilson-Hilferty median (1 - 2 / (9 nu))^3, seen the
 // k-NN selection's 1 - 2.9 (s / r_i)^2 (at least 0.5); r in world units. -1: none.
 #define PJ_NOISE_SELECTION 2.9f
 #define PJ_NOISE_MAX_UNSEEN 0.5f
-inline float pj_noise_calibrated(const float3* u, const float* w, const PjFit* f, const float* R,
-                                 float energy, float dof) {
+inline float pj_noise_sample(const float3* u, const float* w, const PjFit* f, const float* R) {
   float S[21];
   for (int a = 0; a < 21; ++a) S[a] = 0.0f;
-  float w2 = 0.0f, trc = 0.0f;
+  float energy = 0.0f, total = 0.0f, w2 = 0.0f, tr = 0.0f, trc = 0.0f;
   for (int m = 0; m < PJ_K; ++m) {
+    const float n = pj_world_residual(u, m, f);
+    energy += w[m] * n * n;
+    total += w[m];
     float phi[6], y[6];
     pj_quadric_row(u[m], f, phi);
     pj_solve_rt(R, phi, y);
@@ -452,11 +441,14 @@ inline float pj_noise_calibrated(const float3* u, const float* w, const PjFit* f
     float yy = 0.0f;
     for (int a = 0; a < 6; ++a) yy += y[a] * y[a];
     w2 += ww;
+    tr += ww * yy;
     trc += ww * w[m] * yy;
     int idx = 0;
     for (int a = 0; a < 6; ++a)
       for (int b = a; b < 6; ++b) S[idx++] += ww * y[a] * y[b];
   }
+  const float dof = total - tr;
+  if (!(dof > 0.0f) || !isfinite(energy)) return -1.0f;
   float trs2 = 0.0f;
   int idx = 0;
   for (int a = 0; a < 6; ++a)
@@ -470,8 +462,8 @@ inline float pj_noise_calibrated(const float3* u, const float* w, const PjFit* f
 }
 
 // R2, per point of the plain jet, out[2i] and out[2i + 1] (-1: no sample; both together):
-//  - residual: sqrt(energy / dof) (pj_residual_energy), calibrated (pj_noise_calibrated)
-//    so that its median over points is sigma_n, for R3 and R4;
+//  - residual: sqrt(energy / dof), calibrated so that its median over points is sigma_n
+//    (pj_noise_sample), for R3 and R4;
 //  - offset: |c| over the standard deviation factor of its own residual (leverage):
 //    Var(r_0) = sigma^2 (1 - 2 [A^-1]_00 + e_0^T A^-1 B A^-1 e_0), the unit of the
 //    filters' range widths.
@@ -508,9 +500,7 @@ __kernel void pj_noise_samples(__global const float4* pos, __global const float4
     const float factor = 1.0f - 2.0f * z[0] + zbz;
     if (factor > 0.0f) {
       offset = fabs(f.coef[0] * f.r) / sqrt(factor);
-      float energy;
-      const float dof = pj_residual_energy(u, w, &f, &energy);
-      if (dof > 0.0f && isfinite(energy)) residual = pj_noise_calibrated(u, w, &f, R, energy, dof);
+      residual = pj_noise_sample(u, w, &f, R);
     }
   }
   out[2 * i] = offset >= 0.0f ? residual : -1.0f;

@@ -319,7 +319,7 @@ class NeighborhoodFitter {
     // outliers) count against the quality. q = exp(-max(0, E - 1) / tau).
     Mat6 A, B;
     plain_moments(A, B);
-    const ResidualEnergy re = residual_energy(g, A, B);
+    const ResidualEnergy re = residual_energy(g, Eigen::LDLT<Mat6>(A).solve(B));
     if (!(re.dof > 0) || !(s.noise_sigma > 0)) return re.energy == 0 ? 1.0 : 0.0;
     const double e = re.energy / (s.noise_sigma * s.noise_sigma * re.dof);
     return std::exp(-std::max(0.0, e - 1.0) / kQualityTau);
@@ -334,7 +334,8 @@ class NeighborhoodFitter {
   struct ResidualEnergy {
     double energy = 0, dof = 0;
   };
-  ResidualEnergy residual_energy(const Vec4& g, const Mat6& A, const Mat6& B) const {
+  // AB = A^-1 B (noise_sample needs the matrix, quality only its trace).
+  ResidualEnergy residual_energy(const Vec4& g, const Mat6& AB) const {
     ResidualEnergy out;
     double total = 0;
     for (int m = 0; m < k_; ++m) {
@@ -342,7 +343,7 @@ class NeighborhoodFitter {
       out.energy += w_[m] * n * n;
       total += w_[m];
     }
-    out.dof = total - Eigen::LDLT<Mat6>(A).solve(B).trace();
+    out.dof = total - AB.trace();
     return out;
   }
 
@@ -372,7 +373,9 @@ class NeighborhoodFitter {
   // noise left after a filtering pass, when the point itself lies on its jet (its offset
   // c ~ 0). -1: no sample (no degrees of freedom left).
   double noise_sample(const Vec4& g, const Mat6& A, const Mat6& B) const {
-    const ResidualEnergy re = residual_energy(g, A, B);
+    const Eigen::LDLT<Mat6> ldlt(A);
+    const Mat6 AB = ldlt.solve(B);
+    const ResidualEnergy re = residual_energy(g, AB);
     if (!(re.dof > 0) || !std::isfinite(re.energy)) return -1;
     Mat6 C = Mat6::Zero();
     double w2 = 0;
@@ -381,8 +384,6 @@ class NeighborhoodFitter {
       C.noalias() += (w_[m] * w_[m] * w_[m]) * phi * phi.transpose();
       w2 += w_[m] * w_[m];
     }
-    const Eigen::LDLT<Mat6> ldlt(A);
-    const Mat6 AB = ldlt.solve(B);
     const double trm2 = w2 - 2 * ldlt.solve(C).trace() + (AB * AB).trace();
     const double nu = trm2 > 0 ? re.dof * re.dof / trm2 : re.dof;
     const double h = 1 - 2 / (9 * nu);
