@@ -530,9 +530,59 @@ __kernel void pj_estimate_jets(__global const float4* pos, __global const float4
   if (degenerate > 0) atomic_add(&counters[0], degenerate);
 }
 
-// R2: per point |c| of the plain jet over the standard deviation factor of its own
-// residual (leverage): Var(r_0) = sigma^2 (1 - 2 [A^-1]_00 + e_0^T A^-1 B A^-1 e_0),
-// A = X^T W X, B = X^T W^2 X of the quadric design in the final frame. -1: no sample.
+// R2 (the reference's noise_sample), from R of the plain quadric in the final frame
+// (pj_plain_r): s^2 = energy / dof, the Gaussian-weighted residual energy sum w n^2 of
+// the final fit (world units) over dof = sum w - tr(A^-1 B), A = X^T W X, B = X^T W^2 X
+// (the numbers of pj_log_quality's R4 normaliser; tr as pj_effective_parameters sums it,
+// from the R at hand), unbiased for sigma^2. s^2 is close to sigma^2 chi2_nu / nu,
+// nu = dof^2 / tr(M^2) (Satterthwaite), tr(M^2) = sum w^2 - 2 tr(A^-1 C) + tr((A^-1 B)^2),
+// C = X^T W^3 X; with y_m = R^-T phi_m: tr(A^-1 B) = sum w^2 |y|^2, tr(A^-1 C) =
+// sum w^3 |y|^2, and A^-1 B ~ S = sum w^2 y y^T (R^-T B R^-1), tr(S^2) = |S|_F^2.
+// Returns s / sqrt(h^3 seen): h^3 the Wilson-Hilferty median (1 - 2 / (9 nu))^3, seen the
+// k-NN selection's 1 - 2.9 (s / r_i)^2 (at least 0.5); r in world units. -1: none.
+#define PJ_NOISE_SELECTION 2.9f
+#define PJ_NOISE_MAX_UNSEEN 0.5f
+inline vf pj_noise_sample(const v3* u, const vf* w, const PjFit* f, const vf* R) {
+  vf S[21];
+  for (int a = 0; a < 21; ++a) S[a] = 0.0f;
+  vf energy = 0.0f, total = 0.0f, w2 = 0.0f, tr = 0.0f, trc = 0.0f;
+  for (int m = 0; m < PJ_K; ++m) {
+    const vf n = pj_world_residual(u, m, f);
+    energy += w[m] * n * n;
+    total += w[m];
+    vf phi[6], y[6];
+    pj_quadric_row(u[m], f, phi);
+    pj_solve_rt(R, phi, y);
+    const vf ww = w[m] * w[m];
+    vf yy = 0.0f;
+    for (int a = 0; a < 6; ++a) yy += y[a] * y[a];
+    w2 += ww;
+    tr += ww * yy;
+    trc += ww * w[m] * yy;
+    int idx = 0;
+    for (int a = 0; a < 6; ++a)
+      for (int b = a; b < 6; ++b) S[idx++] += ww * y[a] * y[b];
+  }
+  const vf dof = total - tr;
+  vf trs2 = 0.0f;
+  int idx = 0;
+  for (int a = 0; a < 6; ++a)
+    for (int b = a; b < 6; ++b, ++idx) trs2 += (a == b ? 1.0f : 2.0f) * S[idx] * S[idx];
+  const vf trm2 = w2 - 2.0f * trc + trs2;
+  const vf nu = select(dof, dof * dof / trm2, trm2 > 0.0f);
+  const vf h = 1.0f - 2.0f / (9.0f * nu);
+  const vf s2 = energy / dof;
+  const vf seen = fmax(1.0f - PJ_NOISE_MAX_UNSEEN, 1.0f - PJ_NOISE_SELECTION * s2 / (f->r * f->r));
+  const vi ok = (dof > 0.0f) & isfinite(energy) & (h > 0.0f);
+  return select((vf)(-1.0f), sqrt(s2 / (h * h * h * seen)), ok);
+}
+
+// R2, per point of the plain jet, out[2i] and out[2i + 1] (-1: no sample; both together):
+//  - residual: sqrt(energy / dof), calibrated so that its median over points is sigma_n
+//    (pj_noise_sample), for R3 and R4;
+//  - offset: |c| over the standard deviation factor of its own residual (leverage):
+//    Var(r_0) = sigma^2 (1 - 2 [A^-1]_00 + e_0^T A^-1 B A^-1 e_0), the unit of the
+//    filters' range widths.
 __kernel void pj_noise_samples(__global const float4* pos, __global const float4* pos_lo,
                                __global const int* table, int row0,
                                int table_row0, int n_rows, int frame_iterations,
@@ -564,10 +614,17 @@ __kernel void pj_noise_samples(__global const float4* pos, __global const float4
     zbz += w[m] * w[m] * pz * pz;
   }
   const vf factor = 1.0f - 2.0f * z[0] + zbz;
-  const vf sample = select((vf)(-1.0f), fabs(f.coef[0] * f.r) / sqrt(factor), ok & (factor > 0.0f));
-  float s[PJ_W];
-  pj_vstore(sample, 0, s);
-  for (int l = 0; l < lanes; ++l) out[pts[l]] = s[l];
+  const vi has_offset = ok & (factor > 0.0f);
+  const vf offset = select((vf)(-1.0f), fabs(f.coef[0] * f.r) / sqrt(factor), has_offset);
+  const vf residual = select((vf)(-1.0f), pj_noise_sample(u, w, &f, R), has_offset);
+  const vi both = (offset >= 0.0f) & (residual >= 0.0f);
+  float so[PJ_W], sr[PJ_W];
+  pj_vstore(select((vf)(-1.0f), offset, both), 0, so);
+  pj_vstore(select((vf)(-1.0f), residual, both), 0, sr);
+  for (int l = 0; l < lanes; ++l) {
+    out[2 * pts[l]] = sr[l];
+    out[2 * pts[l] + 1] = so[l];
+  }
 }
 
 // Principal curvatures and direction of every jet, for reading results back (SPEC 7).

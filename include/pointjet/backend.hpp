@@ -45,8 +45,8 @@ class Backend {
   // between passes and before reading the results). Afterwards, until the next
   // set_points, only read_jets / read_points (Keep::Results) are valid. Default: keeps all.
   virtual void release(Keep keep) { (void)keep; }
-  // R2: per-point noise samples (see jet_noise_samples in jets.hpp).
-  virtual std::vector<double> jet_noise_samples(const JetParams& params) = 0;
+  // R2: per-point noise samples, residual and offset (see jet_noise_samples in jets.hpp).
+  virtual NoiseSamples jet_noise_samples(const JetParams& params) = 0;
   // SPEC 1: jets and quality of every point.
   virtual StageReport estimate_jets(const JetParams& params, double sd, double sigma_n) = 0;
   // SPEC 4, curvature: every jet gets its filtered Gamma (re-projected on its normal).

@@ -22,7 +22,7 @@ class OpenCLBackend final : public Backend {
   void set_points(const Points& points, const NeighborTable& table) override;
   void set_points(const Points& points, NeighborTable&& table) override;
   void release(Keep keep) override;
-  std::vector<double> jet_noise_samples(const JetParams& params) override;
+  NoiseSamples jet_noise_samples(const JetParams& params) override;
   StageReport estimate_jets(const JetParams& params, double sd, double sigma_n) override;
   StageReport filter_curvature(const FilterParams& params, const PassScales& scales) override;
   StageReport filter_normals(const FilterParams& params, const PassScales& scales,

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 namespace pointjet::detail {
 namespace {
@@ -15,8 +16,11 @@ namespace {
 // are round-off, and position widths of "4 sigma_n" would then reject every predictor.
 constexpr double kMinNoiseRatio = 0.01;
 
-// R9: above this sigma_n / s_d of scan noise the neighbourhoods grow with it.
-constexpr double kNeighborGrowthRatio = 0.6;
+// R9: above this sigma_n / s_d of scan noise the neighbourhoods grow with it. Set at 0.6
+// with the |c_i| estimate of R2, which read 7-9% low near 1.0 s_d; the residual estimate
+// reads within 4% there, and 0.65 gives the same k for the same scan (fandisk 1.0: 35 ->
+// 36; docs/sweep.md, "R2 after a filtering pass").
+constexpr double kNeighborGrowthRatio = 0.65;
 
 }  // namespace
 
@@ -74,7 +78,11 @@ void PassRunner::run(const PassPlan& plan) {
   NeighborTable table = build_neighbors(work_, k_, run_.threads, run_.progress);
   add_time("knn", t);
 
-  double sd = 0, sigma_n = 0;
+  // R2 (jets.hpp): sigma_n from the plain jets' residual energy, the unit of R3 and R4;
+  // sigma_c from the points' offsets to their jets, the unit of the filters' range widths.
+  // Both read the noise of a raw scan; after a filtering pass the points lie near their
+  // jets and sigma_c reads 0.55-0.85 sigma_n (docs/sweep.md, "R2 after a filtering pass").
+  double sd = 0, sigma_n = 0, sigma_c = 0;
   auto measure = [&] {
     t = clock::now();
     sd = params_.filters.profile == Profile::Robust ? tangent_sampling_distance(work_, table, run_.threads)
@@ -84,9 +92,14 @@ void PassRunner::run(const PassPlan& plan) {
     // The backend takes the table over (and frees what it uploads): nothing below needs it.
     backend_.set_points(work_, std::move(table));
     table = NeighborTable{};
-    sigma_n = 0;
-    if (robust_scales()) sigma_n = noise_level(backend_.jet_noise_samples(params_.jets));
+    sigma_n = sigma_c = 0;
+    if (robust_scales()) {
+      NoiseSamples samples = backend_.jet_noise_samples(params_.jets);
+      sigma_n = noise_level(std::move(samples.residual));
+      sigma_c = offset_level(std::move(samples.offset));
+    }
     if (!std::isfinite(sigma_n)) sigma_n = 0;
+    if (!std::isfinite(sigma_c)) sigma_c = 0;
     add_time("scales", t);
   };
   measure();
@@ -115,12 +128,13 @@ void PassRunner::run(const PassPlan& plan) {
   PassScales scales;
   scales.k = k_;
   scales.sd = sd;
-  scales.sigma_n = robust_scales() ? std::max(sigma_n, kMinNoiseRatio * sd) : 0.0;
+  scales.sigma_n = robust_scales() ? std::max(sigma_c, kMinNoiseRatio * sd) : 0.0;
   scales.s0 = plan.s0;
 
-  // Step 2: jets.
+  // Step 2: jets (R3, R4 in units of sigma_n).
   t = clock::now();
-  StageReport r = backend_.estimate_jets(params_.jets, sd, scales.sigma_n);
+  StageReport r = backend_.estimate_jets(params_.jets, sd,
+                                         robust_scales() ? std::max(sigma_n, kMinNoiseRatio * sd) : 0.0);
   report_.degenerate += r.degenerate;
   add_time("jets", t);
 

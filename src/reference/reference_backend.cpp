@@ -45,7 +45,7 @@ class ReferenceBackend final : public Backend {
     }
   }
 
-  std::vector<double> jet_noise_samples(const JetParams& params) override {
+  NoiseSamples jet_noise_samples(const JetParams& params) override {
     return pointjet::jet_noise_samples(points_, table_, params, run_);
   }
 
