@@ -140,14 +140,13 @@ inline pointjet::BackendOptions backend_of(pointjet::BackendKind kind) {
   return o;
 }
 
-// Runs `denoise` on both paths and checks issue 4's agreement. For the robust profile the
-// pipeline is not continuous at float's level (argmax side selection in the jets, sharp
-// Welsch weights, 20 normal rounds, k-NN rebuilt between passes): the reference itself
-// moves by more than 1e-3 s_d on some points when its input moves by 1e-6 s_d, about
-// float's rounding of the coordinates. There the test asks that the OpenCL path agree
-// with the reference at least as well as the reference agrees with itself under that
-// perturbation, and prints the issue's figure. The paper profile is held to the issue's
-// 99.9% directly.
+// Runs `denoise` on both paths and checks issue 4's agreement: positions within 1e-3 s_d
+// on 99.9% of points, both profiles. For the robust profile it also prints how well the
+// reference agrees with itself when its input moves by 1e-6 s_d (about float's rounding
+// of the coordinates): the pipeline is not continuous at that level (argmax side
+// selection in the jets, sharp Welsch weights, 20 normal rounds, k-NN rebuilt between
+// passes), so that figure says how much of any disagreement is the method's own
+// sensitivity; the OpenCL path is also held to at most twice its 99.9th percentile.
 inline void expect_denoise_agrees(const std::string& name, const pointjet::Points& input,
                                   pointjet::Profile profile) {
   using namespace pointjet;
@@ -167,17 +166,14 @@ inline void expect_denoise_agrees(const std::string& name, const pointjet::Point
   if (profile == Profile::Robust) {
     EXPECT_NEAR(rg.sigma_n / rr.sigma_n, 1.0, 1e-4) << what;
   }
-  if (profile == Profile::Paper) {
-    EXPECT_GE(a.positions_ok, 0.999) << what;
-    return;
-  }
+  EXPECT_GE(a.positions_ok, 0.999) << what;
+  if (profile == Profile::Paper) return;
   Cloud perturbed;
   perturbed.positions = input;
   add_gaussian_noise(perturbed.positions, 1e-6 * rr.sd, 12345);
   denoise(perturbed, params, backend_of(BackendKind::Reference));
   const CloudAgreement self = compare_clouds(ref, perturbed, rr.sd);
   report(what + ": reference vs itself, input moved 1e-6 s_d: positions within 1e-3 s_d", self.positions_ok);
-  EXPECT_GE(a.positions_ok, std::min(0.999, self.positions_ok) - 0.002) << what;
   EXPECT_LE(a.p999_position, std::max(1e-3, 2.0 * self.p999_position)) << what;
 }
 
