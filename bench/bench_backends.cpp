@@ -10,14 +10,8 @@
 // kernel build time is measured cold (an empty PoCL cache in a fresh directory, unless
 // POCL_CACHE_DIR is set) and cached (the same build again, served by PoCL's cache).
 //
-// Measured 2026-12-12 on the 2-core CI machine (PoCL 3.1 pthread device, armadillo 0.5 s_d,
-// k = 25, real time; the machine was shared, so +-20%): points/s reference -> OpenCL
-//   jets 133k -> 155k, noise samples 427k -> 435k, curvature 2.4-2.9M -> 3.2-4.4M,
-//   normals (20 rounds) 225k -> 365-430k, update 10-12M -> 8-12M,
-//   drifting points 2.1M -> 3.7-4.0M, non-drifting 1.3-1.6M -> 1.65M;
-//   k-NN (CPU, shared) 530k; denoise of the merged bunny (362,272 points): 20-26 s -> 14-16 s
-//   (OpenCL run: jets 5.4 s, scales 3.4 s, normals 2.2 s, k-NN 1.4 s, the rest 1.1 s).
-// Kernel build: jets.cl 0.43-0.9 s cold, 0.02-0.05 s cached; filters.cl 0.12-0.2 s / 0.02-0.04 s.
+// Measured (docs/benchmarks.md section 1, idle 2-core machine, PoCL 3.1): OpenCL /
+// reference 17x for the jets, 4-5x for the filters; merged bunny denoise 10.1 s -> 1.93 s.
 #include "opencl/device_context.hpp"
 #include "opencl/opencl_backend.hpp"
 
