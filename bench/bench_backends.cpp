@@ -4,7 +4,7 @@
 //
 //   bench_backends                                   # everything (minutes on 2 cores)
 //   bench_backends --benchmark_filter='/100000/'     # the 100k rows only
-//   bench_backends --benchmark_filter=Bunny
+//   bench_backends --benchmark_filter=Denoise                # whole presets only
 //
 // Throughput is reported as points/s (items_per_second). Before the benchmarks run, the
 // kernel build time is measured cold (an empty PoCL cache in a fresh directory, unless
@@ -154,7 +154,35 @@ void BM_Knn(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * std::int64_t(in.points.size()));
 }
 
-// The whole `denoise` preset (k-NN, scales, two passes) on the 362,272 merged bunny points.
+// The whole `denoise` preset (k-NN, scales, two passes) of `cloud`, per-stage seconds as
+// counters.
+void run_denoise(benchmark::State& state, const Cloud& cloud, Path p) {
+  BackendOptions o;
+  o.kind = p == Path::OpenCL ? BackendKind::OpenCL : BackendKind::Reference;
+  if (p == Path::OpenCL) {
+    // Outside the timing: PoCL compiles each kernel at its first launch (this process
+    // starts with an empty cache directory, see report_build_times), 1.9 s at 100k.
+    Cloud c = cloud;
+    denoise(c, {}, o);
+  }
+  Report last;
+  for (auto _ : state) {
+    Cloud c = cloud;
+    last = denoise(c, {}, o);
+  }
+  state.SetItemsProcessed(state.iterations() * std::int64_t(cloud.size()));
+  for (const auto& t : last.timings) state.counters[t.stage + "_s"] = t.seconds;
+  state.SetLabel(last.backend);
+}
+
+// On the stage benchmarks' input (armadillo 0.5 s_d, 100k and 1M points).
+void BM_Denoise(benchmark::State& state, Path p) {
+  Cloud c;
+  c.positions = input(std::size_t(state.range(0))).points;
+  run_denoise(state, c, p);
+}
+
+// On the 362,272 merged bunny points.
 void BM_DenoiseBunny(benchmark::State& state, Path p) {
   if (shared_data().empty()) {
     state.SkipWithError("../shared/data is absent");
@@ -162,17 +190,7 @@ void BM_DenoiseBunny(benchmark::State& state, Path p) {
   }
   static const Cloud merged =
       merge_stanford_conf(shared_data() + "/stanford-bunny/scans/bun.conf");
-  BackendOptions o;
-  o.kind = p == Path::OpenCL ? BackendKind::OpenCL : BackendKind::Reference;
-  { auto warm = make_backend(o); }  // program build outside the timing
-  Report last;
-  for (auto _ : state) {
-    Cloud c = merged;
-    last = denoise(c, {}, o);
-  }
-  state.SetItemsProcessed(state.iterations() * std::int64_t(merged.size()));
-  for (const auto& t : last.timings) state.counters[t.stage + "_s"] = t.seconds;
-  state.SetLabel(last.backend);
+  run_denoise(state, merged, p);
 }
 
 // Real time is the figure; CPU time is the whole process's (PoCL's worker threads
@@ -197,6 +215,8 @@ PJ_STAGE(BM_Update)
 PJ_STAGE(BM_PointsDrifting)
 PJ_STAGE(BM_PointsNonDrifting)
 BENCHMARK(BM_Knn)->Apply(sizes);
+BENCHMARK_CAPTURE(BM_Denoise, reference, Path::Reference)->Apply(sizes);
+BENCHMARK_CAPTURE(BM_Denoise, opencl, Path::OpenCL)->Apply(sizes);
 BENCHMARK_CAPTURE(BM_DenoiseBunny, reference, Path::Reference)->Apply(once);
 BENCHMARK_CAPTURE(BM_DenoiseBunny, opencl, Path::OpenCL)->Apply(once);
 
