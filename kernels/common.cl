@@ -115,6 +115,14 @@ inline int pj_lanes(__global const int* table, int row0, int table_row0, int n_r
   return min(PJ_W, n_rows - first);
 }
 
+// The points of a work-item of a kernel over points 0 .. n - 1 (no table); returns how
+// many lanes are real.
+inline int pj_point_lanes(int n, int* pts) {
+  const int first = (int)get_global_id(0) * PJ_W;
+  for (int l = 0; l < PJ_W; ++l) pts[l] = pj_lane_point(first, n - 1, l);
+  return min(PJ_W, n - first);
+}
+
 // Lane l of a per-point float4 array at idx[l]: xyz, and w.
 inline v3 pj_gather3(__global const float4* a, const int* idx) {
   float x[PJ_W], y[PJ_W], z[PJ_W];

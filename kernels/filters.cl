@@ -387,16 +387,24 @@ __kernel void pj_count_marks(__global const int* marks, int n, __global int* cou
 // In place: each work-item reads its own jet whole before writing it back.
 __kernel void pj_update_jets(int n_points, __global float4* origin, __global float4* normal,
                              __global float8* gamma, __global const float4* filtered) {
-  const int i = get_global_id(0);
-  if (i >= n_points) return;
-  const float4 nj = normal[i];
-  const float3 n = normalize(filtered[i].xyz);
-  const float s = pj_align_sign(nj.xyz, n);
-  const float4 o = origin[i];
-  const float8 g = gamma[i];
-  origin[i] = (float4)(o.xyz, s * o.w);
-  normal[i] = (float4)(n, nj.w);
-  gamma[i] = pj_reproject(s * g, n);
+  if ((int)get_global_id(0) * PJ_W >= n_points) return;
+  int pts[PJ_W];
+  const int lanes = pj_point_lanes(n_points, pts);
+  const v3 nj = pj_gather3(normal, pts), n = v3_normalize(pj_gather3(filtered, pts));
+  const vf log_q = pj_gather_w(normal, pts), offset = pj_gather_w(origin, pts);
+  const vf s = pj_align_sign_v(nj, n);
+  const vsym g = pj_reproject_v(vsym_scale(pj_gather_sym(gamma, pts), s), n);
+  float q[PJ_W], c[PJ_W], o[6][PJ_W];
+  pj_vstore(log_q, 0, q);
+  pj_vstore(s * offset, 0, c);
+  pj_vstore(g.xx, 0, o[0]); pj_vstore(g.xy, 0, o[1]); pj_vstore(g.xz, 0, o[2]);
+  pj_vstore(g.yy, 0, o[3]); pj_vstore(g.yz, 0, o[4]); pj_vstore(g.zz, 0, o[5]);
+  pj_store3(normal, pts, lanes, n, q);  // every lane has read its own jet above
+  for (int l = 0; l < lanes; ++l) {
+    const int i = pts[l];
+    origin[i].w = c[l];
+    gamma[i] = (float8)(o[0][l], o[1][l], o[2][l], o[3][l], o[4][l], o[5][l], 0.0f, 0.0f);
+  }
 }
 
 // Robust point filters: the angle between n_i and jet j's normal (flipped towards n_i),

@@ -630,13 +630,19 @@ __kernel void pj_noise_samples(__global const float4* pos, __global const float4
 // Principal curvatures and direction of every jet, for reading results back (SPEC 7).
 __kernel void pj_jet_principal(__global const float4* normal, __global const float8* gamma,
                                int n, __global float4* out) {
-  const int i = get_global_id(0);
-  if (i >= n) return;
-  const float3 nz = normal[i].xyz;
-  float3 bx, by, e1;
-  pj_complete_frame(nz, &bx, &by);
-  float k1, k2;
-  pj_principal(gamma[i], nz, bx, by, &k1, &k2, &e1);
-  out[2 * i] = (float4)(k1, k2, 0.0f, 0.0f);
-  out[2 * i + 1] = (float4)(e1, 0.0f);
+  if ((int)get_global_id(0) * PJ_W >= n) return;
+  int pts[PJ_W];
+  const int lanes = pj_point_lanes(n, pts);
+  const v3 nz = pj_gather3(normal, pts);
+  v3 bx, by, e1;
+  pj_complete_frame_v(nz, &bx, &by);
+  vf k1, k2;
+  pj_principal_v(pj_gather_sym(gamma, pts), bx, by, &k1, &k2, &e1);
+  float a[PJ_W], b[PJ_W], x[PJ_W], y[PJ_W], z[PJ_W];
+  pj_vstore(k1, 0, a); pj_vstore(k2, 0, b);
+  pj_vstore(e1.x, 0, x); pj_vstore(e1.y, 0, y); pj_vstore(e1.z, 0, z);
+  for (int l = 0; l < lanes; ++l) {
+    out[2 * pts[l]] = (float4)(a[l], b[l], 0.0f, 0.0f);
+    out[2 * pts[l] + 1] = (float4)(x[l], y[l], z[l], 0.0f);
+  }
 }

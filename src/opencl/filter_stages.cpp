@@ -276,7 +276,7 @@ void OpenCLBackend::update_jets() {
   KernelCall(kernel("filters.cl", "pj_update_jets"), "pj_update_jets")
       .arg(int(n_)).arg(origin_[jet_cur_]).arg(normal_[jet_cur_]).arg(gamma_[gamma_cur_])
       .arg(filtered_[nrm_cur_])
-      .enqueue(device_->queue(), n_);
+      .enqueue_lanes(device_->queue(), n_, device_->info());
   cl_check(clFinish(device_->queue()), "clFinish", "update");
   if (progress_ && !progress_("update", 1.0)) throw Cancelled();
 }

@@ -247,7 +247,7 @@ void OpenCLBackend::visit_jets(const JetVisitor& visit) {
   principal.reserve(2 * n_ * sizeof(cl_float4));
   KernelCall(kernel("jets.cl", "pj_jet_principal"), "pj_jet_principal")
       .arg(normal_[jet_cur_]).arg(gamma_[gamma_cur_]).arg(int(n_)).arg(principal)
-      .enqueue(device_->queue(), n_);
+      .enqueue_lanes(device_->queue(), n_, device_->info());
   // Read back and converted a chunk at a time (blocking reads drain the kernel first).
   const std::size_t chunk = std::min(n_, kStagingPoints);
   std::vector<cl_float4> origin(chunk), normal(chunk), frames(2 * chunk);
