@@ -32,9 +32,13 @@ void validate_points(const Points& points, int k);
 std::size_t drop_non_finite(Points& points);
 
 // Builds the table with a KD-tree; queries run on `threads` threads (0 = all cores).
-// Complexity O(N k log N). Deterministic for any thread count.
+// Complexity O(N k log N). Deterministic for any thread count. The tree and the queries
+// run in Hilbert order (spatial_order below), on a sorted copy; `spatially_ordered` says
+// the points already are in such an order (the pipeline sorts once), which skips the sort
+// and the copy. The table is the same either way.
 NeighborTable build_neighbors(const Points& points, int k, int threads = 0,
-                              const ProgressCallback& progress = {});
+                              const ProgressCallback& progress = {},
+                              bool spatially_ordered = false);
 
 // SPEC 0: mean over points of the mean distance to the 6 nearest other points
 // (all k-1 others when k < 7). build_neighbors measures it (table.spacing) while the

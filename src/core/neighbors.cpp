@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <numeric>
 #include <utility>
 
 namespace pointjet {
@@ -42,7 +43,7 @@ struct Candidate {
 }  // namespace
 
 NeighborTable build_neighbors(const Points& points, int k, int threads,
-                              const ProgressCallback& progress) {
+                              const ProgressCallback& progress, bool spatially_ordered) {
   validate_points(points, k);
   const std::size_t n = points.size();
   if (n > std::size_t(INT32_MAX)) throw InputError("more than 2^31 - 1 points");
@@ -62,9 +63,16 @@ NeighborTable build_neighbors(const Points& points, int k, int threads,
     // The tree and the queries run on a Hilbert-sorted copy: queries that follow each
     // other then touch the same leaves (NOTES.md). Results go back to the caller's
     // indices. The copy and the tree are freed when this block ends.
-    const std::vector<Index> order = spatial_order(points);
-    Points sorted(n);
-    for (std::size_t r = 0; r < n; ++r) sorted[r] = points[std::size_t(order[r])];
+    std::vector<Index> order(n);
+    Points copy;
+    if (spatially_ordered) {
+      std::iota(order.begin(), order.end(), Index(0));
+    } else {
+      order = spatial_order(points);
+      copy.resize(n);
+      for (std::size_t r = 0; r < n; ++r) copy[r] = points[std::size_t(order[r])];
+    }
+    const Points& sorted = spatially_ordered ? points : copy;
     const PointsAdaptor adaptor{sorted};
     const KdTree tree(3, adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(kLeafSize));
 

@@ -75,7 +75,7 @@ void PassRunner::run(const PassPlan& plan) {
 
   // Step 1: neighbours and spacing of the current points.
   auto t = clock::now();
-  NeighborTable table = build_neighbors(work_, k_, run_.threads, run_.progress);
+  NeighborTable table = build_neighbors(work_, k_, run_.threads, run_.progress, true);
   add_time("knn", t);
 
   // R2 (jets.hpp): sigma_n from the plain jets' residual energy, the unit of R3 and R4;
@@ -111,7 +111,7 @@ void PassRunner::run(const PassPlan& plan) {
       k_ = k;
       backend_.release(Backend::Keep::Nothing);
       t = clock::now();
-      table = build_neighbors(work_, k_, run_.threads, run_.progress);
+      table = build_neighbors(work_, k_, run_.threads, run_.progress, true);
       add_time("knn", t);
       measure();
     }
