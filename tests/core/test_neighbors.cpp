@@ -97,6 +97,23 @@ TEST(Neighbors, SameTableForAnyThreadCount) {
   EXPECT_EQ(a.spacing, c.spacing);
 }
 
+TEST(Neighbors, SpatiallyOrderedHintGivesTheSameTable) {
+  // The hint only skips the Hilbert sort: on sorted points (what the pipeline passes) and
+  // on unsorted ones (where it is wrong, and only slower) the table is the same, ties in a
+  // grid included.
+  Points p = random_points(20000, 5);
+  for (int i = 0; i < 2000; ++i) p.push_back(Vec3(double(i % 40), double(i / 40), 0.0) * 0.01);
+  const std::vector<Index> order = spatial_order(p);
+  Points sorted(p.size());
+  for (std::size_t r = 0; r < p.size(); ++r) sorted[r] = p[std::size_t(order[r])];
+  for (const Points* q : {&sorted, &p}) {
+    const NeighborTable a = build_neighbors(*q, 25, 2), b = build_neighbors(*q, 25, 2, {}, true);
+    EXPECT_EQ(a.index, b.index);
+    EXPECT_EQ(a.radius, b.radius);
+    EXPECT_EQ(a.spacing, b.spacing);
+  }
+}
+
 // Square grid of spacing h: the 6 nearest others of an interior point are 4 at h and 2 at
 // h sqrt(2), so s_d = (4 + 2 sqrt 2) h / 6; the tangent-plane version is the same.
 TEST(Neighbors, SamplingDistanceOfAGrid) {
