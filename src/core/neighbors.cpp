@@ -31,8 +31,10 @@ using KdTree = nanoflann::KDTreeSingleIndexAdaptor<
     std::uint32_t>;
 
 constexpr std::size_t kLeafSize = 16;
-// Queries ask for a few more than k so that ties at the last slot are seen whole.
-constexpr int kTieMargin = 4;
+// Queries ask for one more than k: enough to see whether the last slot ties (the loop
+// below then asks again for twice as many). A margin of 4 cost 8% more k-NN time for
+// the same table.
+constexpr int kTieMargin = 1;
 
 struct Candidate {
   double d2;
