@@ -170,21 +170,12 @@ inline float pj_sym_norm2(float8 g) {
          2.0f * (g.s1 * g.s1 + g.s2 * g.s2 + g.s4 * g.s4);
 }
 
-// ---- frames ----
-inline vsym vsym_from(float8 g) {
-  vsym r;
-  r.xx = g.s0; r.xy = g.s1; r.xz = g.s2; r.yy = g.s3; r.yz = g.s4; r.zz = g.s5;
-  return r;
-}
-inline float8 vsym_lane0(vsym g) {
-  return (float8)(g.xx.s0, g.xy.s0, g.xz.s0, g.yy.s0, g.yz.s0, g.zz.s0, 0.0f, 0.0f);
-}
-inline float3 v3_lane0(v3 a) { return (float3)(a.x.s0, a.y.s0, a.z.s0); }
 inline vsym vsym_scale(vsym g, vf s) {
   g.xx *= s; g.xy *= s; g.xz *= s; g.yy *= s; g.yz *= s; g.zz *= s;
   return g;
 }
 
+// ---- frames ----
 // Any right-handed orthonormal (e_x, e_y) completing the unit normal n.
 inline void pj_complete_frame_v(v3 n, v3* ex, v3* ey) {
   // The axis least aligned with n gives a well-conditioned cross product.
@@ -195,13 +186,6 @@ inline void pj_complete_frame_v(v3 n, v3* ex, v3* ey) {
   *ex = x;
   *ey = v3_cross(n, x);
 }
-inline void pj_complete_frame(float3 n, float3* ex, float3* ey) {
-  v3 x, y;
-  pj_complete_frame_v(v3_from(n), &x, &y);
-  *ex = v3_lane0(x);
-  *ey = v3_lane0(y);
-}
-
 // SPEC 2 re-projection of symmetric G onto the plane orthogonal to unit n, in the basis
 // (bx, by) of that plane: the eigenvalues of the 2x2 T are 1/2 k1 >= 1/2 k2 and *ex is the
 // eigenvector of k1 (closed form; atan2 stays stable when the eigenvalues are close).
@@ -216,16 +200,6 @@ inline void pj_principal_v(vsym g, v3 bx, v3 by, vf* k1, vf* k2, v3* ex) {
   *k1 = 2.0f * (mean + radius);
   *k2 = 2.0f * (mean - radius);
 }
-inline void pj_principal(float8 g, float3 n, float3 bx, float3 by, float* k1, float* k2,
-                         float3* ex) {
-  vf a, b;
-  v3 e;
-  pj_principal_v(vsym_from(g), v3_from(bx), v3_from(by), &a, &b, &e);
-  *k1 = a.s0;
-  *k2 = b.s0;
-  *ex = v3_lane0(e);
-}
-
 // T = P G P with P = I - n n^T: the tensor re-projected onto n, kept as a tensor (its
 // eigen-decomposition in the plane rebuilds exactly this matrix):
 // Gamma = 1/2 k1 e_x e_x^T + 1/2 k2 e_y e_y^T (SPEC 2).
@@ -236,10 +210,6 @@ inline vsym pj_reproject_v(vsym g, v3 n) {
   pj_principal_v(g, bx, by, &k1, &k2, &e1);
   return vsym_add_outer(vsym_add_outer(vsym_zero(), e1, 0.5f * k1), v3_cross(n, e1), 0.5f * k2);
 }
-inline float8 pj_reproject(float8 g, float3 n) {
-  return vsym_lane0(pj_reproject_v(vsym_from(g), v3_from(n)));
-}
-
 // ---- the stable quadratic (SPEC 4, non-drifting) ----
 // Smallest-|t| real root of A t^2 + B t + C = 0 in *t, in the lanes of the returned mask
 // (the others have none).

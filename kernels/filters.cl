@@ -285,15 +285,17 @@ __kernel void pj_spread_active(int n_points, __global const float* spread, float
                                float flat_rad, __global const float4* pos,
                                __global const float4* normal, __global const float8* gamma,
                                __global int* active) {
-  const int i = get_global_id(0);
-  if (i >= n_points) return;
-  const float3 n = normal[i].xyz;
-  float3 bx, by, e1;
-  pj_complete_frame(n, &bx, &by);
-  float k1, k2;
-  pj_principal(gamma[i], n, bx, by, &k1, &k2, &e1);
-  const float turn = fmax(fabs(k1), fabs(k2)) * pos[i].w;
-  active[i] = spread[i] > limit || turn < flat_rad;
+  if ((int)get_global_id(0) * PJ_W >= n_points) return;
+  int pts[PJ_W];
+  const int lanes = pj_point_lanes(n_points, pts);
+  v3 bx, by, e1;
+  const v3 n = pj_gather3(normal, pts);
+  pj_complete_frame_v(n, &bx, &by);
+  vf k1, k2;
+  pj_principal_v(pj_gather_sym(gamma, pts), bx, by, &k1, &k2, &e1);
+  float turn[PJ_W];
+  pj_vstore(fmax(fabs(k1), fabs(k2)) * pj_gather_w(pos, pts), 0, turn);
+  for (int l = 0; l < lanes; ++l) active[pts[l]] = spread[pts[l]] > limit || turn[l] < flat_rad;
 }
 
 // R9 by angle / quality: a point stays active when some neighbour's jet has a quality

@@ -201,7 +201,7 @@ StageReport OpenCLBackend::filter_normals(const FilterParams& params, const Pass
     KernelCall(kernel("filters.cl", "pj_spread_active"), "pj_spread_active")
         .arg(int(n_)).arg(scratch_).arg(limit).arg(flat).arg(pos_[pos_cur_])
         .arg(normal_[jet_cur_]).arg(gamma_[gamma_cur_]).arg(active_)
-        .enqueue(device_->queue(), n_);
+        .enqueue_lanes(device_->queue(), n_, device_->info());
   }
   if (by_crease) {
     KernelHandle mask = kernel("filters.cl", "pj_crease_mask");
