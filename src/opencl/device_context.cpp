@@ -124,6 +124,11 @@ int jet_lanes(const DeviceInfo& device) {
   // its registers hold (PoCL: 8 with AVX2, 16 with AVX-512, where 16 halves the CPU time
   // of the jets against 8). A GPU already runs work-items in SIMD groups: narrow vectors
   // leave registers for occupancy.
+  // POINTJET_OPENCL_LANES (2, 4, 8 or 16) overrides: the tests run a GPU's 2 lanes on PoCL.
+  if (const char* env = std::getenv("POINTJET_OPENCL_LANES")) {
+    const std::string v = env;
+    if (v == "2" || v == "4" || v == "8" || v == "16") return std::stoi(v);
+  }
   if (!(device.type & CL_DEVICE_TYPE_CPU)) return 2;
   int lanes = 2;
   while (lanes < 16 && lanes < device.float_width) lanes *= 2;

@@ -35,3 +35,27 @@ TEST(OpenCLPresets, JetsPresetAgreesAndReportsTheBackend) {
   report("jets preset: normals within 0.01 deg (fraction)", double(close) / ref.size());
   EXPECT_GE(double(close) / ref.size(), 0.999);
 }
+
+TEST(OpenCLPresets, EveryLaneCountGivesTheSameDenoise) {
+  // The lane count only changes how many points a work-item carries (a GPU gets 2): each
+  // lane does the same float operations, so a robust denoise agrees to float rounding.
+  const Points input = noisy_torus();
+  const PresetParams params = preset_params(Profile::Robust);
+  auto run = [&](const char* lanes) {
+    setenv("POINTJET_OPENCL_LANES", lanes, 1);
+    Cloud c;
+    c.positions = input;
+    const Report r = denoise(c, params, backend_of(BackendKind::OpenCL));
+    unsetenv("POINTJET_OPENCL_LANES");
+    return std::make_pair(c, r);
+  };
+  const auto [wide, rw] = run("16");
+  for (const char* lanes : {"2", "8"}) {
+    const auto [narrow, rn] = run(lanes);
+    const CloudAgreement a = compare_clouds(wide, narrow, rw.sd);
+    report(std::string("lanes ") + lanes + " vs 16: positions within 1e-3 s_d (fraction)", a.positions_ok);
+    EXPECT_GE(a.positions_ok, 0.999) << lanes;
+    EXPECT_EQ(rn.degenerate, rw.degenerate) << lanes;
+    EXPECT_NEAR(rn.sigma_n / rw.sigma_n, 1.0, 1e-5) << lanes;
+  }
+}
