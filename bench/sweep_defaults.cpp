@@ -129,6 +129,17 @@ double quantile(std::vector<double> v, double q) {
   return v[i];
 }
 
+// The first pass of `denoise` alone (drifting: noisy normal filter, drifting points).
+Report drifting_pass(Cloud& cloud, const PresetParams& params, Backend& backend) {
+  detail::validate_preset(cloud, params);
+  detail::PassRunner runner(cloud, params, backend, {});
+  detail::PassPlan plan;
+  plan.normals = NormalFilter::Noisy;
+  plan.points = PointFilter::Drifting;
+  runner.run(plan);
+  return runner.finish(cloud);
+}
+
 Measure run_case(const std::string& shape_name, std::size_t n, double noise, std::uint64_t seed,
                  const std::string& preset, const PresetParams& params, bool clean_truth = false) {
   const Shape& shape = shape_by_name(shape_name);
@@ -147,15 +158,8 @@ Measure run_case(const std::string& shape_name, std::size_t n, double noise, std
     r = smooth(cloud, params, *backend);
   else if (preset == "enhance")
     r = enhance(cloud, params, *backend);
-  else if (preset == "drift") {  // the first pass of denoise alone
-    detail::validate_preset(cloud, params);
-    detail::PassRunner runner(cloud, params, *backend, {});
-    detail::PassPlan plan;
-    plan.normals = NormalFilter::Noisy;
-    plan.points = PointFilter::Drifting;
-    runner.run(plan);
-    r = runner.finish(cloud);
-  } else if (preset == "jets")
+  else if (preset == "drift")
+    r = drifting_pass(cloud, params, *backend); else if (preset == "jets")
     r = compute_jets(cloud, params, *backend);
   else if (preset == "jets-filtered") {
     PresetParams p = params;
@@ -361,15 +365,7 @@ int noise_report(const Args& a, std::size_t n, std::uint64_t seed) {
   auto backend = make_reference_backend({});
   Cloud first;
   first.positions = input.noisy;
-  {
-    detail::validate_preset(first, params);
-    detail::PassRunner runner(first, params, *backend, {});
-    detail::PassPlan plan;
-    plan.normals = NormalFilter::Noisy;
-    plan.points = PointFilter::Drifting;
-    runner.run(plan);
-    runner.finish(first);
-  }
+  drifting_pass(first, params, *backend);
   const double resid = evaluate(first.positions, {}, shape, eo).rms_sd;
   const NoiseSamples second = jet_noise_samples(first.positions, build_neighbors(first.positions, k), params.jets);
   const double s1 = noise_level(second.residual) / sd, c1 = offset_level(second.offset) / sd;

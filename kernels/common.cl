@@ -50,7 +50,6 @@ typedef int16 vi;
 #endif
 
 #define PJ_ALL ((vi)(-1))
-#define PJ_NONE ((vi)(0))
 
 // ---- 3-vectors and symmetric 3x3 tensors of PJ_W lanes ----
 typedef struct {

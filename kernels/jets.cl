@@ -398,6 +398,19 @@ inline vf pj_world_residual(const v3* u, int m, const PjFit* f) {
   return pj_residual(u[m], f->fr, f->coef) * f->r;
 }
 
+// The Gaussian-weighted residual energy sum w n^2 of the final fit (world units), and the
+// weight sum in *total: R4's quality and R2's noise sample both divide it by the fit's dof.
+inline vf pj_residual_energy(const v3* u, const vf* w, const PjFit* f, vf* total) {
+  vf energy = 0.0f, sum = 0.0f;
+  for (int m = 0; m < PJ_K; ++m) {
+    const vf n = pj_world_residual(u, m, f);
+    energy += w[m] * n * n;
+    sum += w[m];
+  }
+  *total = sum;
+  return energy;
+}
+
 // Solves R^T y = v for the upper-triangular R (6 x 6, row-major) that pj_qr_lsq keeps.
 inline void pj_solve_rt(const vf* R, const vf* v, vf* y) {
   for (int a = 0; a < 6; ++a) {
@@ -449,12 +462,8 @@ inline vf pj_effective_parameters(const v3* u, const vf* w, const PjFit* f) {
 inline vf pj_log_quality(const v3* u, const vf* w, const PjFit* f, float sd,
                          int robust_quality, float noise_sigma) {
   if (robust_quality) {
-    vf energy = 0.0f, total = 0.0f;
-    for (int m = 0; m < PJ_K; ++m) {
-      const vf n = pj_world_residual(u, m, f);
-      energy += w[m] * n * n;
-      total += w[m];
-    }
+    vf total;
+    const vf energy = pj_residual_energy(u, w, f, &total);
     const vf tr = pj_effective_parameters(u, w, f);
     const vf dof = total - tr;
     const vi defined = (tr >= 0.0f) & (dof > 0.0f) & (vi)(noise_sigma > 0.0f ? -1 : 0);
@@ -545,11 +554,10 @@ __kernel void pj_estimate_jets(__global const float4* pos, __global const float4
 inline vf pj_noise_sample(const v3* u, const vf* w, const PjFit* f, const vf* R) {
   vf S[21];
   for (int a = 0; a < 21; ++a) S[a] = 0.0f;
-  vf energy = 0.0f, total = 0.0f, w2 = 0.0f, tr = 0.0f, trc = 0.0f;
+  vf total;
+  const vf energy = pj_residual_energy(u, w, f, &total);
+  vf w2 = 0.0f, tr = 0.0f, trc = 0.0f;
   for (int m = 0; m < PJ_K; ++m) {
-    const vf n = pj_world_residual(u, m, f);
-    energy += w[m] * n * n;
-    total += w[m];
     vf phi[6], y[6];
     pj_quadric_row(u[m], f, phi);
     pj_solve_rt(R, phi, y);

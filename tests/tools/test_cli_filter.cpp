@@ -155,7 +155,6 @@ TEST(CliFilter, ProgressLineOnStderrUnlessQuiet) {
   // stderr is a pipe here: one line per update, no \r (that is for terminals only).
   EXPECT_EQ(r.err.find('\r'), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("jets 100%\n"), std::string::npos) << r.err;
-  EXPECT_NE(r.err.find("jets 100%"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("knn"), std::string::npos) << r.err;
   EXPECT_EQ(r.out.find('\r'), std::string::npos) << "stdout holds only the summary";
   EXPECT_NE(r.out.find("jets: 5000 points"), std::string::npos) << r.out;
