@@ -3,10 +3,13 @@
 #include <pointjet/errors.hpp>
 #include <pointjet/io.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <sstream>
+#include <string>
 #include <string_view>
+#include <vector>
 
 namespace pjfuzz {
 
@@ -24,6 +27,16 @@ inline void check_round_trip(const pointjet::Cloud& c) {
   auto sized = [n](std::size_t s) { return s == 0 || s == n; };
   if (!sized(c.normals.size()) || !sized(c.k1.size()) || !sized(c.d1.size()) || !sized(c.quality.size()))
     __builtin_trap();
+  // The extras that come back: all but those named like a field the cloud writes (an
+  // extra "ny" beside normals gives way to the field, by design: the writer's contract).
+  std::vector<std::string> fields = {"x", "y", "z"};
+  if (c.has_normals()) fields.insert(fields.end(), {"nx", "ny", "nz"});
+  if (c.has_curvatures()) fields.insert(fields.end(), {"k1", "k2"});
+  if (!c.quality.empty()) fields.push_back("quality");
+  if (!c.d1.empty()) fields.insert(fields.end(), {"d1x", "d1y", "d1z"});
+  std::vector<const ExtraProperty*> kept;
+  for (const auto& e : c.extras)
+    if (std::find(fields.begin(), fields.end(), e.name) == fields.end()) kept.push_back(&e);
   for (PlyEncoding enc : {PlyEncoding::BinaryLittleEndian, PlyEncoding::Ascii}) {
     WriteOptions o;
     o.format = FileFormat::Ply;
@@ -32,14 +45,14 @@ inline void check_round_trip(const pointjet::Cloud& c) {
     std::ostringstream out;
     write_cloud(c, out, o);  // InputError here would escape: also a bug
     const Cloud r = read_cloud_from_buffer(out.str(), FileFormat::Ply, "round-trip");
-    if (r.size() != n || r.extras.size() != c.extras.size() || r.normals.size() != c.normals.size())
+    if (r.size() != n || r.extras.size() != kept.size() || r.normals.size() != c.normals.size())
       __builtin_trap();
     for (std::size_t i = 0; i < n; ++i)
       for (int k = 0; k < 3; ++k)
         if (!same(r.positions[i][k], c.positions[i][k])) __builtin_trap();
-    for (std::size_t e = 0; e < c.extras.size(); ++e)
+    for (std::size_t e = 0; e < kept.size(); ++e)
       for (std::size_t i = 0; i < n; ++i)
-        if (!same(r.extras[e].values[i], c.extras[e].values[i])) __builtin_trap();
+        if (!same(r.extras[e].values[i], kept[e]->values[i])) __builtin_trap();
   }
 }
 
