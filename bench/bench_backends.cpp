@@ -44,9 +44,9 @@ struct Input {
   Points points;
   NeighborTable table;
   PassScales scales;
-  JetSet jets;        // estimated (reference)
-  Points normals;     // filtered normals (reference), for the update
-  JetSet updated;     // updated jets (reference), for the point filters
+  JetSet jets;     // estimated (reference)
+  Points normals;  // filtered normals (reference), for the update
+  JetSet updated;  // updated jets (reference), for the point filters
 };
 
 const Input& input(std::size_t n) {
@@ -69,8 +69,8 @@ const Input& input(std::size_t n) {
   in.table = build_neighbors(in.points, 25);
   in.scales.k = 25;
   in.scales.sd = tangent_sampling_distance(in.points, in.table);
-  in.scales.sigma_n = std::max(noise_level(jet_noise_samples(in.points, in.table, {})),
-                               0.01 * in.scales.sd);
+  in.scales.sigma_n =
+      std::max(noise_level(jet_noise_samples(in.points, in.table, {})), 0.01 * in.scales.sd);
   in.jets = estimate_jets(in.points, in.table, {}, in.scales.sd, in.scales.sigma_n);
   in.normals = filter_normals(in.points, in.table, in.jets, {}, in.scales, NormalFilter::Noisy);
   in.updated = update_jets(in.jets, in.normals);
@@ -128,7 +128,8 @@ void BM_NoiseSamples(benchmark::State& s, Path p) {
   });
 }
 void BM_Curvature(benchmark::State& s, Path p) {
-  run_stage(s, p, Load::Jets, [](Backend& b, const Input& in) { b.filter_curvature({}, in.scales); });
+  run_stage(s, p, Load::Jets,
+            [](Backend& b, const Input& in) { b.filter_curvature({}, in.scales); });
 }
 void BM_Normals(benchmark::State& s, Path p) {
   run_stage(s, p, Load::Jets, [](Backend& b, const Input& in) {
@@ -188,8 +189,7 @@ void BM_DenoiseBunny(benchmark::State& state, Path p) {
     state.SkipWithError("../shared/data is absent");
     return;
   }
-  static const Cloud merged =
-      merge_stanford_conf(shared_data() + "/stanford-bunny/scans/bun.conf");
+  static const Cloud merged = merge_stanford_conf(shared_data() + "/stanford-bunny/scans/bun.conf");
   run_denoise(state, merged, p);
 }
 
@@ -203,7 +203,7 @@ void sizes(benchmark::internal::Benchmark* b) {
   b->Arg(100000)->Arg(1000000);
 }
 
-#define PJ_STAGE(fn)                                                   \
+#define PJ_STAGE(fn)                                               \
   BENCHMARK_CAPTURE(fn, reference, Path::Reference)->Apply(sizes); \
   BENCHMARK_CAPTURE(fn, opencl, Path::OpenCL)->Apply(sizes);
 
@@ -231,9 +231,9 @@ void report_build_times() {
       double seconds[2];
       for (double& s : seconds) {
         const auto t0 = std::chrono::steady_clock::now();
-        detail::build_program(dev->context(), info.device,
-                              {detail::embedded_source("common.cl"), detail::embedded_source(family)},
-                              options);
+        detail::build_program(
+            dev->context(), info.device,
+            {detail::embedded_source("common.cl"), detail::embedded_source(family)}, options);
         s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       }
       std::printf("kernel build %-10s first %.3f s, again (PoCL cache) %.3f s  [%s]\n", family,
@@ -250,8 +250,8 @@ int main(int argc, char** argv) {
   // A fresh PoCL cache makes the first build a cold one (unless the caller chose a cache).
   if (!std::getenv("POCL_CACHE_DIR")) {
     const auto dir = std::filesystem::temp_directory_path() /
-                     ("pointjet-bench-pocl-" + std::to_string(std::chrono::steady_clock::now()
-                                                                  .time_since_epoch().count()));
+                     ("pointjet-bench-pocl-" +
+                      std::to_string(std::chrono::steady_clock::now().time_since_epoch().count()));
     std::filesystem::create_directories(dir);
     setenv("POCL_CACHE_DIR", dir.c_str(), 1);
   }

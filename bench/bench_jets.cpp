@@ -44,7 +44,8 @@ const Input& input(std::size_t n) {
 
 void BM_Knn(benchmark::State& state) {
   const Input& in = input(std::size_t(state.range(0)));
-  for (auto _ : state) benchmark::DoNotOptimize(build_neighbors(in.points, kK, kThreads).index.data());
+  for (auto _ : state)
+    benchmark::DoNotOptimize(build_neighbors(in.points, kK, kThreads).index.data());
   state.SetItemsProcessed(state.iterations() * state.range(0));
 }
 
@@ -55,7 +56,8 @@ void BM_Jets(benchmark::State& state, Profile profile) {
   RunOptions run;
   run.threads = kThreads;
   for (auto _ : state)
-    benchmark::DoNotOptimize(estimate_jets(in.points, in.table, params, in.sd, in.sigma_n, run).jets.data());
+    benchmark::DoNotOptimize(
+        estimate_jets(in.points, in.table, params, in.sd, in.sigma_n, run).jets.data());
   state.SetItemsProcessed(state.iterations() * state.range(0));
 }
 
@@ -63,7 +65,9 @@ void BM_NoiseSamples(benchmark::State& state) {
   const Input& in = input(std::size_t(state.range(0)));
   RunOptions run;
   run.threads = kThreads;
-  for (auto _ : state) benchmark::DoNotOptimize(jet_noise_samples(in.points, in.table, JetParams{}, run).residual.data());
+  for (auto _ : state)
+    benchmark::DoNotOptimize(
+        jet_noise_samples(in.points, in.table, JetParams{}, run).residual.data());
   state.SetItemsProcessed(state.iterations() * state.range(0));
 }
 

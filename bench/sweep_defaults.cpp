@@ -73,19 +73,27 @@ const Shape& shape_by_name(const std::string& name) {
   static std::map<std::string, std::unique_ptr<Shape>> cache;
   auto& slot = cache[name];
   if (slot) return *slot;
-  if (name == "box") slot = make_box(Vec3(1.0, 0.8, 0.6));
-  else if (name == "rounded-box") slot = make_rounded_box(Vec3(1.0, 0.8, 0.6), 0.12);
-  else if (name == "sphere") slot = make_sphere(0.5);
-  else if (name == "torus") slot = make_torus(0.5, 0.2);
-  else if (name == "cylinder") slot = make_cylinder(0.3, 1.0);
+  if (name == "box")
+    slot = make_box(Vec3(1.0, 0.8, 0.6));
+  else if (name == "rounded-box")
+    slot = make_rounded_box(Vec3(1.0, 0.8, 0.6), 0.12);
+  else if (name == "sphere")
+    slot = make_sphere(0.5);
+  else if (name == "torus")
+    slot = make_torus(0.5, 0.2);
+  else if (name == "cylinder")
+    slot = make_cylinder(0.3, 1.0);
   else if (name == "fandisk" || name == "armadillo")
-    slot = make_mesh_surface(read_mesh(std::string(PJ_SHARED_DATA_DIR) + "/meshes/" + name + ".off"));
-  else slot = make_shape(name);
+    slot =
+        make_mesh_surface(read_mesh(std::string(PJ_SHARED_DATA_DIR) + "/meshes/" + name + ".off"));
+  else
+    slot = make_shape(name);
   return *slot;
 }
 
 PresetParams params_from(const Args& a) {
-  PresetParams p = preset_params(str(a, "profile", "robust") == "paper" ? Profile::Paper : Profile::Robust);
+  PresetParams p =
+      preset_params(str(a, "profile", "robust") == "paper" ? Profile::Paper : Profile::Robust);
   p.neighbors.k = int(num(a, "k", p.neighbors.k));
   p.jets.frame_iterations = int(num(a, "frame", p.jets.frame_iterations));
   p.jets.robust_c = num(a, "robust_c", p.jets.robust_c);
@@ -115,9 +123,9 @@ PresetParams params_from(const Args& a) {
 }
 
 struct Measure {
-  double rms_in = 0, rms_out = 0;    // in units of s_d (clean)
-  double nerr_mean = 0, nerr_p95 = 0;  // degrees, unoriented
-  double noise_ratio = 0;            // measured sigma_n / s_d of the first pass
+  double rms_in = 0, rms_out = 0;           // in units of s_d (clean)
+  double nerr_mean = 0, nerr_p95 = 0;       // degrees, unoriented
+  double noise_ratio = 0;                   // measured sigma_n / s_d of the first pass
   double crease_p95 = NAN, side_p95 = NAN;  // box: see run_case
   double seconds = 0;
 };
@@ -159,7 +167,8 @@ Measure run_case(const std::string& shape_name, std::size_t n, double noise, std
   else if (preset == "enhance")
     r = enhance(cloud, params, *backend);
   else if (preset == "drift")
-    r = drifting_pass(cloud, params, *backend); else if (preset == "jets")
+    r = drifting_pass(cloud, params, *backend);
+  else if (preset == "jets")
     r = compute_jets(cloud, params, *backend);
   else if (preset == "jets-filtered") {
     PresetParams p = params;
@@ -178,7 +187,8 @@ Measure run_case(const std::string& shape_name, std::size_t n, double noise, std
   std::vector<double> err = normal_errors_deg(cloud.positions, cloud.normals, shape);
   if (clean_truth) {
     for (std::size_t i = 0; i < cloud.size(); ++i)
-      err[i] = std::acos(std::min(1.0, std::abs(input.clean_normals[i].dot(cloud.normals[i])))) * 180 / kPi;
+      err[i] = std::acos(std::min(1.0, std::abs(input.clean_normals[i].dot(cloud.normals[i])))) *
+               180 / kPi;
     double sum = 0;
     for (double e : err) sum += e;
     m.nerr_mean = sum / double(err.size());
@@ -192,14 +202,17 @@ Measure run_case(const std::string& shape_name, std::size_t n, double noise, std
     for (std::size_t i = 0; i < cloud.size(); ++i) {
       const Vec3& p = cloud.positions[i];
       int ax[3] = {0, 1, 2};
-      std::sort(ax, ax + 3, [&](int u, int v) { return std::abs(h[u] - std::abs(p[u])) < std::abs(h[v] - std::abs(p[v])); });
+      std::sort(ax, ax + 3, [&](int u, int v) {
+        return std::abs(h[u] - std::abs(p[u])) < std::abs(h[v] - std::abs(p[v]));
+      });
       const double e = std::abs(h[ax[1]] - std::abs(p[ax[1]])) / sd;
       const double c = std::abs(h[ax[2]] - std::abs(p[ax[2]])) / sd;
       if (e >= 2 || c < 2) continue;
       if (e >= 1) side.push_back(err[i]);
       double best = 90;
       for (int f = 0; f < 2; ++f)
-        best = std::min(best, std::acos(std::min(1.0, std::abs(cloud.normals[i][ax[f]]))) * 180 / kPi);
+        best =
+            std::min(best, std::acos(std::min(1.0, std::abs(cloud.normals[i][ax[f]]))) * 180 / kPi);
       crease.push_back(best);
     }
     m.crease_p95 = quantile(crease, 0.95);
@@ -228,11 +241,11 @@ struct CaseSpec {
 // Tuning cases: the SPEC 9 protocol on both meshes and all three noise levels, plus the
 // sharp box. Held-back cases: other shapes and other seeds, never used to choose.
 const std::vector<CaseSpec> kTuningCases = {
-    {"fandisk", 0.2, 7}, {"fandisk", 0.5, 7},   {"fandisk", 1.0, 7}, {"armadillo", 0.2, 7},
+    {"fandisk", 0.2, 7},   {"fandisk", 0.5, 7},   {"fandisk", 1.0, 7}, {"armadillo", 0.2, 7},
     {"armadillo", 0.5, 7}, {"armadillo", 1.0, 7}, {"box", 0.5, 7}};
-const std::vector<CaseSpec> kHeldOutCases = {
-    {"torus", 0.5, 21},   {"rounded-box", 0.5, 21}, {"sphere", 1.0, 21},
-    {"cylinder", 0.2, 21}, {"fandisk", 0.5, 99},     {"armadillo", 1.0, 99}};
+const std::vector<CaseSpec> kHeldOutCases = {{"torus", 0.5, 21},   {"rounded-box", 0.5, 21},
+                                             {"sphere", 1.0, 21},  {"cylinder", 0.2, 21},
+                                             {"fandisk", 0.5, 99}, {"armadillo", 1.0, 99}};
 
 // One-at-a-time variations around the defaults (name, settings).
 const std::vector<std::pair<std::string, std::string>> kSweepConfigs = {
@@ -257,10 +270,8 @@ const std::vector<std::pair<std::string, std::string>> kSweepConfigs = {
 // R9: the position range width against the noise level, fixed (adaptive=0 also turns
 // the feature-aware rounds' clean-scan gating off, so compare these rows with each other).
 const std::vector<std::pair<std::string, std::string>> kRuleConfigs = {
-    {"pos=2 fixed", "adaptive=0 pos=2"},
-    {"pos=3 fixed", "adaptive=0 pos=3"},
-    {"pos=4 fixed", "adaptive=0 pos=4"},
-    {"theta=25 fixed", "adaptive=0 theta=25"},
+    {"pos=2 fixed", "adaptive=0 pos=2"}, {"pos=3 fixed", "adaptive=0 pos=3"},
+    {"pos=4 fixed", "adaptive=0 pos=4"}, {"theta=25 fixed", "adaptive=0 theta=25"},
     {"defaults (rule on)", ""},
 };
 const std::vector<CaseSpec> kRuleCases = {
@@ -282,7 +293,9 @@ Args settings(const std::string& text, const Args& base) {
 
 void run_table(const std::vector<std::pair<std::string, std::string>>& configs,
                const std::vector<CaseSpec>& cases, std::size_t n, const Args& base) {
-  std::printf("| setting | case | RMS in / s_d | RMS out / s_d | out / in | normal mean | normal p95 | crease p95 |\n");
+  std::printf(
+      "| setting | case | RMS in / s_d | RMS out / s_d | out / in | normal mean | normal p95 | "
+      "crease p95 |\n");
   std::printf("|---|---|---|---|---|---|---|---|\n");
   for (const auto& [name, text] : configs) {
     const Args a = settings(text, base);
@@ -292,9 +305,9 @@ void run_table(const std::vector<std::pair<std::string, std::string>>& configs,
       log_sum += std::log(m.rms_out);
       char crease[32] = "";
       if (!std::isnan(m.crease_p95)) std::snprintf(crease, sizeof crease, "%.1f", m.crease_p95);
-      std::printf("| %s | %s %.1f (seed %llu) | %.4f | %.4f | %.3f | %.2f | %.2f | %s |\n", name.c_str(),
-                  c.shape.c_str(), c.noise, (unsigned long long)c.seed, m.rms_in, m.rms_out,
-                  m.rms_out / m.rms_in, m.nerr_mean, m.nerr_p95, crease);
+      std::printf("| %s | %s %.1f (seed %llu) | %.4f | %.4f | %.3f | %.2f | %.2f | %s |\n",
+                  name.c_str(), c.shape.c_str(), c.noise, (unsigned long long)c.seed, m.rms_in,
+                  m.rms_out, m.rms_out / m.rms_in, m.nerr_mean, m.nerr_p95, crease);
       std::fflush(stdout);
     }
     std::printf("| **%s** | geometric mean of RMS out | | **%.4f** | | | | |\n", name.c_str(),
@@ -320,7 +333,8 @@ std::vector<std::pair<std::string, std::string>> pick(
 std::vector<std::pair<Vec3, Vec3>> crease_segments(const Mesh& mesh) {
   std::map<std::pair<Index, Index>, std::vector<Vec3>> edge_normals;
   for (const auto& f : mesh.faces) {
-    const Vec3 nf = (mesh.vertices[f[1]] - mesh.vertices[f[0]]).cross(mesh.vertices[f[2]] - mesh.vertices[f[0]]);
+    const Vec3 nf = (mesh.vertices[f[1]] - mesh.vertices[f[0]])
+                        .cross(mesh.vertices[f[2]] - mesh.vertices[f[0]]);
     if (nf.norm() == 0) continue;
     for (int e = 0; e < 3; ++e) {
       Index a = f[e], b = f[(e + 1) % 3];
@@ -358,19 +372,23 @@ int noise_report(const Args& a, std::size_t n, std::uint64_t seed) {
   const double ratio0 = noise_level(jet_noise_samples(input.noisy, t0, params.jets)) /
                         tangent_sampling_distance(input.noisy, t0);
   const int k = detail::adapt_neighbors_to_noise(params, ratio0, n);
-  std::printf("%s %.1f s_d, %zu points, seed %llu, k %d (pass k %d)\n", shape_name.c_str(), alpha, n,
-              (unsigned long long)seed, k0, k);
-  std::printf("  scan:       sigma_n %.4f s_d, true noise %.4f s_d (x%.3f)\n", sigma_of(input.noisy, k) / sd,
-              input.sigma / sd, sigma_of(input.noisy, k) / input.sigma);
+  std::printf("%s %.1f s_d, %zu points, seed %llu, k %d (pass k %d)\n", shape_name.c_str(), alpha,
+              n, (unsigned long long)seed, k0, k);
+  std::printf("  scan:       sigma_n %.4f s_d, true noise %.4f s_d (x%.3f)\n",
+              sigma_of(input.noisy, k) / sd, input.sigma / sd,
+              sigma_of(input.noisy, k) / input.sigma);
   auto backend = make_reference_backend({});
   Cloud first;
   first.positions = input.noisy;
   drifting_pass(first, params, *backend);
   const double resid = evaluate(first.positions, {}, shape, eo).rms_sd;
-  const NoiseSamples second = jet_noise_samples(first.positions, build_neighbors(first.positions, k), params.jets);
+  const NoiseSamples second =
+      jet_noise_samples(first.positions, build_neighbors(first.positions, k), params.jets);
   const double s1 = noise_level(second.residual) / sd, c1 = offset_level(second.offset) / sd;
-  std::printf("  pass 2 in:  sigma_n %.4f s_d, offset level (range widths) %.4f s_d, true residual (RMS) %.4f s_d (sigma_n x%.3f)\n",
-              s1, c1, resid, s1 / resid);
+  std::printf(
+      "  pass 2 in:  sigma_n %.4f s_d, offset level (range widths) %.4f s_d, true residual (RMS) "
+      "%.4f s_d (sigma_n x%.3f)\n",
+      s1, c1, resid, s1 / resid);
   if (shape_name == "sphere") {
     // How much of that residual is scatter about the neighbourhood (what a jet cannot
     // follow): the signed radial error minus its Gaussian-weighted mean over the pass's
@@ -383,10 +401,16 @@ int noise_report(const Args& a, std::size_t n, std::uint64_t seed) {
       const Index* row = t.row(i);
       double r2 = 0;
       for (int m = 0; m < k; ++m)
-        r2 = std::max(r2, (first.positions[std::size_t(row[m])] - first.positions[i]).squaredNorm());
+        r2 =
+            std::max(r2, (first.positions[std::size_t(row[m])] - first.positions[i]).squaredNorm());
       double sw = 0, sd_w = 0;
       for (int m = 0; m < k; ++m) {
-        const double w = r2 > 0 ? std::exp(-(first.positions[std::size_t(row[m])] - first.positions[i]).squaredNorm() / r2) : 1.0;
+        const double w =
+            r2 > 0
+                ? std::exp(
+                      -(first.positions[std::size_t(row[m])] - first.positions[i]).squaredNorm() /
+                      r2)
+                : 1.0;
         sw += w;
         sd_w += w * d[std::size_t(row[m])];
       }
@@ -395,8 +419,10 @@ int noise_report(const Args& a, std::size_t n, std::uint64_t seed) {
       local2 += (d[i] - mean) * (d[i] - mean);
     }
     const double nn = double(d.size());
-    std::printf("  sphere:     radial error, neighbourhood mean (smooth part) RMS %.4f s_d, scatter about it RMS %.4f s_d\n",
-                std::sqrt(smooth2 / nn) / sd, std::sqrt(local2 / nn) / sd);
+    std::printf(
+        "  sphere:     radial error, neighbourhood mean (smooth part) RMS %.4f s_d, scatter about "
+        "it RMS %.4f s_d\n",
+        std::sqrt(smooth2 / nn) / sd, std::sqrt(local2 / nn) / sd);
   }
   Cloud cloud;
   cloud.positions = input.noisy;
@@ -405,9 +431,11 @@ int noise_report(const Args& a, std::size_t n, std::uint64_t seed) {
   std::vector<double> q = cloud.quality;
   double qmean = 0;
   for (double v : q) qmean += v / double(q.size());
-  std::printf("  denoise:    rms_out %.4f s_d, quality median %.3f mean %.3f\n", out.rms_sd, quantile(q, 0.5), qmean);
+  std::printf("  denoise:    rms_out %.4f s_d, quality median %.3f mean %.3f\n", out.rms_sd,
+              quantile(q, 0.5), qmean);
   if (shape_name == "fandisk") {
-    const auto creases = crease_segments(read_mesh(std::string(PJ_SHARED_DATA_DIR) + "/meshes/fandisk.off"));
+    const auto creases =
+        crease_segments(read_mesh(std::string(PJ_SHARED_DATA_DIR) + "/meshes/fandisk.off"));
     double near = 0, face = 0;
     std::size_t nn = 0, nf = 0;
     for (std::size_t i = 0; i < input.clean.size(); ++i) {
@@ -417,13 +445,19 @@ int noise_report(const Args& a, std::size_t n, std::uint64_t seed) {
         const double t = std::clamp((input.clean[i] - s).dot(se) / se.squaredNorm(), 0.0, 1.0);
         d = std::min(d, (input.clean[i] - (s + t * se)).norm());
       }
-      if (d <= sd) { near += cloud.quality[i]; ++nn; }
-      if (d >= 3 * sd) { face += cloud.quality[i]; ++nf; }
+      if (d <= sd) {
+        near += cloud.quality[i];
+        ++nn;
+      }
+      if (d >= 3 * sd) {
+        face += cloud.quality[i];
+        ++nf;
+      }
     }
     near /= double(nn);
     face /= double(nf);
-    std::printf("  fandisk:    quality within 1 s_d of a crease %.3f, on faces %.3f, ratio %.3f\n", near, face,
-                near / face);
+    std::printf("  fandisk:    quality within 1 s_d of a crease %.3f, on faces %.3f, ratio %.3f\n",
+                near, face, near / face);
   }
   return 0;
 }
@@ -440,8 +474,9 @@ int main(int argc, char** argv) {
   const std::size_t n = std::size_t(num(a, "n", mode == "run" ? 20000 : 40000));
   const std::uint64_t seed = std::uint64_t(num(a, "seed", 7));
   if (mode == "run") {
-    const Measure m = run_case(str(a, "shape", "box"), n, num(a, "noise", 0.5), seed,
-                               str(a, "preset", "denoise"), params_from(a), num(a, "clean_truth", 0) != 0);
+    const Measure m =
+        run_case(str(a, "shape", "box"), n, num(a, "noise", 0.5), seed, str(a, "preset", "denoise"),
+                 params_from(a), num(a, "clean_truth", 0) != 0);
     std::string label;
     for (auto& [k, v] : a) label += k + "=" + v + " ";
     print_measure(label.c_str(), m);

@@ -4,8 +4,10 @@
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   try {
-    for (const auto& s : pointjet::read_stanford_conf_from_buffer(pjfuzz::as_text(data, size), "fuzz.conf")) {
-      if (!(std::abs(s.rotation.norm() - 1.0) < 1e-12) || !s.translation.allFinite() || s.file.empty())
+    for (const auto& s :
+         pointjet::read_stanford_conf_from_buffer(pjfuzz::as_text(data, size), "fuzz.conf")) {
+      if (!(std::abs(s.rotation.norm() - 1.0) < 1e-12) || !s.translation.allFinite() ||
+          s.file.empty())
         __builtin_trap();
     }
   } catch (const pointjet::InputError&) {

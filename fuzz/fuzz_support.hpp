@@ -25,7 +25,8 @@ inline void check_round_trip(const pointjet::Cloud& c) {
   using namespace pointjet;
   const std::size_t n = c.size();
   auto sized = [n](std::size_t s) { return s == 0 || s == n; };
-  if (!sized(c.normals.size()) || !sized(c.k1.size()) || !sized(c.d1.size()) || !sized(c.quality.size()))
+  if (!sized(c.normals.size()) || !sized(c.k1.size()) || !sized(c.d1.size()) ||
+      !sized(c.quality.size()))
     __builtin_trap();
   // The extras that come back: all but those named like a field the cloud writes (an
   // extra "ny" beside normals gives way to the field, by design: the writer's contract).
@@ -58,7 +59,8 @@ inline void check_round_trip(const pointjet::Cloud& c) {
 
 // A format that holds meshes and clouds (OFF, PLY): a mesh that reads must index only its
 // own vertices; a cloud that reads must round-trip. Malformed input may only raise InputError.
-inline int fuzz_mesh_and_cloud(std::string_view text, pointjet::FileFormat format, const char* name) {
+inline int fuzz_mesh_and_cloud(std::string_view text, pointjet::FileFormat format,
+                               const char* name) {
   try {
     const pointjet::Mesh m = pointjet::read_mesh_from_buffer(text, format, name);
     for (const auto& t : m.faces)

@@ -62,7 +62,9 @@ typedef struct {
 
 inline v3 v3_make(vf x, vf y, vf z) {
   v3 r;
-  r.x = x; r.y = y; r.z = z;
+  r.x = x;
+  r.y = y;
+  r.z = z;
   return r;
 }
 inline v3 v3_splat(float x, float y, float z) { return v3_make((vf)(x), (vf)(y), (vf)(z)); }
@@ -87,15 +89,22 @@ inline vsym vsym_zero(void) {
 // g + s a a^T
 inline vsym vsym_add_outer(vsym g, v3 a, vf s) {
   const v3 sa = v3_scale(a, s);
-  g.xx += sa.x * a.x; g.xy += sa.x * a.y; g.xz += sa.x * a.z;
-  g.yy += sa.y * a.y; g.yz += sa.y * a.z; g.zz += sa.z * a.z;
+  g.xx += sa.x * a.x;
+  g.xy += sa.x * a.y;
+  g.xz += sa.x * a.z;
+  g.yy += sa.y * a.y;
+  g.yz += sa.y * a.z;
+  g.zz += sa.z * a.z;
   return g;
 }
 // g + s (a b^T + b a^T)
 inline vsym vsym_add_pair(vsym g, v3 a, v3 b, vf s) {
-  g.xx += 2.0f * s * a.x * b.x; g.xy += s * (a.x * b.y + a.y * b.x);
-  g.xz += s * (a.x * b.z + a.z * b.x); g.yy += 2.0f * s * a.y * b.y;
-  g.yz += s * (a.y * b.z + a.z * b.y); g.zz += 2.0f * s * a.z * b.z;
+  g.xx += 2.0f * s * a.x * b.x;
+  g.xy += s * (a.x * b.y + a.y * b.x);
+  g.xz += s * (a.x * b.z + a.z * b.x);
+  g.yy += 2.0f * s * a.y * b.y;
+  g.yz += s * (a.y * b.z + a.z * b.y);
+  g.zz += 2.0f * s * a.z * b.z;
   return g;
 }
 
@@ -104,8 +113,8 @@ inline vsym vsym_add_pair(vsym g, v3 a, v3 b, vf s) {
 inline int pj_lane_point(int first, int last, int lane) { return min(first + lane, last); }
 
 // The lanes of a work-item: their points and table rows; returns how many are real.
-inline int pj_lanes(__global const int* table, int row0, int table_row0, int n_rows,
-                    int* pts, __global const int** rows) {
+inline int pj_lanes(__global const int* table, int row0, int table_row0, int n_rows, int* pts,
+                    __global const int** rows) {
   const int first = (int)get_global_id(0) * PJ_W;
   for (int l = 0; l < PJ_W; ++l) {
     pts[l] = row0 + pj_lane_point(first, n_rows - 1, l);
@@ -127,7 +136,9 @@ inline v3 pj_gather3(__global const float4* a, const int* idx) {
   float x[PJ_W], y[PJ_W], z[PJ_W];
   for (int l = 0; l < PJ_W; ++l) {
     const float4 v = a[idx[l]];
-    x[l] = v.x; y[l] = v.y; z[l] = v.z;
+    x[l] = v.x;
+    y[l] = v.y;
+    z[l] = v.z;
   }
   return v3_make(pj_vload(0, x), pj_vload(0, y), pj_vload(0, z));
 }
@@ -141,11 +152,20 @@ inline vsym pj_gather_sym(__global const float8* a, const int* idx) {
   float g[6][PJ_W];
   for (int l = 0; l < PJ_W; ++l) {
     const float8 v = a[idx[l]];
-    g[0][l] = v.s0; g[1][l] = v.s1; g[2][l] = v.s2; g[3][l] = v.s3; g[4][l] = v.s4; g[5][l] = v.s5;
+    g[0][l] = v.s0;
+    g[1][l] = v.s1;
+    g[2][l] = v.s2;
+    g[3][l] = v.s3;
+    g[4][l] = v.s4;
+    g[5][l] = v.s5;
   }
   vsym s;
-  s.xx = pj_vload(0, g[0]); s.xy = pj_vload(0, g[1]); s.xz = pj_vload(0, g[2]);
-  s.yy = pj_vload(0, g[3]); s.yz = pj_vload(0, g[4]); s.zz = pj_vload(0, g[5]);
+  s.xx = pj_vload(0, g[0]);
+  s.xy = pj_vload(0, g[1]);
+  s.xz = pj_vload(0, g[2]);
+  s.yy = pj_vload(0, g[3]);
+  s.yz = pj_vload(0, g[4]);
+  s.zz = pj_vload(0, g[5]);
   return s;
 }
 // The table entries m of the lanes' rows.
@@ -161,16 +181,19 @@ inline vf vsym_norm2(vsym g) {
 }
 inline v3 v3_from(float3 a) { return v3_splat(a.x, a.y, a.z); }
 
-
 // ---- symmetric 3x3 tensors as float8 ----
 // ||G||_F^2 with the off-diagonal entries counted twice.
 inline float pj_sym_norm2(float8 g) {
-  return g.s0 * g.s0 + g.s3 * g.s3 + g.s5 * g.s5 +
-         2.0f * (g.s1 * g.s1 + g.s2 * g.s2 + g.s4 * g.s4);
+  return g.s0 * g.s0 + g.s3 * g.s3 + g.s5 * g.s5 + 2.0f * (g.s1 * g.s1 + g.s2 * g.s2 + g.s4 * g.s4);
 }
 
 inline vsym vsym_scale(vsym g, vf s) {
-  g.xx *= s; g.xy *= s; g.xz *= s; g.yy *= s; g.yz *= s; g.zz *= s;
+  g.xx *= s;
+  g.xy *= s;
+  g.xz *= s;
+  g.yy *= s;
+  g.yz *= s;
+  g.zz *= s;
   return g;
 }
 
@@ -240,7 +263,9 @@ inline vf pj_atan_pos_v(vf x) {
   const vf y0 = select(select((vf)(0.0f), (vf)(M_PI_4_F), mid), (vf)(M_PI_2_F), big);
   const vf z = t * t;
   return y0 + ((((8.05374449538e-2f * z - 1.38776856032e-1f) * z + 1.99777106478e-1f) * z -
-                3.33329491539e-1f) * z * t + t);
+                3.33329491539e-1f) *
+                   z * t +
+               t);
 }
 
 // The angle between unit vectors a and b, in [0, pi]: atan2(|a x b|, a . b), accurate for

@@ -3,10 +3,10 @@
 // buffers and writes new ones). Port of src/reference/filters.cpp, function by function.
 //
 // Weights, SPEC 3 and 6: W_ij = q_j exp(-(spatial + range + shock)). The exponents are
-// summed, ln q_j (what the device stores) joins them, and the smallest exponent of the neighbourhood is taken out
-// before the one exp: the normalised result is unchanged, and float (whose exp underflows
-// at 87, where double's does at 745) keeps every digit under shock formation control.
-// A sum counts as underflowed where double's would: when every W_ij is below double's
+// summed, ln q_j (what the device stores) joins them, and the smallest exponent of the
+// neighbourhood is taken out before the one exp: the normalised result is unchanged, and float
+// (whose exp underflows at 87, where double's does at 745) keeps every digit under shock formation
+// control. A sum counts as underflowed where double's would: when every W_ij is below double's
 // smallest denormal, exp(-744.44).
 //
 // Shared weight arguments (WEIGHT_ARGS):
@@ -73,18 +73,20 @@ inline int pj_count_lanes(vi m, int lanes) {
 // Stores the lanes' 3-vectors as (xyz, w[l]) at their points.
 inline void pj_store3(__global float4* out, const int* pts, int lanes, v3 v, const float* w) {
   float x[PJ_W], y[PJ_W], z[PJ_W];
-  pj_vstore(v.x, 0, x); pj_vstore(v.y, 0, y); pj_vstore(v.z, 0, z);
+  pj_vstore(v.x, 0, x);
+  pj_vstore(v.y, 0, y);
+  pj_vstore(v.z, 0, z);
   for (int l = 0; l < lanes; ++l) out[pts[l]] = (float4)(x[l], y[l], z[l], w[l]);
 }
 
 // ---- SPEC 4, curvature filter (R5: robust range in the median ||dGamma||) ----
 // Every jet gets the weighted mean of its neighbours' aligned tensors, re-projected on
 // its own normal. range_coef multiplies ||Gamma_j' - Gamma_i||_F^2.
-__kernel void pj_filter_curvature(__global const float4* pos, __global const int* table,
-                                  int row0, int table_row0, int n_rows,
-                                  __global const float4* origin, __global const float4* normal,
-                                  __global const float8* gamma, WEIGHT_ARGS, float range_coef,
-                                  __global float8* gamma_out, __global int* counters) {
+__kernel void pj_filter_curvature(__global const float4* pos, __global const int* table, int row0,
+                                  int table_row0, int n_rows, __global const float4* origin,
+                                  __global const float4* normal, __global const float8* gamma,
+                                  WEIGHT_ARGS, float range_coef, __global float8* gamma_out,
+                                  __global int* counters) {
   if ((int)get_global_id(0) * PJ_W >= n_rows) return;
   int pts[PJ_W], idx[PJ_W];
   __global const int* rows[PJ_W];
@@ -96,10 +98,16 @@ __kernel void pj_filter_curvature(__global const float4* pos, __global const int
   vsym g[PJ_K];
   for (int m = 0; m < PJ_K; ++m) {
     pj_lane_column(rows, m, idx);
-    const vsym gj = vsym_scale(pj_gather_sym(gamma, idx), pj_align_sign_v(pj_gather3(normal, idx), ni));
+    const vsym gj =
+        vsym_scale(pj_gather_sym(gamma, idx), pj_align_sign_v(pj_gather3(normal, idx), ni));
     g[m] = gj;
     vsym dg = gj;
-    dg.xx -= gi.xx; dg.xy -= gi.xy; dg.xz -= gi.xz; dg.yy -= gi.yy; dg.yz -= gi.yz; dg.zz -= gi.zz;
+    dg.xx -= gi.xx;
+    dg.xy -= gi.xy;
+    dg.xz -= gi.xz;
+    dg.yy -= gi.yy;
+    dg.yz -= gi.yz;
+    dg.zz -= gi.zz;
     const v3 d = v3_sub(pi, pj_gather3(origin, idx));
     e[m] = pj_spatial_v(v3_dot(d, d), ri, spatial_scale, spatial_by_ri) +
            range_coef * vsym_norm2(dg) +
@@ -111,15 +119,22 @@ __kernel void pj_filter_curvature(__global const float4* pos, __global const int
   vf wsum = 0.0f;
   for (int m = 0; m < PJ_K; ++m) {
     const vf w = select(exp(emin - e[m]), (vf)(1.0f), under);  // under: any finite mean
-    sum.xx += w * g[m].xx; sum.xy += w * g[m].xy; sum.xz += w * g[m].xz;
-    sum.yy += w * g[m].yy; sum.yz += w * g[m].yz; sum.zz += w * g[m].zz;
+    sum.xx += w * g[m].xx;
+    sum.xy += w * g[m].xy;
+    sum.xz += w * g[m].xz;
+    sum.yy += w * g[m].yy;
+    sum.yz += w * g[m].yz;
+    sum.zz += w * g[m].zz;
     wsum += w;
   }
   const vsym out = pj_reproject_v(vsym_scale(sum, 1.0f / wsum), ni);
   float o[6][PJ_W], k[6][PJ_W];
-  pj_vstore(select(out.xx, gi.xx, under), 0, o[0]); pj_vstore(select(out.xy, gi.xy, under), 0, o[1]);
-  pj_vstore(select(out.xz, gi.xz, under), 0, o[2]); pj_vstore(select(out.yy, gi.yy, under), 0, o[3]);
-  pj_vstore(select(out.yz, gi.yz, under), 0, o[4]); pj_vstore(select(out.zz, gi.zz, under), 0, o[5]);
+  pj_vstore(select(out.xx, gi.xx, under), 0, o[0]);
+  pj_vstore(select(out.xy, gi.xy, under), 0, o[1]);
+  pj_vstore(select(out.xz, gi.xz, under), 0, o[2]);
+  pj_vstore(select(out.yy, gi.yy, under), 0, o[3]);
+  pj_vstore(select(out.yz, gi.yz, under), 0, o[4]);
+  pj_vstore(select(out.zz, gi.zz, under), 0, o[5]);
   for (int l = 0; l < lanes; ++l)
     gamma_out[pts[l]] = (float8)(o[0][l], o[1][l], o[2][l], o[3][l], o[4][l], o[5][l], 0.0f, 0.0f);
   const int n_under = pj_count_lanes(under, lanes);
@@ -151,9 +166,8 @@ typedef float3 pj_anchor_real3;
 #endif
 
 inline float3 pj_anchor_normal(__global const float4* pos, __global const int* row, float4 p4,
-                               __global const float4* normal, __global const int* flags,
-                               float3 own, float spatial_scale, int spatial_by_ri,
-                               float anchor_coef) {
+                               __global const float4* normal, __global const int* flags, float3 own,
+                               float spatial_scale, int spatial_by_ri, float anchor_coef) {
   if (!(anchor_coef > 0.0f)) return own;
   pj_anchor_real3 d[PJ_K];
   pj_anchor_real sp[PJ_K];
@@ -183,12 +197,11 @@ inline float3 pj_anchor_normal(__global const float4* pos, __global const int* r
   return dot(best, own) < 0.0f ? -best : best;
 }
 
-__kernel void pj_normals_from_jets(__global const float4* pos, __global const int* table,
-                                   int row0, int table_row0, int n_rows,
-                                   __global const float4* origin, __global const float4* normal,
-                                   __global const float8* gamma, __global const int* flags,
-                                   WEIGHT_ARGS, float angle_coef, int angle_paper,
-                                   float position_coef, float anchor_coef,
+__kernel void pj_normals_from_jets(__global const float4* pos, __global const int* table, int row0,
+                                   int table_row0, int n_rows, __global const float4* origin,
+                                   __global const float4* normal, __global const float8* gamma,
+                                   __global const int* flags, WEIGHT_ARGS, float angle_coef,
+                                   int angle_paper, float position_coef, float anchor_coef,
                                    __global float4* normal_out, __global int* marks) {
   if ((int)get_global_id(0) * PJ_W >= n_rows) return;
   int pts[PJ_W], idx[PJ_W];
@@ -201,10 +214,12 @@ __kernel void pj_normals_from_jets(__global const float4* pos, __global const in
   if (anchor_coef > 0.0f) {
     float ax[PJ_W], ay[PJ_W], az[PJ_W];
     for (int l = 0; l < PJ_W; ++l) {
-      const float3 a = pj_anchor_normal(pos, rows[l], pos[pts[l]], normal, flags,
-                                        normal[pts[l]].xyz, spatial_scale, spatial_by_ri,
-                                        anchor_coef);
-      ax[l] = a.x; ay[l] = a.y; az[l] = a.z;
+      const float3 a =
+          pj_anchor_normal(pos, rows[l], pos[pts[l]], normal, flags, normal[pts[l]].xyz,
+                           spatial_scale, spatial_by_ri, anchor_coef);
+      ax[l] = a.x;
+      ay[l] = a.y;
+      az[l] = a.z;
     }
     ni = v3_make(pj_vload(0, ax), pj_vload(0, ay), pj_vload(0, az));
   }
@@ -245,12 +260,11 @@ __kernel void pj_normals_from_jets(__global const float4* pos, __global const in
 
 // R9 crease indicator: the spatially weighted RMS angle (unoriented) between the point's
 // first-round normal and the normals its neighbours' aligned jets predict at p_i.
-__kernel void pj_predictor_spread(__global const float4* pos, __global const int* table,
-                                  int row0, int table_row0, int n_rows,
-                                  __global const float4* origin, __global const float4* normal,
-                                  __global const float8* gamma, float spatial_scale,
-                                  int spatial_by_ri, __global const float4* current,
-                                  __global float* spread) {
+__kernel void pj_predictor_spread(__global const float4* pos, __global const int* table, int row0,
+                                  int table_row0, int n_rows, __global const float4* origin,
+                                  __global const float4* normal, __global const float8* gamma,
+                                  float spatial_scale, int spatial_by_ri,
+                                  __global const float4* current, __global float* spread) {
   if ((int)get_global_id(0) * PJ_W >= n_rows) return;
   int pts[PJ_W], idx[PJ_W];
   __global const int* rows[PJ_W];
@@ -264,7 +278,12 @@ __kernel void pj_predictor_spread(__global const float4* pos, __global const int
     const vf s = select((vf)(1.0f), (vf)(-1.0f), v3_dot(nj, ni) < 0.0f);
     nj = v3_scale(nj, s);
     vsym gj = pj_gather_sym(gamma, idx);
-    gj.xx *= s; gj.xy *= s; gj.xz *= s; gj.yy *= s; gj.yz *= s; gj.zz *= s;
+    gj.xx *= s;
+    gj.xy *= s;
+    gj.xz *= s;
+    gj.yy *= s;
+    gj.yz *= s;
+    gj.zz *= s;
     const v3 d = v3_sub(pi, pj_gather3(origin, idx));
     const v3 t = v3_sub(d, v3_scale(nj, v3_dot(d, nj)));
     v3 pred = v3_normalize(v3_sub(nj, v3_scale(vsym_mul(gj, t), (vf)(2.0f))));
@@ -325,12 +344,12 @@ __kernel void pj_crease_mask(__global const int* table, int row0, int table_row0
 // accumulate the underflows of all rounds.
 __kernel void pj_normals_from_normals(__global const float4* pos, __global const int* table,
                                       int row0, int table_row0, int n_rows,
-                                      __global const float4* origin,
-                                      __global const float4* normal, __global const float8* gamma,
-                                      WEIGHT_ARGS, float angle_coef, int angle_paper,
-                                      float position_coef, __global const float4* current,
-                                      __global const int* list, int use_list,
-                                      __global float4* normal_out, __global int* marks) {
+                                      __global const float4* origin, __global const float4* normal,
+                                      __global const float8* gamma, WEIGHT_ARGS, float angle_coef,
+                                      int angle_paper, float position_coef,
+                                      __global const float4* current, __global const int* list,
+                                      int use_list, __global float4* normal_out,
+                                      __global int* marks) {
   if ((int)get_global_id(0) * PJ_W >= n_rows) return;
   int pts[PJ_W], idx[PJ_W];
   __global const int* rows[PJ_W];
@@ -351,7 +370,8 @@ __kernel void pj_normals_from_normals(__global const float4* pos, __global const
     mj = v3_scale(mj, select((vf)(1.0f), (vf)(-1.0f), v3_dot(mj, ni) < 0.0f));
     pred[m] = mj;
     const v3 d = v3_sub(pi, pj_gather3(origin, idx));
-    const vf dist = fabs(v3_dot(mj, v3_sub(pi, pj_gather3(pos, idx))));  // p_i from the plane (p_j, m_j)
+    const vf dist =
+        fabs(v3_dot(mj, v3_sub(pi, pj_gather3(pos, idx))));  // p_i from the plane (p_j, m_j)
     const vf raw = angle_paper ? 1.0f - fabs(v3_dot(ni, mj)) : pj_angle_v(ni, mj);
     e[m] = pj_spatial_v(v3_dot(d, d), ri, spatial_scale, spatial_by_ri) + angle_coef * raw * raw +
            position_coef * dist * dist +
@@ -368,7 +388,9 @@ __kernel void pj_normals_from_normals(__global const float4* pos, __global const
   const v3 out = v3_select(v3_scale(sum, 1.0f / len), ni, under);
   float ox[PJ_W], oy[PJ_W], oz[PJ_W];
   int ou[PJ_W];
-  pj_vstore(out.x, 0, ox); pj_vstore(out.y, 0, oy); pj_vstore(out.z, 0, oz);
+  pj_vstore(out.x, 0, ox);
+  pj_vstore(out.y, 0, oy);
+  pj_vstore(out.z, 0, oz);
   pj_vstore(under, 0, ou);
   for (int l = 0; l < lanes; ++l) {
     normal_out[pts[l]] = (float4)(ox[l], oy[l], oz[l], 0.0f);
@@ -399,8 +421,12 @@ __kernel void pj_update_jets(int n_points, __global float4* origin, __global flo
   float q[PJ_W], c[PJ_W], o[6][PJ_W];
   pj_vstore(log_q, 0, q);
   pj_vstore(s * offset, 0, c);
-  pj_vstore(g.xx, 0, o[0]); pj_vstore(g.xy, 0, o[1]); pj_vstore(g.xz, 0, o[2]);
-  pj_vstore(g.yy, 0, o[3]); pj_vstore(g.yz, 0, o[4]); pj_vstore(g.zz, 0, o[5]);
+  pj_vstore(g.xx, 0, o[0]);
+  pj_vstore(g.xy, 0, o[1]);
+  pj_vstore(g.xz, 0, o[2]);
+  pj_vstore(g.yy, 0, o[3]);
+  pj_vstore(g.yz, 0, o[4]);
+  pj_vstore(g.zz, 0, o[5]);
   pj_store3(normal, pts, lanes, n, q);  // every lane has read its own jet above
   for (int l = 0; l < lanes; ++l) {
     const int i = pts[l];
@@ -419,12 +445,11 @@ inline vf pj_point_angle_v(v3 ni, v3 nj, float angle_coef) {
 
 // ---- SPEC 4, drifting point filter: the mean of the vertical projections pi_j(i) ----
 // position_coef * |p_i - pi_j(i)|^2.
-__kernel void pj_points_drifting(__global const float4* pos, __global const int* table,
-                                 int row0, int table_row0, int n_rows,
-                                 __global const float4* origin, __global const float4* normal,
-                                 __global const float8* gamma, WEIGHT_ARGS, float position_coef,
-                                 float angle_coef, __global float4* pos_out,
-                                 __global int* counters) {
+__kernel void pj_points_drifting(__global const float4* pos, __global const int* table, int row0,
+                                 int table_row0, int n_rows, __global const float4* origin,
+                                 __global const float4* normal, __global const float8* gamma,
+                                 WEIGHT_ARGS, float position_coef, float angle_coef,
+                                 __global float4* pos_out, __global int* counters) {
   if ((int)get_global_id(0) * PJ_W >= n_rows) return;
   int pts[PJ_W], idx[PJ_W];
   __global const int* rows[PJ_W];
@@ -471,9 +496,9 @@ __kernel void pj_points_drifting(__global const float4* pos, __global const int*
 __kernel void pj_points_non_drifting(__global const float4* pos, __global const int* table,
                                      int row0, int table_row0, int n_rows,
                                      __global const float4* origin, __global const float4* normal,
-                                     __global const float8* gamma, WEIGHT_ARGS,
-                                     float position_coef, float angle_coef,
-                                     __global float4* pos_out, __global int* counters) {
+                                     __global const float8* gamma, WEIGHT_ARGS, float position_coef,
+                                     float angle_coef, __global float4* pos_out,
+                                     __global int* counters) {
   if ((int)get_global_id(0) * PJ_W >= n_rows) return;
   int pts[PJ_W], idx[PJ_W];
   __global const int* rows[PJ_W];
@@ -495,12 +520,12 @@ __kernel void pj_points_non_drifting(__global const float4* pos, __global const 
     const vi hit = pj_smallest_root_v(A, B, C, &t);
     missed += lanes - pj_count_lanes(hit, lanes);
     tj[m] = select((vf)(0.0f), t, hit);
-    e[m] = select((vf)(INFINITY),
-                  pj_spatial_v(v3_dot(d, d), ri, spatial_scale, spatial_by_ri) +
-                      position_coef * t * t + pj_point_angle_v(ni, nj, angle_coef) +
-                      pj_jet_exponent_v(pj_gather_w(normal, idx), vsym_norm2(gj), shock_scale,
-                                        use_quality),
-                  hit);
+    e[m] = select(
+        (vf)(INFINITY),
+        pj_spatial_v(v3_dot(d, d), ri, spatial_scale, spatial_by_ri) + position_coef * t * t +
+            pj_point_angle_v(ni, nj, angle_coef) +
+            pj_jet_exponent_v(pj_gather_w(normal, idx), vsym_norm2(gj), shock_scale, use_quality),
+        hit);
   }
   if (missed) atomic_add(&counters[2], missed);
   const vf emin = pj_min_exponent_v(e);
@@ -521,8 +546,8 @@ __kernel void pj_points_non_drifting(__global const float4* pos, __global const 
 
 // R5: the ||Gamma_j' - Gamma_i||_F of the sampled rows (every stride-th row, all m >= 1),
 // for the median the robust curvature range is measured in.
-__kernel void pj_gamma_differences(__global const int* table, int row0, int table_row0,
-                                   int n_rows, int stride, __global const float4* normal,
+__kernel void pj_gamma_differences(__global const int* table, int row0, int table_row0, int n_rows,
+                                   int stride, __global const float4* normal,
                                    __global const float8* gamma, __global float* out) {
   const int li = get_global_id(0);
   if (li >= n_rows) return;

@@ -20,31 +20,33 @@ inline v3 v3_min_rotate(v3 from, v3 to, v3 v) {
 
 // One rotation annihilating a_pq (Numerical Recipes' form, stable for tiny a_pq); the
 // third index is r. v_p, v_q are the eigenvector columns p and q.
-#define PJ_JACOBI_ROTATE(app, aqq, apq, arp, arq, vp, vq)                              \
-  {                                                                                  \
-    const vf theta_ = (aqq - app) / (2.0f * apq);                                    \
-    const vf t_ = select(sign(theta_) / (fabs(theta_) + sqrt(theta_ * theta_ + 1.0f)), \
-                         (vf)(0.0f), apq == 0.0f);                                   \
-    const vf c_ = rsqrt(t_ * t_ + 1.0f), s_ = t_ * c_;                               \
-    app -= t_ * apq;                                                                 \
-    aqq += t_ * apq;                                                                 \
-    apq = 0.0f;                                                                      \
-    const vf g_ = arp, h_ = arq;                                                     \
-    arp = c_ * g_ - s_ * h_;                                                         \
-    arq = s_ * g_ + c_ * h_;                                                         \
-    const v3 vp_ = vp, vq_ = vq;                                                     \
-    vp = v3_sub(v3_scale(vp_, c_), v3_scale(vq_, s_));                               \
-    vq = v3_add(v3_scale(vp_, s_), v3_scale(vq_, c_));                               \
+#define PJ_JACOBI_ROTATE(app, aqq, apq, arp, arq, vp, vq)                                          \
+  {                                                                                                \
+    const vf theta_ = (aqq - app) / (2.0f * apq);                                                  \
+    const vf t_ = select(sign(theta_) / (fabs(theta_) + sqrt(theta_ * theta_ + 1.0f)), (vf)(0.0f), \
+                         apq == 0.0f);                                                             \
+    const vf c_ = rsqrt(t_ * t_ + 1.0f), s_ = t_ * c_;                                             \
+    app -= t_ * apq;                                                                               \
+    aqq += t_ * apq;                                                                               \
+    apq = 0.0f;                                                                                    \
+    const vf g_ = arp, h_ = arq;                                                                   \
+    arp = c_ * g_ - s_ * h_;                                                                       \
+    arq = s_ * g_ + c_ * h_;                                                                       \
+    const v3 vp_ = vp, vq_ = vq;                                                                   \
+    vp = v3_sub(v3_scale(vp_, c_), v3_scale(vq_, s_));                                             \
+    vq = v3_add(v3_scale(vp_, s_), v3_scale(vq_, c_));                                             \
   }
 
 // Swaps (ea, va) and (eb, vb) in the lanes where ea > eb.
-#define PJ_SORT_PAIR(ea, eb, va, vb)                  \
-  {                                                   \
-    const vi m_ = ea > eb;                            \
-    const vf ea_ = ea;                                \
-    const v3 va_ = va;                                \
-    ea = select(ea, eb, m_); eb = select(eb, ea_, m_); \
-    va = v3_select(va, vb, m_); vb = v3_select(vb, va_, m_); \
+#define PJ_SORT_PAIR(ea, eb, va, vb) \
+  {                                  \
+    const vi m_ = ea > eb;           \
+    const vf ea_ = ea;               \
+    const v3 va_ = va;               \
+    ea = select(ea, eb, m_);         \
+    eb = select(eb, ea_, m_);        \
+    va = v3_select(va, vb, m_);      \
+    vb = v3_select(vb, va_, m_);     \
   }
 
 inline void pj_sym3_eigen(vsym g, vf* ev, v3* v0, v3* v1, v3* v2) {
@@ -59,8 +61,12 @@ inline void pj_sym3_eigen(vsym g, vf* ev, v3* v0, v3* v1, v3* v2) {
   PJ_SORT_PAIR(a00, a11, c0, c1)
   PJ_SORT_PAIR(a11, a22, c1, c2)
   PJ_SORT_PAIR(a00, a11, c0, c1)
-  ev[0] = a00; ev[1] = a11; ev[2] = a22;
-  *v0 = c0; *v1 = c1; *v2 = c2;
+  ev[0] = a00;
+  ev[1] = a11;
+  ev[2] = a22;
+  *v0 = c0;
+  *v1 = c1;
+  *v2 = c2;
 }
 
 // ---- weighted least squares ----
@@ -151,7 +157,12 @@ inline vi pj_fit(const v3* u, const vf* w, vframe fr, int full, vf* coef) {
   if (full) {
     for (int i = 0; i < 6; ++i) coef[i] = x[i];
   } else {
-    coef[0] = x[0]; coef[1] = 0.0f; coef[2] = 0.0f; coef[3] = x[1]; coef[4] = x[2]; coef[5] = x[3];
+    coef[0] = x[0];
+    coef[1] = 0.0f;
+    coef[2] = 0.0f;
+    coef[3] = x[1];
+    coef[4] = x[2];
+    coef[5] = x[3];
   }
   return ok;
 }
@@ -159,8 +170,8 @@ inline vi pj_fit(const v3* u, const vf* w, vframe fr, int full, vf* coef) {
 // Residual n_m = h(x, y) - z of one scaled offset under coef (scaled units).
 inline vf pj_residual(v3 u, vframe fr, const vf* coef) {
   const vf x = v3_dot(u, fr.ex), y = v3_dot(u, fr.ey), z = v3_dot(u, fr.ez);
-  return coef[0] + coef[1] * x + coef[2] * y + coef[3] * x * x + coef[4] * x * y +
-         coef[5] * y * y - z;
+  return coef[0] + coef[1] * x + coef[2] * y + coef[3] * x * x + coef[4] * x * y + coef[5] * y * y -
+         z;
 }
 
 // ---- neighbourhoods and planes ----
@@ -170,8 +181,7 @@ inline vf pj_residual(v3 u, vframe fr, const vf* coef) {
 // cloud's extent; noise far below the extent (a scanner's, 1e-4 of the model) needs that
 // for the R4 energy. rows[l] is lane l's row of the table. Returns r_i.
 inline vf pj_load_neighbourhood(__global const float4* pos, __global const float4* pos_lo,
-                                __global const int* const* rows, const int* pts, v3* u,
-                                vf* w) {
+                                __global const int* const* rows, const int* pts, v3* u, vf* w) {
   float3 p[PJ_W], p_lo[PJ_W];
   for (int l = 0; l < PJ_W; ++l) {
     p[l] = pos[pts[l]].xyz;
@@ -183,7 +193,9 @@ inline vf pj_load_neighbourhood(__global const float4* pos, __global const float
     for (int l = 0; l < PJ_W; ++l) {
       const int j = rows[l][m];
       const float3 d = (pos[j].xyz - p[l]) + (pos_lo[j].xyz - p_lo[l]);
-      dx[l] = d.x; dy[l] = d.y; dz[l] = d.z;
+      dx[l] = d.x;
+      dy[l] = d.y;
+      dz[l] = d.z;
     }
     u[m] = v3_make(pj_vload(0, dx), pj_vload(0, dy), pj_vload(0, dz));
     r2 = fmax(r2, v3_dot(u[m], u[m]));
@@ -233,7 +245,12 @@ inline PjPlane pj_pca(const v3* u, const vf* w) {
   vsym cov = vsym_zero();
   for (int m = 0; m < PJ_K; ++m) cov = vsym_add_outer(cov, v3_sub(u[m], c), w[m]);
   const vf cs = select((vf)(1.0f), inv, pl.defined);
-  cov.xx *= cs; cov.xy *= cs; cov.xz *= cs; cov.yy *= cs; cov.yz *= cs; cov.zz *= cs;
+  cov.xx *= cs;
+  cov.xy *= cs;
+  cov.xz *= cs;
+  cov.yy *= cs;
+  cov.yz *= cs;
+  cov.zz *= cs;
   vf ev[3];
   v3 v0, v1, v2;
   pj_sym3_eigen(cov, ev, &v0, &v1, &v2);
@@ -273,7 +290,8 @@ inline vframe pj_select_side(const v3* u, const vf* w, PjPlane pca, vf ros, vf* 
   vf v[PJ_K];
   for (int d = 0; d < PJ_SPLIT_DIRECTIONS; ++d) {
     const float angle = M_PI_F * (float)d / (float)PJ_SPLIT_DIRECTIONS;
-    const v3 cut = v3_add(v3_scale(pca.fr.ex, (vf)(cos(angle))), v3_scale(pca.fr.ey, (vf)(sin(angle))));
+    const v3 cut =
+        v3_add(v3_scale(pca.fr.ex, (vf)(cos(angle))), v3_scale(pca.fr.ey, (vf)(sin(angle))));
     for (int side = -1; side <= 1; side += 2) {
       for (int m = 0; m < PJ_K; ++m)
         v[m] = select((vf)(0.0f), w[m], (float)side * v3_dot(u[m], cut) >= 0.0f);
@@ -313,8 +331,7 @@ inline vframe pj_select_side(const v3* u, const vf* w, PjPlane pca, vf ros, vf* 
 }
 
 // The fit weights: Gaussian, times the robust ones (R3) when asked.
-inline void pj_fit_weights(const vf* w, const vf* plane_rho, const vf* fit_rho, int robust,
-                           vf* v) {
+inline void pj_fit_weights(const vf* w, const vf* plane_rho, const vf* fit_rho, int robust, vf* v) {
   for (int m = 0; m < PJ_K; ++m) v[m] = robust ? w[m] * plane_rho[m] * fit_rho[m] : w[m];
 }
 
@@ -337,12 +354,12 @@ inline vi pj_robust_fit(const v3* u, const vf* w, const vf* plane_rho, const vf*
 
 // What SPEC 1 steps 1-5 leave for the lanes.
 typedef struct {
-  vf r;          // r_i
-  vframe fr;     // final frame (before the Monge rotation)
-  vf coef[6];    // final 4-parameter fit (c, 0, 0, d, e, f), scaled units
-  vi jet;        // lanes with a jet
-  vi planar;     // lanes with a PCA plane (the fallback where there is no jet)
-  PjPlane pca;   // the PCA plane
+  vf r;         // r_i
+  vframe fr;    // final frame (before the Monge rotation)
+  vf coef[6];   // final 4-parameter fit (c, 0, 0, d, e, f), scaled units
+  vi jet;       // lanes with a jet
+  vi planar;    // lanes with a PCA plane (the fallback where there is no jet)
+  PjPlane pca;  // the PCA plane
 } PjFit;
 
 // Steps 1-5 (R3 when robust_scale > 0): PCA start (side selection), frame_iterations
@@ -365,7 +382,10 @@ inline PjFit pj_fit_jet(__global const float4* pos, __global const float4* pos_l
   const int robust = robust_scale > 0.0f;
   const vf ros = robust ? f.r / robust_scale : (vf)(0.0f);
   vf plane_rho[PJ_K], fit_rho[PJ_K], coef[6];
-  for (int m = 0; m < PJ_K; ++m) { plane_rho[m] = 1.0f; fit_rho[m] = 1.0f; }
+  for (int m = 0; m < PJ_K; ++m) {
+    plane_rho[m] = 1.0f;
+    fit_rho[m] = 1.0f;
+  }
   vframe fr = robust ? pj_select_side(u, w, f.pca, ros, plane_rho) : f.pca.fr;
   for (int it = 0; it < frame_iterations; ++it) {
     // R3: weights w plane_rho fit_rho, fit_rho from the previous fit's residuals (IRLS).
@@ -375,8 +395,8 @@ inline PjFit pj_fit_jet(__global const float4* pos, __global const float4* pos_l
     // SPEC 1.4: normal normalize(-a, -b, 1) in the current frame, minimal rotation;
     // a, b are slopes, unchanged by the 1/r scaling.
     const v3 nl = v3_normalize(v3_make(-coef[1], -coef[2], (vf)(1.0f)));
-    const v3 nz = v3_normalize(v3_add(v3_add(v3_scale(fr.ex, nl.x), v3_scale(fr.ey, nl.y)),
-                                      v3_scale(fr.ez, nl.z)));
+    const v3 nz = v3_normalize(
+        v3_add(v3_add(v3_scale(fr.ex, nl.x), v3_scale(fr.ey, nl.y)), v3_scale(fr.ez, nl.z)));
     v3 ex = v3_min_rotate(fr.ez, nz, fr.ex);
     ex = v3_normalize(v3_sub(ex, v3_scale(nz, v3_dot(nz, ex))));
     fr.ex = ex;
@@ -432,7 +452,12 @@ inline vi pj_plain_r(const v3* u, const vf* w, const PjFit* f, vf* R) {
 // The row phi_m = (1, x, y, x^2, xy, y^2) of neighbour m in the final frame.
 inline void pj_quadric_row(v3 u, const PjFit* f, vf* phi) {
   const vf x = v3_dot(u, f->fr.ex), y = v3_dot(u, f->fr.ey);
-  phi[0] = 1.0f; phi[1] = x; phi[2] = y; phi[3] = x * x; phi[4] = x * y; phi[5] = y * y;
+  phi[0] = 1.0f;
+  phi[1] = x;
+  phi[2] = y;
+  phi[3] = x * x;
+  phi[4] = x * y;
+  phi[5] = y * y;
 }
 
 // tr(A^-1 B) for A = X^T W X, B = X^T W^2 X of the plain quadric in the final frame (the
@@ -459,8 +484,8 @@ inline vf pj_effective_parameters(const v3* u, const vf* w, const PjFit* f) {
 // dof = sum w - tr(A^-1 B); ln q = -max(0, E - 1) / 0.25. Residuals n of the final fit,
 // world units, c included; w the Gaussian weights.
 #define PJ_QUALITY_TAU 0.25f
-inline vf pj_log_quality(const v3* u, const vf* w, const PjFit* f, float sd,
-                         int robust_quality, float noise_sigma) {
+inline vf pj_log_quality(const v3* u, const vf* w, const PjFit* f, float sd, int robust_quality,
+                         float noise_sigma) {
   if (robust_quality) {
     vf total;
     const vf energy = pj_residual_energy(u, w, f, &total);
@@ -483,9 +508,8 @@ inline vf pj_log_quality(const v3* u, const vf* w, const PjFit* f, float sd,
 // SPEC 1 for every point. robust_scale = c_r sigma_n (R3; 0 = Gaussian weights only);
 // robust_quality with noise_sigma = max(sigma_n, floor) (R4), else the paper quality.
 __kernel void pj_estimate_jets(__global const float4* pos, __global const float4* pos_lo,
-                               __global const int* table,
-                               int row0, int table_row0, int n_rows, float sd,
-                               float robust_scale, int robust_quality, float noise_sigma,
+                               __global const int* table, int row0, int table_row0, int n_rows,
+                               float sd, float robust_scale, int robust_quality, float noise_sigma,
                                int frame_iterations, __global float4* origin_out,
                                __global float4* normal_out, __global float8* gamma_out,
                                __global int* flags_out, __global int* counters) {
@@ -507,8 +531,7 @@ __kernel void pj_estimate_jets(__global const float4* pos, __global const float4
   gamma = vsym_add_outer(gamma, f.fr.ey, f.coef[5] * inv_r);
   gamma = vsym_add_pair(gamma, f.fr.ex, f.fr.ey, 0.5f * f.coef[4] * inv_r);
   const vi ok = f.jet & ~isnan(log_q) & isfinite(c) & isfinite(gamma.xx) & isfinite(gamma.xy) &
-                isfinite(gamma.xz) & isfinite(gamma.yy) & isfinite(gamma.yz) &
-                isfinite(gamma.zz);
+                isfinite(gamma.xz) & isfinite(gamma.yy) & isfinite(gamma.yz) & isfinite(gamma.zz);
   // Degenerate with a plane (SPEC 1): p_i moved onto its PCA plane, zero curvature;
   // without one: kept, any unit normal.
   const vi plane = ~ok & f.planar;
@@ -519,12 +542,18 @@ __kernel void pj_estimate_jets(__global const float4* pos, __global const float4
 
   float nx[PJ_W], ny[PJ_W], nz[PJ_W], off[PJ_W], q[PJ_W], g[6][PJ_W];
   int good[PJ_W];
-  pj_vstore(normal.x, 0, nx); pj_vstore(normal.y, 0, ny); pj_vstore(normal.z, 0, nz);
-  pj_vstore(offset, 0, off); pj_vstore(lq, 0, q);
+  pj_vstore(normal.x, 0, nx);
+  pj_vstore(normal.y, 0, ny);
+  pj_vstore(normal.z, 0, nz);
+  pj_vstore(offset, 0, off);
+  pj_vstore(lq, 0, q);
   const vf zero = 0.0f;
-  pj_vstore(select(zero, gamma.xx, ok), 0, g[0]); pj_vstore(select(zero, gamma.xy, ok), 0, g[1]);
-  pj_vstore(select(zero, gamma.xz, ok), 0, g[2]); pj_vstore(select(zero, gamma.yy, ok), 0, g[3]);
-  pj_vstore(select(zero, gamma.yz, ok), 0, g[4]); pj_vstore(select(zero, gamma.zz, ok), 0, g[5]);
+  pj_vstore(select(zero, gamma.xx, ok), 0, g[0]);
+  pj_vstore(select(zero, gamma.xy, ok), 0, g[1]);
+  pj_vstore(select(zero, gamma.xz, ok), 0, g[2]);
+  pj_vstore(select(zero, gamma.yy, ok), 0, g[3]);
+  pj_vstore(select(zero, gamma.yz, ok), 0, g[4]);
+  pj_vstore(select(zero, gamma.zz, ok), 0, g[5]);
   pj_vstore(ok, 0, good);
   int degenerate = 0;
   for (int l = 0; l < lanes; ++l) {
@@ -592,9 +621,8 @@ inline vf pj_noise_sample(const v3* u, const vf* w, const PjFit* f, const vf* R)
 //    Var(r_0) = sigma^2 (1 - 2 [A^-1]_00 + e_0^T A^-1 B A^-1 e_0), the unit of the
 //    filters' range widths.
 __kernel void pj_noise_samples(__global const float4* pos, __global const float4* pos_lo,
-                               __global const int* table, int row0,
-                               int table_row0, int n_rows, int frame_iterations,
-                               __global float* out) {
+                               __global const int* table, int row0, int table_row0, int n_rows,
+                               int frame_iterations, __global float* out) {
   if ((int)get_global_id(0) * PJ_W >= n_rows) return;
   int pts[PJ_W];
   __global const int* rows[PJ_W];
@@ -636,8 +664,8 @@ __kernel void pj_noise_samples(__global const float4* pos, __global const float4
 }
 
 // Principal curvatures and direction of every jet, for reading results back (SPEC 7).
-__kernel void pj_jet_principal(__global const float4* normal, __global const float8* gamma,
-                               int n, __global float4* out) {
+__kernel void pj_jet_principal(__global const float4* normal, __global const float8* gamma, int n,
+                               __global float4* out) {
   if ((int)get_global_id(0) * PJ_W >= n) return;
   int pts[PJ_W];
   const int lanes = pj_point_lanes(n, pts);
@@ -647,8 +675,11 @@ __kernel void pj_jet_principal(__global const float4* normal, __global const flo
   vf k1, k2;
   pj_principal_v(pj_gather_sym(gamma, pts), bx, by, &k1, &k2, &e1);
   float a[PJ_W], b[PJ_W], x[PJ_W], y[PJ_W], z[PJ_W];
-  pj_vstore(k1, 0, a); pj_vstore(k2, 0, b);
-  pj_vstore(e1.x, 0, x); pj_vstore(e1.y, 0, y); pj_vstore(e1.z, 0, z);
+  pj_vstore(k1, 0, a);
+  pj_vstore(k2, 0, b);
+  pj_vstore(e1.x, 0, x);
+  pj_vstore(e1.y, 0, y);
+  pj_vstore(e1.z, 0, z);
   for (int l = 0; l < lanes; ++l) {
     out[2 * pts[l]] = (float4)(a[l], b[l], 0.0f, 0.0f);
     out[2 * pts[l] + 1] = (float4)(x[l], y[l], z[l], 0.0f);

@@ -12,9 +12,9 @@ namespace pointjet::cli {
 // Exit codes (documented in docs/cli.md).
 enum ExitCode : int {
   kExitOk = 0,
-  kExitBadInput = 1,   // InputError, file errors, OpenCL errors: the data or machine said no
-  kExitUsage = 2,      // the command line itself is wrong (CLI11 parse errors, -o == input)
-  kExitCancelled = 130 // Ctrl-C (128 + SIGINT, the shell convention); no output was written
+  kExitBadInput = 1,    // InputError, file errors, OpenCL errors: the data or machine said no
+  kExitUsage = 2,       // the command line itself is wrong (CLI11 parse errors, -o == input)
+  kExitCancelled = 130  // Ctrl-C (128 + SIGINT, the shell convention); no output was written
 };
 
 // A command line that parses but makes no sense (e.g. output == input): exit code 2.

@@ -12,8 +12,8 @@ namespace pointjet::cli {
 
 // How a command writes its output cloud.
 struct OutputOptions {
-  bool ascii = false;       // PLY/PCD: ascii instead of binary
-  bool directions = false;  // PLY: also write the principal direction d1x d1y d1z
+  bool ascii = false;              // PLY/PCD: ascii instead of binary
+  bool directions = false;         // PLY: also write the principal direction d1x d1y d1z
   std::string precision = "auto";  // auto | float | double
 };
 void add_output_options(CLI::App* sub, OutputOptions& options);

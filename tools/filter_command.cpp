@@ -37,8 +37,7 @@ CLI::Option* add_bool(CLI::App* sub, const std::string& name, bool& value,
 }
 
 void add_common_options(CLI::App* sub, FilterOptions& o) {
-  sub->add_option("input", o.input, "Input point cloud (.ply, .xyz, .off, .pcd)")
-      ->required();
+  sub->add_option("input", o.input, "Input point cloud (.ply, .xyz, .off, .pcd)")->required();
   sub->add_option("-o,--output", o.output, "Output point cloud; the format follows the extension")
       ->required();
 
@@ -96,11 +95,13 @@ void add_filter_options(CLI::App* sub, FilterParams& f, const char* group) {
 
   sub->add_option("--normal-iterations", f.normal_iterations,
                   "Rounds of the normal filter per pass (R7; paper: one)")
-      ->check(CLI::Range(1, 1000))->group(group);
+      ->check(CLI::Range(1, 1000))
+      ->group(group);
   sub->add_option("--base-rounds", f.base_rounds,
                   "Normal rounds every point runs; the further ones only where the crease "
                   "rules below say so (R9)")
-      ->check(CLI::Range(1, 1000))->group(group);
+      ->check(CLI::Range(1, 1000))
+      ->group(group);
   any("--crease-angle", f.crease_angle_deg,
       "Crease rule: neighbour normals spread beyond this angle, degrees (R9; <= 0: off)");
   any("--crease-quality", f.crease_quality,
@@ -127,7 +128,8 @@ void add_filter_options(CLI::App* sub, FilterParams& f, const char* group) {
   add_bool(sub, "--quality-in-point-filters", f.quality_in_point_filters,
            "Also weight the point filters by q_j (robust; paper: with --use-quality)")
       ->group(group);
-  add_bool(sub, "--filter-curvature", f.filter_curvature, "Run the curvature filter (SPEC 5 stage 3)")
+  add_bool(sub, "--filter-curvature", f.filter_curvature,
+           "Run the curvature filter (SPEC 5 stage 3)")
       ->group(group);
 }
 
@@ -142,8 +144,8 @@ std::string stage_times(const Report& report, double read_s, double write_s, dou
   return s;
 }
 
-void print_summary(const char* command, const FilterOptions& o, const Cloud& cloud,
-                   const Report& r, double read_s, double write_s, double total_s) {
+void print_summary(const char* command, const FilterOptions& o, const Cloud& cloud, const Report& r,
+                   double read_s, double write_s, double total_s) {
   std::printf("%s: %zu points -> %s\n", command, cloud.size(), o.output.c_str());
   std::printf("  backend        %s\n", r.backend.c_str());
   std::printf("  profile        %s, k = %d, passes %d\n", o.profile.c_str(), o.params.neighbors.k,
@@ -195,9 +197,9 @@ int run_filter(const char* command, Preset preset, FilterOptions& o, const Globa
 
 // One subcommand; `extra` adds the preset's own options.
 template <class AddExtra>
-void register_one(CLI::App& app, CommandRegistry& registry, GlobalOptions& global,
-                  const char* name, const char* description, Preset preset,
-                  const char* filter_group, AddExtra add_extra) {
+void register_one(CLI::App& app, CommandRegistry& registry, GlobalOptions& global, const char* name,
+                  const char* description, Preset preset, const char* filter_group,
+                  AddExtra add_extra) {
   auto options = std::make_shared<FilterOptions>();
   CLI::App* sub = app.add_subcommand(name, description);
   add_common_options(sub, *options);
@@ -205,9 +207,8 @@ void register_one(CLI::App& app, CommandRegistry& registry, GlobalOptions& globa
   add_extra(sub, options->params);
   add_output_options(sub, options->write);
   add_quiet_flag(sub, global);
-  registry.add(sub, [name, preset, options, &global] {
-    return run_filter(name, preset, *options, global);
-  });
+  registry.add(
+      sub, [name, preset, options, &global] { return run_filter(name, preset, *options, global); });
 }
 
 }  // namespace
@@ -240,7 +241,8 @@ void register_filter_commands(CLI::App& app, CommandRegistry& registry, GlobalOp
   register_one(app, registry, global, "jets",
                "Estimate per-point normals, principal curvatures and directions, and quality; "
                "positions are kept",
-               &compute_jets, "Filters (used with --filter-jets true)", [](CLI::App* sub, PresetParams& p) {
+               &compute_jets, "Filters (used with --filter-jets true)",
+               [](CLI::App* sub, PresetParams& p) {
                  add_bool(sub, "--filter-jets", p.filter_jets,
                           "Also run the curvature and normal filters (SPEC 5 steps 3-5)");
                });

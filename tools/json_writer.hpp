@@ -24,9 +24,15 @@ class JsonObject {
     }
     fields_.emplace_back(key, buf);
   }
-  void add(const std::string& key, std::size_t value) { fields_.emplace_back(key, std::to_string(value)); }
-  void add(const std::string& key, bool value) { fields_.emplace_back(key, value ? "true" : "false"); }
-  void add(const std::string& key, const std::string& value) { fields_.emplace_back(key, quoted(value)); }
+  void add(const std::string& key, std::size_t value) {
+    fields_.emplace_back(key, std::to_string(value));
+  }
+  void add(const std::string& key, bool value) {
+    fields_.emplace_back(key, value ? "true" : "false");
+  }
+  void add(const std::string& key, const std::string& value) {
+    fields_.emplace_back(key, quoted(value));
+  }
   void add(const std::string& key, const char* value) { add(key, std::string(value)); }
 
   std::string str() const {
@@ -42,10 +48,18 @@ class JsonObject {
     std::string s = "\"";
     for (char c : v) {
       switch (c) {
-        case '"': s += "\\\""; break;
-        case '\\': s += "\\\\"; break;
-        case '\n': s += "\\n"; break;
-        case '\t': s += "\\t"; break;
+        case '"':
+          s += "\\\"";
+          break;
+        case '\\':
+          s += "\\\\";
+          break;
+        case '\n':
+          s += "\\n";
+          break;
+        case '\t':
+          s += "\\t";
+          break;
         default:
           if (static_cast<unsigned char>(c) < 0x20) {
             char buf[8];

@@ -61,8 +61,9 @@ int run_sample(const SampleOptions& o, const GlobalOptions& global) {
     std::printf("  noise          sigma = %.6g = %g x mean edge length (%.6g)\n", c.sigma, o.noise,
                 edge);
   } else {
-    std::printf("  noise          sigma = %.6g = %g x s_d (s_d = %.6g, SPEC 0, of the clean sample)\n",
-                c.sigma, o.noise, c.sd);
+    std::printf(
+        "  noise          sigma = %.6g = %g x s_d (s_d = %.6g, SPEC 0, of the clean sample)\n",
+        c.sigma, o.noise, c.sd);
   }
   std::printf("  seed           %llu\n", static_cast<unsigned long long>(o.seed));
   std::printf("  time           %.3g s\n", seconds_since(t0));

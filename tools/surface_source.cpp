@@ -20,8 +20,7 @@ SurfaceSource open_surface(const std::string& source) {
     return s;
   }
   // A word with a slash or a dot is meant as a file: say that it is missing.
-  if (source.find_first_of("/.") != std::string::npos)
-    throw InputError(source + ": no such file");
+  if (source.find_first_of("/.") != std::string::npos) throw InputError(source + ": no such file");
   s.shape = make_shape(source);  // throws InputError listing the shapes
   s.label = source + " (built-in, exact surface)";
   return s;

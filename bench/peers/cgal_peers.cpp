@@ -58,8 +58,9 @@ PeerResult cgal_jet_smooth(const pointjet::Points& input, int k) {
   std::vector<PointNormal> pts = to_cgal(input);
   PeerResult r;
   const auto t0 = std::chrono::steady_clock::now();
-  CGAL::jet_smooth_point_set<Concurrency>(pts, unsigned(k),
-                                          CGAL::parameters::point_map(CGAL::First_of_pair_property_map<PointNormal>()));
+  CGAL::jet_smooth_point_set<Concurrency>(
+      pts, unsigned(k),
+      CGAL::parameters::point_map(CGAL::First_of_pair_property_map<PointNormal>()));
   r.seconds = seconds_since(t0);
   CGAL::jet_estimate_normals<Concurrency>(pts, unsigned(k), with_normals());
   from_cgal(pts, r);
@@ -67,7 +68,8 @@ PeerResult cgal_jet_smooth(const pointjet::Points& input, int k) {
   return r;
 }
 
-PeerResult cgal_bilateral_smooth(const pointjet::Points& input, int k, double sharpness_deg, int iterations) {
+PeerResult cgal_bilateral_smooth(const pointjet::Points& input, int k, double sharpness_deg,
+                                 int iterations) {
   std::vector<PointNormal> pts = to_cgal(input);
   PeerResult r;
   const auto t0 = std::chrono::steady_clock::now();
@@ -75,11 +77,13 @@ PeerResult cgal_bilateral_smooth(const pointjet::Points& input, int k, double sh
   const auto unoriented = CGAL::mst_orient_normals(pts, unsigned(k), with_normals());
   const auto left_unoriented = std::size_t(pts.end() - unoriented);
   for (int i = 0; i < iterations; ++i)
-    CGAL::bilateral_smooth_point_set<Concurrency>(pts, unsigned(k), with_normals().sharpness_angle(sharpness_deg));
+    CGAL::bilateral_smooth_point_set<Concurrency>(pts, unsigned(k),
+                                                  with_normals().sharpness_angle(sharpness_deg));
   r.seconds = seconds_since(t0);
   from_cgal(pts, r);
-  r.note = std::string(kConcurrency) + "; " + std::to_string(iterations) + " iterations, sharpness " +
-           std::to_string(int(sharpness_deg)) + "; " + std::to_string(left_unoriented) + " left unoriented";
+  r.note = std::string(kConcurrency) + "; " + std::to_string(iterations) +
+           " iterations, sharpness " + std::to_string(int(sharpness_deg)) + "; " +
+           std::to_string(left_unoriented) + " left unoriented";
   return r;
 }
 

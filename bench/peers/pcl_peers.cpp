@@ -19,13 +19,15 @@ bool have_pcl() { return true; }
 PeerResult pcl_mls(const pointjet::Points& input, double radius) {
   pcl::PointCloud<pcl::PointXYZ>::Ptr cloud(new pcl::PointCloud<pcl::PointXYZ>);
   cloud->reserve(input.size());
-  for (const auto& p : input) cloud->push_back(pcl::PointXYZ(float(p.x()), float(p.y()), float(p.z())));
+  for (const auto& p : input)
+    cloud->push_back(pcl::PointXYZ(float(p.x()), float(p.y()), float(p.z())));
   PeerResult r;
   pcl::PointCloud<pcl::PointNormal> out;
   const auto t0 = std::chrono::steady_clock::now();
   pcl::MovingLeastSquares<pcl::PointXYZ, pcl::PointNormal> mls;
   mls.setInputCloud(cloud);
-  mls.setSearchMethod(pcl::search::KdTree<pcl::PointXYZ>::Ptr(new pcl::search::KdTree<pcl::PointXYZ>));
+  mls.setSearchMethod(
+      pcl::search::KdTree<pcl::PointXYZ>::Ptr(new pcl::search::KdTree<pcl::PointXYZ>));
   mls.setSearchRadius(radius);
   mls.setPolynomialOrder(2);
   mls.setComputeNormals(true);
@@ -36,7 +38,8 @@ PeerResult pcl_mls(const pointjet::Points& input, double radius) {
     r.points.emplace_back(q.x, q.y, q.z);
     r.normals.emplace_back(q.normal_x, q.normal_y, q.normal_z);
   }
-  r.note = "OpenMP, all cores; float; dropped " + std::to_string(input.size() - out.size()) + " points";
+  r.note =
+      "OpenMP, all cores; float; dropped " + std::to_string(input.size() - out.size()) + " points";
   return r;
 }
 #else

@@ -21,7 +21,8 @@ PeerResult cgal_jet_smooth(const pointjet::Points& input, int k);
 // CGAL bilateral_smooth_point_set as its documentation example runs it: normals from
 // jet_estimate_normals, oriented by mst_orient_normals, then `iterations` passes with
 // `sharpness_deg`; all of it timed. Its normals are the output normals.
-PeerResult cgal_bilateral_smooth(const pointjet::Points& input, int k, double sharpness_deg, int iterations);
+PeerResult cgal_bilateral_smooth(const pointjet::Points& input, int k, double sharpness_deg,
+                                 int iterations);
 
 bool have_pcl();
 // PCL MovingLeastSquares, polynomial order 2, normals computed, all cores, in float. It

@@ -57,16 +57,24 @@ Options parse(int argc, char** argv) {
       if (i + 1 >= argc) throw InputError(a + " needs a value");
       return argv[++i];
     };
-    if (a == "--points") o.points = std::stoul(value());
+    if (a == "--points")
+      o.points = std::stoul(value());
     else if (a == "--noise") {
       o.noise.clear();
       for (const auto& s : split(value())) o.noise.push_back(std::stod(s));
-    } else if (a == "--meshes") o.meshes = split(value());
-    else if (a == "--methods") o.methods = split(value());
-    else if (a == "--data") o.data = value();
-    else if (a == "--no-vertex") o.vertex = false;
-    else if (a == "--scale") o.scale = true;
-    else throw InputError("unknown option " + a + " (see the comment at the top of bench/peers/peers.cpp)");
+    } else if (a == "--meshes")
+      o.meshes = split(value());
+    else if (a == "--methods")
+      o.methods = split(value());
+    else if (a == "--data")
+      o.data = value();
+    else if (a == "--no-vertex")
+      o.vertex = false;
+    else if (a == "--scale")
+      o.scale = true;
+    else
+      throw InputError("unknown option " + a +
+                       " (see the comment at the top of bench/peers/peers.cpp)");
   }
   return o;
 }
@@ -92,7 +100,8 @@ Method pointjet_method(const std::string& name, Profile profile, BackendKind kin
               BackendOptions bo;
               bo.kind = kind;
               if (!*backend) {
-                *backend = kind == BackendKind::OpenCL ? make_opencl_backend(bo) : make_reference_backend(bo);
+                *backend = kind == BackendKind::OpenCL ? make_opencl_backend(bo)
+                                                       : make_reference_backend(bo);
                 Cloud warm;
                 warm.positions = make_sphere()->sample(5000, 1).points;
                 denoise(warm, preset_params(profile), **backend);
@@ -101,11 +110,13 @@ Method pointjet_method(const std::string& name, Profile profile, BackendKind kin
               cloud.positions = c.input.noisy;
               const auto t0 = std::chrono::steady_clock::now();
               const Report rep = denoise(cloud, preset_params(profile), **backend);
-              r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+              r.seconds =
+                  std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
               r.points = std::move(cloud.positions);
               r.normals = std::move(cloud.normals);
               char note[160];
-              std::snprintf(note, sizeof note, "%s; sigma_n/s_d %.2f", rep.backend.c_str(), rep.noise_ratio);
+              std::snprintf(note, sizeof note, "%s; sigma_n/s_d %.2f", rep.backend.c_str(),
+                            rep.noise_ratio);
               r.note = note;
             } catch (const std::exception& e) {
               r.note = std::string("failed: ") + e.what();
@@ -127,15 +138,18 @@ std::vector<Method> all_methods() {
                  return r;
                }});
   for (int k : {25, 50})
-    m.push_back({"cgal-jet-k" + std::to_string(k), [k](const Case& c) { return peers::cgal_jet_smooth(c.input.noisy, k); }});
+    m.push_back({"cgal-jet-k" + std::to_string(k),
+                 [k](const Case& c) { return peers::cgal_jet_smooth(c.input.noisy, k); }});
   for (int k : {25, 50})
-    m.push_back({"cgal-bilateral-k" + std::to_string(k),
-                 [k](const Case& c) { return peers::cgal_bilateral_smooth(c.input.noisy, k, 25.0, 3); }});
+    m.push_back({"cgal-bilateral-k" + std::to_string(k), [k](const Case& c) {
+                   return peers::cgal_bilateral_smooth(c.input.noisy, k, 25.0, 3);
+                 }});
   if (peers::have_pcl())
     for (double r : {2.8, 4.0}) {
       char name[32];
       std::snprintf(name, sizeof name, "pcl-mls-%.1fsd", r);
-      m.push_back({name, [r](const Case& c) { return peers::pcl_mls(c.input.noisy, r * c.input.sd); }});
+      m.push_back(
+          {name, [r](const Case& c) { return peers::pcl_mls(c.input.noisy, r * c.input.sd); }});
     }
   m.push_back(pointjet_method("pointjet-robust-cpu", Profile::Robust, BackendKind::Reference));
   m.push_back(pointjet_method("pointjet-robust-opencl", Profile::Robust, BackendKind::OpenCL));
@@ -157,7 +171,9 @@ std::string table_cell(std::string s) {
   return s.size() > 160 ? s.substr(0, 157) + "..." : s;
 }
 
-bool is_peer(const std::string& name) { return name.rfind("cgal", 0) == 0 || name.rfind("pcl", 0) == 0; }
+bool is_peer(const std::string& name) {
+  return name.rfind("cgal", 0) == 0 || name.rfind("pcl", 0) == 0;
+}
 
 }  // namespace
 
@@ -167,9 +183,11 @@ int main(int argc, char** argv) try {
   for (auto& m : all_methods())
     if (selected(o, m.name)) methods.push_back(std::move(m));
 
-  std::printf("peers: sampled cases of %zu points, %u hardware threads, PCL %s\n\n", o.points, std::thread::hardware_concurrency(),
-              peers::have_pcl() ? "found" : "not found");
-  std::printf("| method | case | points | time (s) | us/point | RMS (s_d) | max (s_d) | normal mean (deg) | normal p95 (deg) | note |\n");
+  std::printf("peers: sampled cases of %zu points, %u hardware threads, PCL %s\n\n", o.points,
+              std::thread::hardware_concurrency(), peers::have_pcl() ? "found" : "not found");
+  std::printf(
+      "| method | case | points | time (s) | us/point | RMS (s_d) | max (s_d) | normal mean (deg) "
+      "| normal p95 (deg) | note |\n");
   std::printf("|---|---|---:|---:|---:|---:|---:|---:|---:|---|\n");
   std::fflush(stdout);
 
@@ -184,7 +202,8 @@ int main(int argc, char** argv) try {
     for (const Method& m : methods) {
       const PeerResult r = m.run(c);
       if (r.points.empty()) {
-        std::printf("| %s | %s | 0 | | | | | | | %s |\n", m.name.c_str(), c.name.c_str(), table_cell(r.note).c_str());
+        std::printf("| %s | %s | 0 | | | | | | | %s |\n", m.name.c_str(), c.name.c_str(),
+                    table_cell(r.note).c_str());
         std::fflush(stdout);
         continue;
       }
@@ -197,15 +216,16 @@ int main(int argc, char** argv) try {
         std::snprintf(normal_mean, sizeof normal_mean, "%.2f", mt.normal_mean_deg);
         std::snprintf(normal_p95, sizeof normal_p95, "%.2f", mt.normal_p95_deg);
       }
-      std::printf("| %s | %s | %zu | %.3f | %.2f | %.4f | %.3f | %s | %s | %s |\n", m.name.c_str(), c.name.c_str(),
-                  r.points.size(), r.seconds, us, mt.rms_sd, mt.max_sd, normal_mean, normal_p95,
-                  table_cell(r.note).c_str());
+      std::printf("| %s | %s | %zu | %.3f | %.2f | %.4f | %.3f | %s | %s | %s |\n", m.name.c_str(),
+                  c.name.c_str(), r.points.size(), r.seconds, us, mt.rms_sd, mt.max_sd, normal_mean,
+                  normal_p95, table_cell(r.note).c_str());
       std::fflush(stdout);
       if (is_peer(m.name) && (!best_peer.count(c.name) || mt.rms_sd < best_peer[c.name].second))
         best_peer[c.name] = {m.name, mt.rms_sd};
       if (m.name.rfind("pointjet", 0) == 0) {
         pointjet_rms[c.name][m.name] = mt.rms_sd;
-        if (std::find(pointjet_methods.begin(), pointjet_methods.end(), m.name) == pointjet_methods.end())
+        if (std::find(pointjet_methods.begin(), pointjet_methods.end(), m.name) ==
+            pointjet_methods.end())
           pointjet_methods.push_back(m.name);
       }
     }
@@ -218,12 +238,15 @@ int main(int argc, char** argv) try {
     for (std::size_t ni = 0; ni < o.noise.size(); ++ni) {
       char name[64];
       std::snprintf(name, sizeof name, "%s %.1f s_d", o.meshes[mi].c_str(), o.noise[ni]);
-      run_case({name, make_sampled_case(*surface, o.points, o.noise[ni], 1 + 100 * mi + 10 * ni), surface.get()});
+      run_case({name, make_sampled_case(*surface, o.points, o.noise[ni], 1 + 100 * mi + 10 * ni),
+                surface.get()});
     }
     if (o.vertex)
-      run_case({o.meshes[mi] + " vertices", make_vertex_case(mesh, 0.2, 1 + 100 * mi + 9), surface.get()});
+      run_case({o.meshes[mi] + " vertices", make_vertex_case(mesh, 0.2, 1 + 100 * mi + 9),
+                surface.get()});
     if (o.scale && o.meshes[mi] == "armadillo")
-      run_case({"armadillo 1M 0.5 s_d", make_sampled_case(*surface, 1000000, 0.5, 7), surface.get()});
+      run_case(
+          {"armadillo 1M 0.5 s_d", make_sampled_case(*surface, 1000000, 0.5, 7), surface.get()});
   }
 
   // RMS of each pointjet row over the best peer's (SPEC 12: below 1 on every case, aim 0.7).
@@ -238,8 +261,10 @@ int main(int argc, char** argv) try {
       const auto& [name, rms] = best_peer[c];
       std::printf("| %s | %s | %.4f |", c.c_str(), name.c_str(), rms);
       for (const auto& m : pointjet_methods) {
-        if (pointjet_rms[c].count(m)) std::printf(" %.3f |", pointjet_rms[c][m] / rms);
-        else std::printf(" |");
+        if (pointjet_rms[c].count(m))
+          std::printf(" %.3f |", pointjet_rms[c][m] / rms);
+        else
+          std::printf(" |");
       }
       std::printf("\n");
     }

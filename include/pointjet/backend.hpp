@@ -80,9 +80,9 @@ BackendKind backend_from_string(const char* s);  // "auto" | "opencl" | "cpu"; t
 
 struct BackendOptions {
   BackendKind kind = BackendKind::Auto;
-  int threads = 0;                 // reference path threads (0 = all cores)
-  std::string opencl_device;       // "" = first GPU, else first CPU; or "PLATFORM:DEVICE" indices.
-                                   // Environment POINTJET_OPENCL_DEVICE overrides when empty.
+  int threads = 0;            // reference path threads (0 = all cores)
+  std::string opencl_device;  // "" = first GPU, else first CPU; or "PLATFORM:DEVICE" indices.
+                              // Environment POINTJET_OPENCL_DEVICE overrides when empty.
   ProgressCallback progress;
 };
 

@@ -47,7 +47,8 @@ template <class Real>
 Points to_points(const Real* xyz, std::size_t n, std::size_t stride = 3) {
   Points out(n);
   for (std::size_t i = 0; i < n; ++i)
-    out[i] = Vec3(double(xyz[i * stride]), double(xyz[i * stride + 1]), double(xyz[i * stride + 2]));
+    out[i] =
+        Vec3(double(xyz[i * stride]), double(xyz[i * stride + 1]), double(xyz[i * stride + 2]));
   return out;
 }
 

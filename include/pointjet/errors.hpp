@@ -23,7 +23,9 @@ struct OpenCLError : Error {
       : Error(call_ + " failed with OpenCL error " + std::to_string(code_) +
               (detail.empty() ? std::string() : ": " + detail) +
               (build_log_.empty() ? std::string() : "\n--- build log ---\n" + build_log_)),
-        call(call_), code(code_), build_log(std::move(build_log_)) {}
+        call(call_),
+        code(code_),
+        build_log(std::move(build_log_)) {}
   std::string call;
   int code;
   std::string build_log;

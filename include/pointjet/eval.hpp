@@ -68,8 +68,8 @@ std::vector<std::array<Index, 2>> crease_edges(const Mesh& mesh, double angle_de
 
 // Distance from each point to the nearest crease edge of the mesh (INFINITY for all when
 // it has none): to split results into "near a crease" and "on a face" (SPEC 12).
-std::vector<double> crease_distances(const Points& points, const Mesh& mesh, double angle_deg = 30.0,
-                                     int threads = 0);
+std::vector<double> crease_distances(const Points& points, const Mesh& mesh,
+                                     double angle_deg = 30.0, int threads = 0);
 
 // --- the SPEC 9 input protocols ---------------------------------------------------------
 

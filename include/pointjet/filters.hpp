@@ -15,7 +15,7 @@
 
 namespace pointjet {
 
-enum class NormalFilter { Noisy, LessNoisy };     // SPEC 4: influence 1-|n.n'| / distance
+enum class NormalFilter { Noisy, LessNoisy };      // SPEC 4: influence 1-|n.n'| / distance
 enum class PointFilter { Drifting, NonDrifting };  // SPEC 4: vertical projection / ray
 
 // Widths and switches of the filters. Defaults are the documented sweep results
@@ -23,12 +23,12 @@ enum class PointFilter { Drifting, NonDrifting };  // SPEC 4: vertical projectio
 // are sigma_theta_deg / sigma_position / sigma_curvature.
 struct FilterParams {
   Profile profile = Profile::Robust;
-  double sigma_f = 1.0;              // spatial width (paper: k sigma_f s_d^2; robust: sigma_f r_i)
-  double sigma_g_curvature = 1.0;    // paper influence widths, one per filter
+  double sigma_f = 1.0;            // spatial width (paper: k sigma_f s_d^2; robust: sigma_f r_i)
+  double sigma_g_curvature = 1.0;  // paper influence widths, one per filter
   double sigma_g_normal = 1.0;
   double sigma_g_point = 1.0;
-  double sigma_theta_deg = 15.0;     // robust normal range width, degrees
-  double sigma_position = 2.0;       // robust position range width, in sigma_n
+  double sigma_theta_deg = 15.0;  // robust normal range width, degrees
+  double sigma_position = 2.0;    // robust position range width, in sigma_n
   // robust: position range width (in sigma_n) of the noisy normal filter, which also
   // uses the angle; the less-noisy one uses sigma_position with the angle. <= 0: angle only.
   double sigma_position_normal = 0.0;
@@ -40,17 +40,17 @@ struct FilterParams {
   // robust: angle range width (degrees) between n_i and jet j's normal in both point
   // filters, so that a jet of the other side of a crease does not pull the point. <= 0: off.
   double sigma_theta_point_deg = 10.0;
-  double sigma_curvature = 1.0;      // robust curvature range width, in median ||dGamma||
-  int normal_iterations = 20;        // R7 (robust only: `paper` runs one round)
+  double sigma_curvature = 1.0;  // robust curvature range width, in median ||dGamma||
+  int normal_iterations = 20;    // R7 (robust only: `paper` runs one round)
   // R9: rounds that every point runs; the rounds beyond, up to normal_iterations, only
   // points that a crease rule below marks (all points when no rule is enabled).
   int base_rounds = 5;
-  bool use_quality = true;           // q_j in W_ij
+  bool use_quality = true;  // q_j in W_ij
   // robust: q_j also in the point filters (paper: always, with use_quality). Off by
   // default: low quality correlates with the side a point lies on, and weighting the
   // point predictors by it made a denoised sphere grow pass after pass (docs/sweep.md).
   bool quality_in_point_filters = false;
-  bool filter_curvature = true;      // stage 3 on/off
+  bool filter_curvature = true;  // stage 3 on/off
   // R9: let the pipeline derive the widths that depend on the noise from the measured
   // sigma_n / s_d (docs/sweep.md gives the rule): the position range, the normal rounds (none
   // beyond the first at or below 0.3 s_d) and, in the presets, k (grown above 0.65 s_d).
@@ -78,11 +78,11 @@ struct FilterParams {
 // Cloud-wide scales of one pass.
 struct PassScales {
   int k = 25;
-  double sd = 0;        // sampling distance
-  double sigma_n = 0;   // robust: the unit of the range widths (position, anchor): R2's
-                        // offset level (offset_level in jets.hpp; the pipeline floors it
-                        // at 1e-2 sd), the noise on a raw scan
-  double s0 = 0;        // shock formation control (SPEC 6), 0 = off
+  double sd = 0;       // sampling distance
+  double sigma_n = 0;  // robust: the unit of the range widths (position, anchor): R2's
+                       // offset level (offset_level in jets.hpp; the pipeline floors it
+                       // at 1e-2 sd), the noise on a raw scan
+  double s0 = 0;       // shock formation control (SPEC 6), 0 = off
 };
 
 // Counts of SPEC 7 produced by a filter stage.

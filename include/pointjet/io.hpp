@@ -66,7 +66,7 @@ struct WriteOptions {
   PlyEncoding ply_encoding = PlyEncoding::BinaryLittleEndian;
   PcdEncoding pcd_encoding = PcdEncoding::Binary;
   Precision precision = Precision::Auto;
-  bool principal_directions = false;     // PLY/PCD: also write d1x d1y d1z when present
+  bool principal_directions = false;  // PLY/PCD: also write d1x d1y d1z when present
   // Paths that must not be overwritten (the inputs): writing to one of them, or to any
   // other name of the same file (hard link, symlink), throws InputError.
   std::vector<std::string> protected_paths;
@@ -86,8 +86,7 @@ void write_mesh(const Mesh& mesh, const std::string& path, const WriteOptions& o
 // `path`; on success the file is flushed, fsynced and renamed to `path`. When `write`
 // throws, the temporary file is removed and the exception propagates. Throws InputError
 // when `path` names the same file as one of `protected_paths`, or cannot be written.
-void write_file_atomically(const std::string& path,
-                           const std::function<void(std::ostream&)>& write,
+void write_file_atomically(const std::string& path, const std::function<void(std::ostream&)>& write,
                            const std::vector<std::string>& protected_paths = {});
 
 // True when both paths exist and name the same file (same device and inode).
@@ -96,9 +95,9 @@ bool same_file(const std::string& a, const std::string& b);
 // --- Stanford 3D Scanning Repository ---------------------------------------------------
 // One `bmesh FILE tx ty tz qx qy qz qw` line of a .conf file (`camera` lines are ignored).
 struct StanfordScan {
-  std::string file;              // as written in the .conf (relative to its folder)
+  std::string file;  // as written in the .conf (relative to its folder)
   Vec3 translation;
-  Eigen::Quaterniond rotation;   // normalised
+  Eigen::Quaterniond rotation;  // normalised
 };
 std::vector<StanfordScan> read_stanford_conf(const std::string& conf_path);
 std::vector<StanfordScan> read_stanford_conf_from_buffer(std::string_view data,

@@ -15,9 +15,9 @@ struct Jet {
   Vec3 origin = Vec3::Zero();
   Mat3 frame = Mat3::Identity();  // columns e_x, e_y, e_z; right-handed
   double k1 = 0, k2 = 0;
-  double quality = 0;             // SPEC 1.7 (paper) or R4 (robust), in [0, 1]
-  double offset = 0;              // c: origin = p_i + c e_z (SPEC 1.6)
-  bool degenerate = false;        // a fallback fit was used (SPEC 1, degenerate)
+  double quality = 0;       // SPEC 1.7 (paper) or R4 (robust), in [0, 1]
+  double offset = 0;        // c: origin = p_i + c e_z (SPEC 1.6)
+  bool degenerate = false;  // a fallback fit was used (SPEC 1, degenerate)
 
   Vec3 ex() const { return frame.col(0); }
   Vec3 ey() const { return frame.col(1); }

@@ -21,7 +21,9 @@ struct NeighborTable {
 
   const Index* row(std::size_t i) const { return index.data() + i * std::size_t(k); }
   // Bytes held (the regression test of docs/benchmarks.md section 3 bounds it per point).
-  std::size_t bytes() const { return index.capacity() * sizeof(Index) + radius.capacity() * sizeof(float); }
+  std::size_t bytes() const {
+    return index.capacity() * sizeof(Index) + radius.capacity() * sizeof(float);
+  }
 };
 
 // Throws InputError for an empty cloud, k < 3, fewer points than k, or a non-finite

@@ -19,8 +19,8 @@ struct NeighborParams {
 // Jet estimation (SPEC 1, R2-R4).
 struct JetParams {
   Profile profile = Profile::Robust;
-  int frame_iterations = 4;   // steps 3-4 of SPEC 1, in all
-  double robust_c = 2.5;      // R3: Welsch constant c_r, residual weight exp(-(r/(c_r sigma_n))^2)
+  int frame_iterations = 4;  // steps 3-4 of SPEC 1, in all
+  double robust_c = 2.5;     // R3: Welsch constant c_r, residual weight exp(-(r/(c_r sigma_n))^2)
 };
 
 // How to run: threads (0 = all cores) and the progress callback.

@@ -24,10 +24,10 @@ struct PresetParams {
     return j;
   }();
   FilterParams filters;
-  int passes = 1;           // smooth: number of non-drifting passes
-  int iterations = 20;      // enhance: passes, s0 ramps 0 -> s0_max
-  double s0_max = 400.0;    // enhance: shock formation control (SPEC 6)
-  bool filter_jets = false; // jets preset: also run curvature + normal filters (SPEC 5 steps 3-5)
+  int passes = 1;            // smooth: number of non-drifting passes
+  int iterations = 20;       // enhance: passes, s0 ramps 0 -> s0_max
+  double s0_max = 400.0;     // enhance: shock formation control (SPEC 6)
+  bool filter_jets = false;  // jets preset: also run curvature + normal filters (SPEC 5 steps 3-5)
   // enhance with the robust profile: filter with the paper's kernels (widths in s_d). The
   // robust kernels (widths in sigma_n, angle ranges) are made to keep points on their
   // side of the noise, so a clean rounded edge never moves to its crease (docs/sweep.md).
@@ -46,12 +46,12 @@ struct StageTime {
 
 // What a preset did: SPEC 7 counts and the scales it measured.
 struct Report {
-  std::string backend;        // the backend that ran, and the auto-selection note
+  std::string backend;  // the backend that ran, and the auto-selection note
   std::size_t points = 0;
   int passes = 0;
-  double sd = 0;              // sampling distance of the first pass (world units)
-  double sigma_n = 0;         // first pass noise estimate (robust), world units
-  double noise_ratio = 0;     // sigma_n / sd of the first pass: how noisy the scan is (R2)
+  double sd = 0;           // sampling distance of the first pass (world units)
+  double sigma_n = 0;      // first pass noise estimate (robust), world units
+  double noise_ratio = 0;  // sigma_n / sd of the first pass: how noisy the scan is (R2)
   std::size_t degenerate = 0, underflowed = 0, missed_rays = 0;  // summed over passes
   std::vector<StageTime> timings;
 };
@@ -61,16 +61,21 @@ struct Report {
 Report denoise(Cloud& cloud, const PresetParams& params = {}, const BackendOptions& backend = {});
 Report smooth(Cloud& cloud, const PresetParams& params = {}, const BackendOptions& backend = {});
 Report enhance(Cloud& cloud, const PresetParams& params = {}, const BackendOptions& backend = {});
-Report compute_jets(Cloud& cloud, const PresetParams& params = {}, const BackendOptions& backend = {});
+Report compute_jets(Cloud& cloud, const PresetParams& params = {},
+                    const BackendOptions& backend = {});
 
 // The same presets on a backend the caller made and may reuse across calls (an OpenCL
 // backend keeps its programs and buffers). `run` serves the pipeline's own CPU work
 // (k-NN, spacing, spatial sort): its progress callback may cancel there too; the backend
 // reports progress through the options it was made with.
-Report denoise(Cloud& cloud, const PresetParams& params, Backend& backend, const RunOptions& run = {});
-Report smooth(Cloud& cloud, const PresetParams& params, Backend& backend, const RunOptions& run = {});
-Report enhance(Cloud& cloud, const PresetParams& params, Backend& backend, const RunOptions& run = {});
-Report compute_jets(Cloud& cloud, const PresetParams& params, Backend& backend, const RunOptions& run = {});
+Report denoise(Cloud& cloud, const PresetParams& params, Backend& backend,
+               const RunOptions& run = {});
+Report smooth(Cloud& cloud, const PresetParams& params, Backend& backend,
+              const RunOptions& run = {});
+Report enhance(Cloud& cloud, const PresetParams& params, Backend& backend,
+               const RunOptions& run = {});
+Report compute_jets(Cloud& cloud, const PresetParams& params, Backend& backend,
+                    const RunOptions& run = {});
 
 // Default parameters with every stage (jets and filters) set to `profile`.
 PresetParams preset_params(Profile profile);

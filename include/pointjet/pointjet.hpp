@@ -8,7 +8,7 @@
 #include <pointjet/jets.hpp>
 #include <pointjet/neighbors.hpp>
 #include <pointjet/params.hpp>
+#include <pointjet/pipeline.hpp>
 #include <pointjet/progress.hpp>
 #include <pointjet/shapes.hpp>
 #include <pointjet/types.hpp>
-#include <pointjet/pipeline.hpp>

@@ -40,13 +40,13 @@ class Shape {
 // Unoriented angle in degrees between two directions (0..90); 90 for a zero vector.
 double unoriented_angle_deg(const Vec3& a, const Vec3& b);
 
-std::unique_ptr<Shape> make_plane(double width = 1.0);                       // z = 0, |x|,|y| <= width/2
+std::unique_ptr<Shape> make_plane(double width = 1.0);  // z = 0, |x|,|y| <= width/2
 std::unique_ptr<Shape> make_sphere(double radius = 1.0);
 std::unique_ptr<Shape> make_cylinder(double radius = 1.0, double height = 2.0);  // axis z, open
 std::unique_ptr<Shape> make_torus(double major = 1.0, double minor = 0.35);      // axis z
-std::unique_ptr<Shape> make_paraboloid(double a, double b, double half_width);   // z = a x^2 + b y^2
-std::unique_ptr<Shape> make_box(const Vec3& size);                               // sharp edges, centred
-std::unique_ptr<Shape> make_rounded_box(const Vec3& size, double radius);        // edges rounded
+std::unique_ptr<Shape> make_paraboloid(double a, double b, double half_width);  // z = a x^2 + b y^2
+std::unique_ptr<Shape> make_box(const Vec3& size);                         // sharp edges, centred
+std::unique_ptr<Shape> make_rounded_box(const Vec3& size, double radius);  // edges rounded
 // By name for the CLI: "plane", "sphere", "cylinder", "torus", "box", "rounded-box",
 // "paraboloid"; throws InputError for others.
 std::unique_ptr<Shape> make_shape(const std::string& name);

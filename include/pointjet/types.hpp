@@ -9,7 +9,7 @@ namespace pointjet {
 
 using Vec3 = Eigen::Vector3d;
 using Mat3 = Eigen::Matrix3d;
-using Index = std::int32_t;   // point indices, as stored in the neighbour table
+using Index = std::int32_t;  // point indices, as stored in the neighbour table
 using Points = std::vector<Vec3>;
 
 // A triangle mesh: used as a reference surface (evaluation) and as a sampling source.

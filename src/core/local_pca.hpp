@@ -45,8 +45,10 @@ inline LocalPca weighted_pca(const Vec3* u, const double* w, int k, bool precise
   // The iterative solver, not computeDirect: the closed form loses digits on the flat
   // neighbourhoods that matter most (plane test: normal error < 1e-6 degrees).
   Eigen::SelfAdjointEigenSolver<Mat3> eig;
-  if (precise) eig.compute(cov);
-  else eig.computeDirect(cov);
+  if (precise)
+    eig.compute(cov);
+  else
+    eig.computeDirect(cov);
   out.eigenvalues = eig.eigenvalues();
   const Mat3 v = eig.eigenvectors();  // columns by ascending eigenvalue
   out.frame.col(0) = v.col(2);

@@ -23,7 +23,9 @@ struct PointsAdaptor {
   std::size_t kdtree_get_point_count() const { return points.size(); }
   double kdtree_get_pt(std::size_t i, std::size_t dim) const { return points[i][int(dim)]; }
   template <class BBox>
-  bool kdtree_get_bbox(BBox&) const { return false; }
+  bool kdtree_get_bbox(BBox&) const {
+    return false;
+  }
 };
 
 using KdTree = nanoflann::KDTreeSingleIndexAdaptor<
@@ -90,7 +92,8 @@ NeighborTable build_neighbors(const Points& points, int k, int threads,
             for (;;) {
               found.resize(want);
               found_d2.resize(want);
-              const std::size_t got = tree.knnSearch(sorted[r].data(), want, found.data(), found_d2.data());
+              const std::size_t got =
+                  tree.knnSearch(sorted[r].data(), want, found.data(), found_d2.data());
               others.clear();
               double farthest = 0;
               for (std::size_t j = 0; j < got; ++j) {
@@ -111,7 +114,8 @@ NeighborTable build_neighbors(const Points& points, int k, int threads,
             // Distances as float, as the table used to store them (results unchanged).
             table.radius[std::size_t(self)] = float(std::sqrt(others[need - 1].d2));
             double s = 0;
-            for (int j = 0; j < spacing_others; ++j) s += double(float(std::sqrt(others[std::size_t(j)].d2)));
+            for (int j = 0; j < spacing_others; ++j)
+              s += double(float(std::sqrt(others[std::size_t(j)].d2)));
             row_spacing[std::size_t(self)] = s / spacing_others;
           }
         },

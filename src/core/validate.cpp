@@ -27,8 +27,9 @@ void validate_points(const Points& points, int k) {
 
 std::size_t drop_non_finite(Points& points) {
   const std::size_t before = points.size();
-  points.erase(std::remove_if(points.begin(), points.end(), [](const Vec3& p) { return !finite(p); }),
-               points.end());
+  points.erase(
+      std::remove_if(points.begin(), points.end(), [](const Vec3& p) { return !finite(p); }),
+      points.end());
   return before - points.size();
 }
 

@@ -33,7 +33,8 @@ class Box final : public Shape {
  public:
   Box(const Vec3& size, double radius, const char* name) : radius_(radius), name_(name) {
     for (int a = 0; a < 3; ++a) require_positive(name, "size", size[a]);
-    if (radius < 0.0 || !std::isfinite(radius)) throw InputError(std::string(name) + ": radius must be >= 0");
+    if (radius < 0.0 || !std::isfinite(radius))
+      throw InputError(std::string(name) + ": radius must be >= 0");
     core_ = size / 2 - Vec3::Constant(radius);
     if (core_.minCoeff() < 0.0)
       throw InputError(std::string(name) + ": radius must not exceed half the smallest size");
@@ -156,7 +157,9 @@ class Box final : public Shape {
 
 }  // namespace
 
-std::unique_ptr<Shape> make_box(const Vec3& size) { return std::make_unique<Box>(size, 0.0, "box"); }
+std::unique_ptr<Shape> make_box(const Vec3& size) {
+  return std::make_unique<Box>(size, 0.0, "box");
+}
 std::unique_ptr<Shape> make_rounded_box(const Vec3& size, double radius) {
   require_positive("rounded-box", "radius", radius);
   return std::make_unique<Box>(size, radius, "rounded-box");

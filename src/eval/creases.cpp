@@ -33,7 +33,8 @@ std::vector<std::array<Index, 2>> crease_edges(const Mesh& mesh, double angle_de
   return creases;
 }
 
-std::vector<double> crease_distances(const Points& points, const Mesh& mesh, double angle_deg, int threads) {
+std::vector<double> crease_distances(const Points& points, const Mesh& mesh, double angle_deg,
+                                     int threads) {
   const auto edges = crease_edges(mesh, angle_deg);
   std::vector<double> d(points.size(), INFINITY);
   if (edges.empty()) return d;

@@ -22,9 +22,9 @@ struct MeshDistance::Impl {
 
   Mesh mesh;
   std::vector<Node> nodes;
-  std::vector<Index> order;     // faces in leaf order
-  std::vector<Vec3> normals;    // unit face normals (+z for zero area)
-  std::vector<bool> degenerate; // zero area
+  std::vector<Index> order;      // faces in leaf order
+  std::vector<Vec3> normals;     // unit face normals (+z for zero area)
+  std::vector<bool> degenerate;  // zero area
   double area = 0;
   Eigen::AlignedBox3d bounds;
 
@@ -75,9 +75,10 @@ struct MeshDistance::Impl {
     int axis = 0;
     cbox.diagonal().maxCoeff(&axis);
     const int half = count / 2;
-    std::nth_element(order.begin() + first, order.begin() + first + half, order.begin() + first + count,
-                     [&](Index a, Index b) {
-                       const double ca = centroid[std::size_t(a)][axis], cb = centroid[std::size_t(b)][axis];
+    std::nth_element(order.begin() + first, order.begin() + first + half,
+                     order.begin() + first + count, [&](Index a, Index b) {
+                       const double ca = centroid[std::size_t(a)][axis],
+                                    cb = centroid[std::size_t(b)][axis];
                        return ca < cb || (ca == cb && a < b);
                      });
     const int left = build(first, half, centroid);
@@ -89,7 +90,8 @@ struct MeshDistance::Impl {
 
   Vec3 closest_on_face(const Vec3& p, Index f) const {
     const auto& t = mesh.faces[std::size_t(f)];
-    return detail::closest_on_triangle(p, mesh.vertices[std::size_t(t[0])], mesh.vertices[std::size_t(t[1])],
+    return detail::closest_on_triangle(p, mesh.vertices[std::size_t(t[0])],
+                                       mesh.vertices[std::size_t(t[1])],
                                        mesh.vertices[std::size_t(t[2])]);
   }
 
@@ -136,11 +138,12 @@ MeshDistance::Closest MeshDistance::closest(const Vec3& p) const {
         const double d2 = (q - p).squaredNorm();
         // Among equal distances a face with area wins, then the lower index: the answer
         // does not depend on the traversal order.
-        const bool better = d2 < best2 ||
-                            (d2 == best2 && best.face >= 0 &&
-                             (impl_->degenerate[std::size_t(best.face)] > impl_->degenerate[std::size_t(f)] ||
-                              (impl_->degenerate[std::size_t(best.face)] == impl_->degenerate[std::size_t(f)] &&
-                               f < best.face)));
+        const bool better =
+            d2 < best2 ||
+            (d2 == best2 && best.face >= 0 &&
+             (impl_->degenerate[std::size_t(best.face)] > impl_->degenerate[std::size_t(f)] ||
+              (impl_->degenerate[std::size_t(best.face)] == impl_->degenerate[std::size_t(f)] &&
+               f < best.face)));
         if (better) {
           best2 = d2;
           best.point = q;
@@ -163,8 +166,9 @@ std::vector<Index> MeshDistance::closest_faces(const Vec3& p, double tolerance) 
       });
   std::sort(found.begin(), found.end());
   // Faces of zero area have no normal of their own: drop them when others tie.
-  const bool any_with_area = std::any_of(found.begin(), found.end(),
-                                         [&](const auto& e) { return !impl_->degenerate[std::size_t(e.second)]; });
+  const bool any_with_area = std::any_of(found.begin(), found.end(), [&](const auto& e) {
+    return !impl_->degenerate[std::size_t(e.second)];
+  });
   std::vector<Index> faces;
   for (const auto& [d2, f] : found)
     if (!any_with_area || !impl_->degenerate[std::size_t(f)]) faces.push_back(f);

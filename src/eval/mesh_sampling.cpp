@@ -20,7 +20,8 @@ void check_mesh(const Mesh& mesh, const char* who) {
     for (Index v : mesh.faces[f])
       if (v < 0 || std::size_t(v) >= nv)
         throw InputError(std::string(who) + ": face " + std::to_string(f) + " has vertex index " +
-                         std::to_string(v) + ", out of range for " + std::to_string(nv) + " vertices");
+                         std::to_string(v) + ", out of range for " + std::to_string(nv) +
+                         " vertices");
   for (std::size_t v = 0; v < nv; ++v)
     if (!mesh.vertices[v].allFinite())
       throw InputError(std::string(who) + ": vertex " + std::to_string(v) + " is not finite");
@@ -45,7 +46,8 @@ SurfaceSample sample_mesh(const Mesh& mesh, std::size_t n, std::uint64_t seed) {
   s.normals.reserve(n);
   for (std::size_t i = 0; i < n; ++i) {
     const double pick = rng.uniform() * total;
-    std::size_t f = std::size_t(std::upper_bound(cumulative.begin(), cumulative.end(), pick) - cumulative.begin());
+    std::size_t f = std::size_t(std::upper_bound(cumulative.begin(), cumulative.end(), pick) -
+                                cumulative.begin());
     f = std::min(f, mesh.faces.size() - 1);
     // Uniform in the triangle: sqrt of the first draw spreads the points by area.
     const double r = std::sqrt(rng.uniform()), t = rng.uniform();

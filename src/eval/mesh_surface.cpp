@@ -35,6 +35,8 @@ class MeshSurface final : public Shape {
 
 }  // namespace
 
-std::unique_ptr<Shape> make_mesh_surface(Mesh mesh) { return std::make_unique<MeshSurface>(std::move(mesh)); }
+std::unique_ptr<Shape> make_mesh_surface(Mesh mesh) {
+  return std::make_unique<MeshSurface>(std::move(mesh));
+}
 
 }  // namespace pointjet

@@ -29,8 +29,8 @@ std::vector<double> point_distances(const Points& points, const Shape& surface, 
   return d;
 }
 
-std::vector<double> normal_errors_deg(const Points& points, const Points& normals, const Shape& surface,
-                                      int threads) {
+std::vector<double> normal_errors_deg(const Points& points, const Points& normals,
+                                      const Shape& surface, int threads) {
   if (normals.size() != points.size())
     throw InputError("normal_errors_deg: " + std::to_string(normals.size()) + " normals for " +
                      std::to_string(points.size()) + " points");
@@ -48,7 +48,8 @@ Metrics evaluate(const Points& points, const Points& normals, const Shape& surfa
     throw InputError("evaluate: " + std::to_string(normals.size()) + " normals for " +
                      std::to_string(points.size()) + " points");
   for (std::size_t i = 0; i < points.size(); ++i)
-    if (!points[i].allFinite()) throw InputError("evaluate: point " + std::to_string(i) + " is not finite");
+    if (!points[i].allFinite())
+      throw InputError("evaluate: point " + std::to_string(i) + " is not finite");
 
   Metrics m;
   m.points = points.size();
@@ -95,10 +96,12 @@ Metrics evaluate(const Points& points, const Points& normals, const Mesh& surfac
 std::string to_string(const Metrics& m) {
   char buf[256];
   if (m.has_normals)
-    std::snprintf(buf, sizeof buf, "rms %.4g sd, mean %.4g sd, max %.4g sd, normals %.3g / %.3g deg (mean / p95)",
+    std::snprintf(buf, sizeof buf,
+                  "rms %.4g sd, mean %.4g sd, max %.4g sd, normals %.3g / %.3g deg (mean / p95)",
                   m.rms_sd, m.mean_sd, m.max_sd, m.normal_mean_deg, m.normal_p95_deg);
   else
-    std::snprintf(buf, sizeof buf, "rms %.4g sd, mean %.4g sd, max %.4g sd", m.rms_sd, m.mean_sd, m.max_sd);
+    std::snprintf(buf, sizeof buf, "rms %.4g sd, mean %.4g sd, max %.4g sd", m.rms_sd, m.mean_sd,
+                  m.max_sd);
   return buf;
 }
 

@@ -22,7 +22,8 @@ using detail::real_polynomial_roots;
 class Paraboloid final : public Shape {
  public:
   Paraboloid(double a, double b, double half_width) : a_(a), b_(b), w_(half_width) {
-    if (!std::isfinite(a) || !std::isfinite(b)) throw InputError("paraboloid: a and b must be finite");
+    if (!std::isfinite(a) || !std::isfinite(b))
+      throw InputError("paraboloid: a and b must be finite");
     detail::require_positive("paraboloid", "half width", half_width);
     area_ = integrate_area();
   }
@@ -59,7 +60,8 @@ class Paraboloid final : public Shape {
   Eigen::AlignedBox3d bounding_box() const override {
     // z = a x^2 + b y^2 is separable: each term ranges over [0, a w^2] (or [a w^2, 0]).
     const double za = a_ * w_ * w_, zb = b_ * w_ * w_;
-    const double lo = std::min(za, 0.0) + std::min(zb, 0.0), hi = std::max(za, 0.0) + std::max(zb, 0.0);
+    const double lo = std::min(za, 0.0) + std::min(zb, 0.0),
+                 hi = std::max(za, 0.0) + std::max(zb, 0.0);
     return {Vec3(-w_, -w_, lo), Vec3(w_, w_, hi)};
   }
 
@@ -140,7 +142,8 @@ class Paraboloid final : public Shape {
   // With lambda = 1 / (2 a1): coordinate 2 is fixed by 1 - 2 a2 lambda (unless that also
   // vanishes) and coordinate 1 follows from the surface equation.
   template <class Emit>
-  static void degenerate_candidates(double a1, double a2, double x1, double x2, double z, Emit emit) {
+  static void degenerate_candidates(double a1, double a2, double x1, double x2, double z,
+                                    Emit emit) {
     if (a1 == 0.0) return;
     const double lambda = 1 / (2 * a1);
     const double d2 = 1 - 2 * a2 * lambda;
@@ -155,8 +158,10 @@ class Paraboloid final : public Shape {
       const double sq = (z - lambda) / a1;
       if (sq < 0.0) return;
       const double rho = std::sqrt(sq), len = std::hypot(x1, x2);
-      if (len > 0.0) emit(rho * x1 / len, rho * x2 / len);
-      else emit(rho, 0.0);
+      if (len > 0.0)
+        emit(rho * x1 / len, rho * x2 / len);
+      else
+        emit(rho, 0.0);
     }
   }
 

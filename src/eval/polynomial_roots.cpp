@@ -7,7 +7,8 @@
 
 namespace pointjet::detail {
 
-std::vector<double> polynomial_multiply(const std::vector<double>& a, const std::vector<double>& b) {
+std::vector<double> polynomial_multiply(const std::vector<double>& a,
+                                        const std::vector<double>& b) {
   if (a.empty() || b.empty()) return {};
   std::vector<double> out(a.size() + b.size() - 1, 0.0);
   for (std::size_t i = 0; i < a.size(); ++i)
@@ -62,7 +63,8 @@ std::vector<double> real_polynomial_roots(std::vector<double> c) {
   std::vector<double> roots;
   for (int i = 0; i < degree; ++i) {
     const std::complex<double> z = solver.eigenvalues()[i];
-    if (std::abs(z.imag()) <= 1e-4 * (1.0 + std::abs(z.real()))) roots.push_back(polish(c, z.real()));
+    if (std::abs(z.imag()) <= 1e-4 * (1.0 + std::abs(z.real())))
+      roots.push_back(polish(c, z.real()));
   }
   return roots;
 }

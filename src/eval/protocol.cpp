@@ -30,7 +30,8 @@ double spec_sampling_distance(const Points& points) {
 
 NoisyCase make_sampled_case(const Shape& surface, std::size_t n, double alpha, std::uint64_t seed) {
   if (!(alpha >= 0.0) || !std::isfinite(alpha))
-    throw InputError("make_sampled_case: alpha must be finite and >= 0, got " + std::to_string(alpha));
+    throw InputError("make_sampled_case: alpha must be finite and >= 0, got " +
+                     std::to_string(alpha));
   if (n < std::size_t(kSpacingK))
     throw InputError("make_sampled_case: need at least " + std::to_string(kSpacingK) + " points");
   SurfaceSample s = surface.sample(n, seed);

@@ -126,7 +126,8 @@ class Torus final : public Shape {
   Torus(double major, double minor) : R_(major), r_(minor) {
     require_positive("torus", "major radius", major);
     require_positive("torus", "minor radius", minor);
-    if (!(minor < major)) throw InputError("torus: minor radius must be smaller than the major radius");
+    if (!(minor < major))
+      throw InputError("torus: minor radius must be smaller than the major radius");
   }
   std::string name() const override { return "torus"; }
   double area() const override { return 4 * kPi * kPi * R_ * r_; }

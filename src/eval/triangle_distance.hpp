@@ -35,7 +35,8 @@ inline Vec3 closest_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, con
     return b + ((d4 - d3) / ((d4 - d3) + (d5 - d6))) * (c - b);
   const double sum = va + vb + vc;
   if (!(sum > 0.0)) {  // degenerate: the nearest of the three edges
-    const Vec3 e[3] = {closest_on_segment(p, a, b), closest_on_segment(p, b, c), closest_on_segment(p, c, a)};
+    const Vec3 e[3] = {closest_on_segment(p, a, b), closest_on_segment(p, b, c),
+                       closest_on_segment(p, c, a)};
     int best = 0;
     for (int i = 1; i < 3; ++i)
       if ((e[i] - p).squaredNorm() < (e[best] - p).squaredNorm()) best = i;

@@ -65,13 +65,14 @@ int create_temp(const std::filesystem::path& path, std::string& temp_name) {
   static std::atomic<unsigned> counter{0};
   const auto dir = path.has_parent_path() ? path.parent_path() : std::filesystem::path(".");
   for (int attempt = 0; attempt < 100; ++attempt) {
-    temp_name = (dir / ("." + path.filename().string() + ".tmp-" + std::to_string(::getpid()) + "-" +
-                        std::to_string(counter++)))
+    temp_name = (dir / ("." + path.filename().string() + ".tmp-" + std::to_string(::getpid()) +
+                        "-" + std::to_string(counter++)))
                     .string();
     int fd = ::open(temp_name.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
     if (fd >= 0) return fd;
     if (errno != EEXIST)
-      throw InputError(path.string() + ": cannot create a temporary file in '" + dir.string() + "': " + os_error());
+      throw InputError(path.string() + ": cannot create a temporary file in '" + dir.string() +
+                       "': " + os_error());
   }
   throw InputError(path.string() + ": cannot find a free temporary file name");
 }
@@ -87,10 +88,12 @@ bool same_file(const std::string& a, const std::string& b) {
 void write_file_atomically(const std::string& path, const std::function<void(std::ostream&)>& write,
                            const std::vector<std::string>& protected_paths) {
   for (const auto& p : protected_paths)
-    if (same_file(path, p)) throw InputError(path + ": refusing to overwrite the input file '" + p + "'");
+    if (same_file(path, p))
+      throw InputError(path + ": refusing to overwrite the input file '" + p + "'");
   struct stat existing;
   const bool exists = ::stat(path.c_str(), &existing) == 0;
-  if (exists && !S_ISREG(existing.st_mode)) throw InputError(path + ": exists and is not a regular file");
+  if (exists && !S_ISREG(existing.st_mode))
+    throw InputError(path + ": exists and is not a regular file");
 
   std::string temp;
   int fd = create_temp(path, temp);
@@ -106,19 +109,22 @@ void write_file_atomically(const std::string& path, const std::function<void(std
     write(out);
     out.flush();
     if (buf.error() != 0 || !out)
-      throw InputError(path + ": writing failed: " + std::strerror(buf.error() ? buf.error() : EIO));
+      throw InputError(path +
+                       ": writing failed: " + std::strerror(buf.error() ? buf.error() : EIO));
     if (::fsync(fd) != 0) throw InputError(path + ": fsync failed: " + os_error());
     const int closing = fd;
     fd = -1;
     if (::close(closing) != 0) throw InputError(path + ": closing failed: " + os_error());
-    if (::rename(temp.c_str(), path.c_str()) != 0) throw InputError(path + ": rename failed: " + os_error());
+    if (::rename(temp.c_str(), path.c_str()) != 0)
+      throw InputError(path + ": rename failed: " + os_error());
   } catch (...) {
     abandon();
     throw;
   }
   // Make the rename itself durable. A failure here leaves a complete file: not an error.
-  const auto dir = std::filesystem::path(path).has_parent_path() ? std::filesystem::path(path).parent_path()
-                                                                 : std::filesystem::path(".");
+  const auto dir = std::filesystem::path(path).has_parent_path()
+                       ? std::filesystem::path(path).parent_path()
+                       : std::filesystem::path(".");
   int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
   if (dfd >= 0) {
     (void)::fsync(dfd);

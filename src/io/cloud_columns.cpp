@@ -13,7 +13,8 @@ struct Group {
   std::vector<std::vector<std::string>> spellings;  // per component, accepted names
 };
 
-std::optional<std::size_t> find(const std::vector<Column>& cols, const std::vector<std::string>& names) {
+std::optional<std::size_t> find(const std::vector<Column>& cols,
+                                const std::vector<std::string>& names) {
   for (std::size_t i = 0; i < cols.size(); ++i)
     for (const auto& n : names)
       if (cols[i].name == n) return i;
@@ -22,8 +23,8 @@ std::optional<std::size_t> find(const std::vector<Column>& cols, const std::vect
 
 // Finds all components of a group; nullopt unless every one is present.
 template <std::size_t N>
-std::optional<std::array<std::size_t, N>> find_group(const std::vector<Column>& cols,
-                                                     const std::array<std::vector<std::string>, N>& names) {
+std::optional<std::array<std::size_t, N>> find_group(
+    const std::vector<Column>& cols, const std::array<std::vector<std::string>, N>& names) {
   std::array<std::size_t, N> idx{};
   for (std::size_t c = 0; c < N; ++c) {
     auto i = find(cols, names[c]);
@@ -54,7 +55,8 @@ Cloud cloud_from_columns(std::vector<Column> cols, const std::string& file) {
   auto pos = find_group<3>(cols, Names3{{{"x"}, {"y"}, {"z"}}});
   if (!pos) fail(file, "the vertices have no x, y and z properties");
   cloud.positions = take_vec3(cols, *pos, used);
-  if (auto n = find_group<3>(cols, Names3{{{"nx", "normal_x"}, {"ny", "normal_y"}, {"nz", "normal_z"}}}))
+  if (auto n =
+          find_group<3>(cols, Names3{{{"nx", "normal_x"}, {"ny", "normal_y"}, {"nz", "normal_z"}}}))
     cloud.normals = take_vec3(cols, *n, used);
   if (auto d = find_group<3>(cols, Names3{{{"d1x"}, {"d1y"}, {"d1z"}}}))
     cloud.d1 = take_vec3(cols, *d, used);
@@ -69,7 +71,8 @@ Cloud cloud_from_columns(std::vector<Column> cols, const std::string& file) {
     used[*q] = true;
   }
   for (std::size_t i = 0; i < cols.size(); ++i)
-    if (!used[i]) cloud.extras.push_back({cols[i].name, ply_name(cols[i].type), std::move(cols[i].values)});
+    if (!used[i])
+      cloud.extras.push_back({cols[i].name, ply_name(cols[i].type), std::move(cols[i].values)});
   return cloud;
 }
 
@@ -77,8 +80,8 @@ void check_cloud_sizes(const Cloud& c) {
   const std::size_t n = c.size();
   auto check = [n](std::size_t size, const std::string& what) {
     if (size != 0 && size != n)
-      throw InputError("cloud field '" + what + "' has " + std::to_string(size) +
-                       " entries for " + std::to_string(n) + " points");
+      throw InputError("cloud field '" + what + "' has " + std::to_string(size) + " entries for " +
+                       std::to_string(n) + " points");
   };
   check(c.normals.size(), "normals");
   check(c.k1.size(), "k1");
@@ -95,7 +98,8 @@ void check_cloud_sizes(const Cloud& c) {
   }
 }
 
-std::vector<ColumnView> columns_for_writing(const Cloud& c, bool principal_directions, ScalarType t) {
+std::vector<ColumnView> columns_for_writing(const Cloud& c, bool principal_directions,
+                                            ScalarType t) {
   check_cloud_sizes(c);
   std::vector<ColumnView> cols;
   auto add3 = [&](const Points& p, const char* a, const char* b, const char* d) {

@@ -31,11 +31,13 @@ std::string lower(std::string_view s) {
 // The whole file in memory: the readers work on buffers (and report byte offsets).
 std::string slurp(const std::string& path) {
   std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) throw InputError(path + ": is a directory, not a file");
+  if (std::filesystem::is_directory(path, ec))
+    throw InputError(path + ": is a directory, not a file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path + ": cannot open for reading: " + std::strerror(errno));
   std::string data;
-  const std::uintmax_t size = std::filesystem::is_regular_file(path, ec) ? std::filesystem::file_size(path, ec) : 0;
+  const std::uintmax_t size =
+      std::filesystem::is_regular_file(path, ec) ? std::filesystem::file_size(path, ec) : 0;
   if (!ec && size > 0) {
     data.resize(static_cast<std::size_t>(size));
     in.read(data.data(), static_cast<std::streamsize>(size));
@@ -73,11 +75,16 @@ FileFormat file_format_from_string(std::string_view s) {
 
 const char* to_string(FileFormat f) {
   switch (f) {
-    case FileFormat::Auto: return "auto";
-    case FileFormat::Ply: return "ply";
-    case FileFormat::Xyz: return "xyz";
-    case FileFormat::Off: return "off";
-    case FileFormat::Pcd: return "pcd";
+    case FileFormat::Auto:
+      return "auto";
+    case FileFormat::Ply:
+      return "ply";
+    case FileFormat::Xyz:
+      return "xyz";
+    case FileFormat::Off:
+      return "off";
+    case FileFormat::Pcd:
+      return "pcd";
   }
   return "?";
 }
@@ -127,17 +134,21 @@ FileFormat detect_file_format(std::string_view head) {
 
 Cloud read_cloud_from_buffer(std::string_view data, FileFormat format, const std::string& name) {
   switch (format) {
-    case FileFormat::Ply: return read_ply(data, name, false).cloud;
-    case FileFormat::Xyz: return read_xyz(data, name);
+    case FileFormat::Ply:
+      return read_ply(data, name, false).cloud;
+    case FileFormat::Xyz:
+      return read_xyz(data, name);
     case FileFormat::Off: {
       Cloud c;
       c.positions = read_off(data, name, &c.normals).vertices;
       return c;
     }
-    case FileFormat::Pcd: return read_pcd(data, name);
+    case FileFormat::Pcd:
+      return read_pcd(data, name);
     case FileFormat::Auto: {
       FileFormat d = detect_file_format(data.substr(0, 4096));
-      if (d == FileFormat::Auto) throw InputError(name + ": unknown file format (not PLY, OFF, PCD or XYZ)");
+      if (d == FileFormat::Auto)
+        throw InputError(name + ": unknown file format (not PLY, OFF, PCD or XYZ)");
       return read_cloud_from_buffer(data, d, name);
     }
   }
@@ -161,7 +172,8 @@ Mesh read_mesh_from_buffer(std::string_view data, FileFormat format, const std::
       PlyContents c = read_ply(data, name, true);
       return Mesh{std::move(c.cloud.positions), std::move(c.faces)};
     }
-    case FileFormat::Off: return read_off(data, name);
+    case FileFormat::Off:
+      return read_off(data, name);
     case FileFormat::Auto: {
       FileFormat d = detect_file_format(data.substr(0, 4096));
       if (d == FileFormat::Auto) throw InputError(name + ": unknown file format (not PLY or OFF)");
@@ -179,11 +191,17 @@ Mesh read_mesh(const std::string& path, FileFormat format) {
 
 void write_cloud(const Cloud& cloud, std::ostream& out, const WriteOptions& options) {
   switch (options.format) {
-    case FileFormat::Ply: return write_ply(cloud, out, options);
-    case FileFormat::Xyz: return write_xyz(cloud, out, options);
-    case FileFormat::Off: check_cloud_sizes(cloud); return write_off(cloud.positions, {}, out, options);
-    case FileFormat::Pcd: return write_pcd(cloud, out, options);
-    case FileFormat::Auto: break;
+    case FileFormat::Ply:
+      return write_ply(cloud, out, options);
+    case FileFormat::Xyz:
+      return write_xyz(cloud, out, options);
+    case FileFormat::Off:
+      check_cloud_sizes(cloud);
+      return write_off(cloud.positions, {}, out, options);
+    case FileFormat::Pcd:
+      return write_pcd(cloud, out, options);
+    case FileFormat::Auto:
+      break;
   }
   throw InputError("write_cloud to a stream needs an explicit format");
 }
@@ -192,7 +210,8 @@ void write_cloud(const Cloud& cloud, const std::string& path, const WriteOptions
   WriteOptions o = options;
   o.format = resolve_for_writing(options.format, path);
   check_cloud_sizes(cloud);  // before creating any file
-  write_file_atomically(path, [&](std::ostream& out) { write_cloud(cloud, out, o); }, options.protected_paths);
+  write_file_atomically(
+      path, [&](std::ostream& out) { write_cloud(cloud, out, o); }, options.protected_paths);
 }
 
 void write_mesh(const Mesh& mesh, const std::string& path, const WriteOptions& options) {
@@ -200,13 +219,15 @@ void write_mesh(const Mesh& mesh, const std::string& path, const WriteOptions& o
   o.format = resolve_for_writing(options.format, path);
   check_face_indices(mesh.faces, mesh.vertices.size(), path);
   if (o.format == FileFormat::Off) {
-    write_file_atomically(path, [&](std::ostream& out) { write_off(mesh.vertices, mesh.faces, out, o); },
-                          options.protected_paths);
+    write_file_atomically(
+        path, [&](std::ostream& out) { write_off(mesh.vertices, mesh.faces, out, o); },
+        options.protected_paths);
   } else if (o.format == FileFormat::Ply) {
     Cloud c;
     c.positions = mesh.vertices;
-    write_file_atomically(path, [&](std::ostream& out) { write_ply(c, out, o, &mesh.faces); },
-                          options.protected_paths);
+    write_file_atomically(
+        path, [&](std::ostream& out) { write_ply(c, out, o, &mesh.faces); },
+        options.protected_paths);
   } else {
     throw InputError(path + ": a mesh can be written as OFF or PLY, not " + to_string(o.format));
   }

@@ -1,8 +1,8 @@
 // OFF: "OFF" (or NOFF with per-vertex normals, COFF with colours that are skipped), the
 // counts "V F E", V vertex lines, F face lines "n i0 i1 ...". '#' starts a comment.
+#include "io/cloud_columns.hpp"
 #include "io/formats.hpp"
 #include "io/scalar_type.hpp"
-#include "io/cloud_columns.hpp"
 #include "io/text_scan.hpp"
 
 #include <algorithm>
@@ -21,11 +21,13 @@ Mesh read_off(std::string_view data, const std::string& file, Points* normals) {
   const bool has_normals = magic == "NOFF" || magic == "CNOFF";
   const bool has_colours = magic == "COFF" || magic == "CNOFF";
   if (magic != "OFF" && !has_normals && !has_colours)
-    fail_at_line(file, lines.line_number(), "not an OFF file (the first word is " + quote_token(magic) + ", not 'OFF')");
+    fail_at_line(file, lines.line_number(),
+                 "not an OFF file (the first word is " + quote_token(magic) + ", not 'OFF')");
   // The counts may follow the magic on the same line.
   Tokens counts = head;
   if (counts.at_end()) {
-    if (!lines.next_content(line, '#')) fail_at_line(file, lines.line_number(), "truncated: no vertex and face counts");
+    if (!lines.next_content(line, '#'))
+      fail_at_line(file, lines.line_number(), "truncated: no vertex and face counts");
     counts = Tokens(line);
   }
   std::size_t nv = 0, nf = 0, ne = 0;
@@ -44,8 +46,9 @@ Mesh read_off(std::string_view data, const std::string& file, Points* normals) {
   const std::size_t want = has_normals ? 6 : 3;
   for (std::size_t i = 0; i < nv; ++i) {
     if (!lines.next_content(line, '#'))
-      fail_at_line(file, lines.line_number(),
-                   "truncated: the data ends at vertex " + std::to_string(i) + " of " + std::to_string(nv));
+      fail_at_line(
+          file, lines.line_number(),
+          "truncated: the data ends at vertex " + std::to_string(i) + " of " + std::to_string(nv));
     Tokens tok(line);
     double v[6];
     std::string_view t;
@@ -55,55 +58,68 @@ Mesh read_off(std::string_view data, const std::string& file, Points* normals) {
                      "vertex " + std::to_string(i) + " has " + std::to_string(k) + " values, " +
                          std::to_string(want) + " needed");
       if (!parse_double(t, v[k]))
-        fail_at_line(file, lines.line_number(), "bad number " + quote_token(t) + " in vertex " + std::to_string(i));
+        fail_at_line(file, lines.line_number(),
+                     "bad number " + quote_token(t) + " in vertex " + std::to_string(i));
     }
     // What follows (colours) is not pointjet's business, but it must be numbers.
     while (tok.next(t))
       if (double x; !parse_double(t, x))
-        fail_at_line(file, lines.line_number(), "bad number " + quote_token(t) + " in vertex " + std::to_string(i));
+        fail_at_line(file, lines.line_number(),
+                     "bad number " + quote_token(t) + " in vertex " + std::to_string(i));
     mesh.vertices.emplace_back(v[0], v[1], v[2]);
     if (has_normals && normals) normals->emplace_back(v[3], v[4], v[5]);
   }
   mesh.faces.reserve(std::min(nf, rest));
   for (std::size_t i = 0; i < nf; ++i) {
     if (!lines.next_content(line, '#'))
-      fail_at_line(file, lines.line_number(),
-                   "truncated: the data ends at face " + std::to_string(i) + " of " + std::to_string(nf));
+      fail_at_line(
+          file, lines.line_number(),
+          "truncated: the data ends at face " + std::to_string(i) + " of " + std::to_string(nf));
     Tokens tok(line);
     std::string_view t;
     std::size_t n = 0;
     if (!tok.next(t) || !parse_size(t, n))
-      fail_at_line(file, lines.line_number(), "face " + std::to_string(i) + ": bad vertex count " + quote_token(t));
+      fail_at_line(file, lines.line_number(),
+                   "face " + std::to_string(i) + ": bad vertex count " + quote_token(t));
     if (n < 3)
-      fail_at_line(file, lines.line_number(), "face " + std::to_string(i) + " has " + std::to_string(n) + " vertices (at least 3 needed)");
+      fail_at_line(file, lines.line_number(),
+                   "face " + std::to_string(i) + " has " + std::to_string(n) +
+                       " vertices (at least 3 needed)");
     Index first = 0, prev = 0;
     for (std::size_t k = 0; k < n; ++k) {
       std::size_t idx = 0;
       if (!tok.next(t))
-        fail_at_line(file, lines.line_number(), "face " + std::to_string(i) + " lists fewer than " + std::to_string(n) + " vertices");
+        fail_at_line(
+            file, lines.line_number(),
+            "face " + std::to_string(i) + " lists fewer than " + std::to_string(n) + " vertices");
       if (!parse_size(t, idx) || idx >= nv)
         fail_at_line(file, lines.line_number(),
-                     "face " + std::to_string(i) + ": bad vertex index " + quote_token(t) + " (there are " +
-                         std::to_string(nv) + " vertices)");
+                     "face " + std::to_string(i) + ": bad vertex index " + quote_token(t) +
+                         " (there are " + std::to_string(nv) + " vertices)");
       const Index cur = static_cast<Index>(idx);
-      if (k == 0) first = cur;
-      else if (k >= 2) mesh.faces.push_back({first, prev, cur});  // a triangle fan
+      if (k == 0)
+        first = cur;
+      else if (k >= 2)
+        mesh.faces.push_back({first, prev, cur});  // a triangle fan
       prev = cur;
     }
     while (tok.next(t))  // a face colour may follow
       if (double x; !parse_double(t, x))
-        fail_at_line(file, lines.line_number(), "bad number " + quote_token(t) + " after face " + std::to_string(i));
+        fail_at_line(file, lines.line_number(),
+                     "bad number " + quote_token(t) + " after face " + std::to_string(i));
   }
   if (lines.next_content(line, '#'))
-    fail_at_line(file, lines.line_number(), "data after the last face (counts disagree with the header)");
+    fail_at_line(file, lines.line_number(),
+                 "data after the last face (counts disagree with the header)");
   return mesh;
 }
 
-void write_off(const Points& vertices, const std::vector<std::array<Index, 3>>& faces, std::ostream& out,
-               const WriteOptions& options) {
+void write_off(const Points& vertices, const std::vector<std::array<Index, 3>>& faces,
+               std::ostream& out, const WriteOptions& options) {
   check_face_indices(faces, vertices.size(), "mesh to write");
   const ScalarType t = field_type(options.precision, false);
-  std::string buf = "OFF\n" + std::to_string(vertices.size()) + " " + std::to_string(faces.size()) + " 0\n";
+  std::string buf =
+      "OFF\n" + std::to_string(vertices.size()) + " " + std::to_string(faces.size()) + " 0\n";
   auto flush = [&] {
     if (buf.size() > (1 << 20)) {
       put(out, buf);
@@ -119,7 +135,8 @@ void write_off(const Points& vertices, const std::vector<std::array<Index, 3>>& 
     flush();
   }
   for (const auto& f : faces) {
-    buf += "3 " + std::to_string(f[0]) + " " + std::to_string(f[1]) + " " + std::to_string(f[2]) + "\n";
+    buf += "3 " + std::to_string(f[0]) + " " + std::to_string(f[1]) + " " + std::to_string(f[2]) +
+           "\n";
     flush();
   }
   put(out, buf);

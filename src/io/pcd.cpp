@@ -5,8 +5,8 @@
 #include "io/text_scan.hpp"
 
 #include <cmath>
-#include <unordered_set>
 #include <ostream>
+#include <unordered_set>
 
 namespace pointjet::io_detail {
 namespace {
@@ -14,25 +14,36 @@ namespace {
 struct PcdField {
   std::string name;
   std::size_t size = 0;
-  char type = 0;       // 'F', 'I', 'U'
+  char type = 0;  // 'F', 'I', 'U'
   std::size_t count = 1;
   ScalarType scalar = ScalarType::Float32;
-  bool skip = false;   // padding ("_") or a type pointjet cannot hold (64-bit integers)
+  bool skip = false;  // padding ("_") or a type pointjet cannot hold (64-bit integers)
 };
 
 // Maps SIZE + TYPE to a scalar type; false for combinations PCD does not define.
 bool pcd_scalar(char type, std::size_t size, ScalarType& t, bool& skip) {
   skip = false;
-  if (type == 'F' && size == 4) t = ScalarType::Float32;
-  else if (type == 'F' && size == 8) t = ScalarType::Float64;
-  else if (type == 'I' && size == 1) t = ScalarType::Int8;
-  else if (type == 'I' && size == 2) t = ScalarType::Int16;
-  else if (type == 'I' && size == 4) t = ScalarType::Int32;
-  else if (type == 'U' && size == 1) t = ScalarType::UInt8;
-  else if (type == 'U' && size == 2) t = ScalarType::UInt16;
-  else if (type == 'U' && size == 4) t = ScalarType::UInt32;
-  else if ((type == 'I' || type == 'U') && size == 8) { t = ScalarType::Float64; skip = true; }
-  else return false;
+  if (type == 'F' && size == 4)
+    t = ScalarType::Float32;
+  else if (type == 'F' && size == 8)
+    t = ScalarType::Float64;
+  else if (type == 'I' && size == 1)
+    t = ScalarType::Int8;
+  else if (type == 'I' && size == 2)
+    t = ScalarType::Int16;
+  else if (type == 'I' && size == 4)
+    t = ScalarType::Int32;
+  else if (type == 'U' && size == 1)
+    t = ScalarType::UInt8;
+  else if (type == 'U' && size == 2)
+    t = ScalarType::UInt16;
+  else if (type == 'U' && size == 4)
+    t = ScalarType::UInt32;
+  else if ((type == 'I' || type == 'U') && size == 8) {
+    t = ScalarType::Float64;
+    skip = true;
+  } else
+    return false;
   return true;
 }
 
@@ -47,7 +58,8 @@ Cloud read_pcd(std::string_view data, const std::string& file) {
   bool have_width = false, have_points = false;
   std::string encoding;
   while (true) {
-    if (!lines.next(line)) fail_at_line(file, lines.line_number(), "the PCD header has no DATA line");
+    if (!lines.next(line))
+      fail_at_line(file, lines.line_number(), "the PCD header has no DATA line");
     const std::size_t ln = lines.line_number();
     std::string_view t = trim(line);
     if (t.empty() || t.front() == '#') continue;
@@ -59,8 +71,9 @@ Cloud read_pcd(std::string_view data, const std::string& file) {
     auto per_field = [&](const char* what) {
       if (fields.empty()) fail_at_line(file, ln, std::string(what) + " before FIELDS");
       if (values.size() != fields.size())
-        fail_at_line(file, ln, std::string(what) + " has " + std::to_string(values.size()) + " entries for " +
-                                   std::to_string(fields.size()) + " fields");
+        fail_at_line(file, ln,
+                     std::string(what) + " has " + std::to_string(values.size()) + " entries for " +
+                         std::to_string(fields.size()) + " fields");
     };
     if (key == "VERSION") continue;
     if (key == "FIELDS" || key == "COLUMNS") {
@@ -70,40 +83,52 @@ Cloud read_pcd(std::string_view data, const std::string& file) {
     } else if (key == "SIZE") {
       per_field("SIZE");
       for (std::size_t i = 0; i < values.size(); ++i)
-        if (!parse_size(values[i], fields[i].size)) fail_at_line(file, ln, "bad SIZE " + quote_token(values[i]));
+        if (!parse_size(values[i], fields[i].size))
+          fail_at_line(file, ln, "bad SIZE " + quote_token(values[i]));
       have_sizes = true;
     } else if (key == "TYPE") {
       per_field("TYPE");
       for (std::size_t i = 0; i < values.size(); ++i) {
-        if (values[i].size() != 1) fail_at_line(file, ln, "bad TYPE " + quote_token(values[i]) + " (F, I or U)");
+        if (values[i].size() != 1)
+          fail_at_line(file, ln, "bad TYPE " + quote_token(values[i]) + " (F, I or U)");
         fields[i].type = values[i][0];
       }
       have_types = true;
     } else if (key == "COUNT") {
       per_field("COUNT");
       for (std::size_t i = 0; i < values.size(); ++i)
-        if (!parse_size(values[i], fields[i].count) || fields[i].count == 0 || fields[i].count > 65536)
+        if (!parse_size(values[i], fields[i].count) || fields[i].count == 0 ||
+            fields[i].count > 65536)
           fail_at_line(file, ln, "bad COUNT " + quote_token(values[i]));
       have_counts = true;
     } else if (key == "WIDTH" || key == "HEIGHT" || key == "POINTS") {
       std::size_t n = 0;
       if (values.size() != 1 || !parse_size(values[0], n))
         fail_at_line(file, ln, "expected '" + std::string(key) + " <count>'");
-      if (key == "WIDTH") { width = n; have_width = true; }
-      else if (key == "HEIGHT") height = n;
-      else { points = n; have_points = true; }
+      if (key == "WIDTH") {
+        width = n;
+        have_width = true;
+      } else if (key == "HEIGHT")
+        height = n;
+      else {
+        points = n;
+        have_points = true;
+      }
     } else if (key == "VIEWPOINT") {
       // The sensor pose: the points are already in the cloud's frame for pointjet.
       double x;
       if (values.size() != 7) fail_at_line(file, ln, "VIEWPOINT needs 7 numbers");
       for (auto s : values)
-        if (!parse_double(s, x)) fail_at_line(file, ln, "bad number " + quote_token(s) + " in VIEWPOINT");
+        if (!parse_double(s, x))
+          fail_at_line(file, ln, "bad number " + quote_token(s) + " in VIEWPOINT");
     } else if (key == "DATA") {
       if (values.size() != 1) fail_at_line(file, ln, "expected 'DATA ascii|binary'");
       encoding = std::string(values[0]);
       if (encoding == "binary_compressed")
-        fail_at_line(file, ln, "PCD 'DATA binary_compressed' is not supported (convert it to binary or ascii, "
-                               "e.g. with pcl_convert_pcd_ascii_binary)");
+        fail_at_line(
+            file, ln,
+            "PCD 'DATA binary_compressed' is not supported (convert it to binary or ascii, "
+            "e.g. with pcl_convert_pcd_ascii_binary)");
       if (encoding != "ascii" && encoding != "binary")
         fail_at_line(file, ln, "unknown PCD data encoding " + quote_token(values[0]));
       break;
@@ -112,7 +137,8 @@ Cloud read_pcd(std::string_view data, const std::string& file) {
     }
   }
   const std::size_t data_line = lines.line_number();
-  if (fields.empty() || !have_sizes || !have_types) fail(file, "the PCD header lacks FIELDS, SIZE or TYPE");
+  if (fields.empty() || !have_sizes || !have_types)
+    fail(file, "the PCD header lacks FIELDS, SIZE or TYPE");
   (void)have_counts;
   if (!have_width) width = points;
   if (!have_points) points = width * height;
@@ -124,8 +150,9 @@ Cloud read_pcd(std::string_view data, const std::string& file) {
   std::size_t record = 0, values_per_point = 0;
   for (auto& f : fields) {
     if (!pcd_scalar(f.type, f.size, f.scalar, f.skip))
-      fail_at_line(file, data_line, "field " + quote_token(f.name) + " has an unknown TYPE/SIZE " +
-                                        std::string(1, f.type) + std::to_string(f.size));
+      fail_at_line(file, data_line,
+                   "field " + quote_token(f.name) + " has an unknown TYPE/SIZE " +
+                       std::string(1, f.type) + std::to_string(f.size));
     if (f.name == "_") f.skip = true;
     record += f.size * f.count;
     values_per_point += f.count;
@@ -134,8 +161,9 @@ Cloud read_pcd(std::string_view data, const std::string& file) {
   // more is broken, and would cost a column per value.
   constexpr std::size_t kMaxValuesPerPoint = 65536;
   if (values_per_point > kMaxValuesPerPoint)
-    fail_at_line(file, data_line, std::to_string(values_per_point) + " values per point (COUNT) is more than the " +
-                                      std::to_string(kMaxValuesPerPoint) + " supported");
+    fail_at_line(file, data_line,
+                 std::to_string(values_per_point) + " values per point (COUNT) is more than the " +
+                     std::to_string(kMaxValuesPerPoint) + " supported");
   // Columns: one per kept field component, "name" or "name_i" for arrays.
   std::vector<Column> cols;
   std::unordered_set<std::string> names;
@@ -148,7 +176,8 @@ Cloud read_pcd(std::string_view data, const std::string& file) {
       }
       target.push_back(static_cast<int>(cols.size()));
       std::string name = f.count == 1 ? f.name : f.name + "_" + std::to_string(c);
-      if (!names.insert(name).second) fail_at_line(file, data_line, "field " + quote_token(name) + " appears twice");
+      if (!names.insert(name).second)
+        fail_at_line(file, data_line, "field " + quote_token(name) + " appears twice");
       cols.push_back({std::move(name), f.scalar, {}});
     }
   const std::size_t rest = data.size() - lines.offset();
@@ -167,12 +196,14 @@ Cloud read_pcd(std::string_view data, const std::string& file) {
     }
     // Trailing bytes after the points are tolerated: PCL pads binary files to pages.
   } else {
-    if (points > rest) fail(file, "POINTS " + std::to_string(points) + " cannot fit in the data that follows");
+    if (points > rest)
+      fail(file, "POINTS " + std::to_string(points) + " cannot fit in the data that follows");
     for (auto& c : cols) c.values.reserve(points);
     for (std::size_t i = 0; i < points; ++i) {
       if (!lines.next_content(line))
         fail_at_line(file, lines.line_number(),
-                     "truncated: the data ends at point " + std::to_string(i) + " of " + std::to_string(points));
+                     "truncated: the data ends at point " + std::to_string(i) + " of " +
+                         std::to_string(points));
       Tokens tok(line);
       std::string_view t;
       std::size_t k = 0;
@@ -184,15 +215,18 @@ Cloud read_pcd(std::string_view data, const std::string& file) {
                              std::to_string(values_per_point) + " expected");
           double v = 0;
           if (!parse_double(t, v) || (!f.skip && !narrow_to(f.scalar, v)))
-            fail_at_line(file, lines.line_number(), "bad number " + quote_token(t) + " for field " + quote_token(f.name));
+            fail_at_line(file, lines.line_number(),
+                         "bad number " + quote_token(t) + " for field " + quote_token(f.name));
           if (target[k] >= 0) cols[target[k]].values.push_back(v);
         }
       if (!tok.at_end())
-        fail_at_line(file, lines.line_number(), "point " + std::to_string(i) + " has more than " +
-                                                    std::to_string(values_per_point) + " values");
+        fail_at_line(file, lines.line_number(),
+                     "point " + std::to_string(i) + " has more than " +
+                         std::to_string(values_per_point) + " values");
     }
     if (lines.next_content(line))
-      fail_at_line(file, lines.line_number(), "data after the last point (POINTS says " + std::to_string(points) + ")");
+      fail_at_line(file, lines.line_number(),
+                   "data after the last point (POINTS says " + std::to_string(points) + ")");
   }
   return cloud_from_columns(std::move(cols), file);
 }
@@ -201,25 +235,30 @@ namespace {
 char pcd_type_letter(ScalarType t) {
   switch (t) {
     case ScalarType::Float32:
-    case ScalarType::Float64: return 'F';
+    case ScalarType::Float64:
+      return 'F';
     case ScalarType::Int8:
     case ScalarType::Int16:
-    case ScalarType::Int32: return 'I';
-    default: return 'U';
+    case ScalarType::Int32:
+      return 'I';
+    default:
+      return 'U';
   }
 }
 }  // namespace
 
 void write_pcd(const Cloud& cloud, std::ostream& out, const WriteOptions& options) {
   // PCL names normals normal_x normal_y normal_z; pointjet's reader maps them back.
-  auto cols = columns_for_writing(cloud, options.principal_directions, field_type(options.precision, true));
+  auto cols =
+      columns_for_writing(cloud, options.principal_directions, field_type(options.precision, true));
   for (auto& c : cols) {
     if (c.name == "nx") c.name = "normal_x";
     if (c.name == "ny") c.name = "normal_y";
     if (c.name == "nz") c.name = "normal_z";
   }
   const bool ascii = options.pcd_encoding == PcdEncoding::Ascii;
-  std::string buf = "# .PCD v0.7 - Point Cloud Data file format (written by pointjet)\nVERSION 0.7\nFIELDS";
+  std::string buf =
+      "# .PCD v0.7 - Point Cloud Data file format (written by pointjet)\nVERSION 0.7\nFIELDS";
   for (const auto& c : cols) buf += " " + c.name;
   buf += "\nSIZE";
   for (const auto& c : cols) buf += " " + std::to_string(scalar_size(c.type));

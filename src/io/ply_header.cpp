@@ -15,7 +15,8 @@ PlyHeader parse_ply_header(std::string_view data, const std::string& file) {
   bool have_format = false;
   std::unordered_set<std::string> element_names, property_names;  // of the current element
   while (true) {
-    if (!lines.next(line)) fail_at_line(file, lines.line_number(), "the PLY header has no end_header line");
+    if (!lines.next(line))
+      fail_at_line(file, lines.line_number(), "the PLY header has no end_header line");
     const std::size_t ln = lines.line_number();
     Tokens tok(line);
     std::string_view key;
@@ -28,12 +29,18 @@ PlyHeader parse_ply_header(std::string_view data, const std::string& file) {
     if (key == "format") {
       std::string_view f, version;
       if (!tok.next(f) || !tok.next(version) || !tok.at_end())
-        fail_at_line(file, ln, "expected 'format <ascii|binary_little_endian|binary_big_endian> 1.0'");
-      if (f == "ascii") h.format = PlyFormat::Ascii;
-      else if (f == "binary_little_endian") h.format = PlyFormat::BinaryLittleEndian;
-      else if (f == "binary_big_endian") h.format = PlyFormat::BinaryBigEndian;
-      else fail_at_line(file, ln, "unknown PLY format " + quote_token(f));
-      if (version.substr(0, 1) != "1") fail_at_line(file, ln, "unsupported PLY version " + quote_token(version));
+        fail_at_line(file, ln,
+                     "expected 'format <ascii|binary_little_endian|binary_big_endian> 1.0'");
+      if (f == "ascii")
+        h.format = PlyFormat::Ascii;
+      else if (f == "binary_little_endian")
+        h.format = PlyFormat::BinaryLittleEndian;
+      else if (f == "binary_big_endian")
+        h.format = PlyFormat::BinaryBigEndian;
+      else
+        fail_at_line(file, ln, "unknown PLY format " + quote_token(f));
+      if (version.substr(0, 1) != "1")
+        fail_at_line(file, ln, "unsupported PLY version " + quote_token(version));
       have_format = true;
       continue;
     }
@@ -42,7 +49,8 @@ PlyHeader parse_ply_header(std::string_view data, const std::string& file) {
       PlyElement e;
       if (!tok.next(name) || !tok.next(count) || !tok.at_end())
         fail_at_line(file, ln, "expected 'element <name> <count>'");
-      if (!parse_size(count, e.count)) fail_at_line(file, ln, "bad element count " + quote_token(count));
+      if (!parse_size(count, e.count))
+        fail_at_line(file, ln, "bad element count " + quote_token(count));
       e.name = std::string(name);
       if (!element_names.insert(e.name).second)
         fail_at_line(file, ln, "element " + quote_token(name) + " is declared twice");
@@ -61,13 +69,15 @@ PlyHeader parse_ply_header(std::string_view data, const std::string& file) {
           fail_at_line(file, ln, "expected 'property list <count type> <item type> <name>'");
         auto ct = scalar_type_from_ply_name(count_type);
         auto it = scalar_type_from_ply_name(item_type);
-        if (!ct || !is_integer(*ct)) fail_at_line(file, ln, "bad list count type " + quote_token(count_type));
+        if (!ct || !is_integer(*ct))
+          fail_at_line(file, ln, "bad list count type " + quote_token(count_type));
         if (!it) fail_at_line(file, ln, "unknown property type " + quote_token(item_type));
         p.is_list = true;
         p.count_type = *ct;
         p.type = *it;
       } else {
-        if (!tok.next(name) || !tok.at_end()) fail_at_line(file, ln, "expected 'property <type> <name>'");
+        if (!tok.next(name) || !tok.at_end())
+          fail_at_line(file, ln, "expected 'property <type> <name>'");
         auto t = scalar_type_from_ply_name(type);
         if (!t) fail_at_line(file, ln, "unknown property type " + quote_token(type));
         p.type = *t;

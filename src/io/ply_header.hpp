@@ -13,7 +13,7 @@ enum class PlyFormat { Ascii, BinaryLittleEndian, BinaryBigEndian };
 
 struct PlyProperty {
   std::string name;
-  ScalarType type;             // the value type (of the items, for a list)
+  ScalarType type;  // the value type (of the items, for a list)
   bool is_list = false;
   ScalarType count_type = ScalarType::UInt8;  // lists only
 };

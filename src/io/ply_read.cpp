@@ -25,7 +25,8 @@ class AsciiSource {
     std::string_view line;
     if (!lines_.next_content(line))
       fail_at_line(file_, lines_.line_number(),
-                   "truncated: the data ends before " + record_name(e, i) + " (counts disagree with the header)");
+                   "truncated: the data ends before " + record_name(e, i) +
+                       " (counts disagree with the header)");
     tokens_ = Tokens(line);
     element_ = &e;
     index_ = i;
@@ -33,16 +34,18 @@ class AsciiSource {
   double value(ScalarType t, const PlyProperty& p) {
     std::string_view tok;
     if (!tokens_.next(tok))
-      error("too few values in " + record_name(*element_, index_) + ": property '" + p.name + "' is missing");
+      error("too few values in " + record_name(*element_, index_) + ": property '" + p.name +
+            "' is missing");
     double v = 0;
     if (!parse_double(tok, v) || !narrow_to(t, v))
-      error("bad number " + quote_token(tok) + " for " + std::string(ply_name(t)) + " property '" + p.name +
-            "' of " + record_name(*element_, index_));
+      error("bad number " + quote_token(tok) + " for " + std::string(ply_name(t)) + " property '" +
+            p.name + "' of " + record_name(*element_, index_));
     return v;
   }
   std::size_t list_count(const PlyProperty& p) {
     double n = value(p.count_type, p);
-    if (n < 0) error("negative list length for '" + p.name + "' of " + record_name(*element_, index_));
+    if (n < 0)
+      error("negative list length for '" + p.name + "' of " + record_name(*element_, index_));
     return static_cast<std::size_t>(n);
   }
   void end_record() {
@@ -51,10 +54,11 @@ class AsciiSource {
   }
   void finish() {
     std::string_view line;
-    if (lines_.next_content(line))
-      error("data after the last element declared in the header");
+    if (lines_.next_content(line)) error("data after the last element declared in the header");
   }
-  [[noreturn]] void error(const std::string& what) const { fail_at_line(file_, lines_.line_number(), what); }
+  [[noreturn]] void error(const std::string& what) const {
+    fail_at_line(file_, lines_.line_number(), what);
+  }
 
  private:
   LineCursor lines_;
@@ -79,7 +83,8 @@ class BinarySource {
     if (data_.size() - pos_ < n)
       error("truncated: " + record_name(*element_, index_) + " needs " + std::to_string(n) +
             " more bytes for '" + p.name + "', " + std::to_string(data_.size() - pos_) + " left");
-    double v = decode_scalar(reinterpret_cast<const unsigned char*>(data_.data() + pos_), t, big_endian_);
+    double v =
+        decode_scalar(reinterpret_cast<const unsigned char*>(data_.data() + pos_), t, big_endian_);
     pos_ += n;
     return v;
   }
@@ -101,7 +106,8 @@ class BinarySource {
   void end_record() {}
   void finish() {
     if (pos_ != data_.size())
-      error(std::to_string(data_.size() - pos_) + " bytes after the last element declared in the header");
+      error(std::to_string(data_.size() - pos_) +
+            " bytes after the last element declared in the header");
   }
   [[noreturn]] void error(const std::string& what) const { fail_at_byte(file_, pos_, what); }
 
@@ -132,8 +138,7 @@ bool is_face_list(const PlyProperty& p) {
 
 template <class Source>
 void read_body(Source& src, const PlyHeader& h, std::size_t data_bytes, bool want_faces,
-               std::vector<Column>& vertex_cols,
-               std::vector<std::array<Index, 3>>& faces) {
+               std::vector<Column>& vertex_cols, std::vector<std::array<Index, 3>>& faces) {
   std::size_t vertex_count = 0;
   for (const auto& e : h.elements)
     if (e.name == "vertex") vertex_count = e.count;
@@ -172,7 +177,9 @@ void read_body(Source& src, const PlyHeader& h, std::size_t data_bytes, bool wan
           }
         }
         if (keep) {
-          if (n < 3) src.error("face " + std::to_string(i) + " has " + std::to_string(n) + " vertices (at least 3 needed)");
+          if (n < 3)
+            src.error("face " + std::to_string(i) + " has " + std::to_string(n) +
+                      " vertices (at least 3 needed)");
           for (std::size_t j = 1; j + 1 < n; ++j)  // a triangle fan
             faces.push_back({static_cast<Index>(polygon[0]), static_cast<Index>(polygon[j]),
                              static_cast<Index>(polygon[j + 1])});
@@ -201,7 +208,8 @@ PlyContents read_ply(std::string_view data, const std::string& file, bool want_f
   if (h.format == PlyFormat::Ascii) {
     if (vertex->count > data_bytes)
       fail(file, "the header declares " + std::to_string(vertex->count) + " vertices but only " +
-                     std::to_string(data_bytes) + " bytes of data follow (counts disagree with the header)");
+                     std::to_string(data_bytes) +
+                     " bytes of data follow (counts disagree with the header)");
     AsciiSource src(data.substr(h.data_offset), h.header_lines + 1, file);
     read_body(src, h, data_bytes, want_faces, cols, out.faces);
   } else {

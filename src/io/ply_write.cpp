@@ -21,8 +21,8 @@ void check_face_indices(const std::vector<std::array<Index, 3>>& faces, std::siz
   for (std::size_t i = 0; i < faces.size(); ++i)
     for (Index v : faces[i])
       if (v < 0 || static_cast<std::size_t>(v) >= vertex_count)
-        throw InputError(file + ": face " + std::to_string(i) + " has vertex index " + std::to_string(v) +
-                         " outside [0, " + std::to_string(vertex_count) + ")");
+        throw InputError(file + ": face " + std::to_string(i) + " has vertex index " +
+                         std::to_string(v) + " outside [0, " + std::to_string(vertex_count) + ")");
 }
 
 namespace {
@@ -33,8 +33,9 @@ double storable(const ColumnView& c, std::size_t i) {
   if (!is_integer(c.type)) return v;
   v = std::nearbyint(v);
   if (!representable(c.type, v))
-    throw InputError("property '" + c.name + "' of point " + std::to_string(i) + " (" + std::to_string(c.data[i * c.stride]) +
-                     ") does not fit its type " + ply_name(c.type));
+    throw InputError("property '" + c.name + "' of point " + std::to_string(i) + " (" +
+                     std::to_string(c.data[i * c.stride]) + ") does not fit its type " +
+                     ply_name(c.type));
   return v;
 }
 
@@ -42,7 +43,8 @@ double storable(const ColumnView& c, std::size_t i) {
 
 void write_ply(const Cloud& cloud, std::ostream& out, const WriteOptions& options,
                const std::vector<std::array<Index, 3>>* faces) {
-  const auto cols = columns_for_writing(cloud, options.principal_directions, field_type(options.precision, false));
+  const auto cols = columns_for_writing(cloud, options.principal_directions,
+                                        field_type(options.precision, false));
   if (faces) check_face_indices(*faces, cloud.size(), "mesh to write");
   const bool ascii = options.ply_encoding == PlyEncoding::Ascii;
   const bool big = options.ply_encoding == PlyEncoding::BinaryBigEndian;
@@ -50,8 +52,11 @@ void write_ply(const Cloud& cloud, std::ostream& out, const WriteOptions& option
   std::string buf = "ply\nformat ";
   buf += ascii ? "ascii" : big ? "binary_big_endian" : "binary_little_endian";
   buf += " 1.0\ncomment written by pointjet\nelement vertex " + std::to_string(cloud.size()) + "\n";
-  for (const auto& c : cols) buf += "property " + std::string(ply_name(c.type)) + " " + c.name + "\n";
-  if (faces) buf += "element face " + std::to_string(faces->size()) + "\nproperty list uchar int vertex_indices\n";
+  for (const auto& c : cols)
+    buf += "property " + std::string(ply_name(c.type)) + " " + c.name + "\n";
+  if (faces)
+    buf += "element face " + std::to_string(faces->size()) +
+           "\nproperty list uchar int vertex_indices\n";
   buf += "end_header\n";
 
   constexpr std::size_t kChunk = 1 << 20;
@@ -76,7 +81,8 @@ void write_ply(const Cloud& cloud, std::ostream& out, const WriteOptions& option
   if (faces) {
     for (const auto& f : *faces) {
       if (ascii) {
-        buf += "3 " + std::to_string(f[0]) + " " + std::to_string(f[1]) + " " + std::to_string(f[2]) + "\n";
+        buf += "3 " + std::to_string(f[0]) + " " + std::to_string(f[1]) + " " +
+               std::to_string(f[2]) + "\n";
       } else {
         buf += '\3';
         for (Index v : f) {

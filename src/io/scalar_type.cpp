@@ -90,28 +90,52 @@ bool narrow_to(ScalarType t, double& v) {
 
 double decode_scalar(const unsigned char* p, ScalarType t, bool big_endian) {
   switch (t) {
-    case ScalarType::Int8: return static_cast<std::int8_t>(p[0]);
-    case ScalarType::UInt8: return p[0];
-    case ScalarType::Int16: return load_as<std::int16_t>(p, big_endian);
-    case ScalarType::UInt16: return load_as<std::uint16_t>(p, big_endian);
-    case ScalarType::Int32: return load_as<std::int32_t>(p, big_endian);
-    case ScalarType::UInt32: return load_as<std::uint32_t>(p, big_endian);
-    case ScalarType::Float32: return load_as<float>(p, big_endian);
-    case ScalarType::Float64: return load_as<double>(p, big_endian);
+    case ScalarType::Int8:
+      return static_cast<std::int8_t>(p[0]);
+    case ScalarType::UInt8:
+      return p[0];
+    case ScalarType::Int16:
+      return load_as<std::int16_t>(p, big_endian);
+    case ScalarType::UInt16:
+      return load_as<std::uint16_t>(p, big_endian);
+    case ScalarType::Int32:
+      return load_as<std::int32_t>(p, big_endian);
+    case ScalarType::UInt32:
+      return load_as<std::uint32_t>(p, big_endian);
+    case ScalarType::Float32:
+      return load_as<float>(p, big_endian);
+    case ScalarType::Float64:
+      return load_as<double>(p, big_endian);
   }
   return 0;
 }
 
 void encode_scalar(double v, ScalarType t, bool big_endian, unsigned char* p) {
   switch (t) {
-    case ScalarType::Int8: p[0] = static_cast<unsigned char>(static_cast<std::int8_t>(v)); break;
-    case ScalarType::UInt8: p[0] = static_cast<unsigned char>(v); break;
-    case ScalarType::Int16: store_as(static_cast<std::int16_t>(v), big_endian, p); break;
-    case ScalarType::UInt16: store_as(static_cast<std::uint16_t>(v), big_endian, p); break;
-    case ScalarType::Int32: store_as(static_cast<std::int32_t>(v), big_endian, p); break;
-    case ScalarType::UInt32: store_as(static_cast<std::uint32_t>(v), big_endian, p); break;
-    case ScalarType::Float32: store_as(static_cast<float>(v), big_endian, p); break;
-    case ScalarType::Float64: store_as(v, big_endian, p); break;
+    case ScalarType::Int8:
+      p[0] = static_cast<unsigned char>(static_cast<std::int8_t>(v));
+      break;
+    case ScalarType::UInt8:
+      p[0] = static_cast<unsigned char>(v);
+      break;
+    case ScalarType::Int16:
+      store_as(static_cast<std::int16_t>(v), big_endian, p);
+      break;
+    case ScalarType::UInt16:
+      store_as(static_cast<std::uint16_t>(v), big_endian, p);
+      break;
+    case ScalarType::Int32:
+      store_as(static_cast<std::int32_t>(v), big_endian, p);
+      break;
+    case ScalarType::UInt32:
+      store_as(static_cast<std::uint32_t>(v), big_endian, p);
+      break;
+    case ScalarType::Float32:
+      store_as(static_cast<float>(v), big_endian, p);
+      break;
+    case ScalarType::Float64:
+      store_as(v, big_endian, p);
+      break;
   }
 }
 

@@ -13,7 +13,8 @@ namespace pointjet {
 
 using namespace io_detail;
 
-std::vector<StanfordScan> read_stanford_conf_from_buffer(std::string_view data, const std::string& name) {
+std::vector<StanfordScan> read_stanford_conf_from_buffer(std::string_view data,
+                                                         const std::string& name) {
   std::vector<StanfordScan> scans;
   LineCursor lines(data);
   std::string_view line;
@@ -23,13 +24,16 @@ std::vector<StanfordScan> read_stanford_conf_from_buffer(std::string_view data, 
     std::string_view key, file, t;
     tok.next(key);
     if (key == "camera") continue;  // the viewer's camera, not a scan
-    if (key != "bmesh") fail_at_line(name, ln, "expected 'camera' or 'bmesh', found " + quote_token(key));
+    if (key != "bmesh")
+      fail_at_line(name, ln, "expected 'camera' or 'bmesh', found " + quote_token(key));
     if (!tok.next(file)) fail_at_line(name, ln, "bmesh line without a file name");
     double v[7];
     for (double& x : v) {
       if (!tok.next(t))
-        fail_at_line(name, ln, "expected 'bmesh FILE tx ty tz qx qy qz qw' (7 numbers after the file)");
-      if (!parse_double(t, x) || !std::isfinite(x)) fail_at_line(name, ln, "bad number " + quote_token(t));
+        fail_at_line(name, ln,
+                     "expected 'bmesh FILE tx ty tz qx qy qz qw' (7 numbers after the file)");
+      if (!parse_double(t, x) || !std::isfinite(x))
+        fail_at_line(name, ln, "bad number " + quote_token(t));
     }
     if (!tok.at_end()) fail_at_line(name, ln, "more than 7 numbers after the file name");
     Eigen::Quaterniond q(v[6], v[3], v[4], v[5]);  // Eigen's constructor takes w first
@@ -50,9 +54,13 @@ std::vector<StanfordScan> read_stanford_conf(const std::string& conf_path) {
   return read_stanford_conf_from_buffer(data, conf_path);
 }
 
-Mat3 pose_rotation(const StanfordScan& scan) { return scan.rotation.toRotationMatrix().transpose(); }
+Mat3 pose_rotation(const StanfordScan& scan) {
+  return scan.rotation.toRotationMatrix().transpose();
+}
 
-Vec3 apply_pose(const StanfordScan& scan, const Vec3& p) { return pose_rotation(scan) * p + scan.translation; }
+Vec3 apply_pose(const StanfordScan& scan, const Vec3& p) {
+  return pose_rotation(scan) * p + scan.translation;
+}
 
 Cloud merge_stanford_conf(const std::string& conf_path) {
   const auto scans = read_stanford_conf(conf_path);
@@ -65,11 +73,15 @@ Cloud merge_stanford_conf(const std::string& conf_path) {
     const Mat3 r = pose_rotation(s);
     for (auto& n : c.normals) n = r * n;
     for (auto& d : c.d1) d = r * d;
-    auto append = [](auto& into, const auto& from) { into.insert(into.end(), from.begin(), from.end()); };
+    auto append = [](auto& into, const auto& from) {
+      into.insert(into.end(), from.begin(), from.end());
+    };
     // A field survives only when every scan has it.
     auto keep = [&](auto& into, const auto& from) {
-      if (first || (!into.empty() && !from.empty())) append(into, from);
-      else into.clear();
+      if (first || (!into.empty() && !from.empty()))
+        append(into, from);
+      else
+        into.clear();
     };
     keep(merged.normals, c.normals);
     keep(merged.k1, c.k1);

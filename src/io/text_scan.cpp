@@ -10,7 +10,9 @@ void fail_at_line(const std::string& file, std::size_t line, const std::string& 
 void fail_at_byte(const std::string& file, std::size_t offset, const std::string& what) {
   throw InputError(file + ": byte " + std::to_string(offset) + ": " + what);
 }
-void fail(const std::string& file, const std::string& what) { throw InputError(file + ": " + what); }
+void fail(const std::string& file, const std::string& what) {
+  throw InputError(file + ": " + what);
+}
 
 bool LineCursor::next(std::string_view& line) {
   if (pos_ >= data_.size()) return false;

@@ -11,7 +11,8 @@ namespace pointjet::io_detail {
 
 // "<file>: line 12: <what>" / "<file>: byte 345: <what>" / "<file>: <what>".
 [[noreturn]] void fail_at_line(const std::string& file, std::size_t line, const std::string& what);
-[[noreturn]] void fail_at_byte(const std::string& file, std::size_t offset, const std::string& what);
+[[noreturn]] void fail_at_byte(const std::string& file, std::size_t offset,
+                               const std::string& what);
 [[noreturn]] void fail(const std::string& file, const std::string& what);
 
 // Hands out the lines of a buffer (without "\n" or "\r\n"), counting them from 1.
@@ -38,7 +39,7 @@ class Tokens {
  public:
   explicit Tokens(std::string_view line) : line_(line) {}
   bool next(std::string_view& token);
-  bool at_end();  // no token left (skips whitespace)
+  bool at_end();              // no token left (skips whitespace)
   std::size_t count() const;  // tokens in the whole line
 
  private:

@@ -6,7 +6,9 @@ namespace pointjet::detail {
 
 const char* cl_error_name(cl_int code) {
   switch (code) {
-#define PJ_CASE(x) case x: return #x;
+#define PJ_CASE(x) \
+  case x:          \
+    return #x;
     PJ_CASE(CL_SUCCESS)
     PJ_CASE(CL_DEVICE_NOT_FOUND)
     PJ_CASE(CL_DEVICE_NOT_AVAILABLE)
@@ -67,8 +69,10 @@ const char* cl_error_name(cl_int code) {
     PJ_CASE(CL_INVALID_LINKER_OPTIONS)
     PJ_CASE(CL_INVALID_DEVICE_PARTITION_COUNT)
 #undef PJ_CASE
-    case -1001: return "CL_PLATFORM_NOT_FOUND_KHR";
-    default: return "unknown OpenCL error";
+    case -1001:
+      return "CL_PLATFORM_NOT_FOUND_KHR";
+    default:
+      return "unknown OpenCL error";
   }
 }
 

@@ -11,10 +11,17 @@ class ClHandle {
  public:
   ClHandle() = default;
   explicit ClHandle(T h) : h_(h) {}  // takes ownership
-  ClHandle(const ClHandle& o) : h_(o.h_) { if (h_) Retain(h_); }
+  ClHandle(const ClHandle& o) : h_(o.h_) {
+    if (h_) Retain(h_);
+  }
   ClHandle(ClHandle&& o) noexcept : h_(std::exchange(o.h_, nullptr)) {}
-  ClHandle& operator=(ClHandle o) noexcept { std::swap(h_, o.h_); return *this; }
-  ~ClHandle() { if (h_) Release(h_); }
+  ClHandle& operator=(ClHandle o) noexcept {
+    std::swap(h_, o.h_);
+    return *this;
+  }
+  ~ClHandle() {
+    if (h_) Release(h_);
+  }
   T get() const { return h_; }
   explicit operator bool() const { return h_ != nullptr; }
 

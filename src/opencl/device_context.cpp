@@ -69,8 +69,10 @@ std::vector<DeviceInfo> list_devices() {
       info.device_name = device_string(devices[di], CL_DEVICE_NAME);
       info.type = device_value<cl_device_type>(devices[di], CL_DEVICE_TYPE);
       info.global_mem = std::size_t(device_value<cl_ulong>(devices[di], CL_DEVICE_GLOBAL_MEM_SIZE));
-      info.max_alloc = std::size_t(device_value<cl_ulong>(devices[di], CL_DEVICE_MAX_MEM_ALLOC_SIZE));
-      info.float_width = int(device_value<cl_uint>(devices[di], CL_DEVICE_PREFERRED_VECTOR_WIDTH_FLOAT));
+      info.max_alloc =
+          std::size_t(device_value<cl_ulong>(devices[di], CL_DEVICE_MAX_MEM_ALLOC_SIZE));
+      info.float_width =
+          int(device_value<cl_uint>(devices[di], CL_DEVICE_PREFERRED_VECTOR_WIDTH_FLOAT));
       out.push_back(std::move(info));
     }
   }
@@ -158,7 +160,8 @@ ProgramHandle build_program(cl_context context, cl_device_id device,
     std::string log;
     std::size_t n = 0;
     if (clGetProgramBuildInfo(program.get(), device, CL_PROGRAM_BUILD_LOG, 0, nullptr, &n) ==
-            CL_SUCCESS && n > 0) {
+            CL_SUCCESS &&
+        n > 0) {
       log.resize(n);
       clGetProgramBuildInfo(program.get(), device, CL_PROGRAM_BUILD_LOG, n, log.data(), nullptr);
       while (!log.empty() && (log.back() == '\0' || log.back() == '\n')) log.pop_back();
@@ -171,8 +174,8 @@ ProgramHandle build_program(cl_context context, cl_device_id device,
 
 DeviceContext::DeviceContext(const DeviceInfo& info) : info_(info) {
   cl_int err = CL_SUCCESS;
-  const cl_context_properties props[] = {CL_CONTEXT_PLATFORM,
-                                         cl_context_properties(info.platform), 0};
+  const cl_context_properties props[] = {CL_CONTEXT_PLATFORM, cl_context_properties(info.platform),
+                                         0};
   context_ = ContextHandle(clCreateContext(props, 1, &info.device, nullptr, nullptr, &err));
   cl_check(err, "clCreateContext", info.device_name);
   queue_ = QueueHandle(clCreateCommandQueue(context_.get(), info.device, 0, &err));

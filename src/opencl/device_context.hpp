@@ -65,7 +65,10 @@ class DeviceContext {
   QueueHandle queue_;
   mutable std::mutex mutex_;
   std::map<std::string, ProgramHandle> programs_;
-  struct Pooled { MemHandle mem; std::size_t bytes; };
+  struct Pooled {
+    MemHandle mem;
+    std::size_t bytes;
+  };
   std::multimap<std::string, Pooled> pool_;
   double build_seconds_ = 0;
 };

@@ -82,12 +82,21 @@ double OpenCLBackend::median_gamma_difference() {
   DeviceBuffer diffs(device_, "gamma differences");
   diffs.reserve(samples * per_row * sizeof(float));
   KernelHandle k = kernel("filters.cl", "pj_gamma_differences");
-  for_rows("curvature", [&](int row0, int rows, int table_row0) {
-    KernelCall(k, "pj_gamma_differences")
-        .arg(table_).arg(row0).arg(table_row0).arg(rows).arg(int(stride))
-        .arg(normal_[jet_cur_]).arg(gamma_[gamma_cur_]).arg(diffs)
-        .enqueue(device_->queue(), std::size_t(rows));
-  }, 0.0, 0.1);
+  for_rows(
+      "curvature",
+      [&](int row0, int rows, int table_row0) {
+        KernelCall(k, "pj_gamma_differences")
+            .arg(table_)
+            .arg(row0)
+            .arg(table_row0)
+            .arg(rows)
+            .arg(int(stride))
+            .arg(normal_[jet_cur_])
+            .arg(gamma_[gamma_cur_])
+            .arg(diffs)
+            .enqueue(device_->queue(), std::size_t(rows));
+      },
+      0.0, 0.1);
   std::vector<float> d(samples * per_row);
   diffs.read(d.data(), d.size() * sizeof(float));
   auto mid = d.begin() + std::ptrdiff_t(d.size() / 2);
@@ -115,12 +124,21 @@ StageReport OpenCLBackend::filter_curvature(const FilterParams& params, const Pa
   KernelHandle k = kernel("filters.cl", "pj_filter_curvature");
   for_rows(stage, [&](int row0, int rows, int table_row0) {
     KernelCall call(k, "pj_filter_curvature");
-    call.arg(pos_[pos_cur_]).arg(table_).arg(row0).arg(table_row0).arg(rows)
-        .arg(origin_[jet_cur_]).arg(normal_[jet_cur_]).arg(gamma_[src]);
-    add_weights(call, w).arg(coef).arg(gamma_[dst]).arg(counters_)
+    call.arg(pos_[pos_cur_])
+        .arg(table_)
+        .arg(row0)
+        .arg(table_row0)
+        .arg(rows)
+        .arg(origin_[jet_cur_])
+        .arg(normal_[jet_cur_])
+        .arg(gamma_[src]);
+    add_weights(call, w)
+        .arg(coef)
+        .arg(gamma_[dst])
+        .arg(counters_)
         .enqueue_lanes(device_->queue(), std::size_t(rows), device_->info());
   });
-  gamma_cur_ = dst;  // origin and normal are unchanged
+  gamma_cur_ = dst;       // origin and normal are unchanged
   gamma_[src].release();  // stale until read_jets or the next curvature filter needs it
   StageReport r;
   r.underflowed = std::size_t(read_counter(1));
@@ -138,8 +156,10 @@ StageReport OpenCLBackend::filter_normals(const FilterParams& params, const Pass
   const int angle_paper = params.profile == Profile::Paper ? 1 : 0;
   if (params.profile == Profile::Paper) {
     require_positive(params.sigma_g_normal, "sigma_g_normal", stage);
-    if (variant == NormalFilter::Noisy) angle = range_coef(Profile::Paper, 1.0, params.sigma_g_normal);
-    else position = position_coef(params, scales, params.sigma_g_normal, 0, stage);
+    if (variant == NormalFilter::Noisy)
+      angle = range_coef(Profile::Paper, 1.0, params.sigma_g_normal);
+    else
+      position = position_coef(params, scales, params.sigma_g_normal, 0, stage);
   } else {
     require_positive(params.sigma_theta_deg, "sigma_theta_deg", stage);
     angle = range_coef(Profile::Robust, 1.0, params.sigma_theta_deg * kPi / 180.0);
@@ -162,14 +182,29 @@ StageReport OpenCLBackend::filter_normals(const FilterParams& params, const Pass
   // Round 1 (R7): predictors from the jets.
   KernelHandle first = kernel("filters.cl", "pj_normals_from_jets");
   nrm_cur_ = 0;
-  for_rows(stage, [&](int row0, int rows, int table_row0) {
-    KernelCall call(first, "pj_normals_from_jets");
-    call.arg(pos_[pos_cur_]).arg(table_).arg(row0).arg(table_row0).arg(rows)
-        .arg(origin_[jet_cur_]).arg(normal_[jet_cur_]).arg(gamma_[gamma_cur_]).arg(flags_);
-    add_weights(call, w).arg(angle).arg(angle_paper).arg(position).arg(anchor)
-        .arg(filtered_[0]).arg(marks_)
-        .enqueue_lanes(device_->queue(), std::size_t(rows), device_->info());
-  }, 0.0, share);
+  for_rows(
+      stage,
+      [&](int row0, int rows, int table_row0) {
+        KernelCall call(first, "pj_normals_from_jets");
+        call.arg(pos_[pos_cur_])
+            .arg(table_)
+            .arg(row0)
+            .arg(table_row0)
+            .arg(rows)
+            .arg(origin_[jet_cur_])
+            .arg(normal_[jet_cur_])
+            .arg(gamma_[gamma_cur_])
+            .arg(flags_);
+        add_weights(call, w)
+            .arg(angle)
+            .arg(angle_paper)
+            .arg(position)
+            .arg(anchor)
+            .arg(filtered_[0])
+            .arg(marks_)
+            .enqueue_lanes(device_->queue(), std::size_t(rows), device_->info());
+      },
+      0.0, share);
 
   // R9: every point runs base_rounds rounds; the further ones only the points that each
   // enabled crease rule marks (by spread, then by angle / quality), as the reference.
@@ -185,13 +220,25 @@ StageReport OpenCLBackend::filter_normals(const FilterParams& params, const Pass
   }
   if (by_spread) {
     KernelHandle spread = kernel("filters.cl", "pj_predictor_spread");
-    for_rows(stage, [&](int row0, int rows, int table_row0) {
-      KernelCall(spread, "pj_predictor_spread")
-          .arg(pos_[pos_cur_]).arg(table_).arg(row0).arg(table_row0).arg(rows)
-          .arg(origin_[jet_cur_]).arg(normal_[jet_cur_]).arg(gamma_[gamma_cur_])
-          .arg(w.spatial_scale).arg(w.spatial_by_ri).arg(filtered_[0]).arg(scratch_)
-          .enqueue_lanes(device_->queue(), std::size_t(rows), device_->info());
-    }, share, 0.0);
+    for_rows(
+        stage,
+        [&](int row0, int rows, int table_row0) {
+          KernelCall(spread, "pj_predictor_spread")
+              .arg(pos_[pos_cur_])
+              .arg(table_)
+              .arg(row0)
+              .arg(table_row0)
+              .arg(rows)
+              .arg(origin_[jet_cur_])
+              .arg(normal_[jet_cur_])
+              .arg(gamma_[gamma_cur_])
+              .arg(w.spatial_scale)
+              .arg(w.spatial_by_ri)
+              .arg(filtered_[0])
+              .arg(scratch_)
+              .enqueue_lanes(device_->queue(), std::size_t(rows), device_->info());
+        },
+        share, 0.0);
     std::vector<float> values(n_);
     scratch_.read(values.data(), n_ * sizeof(float));
     auto mid = values.begin() + std::ptrdiff_t(n_ / 2);
@@ -199,22 +246,38 @@ StageReport OpenCLBackend::filter_normals(const FilterParams& params, const Pass
     const float limit = float(params.crease_spread * double(*mid));
     const float flat = float(params.flat_turn_deg * kPi / 180.0);
     KernelCall(kernel("filters.cl", "pj_spread_active"), "pj_spread_active")
-        .arg(int(n_)).arg(scratch_).arg(limit).arg(flat).arg(pos_[pos_cur_])
-        .arg(normal_[jet_cur_]).arg(gamma_[gamma_cur_]).arg(active_)
+        .arg(int(n_))
+        .arg(scratch_)
+        .arg(limit)
+        .arg(flat)
+        .arg(pos_[pos_cur_])
+        .arg(normal_[jet_cur_])
+        .arg(gamma_[gamma_cur_])
+        .arg(active_)
         .enqueue_lanes(device_->queue(), n_, device_->info());
   }
   if (by_crease) {
     KernelHandle mask = kernel("filters.cl", "pj_crease_mask");
-    const float limit = params.crease_angle_deg > 0 ? float(params.crease_angle_deg * kPi / 180.0)
-                                                    : FLT_MAX;
+    const float limit =
+        params.crease_angle_deg > 0 ? float(params.crease_angle_deg * kPi / 180.0) : FLT_MAX;
     const float log_q = params.crease_quality > 0 ? float(std::log(params.crease_quality))
                                                   : -std::numeric_limits<float>::infinity();
-    for_rows(stage, [&](int row0, int rows, int table_row0) {
-      KernelCall(mask, "pj_crease_mask")
-          .arg(table_).arg(row0).arg(table_row0).arg(rows).arg(filtered_[0])
-          .arg(normal_[jet_cur_]).arg(limit).arg(log_q).arg(active_)
-          .enqueue(device_->queue(), std::size_t(rows));
-    }, share, 0.0);
+    for_rows(
+        stage,
+        [&](int row0, int rows, int table_row0) {
+          KernelCall(mask, "pj_crease_mask")
+              .arg(table_)
+              .arg(row0)
+              .arg(table_row0)
+              .arg(rows)
+              .arg(filtered_[0])
+              .arg(normal_[jet_cur_])
+              .arg(limit)
+              .arg(log_q)
+              .arg(active_)
+              .enqueue(device_->queue(), std::size_t(rows));
+        },
+        share, 0.0);
   }
 
   // Rounds 2.. (R7): predictors from the previous round's normals. From base_rounds on
@@ -240,31 +303,48 @@ StageReport OpenCLBackend::filter_normals(const FilterParams& params, const Pass
                "clEnqueueCopyBuffer", "normals");
       listing = true;
     }
-    for_rows(stage, [&](int row0, int rows, int table_row0) {
-      int first = row0, count = rows;
-      if (by_list) {
-        const auto lo = std::lower_bound(listed.begin(), listed.end(), cl_int(row0));
-        const auto hi = std::lower_bound(lo, listed.end(), cl_int(row0 + rows));
-        first = int(lo - listed.begin());
-        count = int(hi - lo);
-      }
-      KernelCall call(later, "pj_normals_from_normals");
-      call.arg(pos_[pos_cur_]).arg(table_).arg(first).arg(table_row0).arg(count)
-          .arg(origin_[jet_cur_]).arg(normal_[jet_cur_]).arg(gamma_[gamma_cur_]);
-      add_weights(call, w).arg(angle).arg(angle_paper).arg(position)
-          .arg(filtered_[src]).arg(by_list ? scratch_ : active_).arg(by_list ? 1 : 0)
-          .arg(filtered_[dst]).arg(marks_)
-          .enqueue_lanes(device_->queue(), std::size_t(count), device_->info());
-    }, share * round, share);
+    for_rows(
+        stage,
+        [&](int row0, int rows, int table_row0) {
+          int first = row0, count = rows;
+          if (by_list) {
+            const auto lo = std::lower_bound(listed.begin(), listed.end(), cl_int(row0));
+            const auto hi = std::lower_bound(lo, listed.end(), cl_int(row0 + rows));
+            first = int(lo - listed.begin());
+            count = int(hi - lo);
+          }
+          KernelCall call(later, "pj_normals_from_normals");
+          call.arg(pos_[pos_cur_])
+              .arg(table_)
+              .arg(first)
+              .arg(table_row0)
+              .arg(count)
+              .arg(origin_[jet_cur_])
+              .arg(normal_[jet_cur_])
+              .arg(gamma_[gamma_cur_]);
+          add_weights(call, w)
+              .arg(angle)
+              .arg(angle_paper)
+              .arg(position)
+              .arg(filtered_[src])
+              .arg(by_list ? scratch_ : active_)
+              .arg(by_list ? 1 : 0)
+              .arg(filtered_[dst])
+              .arg(marks_)
+              .enqueue_lanes(device_->queue(), std::size_t(count), device_->info());
+        },
+        share * round, share);
     nrm_cur_ = dst;
   }
   KernelCall(kernel("filters.cl", "pj_count_marks"), "pj_count_marks")
-      .arg(marks_).arg(int(n_)).arg(counters_)
+      .arg(marks_)
+      .arg(int(n_))
+      .arg(counters_)
       .enqueue(device_->queue(), n_);
   have_normals_ = true;
   StageReport r;
   r.underflowed = std::size_t(read_counter(1));  // blocking: the queue has drained
-  marks_.release();  // both only serve this stage
+  marks_.release();                              // both only serve this stage
   active_.release();
   return r;
 }
@@ -274,7 +354,10 @@ void OpenCLBackend::update_jets() {
   if (!have_normals_) throw InputError("update_jets: filter_normals must run first");
   // In place: each point reads and writes only its own jet (no second buffer).
   KernelCall(kernel("filters.cl", "pj_update_jets"), "pj_update_jets")
-      .arg(int(n_)).arg(origin_[jet_cur_]).arg(normal_[jet_cur_]).arg(gamma_[gamma_cur_])
+      .arg(int(n_))
+      .arg(origin_[jet_cur_])
+      .arg(normal_[jet_cur_])
+      .arg(gamma_[gamma_cur_])
       .arg(filtered_[nrm_cur_])
       .enqueue_lanes(device_->queue(), n_, device_->info());
   cl_check(clFinish(device_->queue()), "clFinish", "update");
@@ -288,11 +371,13 @@ StageReport OpenCLBackend::filter_points(const FilterParams& params, const PassS
   WeightArgs w = weight_args(k_, params, scales, stage);
   // Robust: q_j stays out of the point filters unless asked for (as the reference).
   if (params.profile == Profile::Robust && !params.quality_in_point_filters) w.use_quality = 0;
-  const float position = position_coef(params, scales, params.sigma_g_point, params.sigma_position, stage);
+  const float position =
+      position_coef(params, scales, params.sigma_g_point, params.sigma_position, stage);
   // Robust: the angle to jet j's normal too, so that the other side of a crease does not pull.
-  const float angle = params.profile == Profile::Robust && params.sigma_theta_point_deg > 0
-                          ? range_coef(Profile::Robust, 1.0, params.sigma_theta_point_deg * kPi / 180.0)
-                          : 0.0f;
+  const float angle =
+      params.profile == Profile::Robust && params.sigma_theta_point_deg > 0
+          ? range_coef(Profile::Robust, 1.0, params.sigma_theta_point_deg * kPi / 180.0)
+          : 0.0f;
   const bool drifting = variant == PointFilter::Drifting;
   const char* name = drifting ? "pj_points_drifting" : "pj_points_non_drifting";
   KernelHandle k = kernel("filters.cl", name);
@@ -304,10 +389,16 @@ StageReport OpenCLBackend::filter_points(const FilterParams& params, const PassS
   counters_.fill_zero(4 * sizeof(cl_int));
   for_rows(stage, [&](int row0, int rows, int table_row0) {
     KernelCall call(k, name);
-    call.arg(pos_[src]).arg(table_).arg(row0).arg(table_row0).arg(rows)
-        .arg(origin_[jet_cur_]).arg(normal_[jet_cur_]).arg(gamma_[gamma_cur_]);
-    add_weights(call, w).arg(position).arg(angle).arg(pos_[dst]).arg(counters_)
-        .enqueue_lanes(device_->queue(), std::size_t(rows), device_->info());
+    call.arg(pos_[src])
+        .arg(table_)
+        .arg(row0)
+        .arg(table_row0)
+        .arg(rows)
+        .arg(origin_[jet_cur_])
+        .arg(normal_[jet_cur_])
+        .arg(gamma_[gamma_cur_]);
+    add_weights(call, w).arg(position).arg(angle).arg(pos_[dst]).arg(counters_).enqueue_lanes(
+        device_->queue(), std::size_t(rows), device_->info());
   });
   pos_cur_ = dst;
   pos_[src].release();  // the input points: stale now (for_rows drained the queue)

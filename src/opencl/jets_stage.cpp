@@ -44,10 +44,22 @@ StageReport OpenCLBackend::estimate_jets(const JetParams& params, double sd, dou
   KernelHandle k = kernel("jets.cl", "pj_estimate_jets");
   for_rows("jets", [&](int row0, int rows, int table_row0) {
     KernelCall(k, "pj_estimate_jets")
-        .arg(pos_[pos_cur_]).arg(pos_lo_).arg(table_).arg(row0).arg(table_row0).arg(rows)
-        .arg(float(sd)).arg(float(robust_scale)).arg(robust ? 1 : 0).arg(float(noise_sigma))
+        .arg(pos_[pos_cur_])
+        .arg(pos_lo_)
+        .arg(table_)
+        .arg(row0)
+        .arg(table_row0)
+        .arg(rows)
+        .arg(float(sd))
+        .arg(float(robust_scale))
+        .arg(robust ? 1 : 0)
+        .arg(float(noise_sigma))
         .arg(params.frame_iterations)
-        .arg(origin_[0]).arg(normal_[0]).arg(gamma_[0]).arg(flags_).arg(counters_)
+        .arg(origin_[0])
+        .arg(normal_[0])
+        .arg(gamma_[0])
+        .arg(flags_)
+        .arg(counters_)
         .enqueue_lanes(device_->queue(), std::size_t(rows), device_->info());
   });
   sd_ = sd;
@@ -66,8 +78,14 @@ NoiseSamples OpenCLBackend::jet_noise_samples(const JetParams& params) {
   KernelHandle k = kernel("jets.cl", "pj_noise_samples");
   for_rows("noise", [&](int row0, int rows, int table_row0) {
     KernelCall(k, "pj_noise_samples")
-        .arg(pos_[pos_cur_]).arg(pos_lo_).arg(table_).arg(row0).arg(table_row0).arg(rows)
-        .arg(params.frame_iterations).arg(scratch_)
+        .arg(pos_[pos_cur_])
+        .arg(pos_lo_)
+        .arg(table_)
+        .arg(row0)
+        .arg(table_row0)
+        .arg(rows)
+        .arg(params.frame_iterations)
+        .arg(scratch_)
         .enqueue_lanes(device_->queue(), std::size_t(rows), device_->info());
   });
   std::vector<float> host(2 * n_);

@@ -37,9 +37,9 @@ class KernelCall {
   void enqueue(cl_command_queue queue, std::size_t n, std::size_t local = 64) {
     if (n == 0) return;
     const std::size_t global = (n + local - 1) / local * local;
-    cl_check(clEnqueueNDRangeKernel(queue, kernel_, 1, nullptr, &global, &local, 0, nullptr,
-                                    nullptr),
-             "clEnqueueNDRangeKernel", name_);
+    cl_check(
+        clEnqueueNDRangeKernel(queue, kernel_, 1, nullptr, &global, &local, 0, nullptr, nullptr),
+        "clEnqueueNDRangeKernel", name_);
   }
 
   // A lane kernel (PJ_W points per work-item, kernels/common.cl) over `rows` points. The

@@ -108,8 +108,7 @@ void OpenCLBackend::load_points(const Points& points, const NeighborTable& table
   if (state >= usable)
     throw OpenCLError("clCreateBuffer", CL_MEM_OBJECT_ALLOCATION_FAILURE,
                       "the per-point state of " + std::to_string(n_) + " points (" +
-                          std::to_string(state >> 20) + " MiB) does not fit " +
-                          info.device_name);
+                          std::to_string(state >> 20) + " MiB) does not fit " + info.device_name);
   std::size_t rows = std::min((usable - state), info.max_alloc) / row_bytes;
   if (max_table_rows_override_ > 0) rows = std::min(rows, max_table_rows_override_);
   rows = std::max<std::size_t>(rows, 1);
@@ -163,14 +162,14 @@ void OpenCLBackend::release(Keep keep) {
   table_.release();
   table_host_ = std::vector<Index>();
   table_released_ = true;
-  for (DeviceBuffer* b : {&pos_lo_, &scratch_, &marks_, &active_, &filtered_[0], &filtered_[1],
-                          &pos_[1 - pos_cur_], &origin_[1 - jet_cur_], &normal_[1 - jet_cur_],
-                          &gamma_[1 - gamma_cur_]})
+  for (DeviceBuffer* b :
+       {&pos_lo_, &scratch_, &marks_, &active_, &filtered_[0], &filtered_[1], &pos_[1 - pos_cur_],
+        &origin_[1 - jet_cur_], &normal_[1 - jet_cur_], &gamma_[1 - gamma_cur_]})
     b->release();
   have_normals_ = false;
   if (keep == Keep::Nothing) {
-    for (DeviceBuffer* b : {&pos_[pos_cur_], &origin_[jet_cur_], &normal_[jet_cur_],
-                            &gamma_[gamma_cur_], &flags_})
+    for (DeviceBuffer* b :
+         {&pos_[pos_cur_], &origin_[jet_cur_], &normal_[jet_cur_], &gamma_[gamma_cur_], &flags_})
       b->release();
     n_ = 0;
     have_jets_ = false;
@@ -210,7 +209,8 @@ void OpenCLBackend::require_points(const char* stage) const {
 
 void OpenCLBackend::require_jets(const char* stage) const {
   require_points(stage);
-  if (!have_jets_) throw InputError(std::string("opencl backend: ") + stage + " before estimate_jets");
+  if (!have_jets_)
+    throw InputError(std::string("opencl backend: ") + stage + " before estimate_jets");
 }
 
 void OpenCLBackend::read_points(Points& out) {
@@ -246,7 +246,10 @@ void OpenCLBackend::visit_jets(const JetVisitor& visit) {
   DeviceBuffer& principal = gamma_[1 - gamma_cur_];
   principal.reserve(2 * n_ * sizeof(cl_float4));
   KernelCall(kernel("jets.cl", "pj_jet_principal"), "pj_jet_principal")
-      .arg(normal_[jet_cur_]).arg(gamma_[gamma_cur_]).arg(int(n_)).arg(principal)
+      .arg(normal_[jet_cur_])
+      .arg(gamma_[gamma_cur_])
+      .arg(int(n_))
+      .arg(principal)
       .enqueue_lanes(device_->queue(), n_, device_->info());
   // Read back and converted a chunk at a time (blocking reads drain the kernel first).
   const std::size_t chunk = std::min(n_, kStagingPoints);
@@ -294,9 +297,11 @@ void OpenCLBackend::set_jets(const JetSet& jets) {
     const Vec3 n = j.normal();
     // Gamma = 1/2 k1 e_x e_x^T + 1/2 k2 e_y e_y^T (SPEC 2; Jet::gamma lives in the
     // reference component, which this one does not link).
-    const Mat3 g = 0.5 * j.k1 * j.ex() * j.ex().transpose() + 0.5 * j.k2 * j.ey() * j.ey().transpose();
+    const Mat3 g =
+        0.5 * j.k1 * j.ex() * j.ex().transpose() + 0.5 * j.k2 * j.ey() * j.ey().transpose();
     origin[i] = {{float(o.x()), float(o.y()), float(o.z()), float(j.offset)}};
-    normal[i] = {{float(n.x()), float(n.y()), float(n.z()), float(std::log(std::max(0.0, j.quality)))}};
+    normal[i] = {
+        {float(n.x()), float(n.y()), float(n.z()), float(std::log(std::max(0.0, j.quality)))}};
     gamma[i] = {{float(g(0, 0)), float(g(0, 1)), float(g(0, 2)), float(g(1, 1)), float(g(1, 2)),
                  float(g(2, 2)), 0.0f, 0.0f}};
     flags[i] = j.degenerate ? 1 : 0;
@@ -317,7 +322,8 @@ void OpenCLBackend::set_jets(const JetSet& jets) {
 
 void OpenCLBackend::read_filtered_normals(Points& out) {
   require_jets("read_filtered_normals");
-  if (!have_normals_) throw InputError("opencl backend: read_filtered_normals before filter_normals");
+  if (!have_normals_)
+    throw InputError("opencl backend: read_filtered_normals before filter_normals");
   std::vector<cl_float4> host(n_);
   filtered_[nrm_cur_].read(host.data(), n_ * sizeof(cl_float4));
   out.resize(n_);

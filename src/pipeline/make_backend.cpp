@@ -9,9 +9,12 @@ namespace pointjet {
 
 const char* to_string(BackendKind k) {
   switch (k) {
-    case BackendKind::Auto: return "auto";
-    case BackendKind::OpenCL: return "opencl";
-    case BackendKind::Reference: return "cpu";
+    case BackendKind::Auto:
+      return "auto";
+    case BackendKind::OpenCL:
+      return "opencl";
+    case BackendKind::Reference:
+      return "cpu";
   }
   return "auto";
 }

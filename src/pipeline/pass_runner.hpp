@@ -12,11 +12,11 @@ namespace pointjet::detail {
 
 // What one pass does after the jets (SPEC 5 steps 3-6).
 struct PassPlan {
-  bool filter = true;        // steps 3-5: curvature (if enabled), normals, jet update
-  bool move_points = true;   // step 6
+  bool filter = true;       // steps 3-5: curvature (if enabled), normals, jet update
+  bool move_points = true;  // step 6
   NormalFilter normals = NormalFilter::LessNoisy;
   PointFilter points = PointFilter::NonDrifting;
-  double s0 = 0;             // shock formation control (SPEC 6)
+  double s0 = 0;  // shock formation control (SPEC 6)
 };
 
 // Holds the working copy of the points in spatial (Hilbert) order, runs passes on the
@@ -24,7 +24,8 @@ struct PassPlan {
 // touched by finish(), after all work succeeded.
 class PassRunner {
  public:
-  PassRunner(const Cloud& cloud, const PresetParams& params, Backend& backend, const RunOptions& run);
+  PassRunner(const Cloud& cloud, const PresetParams& params, Backend& backend,
+             const RunOptions& run);
   void run(const PassPlan& plan);
   // Writes positions (if any pass moved them) and normals, k1, k2, d1, quality.
   Report finish(Cloud& cloud);

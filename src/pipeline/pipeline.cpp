@@ -47,7 +47,8 @@ PassRunner::PassRunner(const Cloud& cloud, const PresetParams& params, Backend& 
     : params_(params), backend_(backend), run_(run) {
   order_ = spatial_order(cloud.positions);
   work_.resize(order_.size());
-  for (std::size_t r = 0; r < order_.size(); ++r) work_[r] = cloud.positions[std::size_t(order_[r])];
+  for (std::size_t r = 0; r < order_.size(); ++r)
+    work_[r] = cloud.positions[std::size_t(order_[r])];
   report_.backend = backend.name();
   report_.points = work_.size();
   for (const char* s : {"knn", "scales", "jets", "curvature", "normals", "update", "points"})
@@ -85,8 +86,9 @@ void PassRunner::run(const PassPlan& plan) {
   double sd = 0, sigma_n = 0, sigma_c = 0;
   auto measure = [&] {
     t = clock::now();
-    sd = params_.filters.profile == Profile::Robust ? tangent_sampling_distance(work_, table, run_.threads)
-                                                    : sampling_distance(table);
+    sd = params_.filters.profile == Profile::Robust
+             ? tangent_sampling_distance(work_, table, run_.threads)
+             : sampling_distance(table);
     if (!(sd > 0) || !std::isfinite(sd))
       throw InputError("the points have no spacing (all neighbourhoods coincide): cannot filter");
     // The backend takes the table over (and frees what it uploads): nothing below needs it.
@@ -133,12 +135,13 @@ void PassRunner::run(const PassPlan& plan) {
 
   // Step 2: jets (R3, R4 in units of sigma_n).
   t = clock::now();
-  StageReport r = backend_.estimate_jets(params_.jets, sd,
-                                         robust_scales() ? std::max(sigma_n, kMinNoiseRatio * sd) : 0.0);
+  StageReport r = backend_.estimate_jets(
+      params_.jets, sd, robust_scales() ? std::max(sigma_n, kMinNoiseRatio * sd) : 0.0);
   report_.degenerate += r.degenerate;
   add_time("jets", t);
 
-  const FilterParams fp = adapt_filters_to_noise(params_.filters, sigma_n / sd, report_.noise_ratio);
+  const FilterParams fp =
+      adapt_filters_to_noise(params_.filters, sigma_n / sd, report_.noise_ratio);
   auto add = [&](const StageReport& s) {
     report_.underflowed += s.underflowed;
     report_.missed_rays += s.missed_rays;
@@ -181,7 +184,8 @@ Report PassRunner::finish(Cloud& cloud) {
   std::vector<double> k1(n), k2(n), quality(n);
   std::size_t seen = 0;
   backend_.visit_jets([&](std::size_t first, const std::vector<Jet>& jets) {
-    if (first != seen || first + jets.size() > n) throw InputError("the backend returned the jets out of order");
+    if (first != seen || first + jets.size() > n)
+      throw InputError("the backend returned the jets out of order");
     for (std::size_t m = 0; m < jets.size(); ++m) {
       const std::size_t i = std::size_t(order_[first + m]);
       const Jet& j = jets[m];

@@ -21,27 +21,27 @@ Report with_backend(Preset preset, Cloud& cloud, const PresetParams& params,
 }  // namespace
 
 Report denoise(Cloud& cloud, const PresetParams& params, const BackendOptions& backend) {
-  return with_backend([](Cloud& c, const PresetParams& p, Backend& b, const RunOptions& r) {
-    return denoise(c, p, b, r);
-  }, cloud, params, backend);
+  return with_backend([](Cloud& c, const PresetParams& p, Backend& b,
+                         const RunOptions& r) { return denoise(c, p, b, r); },
+                      cloud, params, backend);
 }
 
 Report smooth(Cloud& cloud, const PresetParams& params, const BackendOptions& backend) {
-  return with_backend([](Cloud& c, const PresetParams& p, Backend& b, const RunOptions& r) {
-    return smooth(c, p, b, r);
-  }, cloud, params, backend);
+  return with_backend([](Cloud& c, const PresetParams& p, Backend& b,
+                         const RunOptions& r) { return smooth(c, p, b, r); },
+                      cloud, params, backend);
 }
 
 Report enhance(Cloud& cloud, const PresetParams& params, const BackendOptions& backend) {
-  return with_backend([](Cloud& c, const PresetParams& p, Backend& b, const RunOptions& r) {
-    return enhance(c, p, b, r);
-  }, cloud, params, backend);
+  return with_backend([](Cloud& c, const PresetParams& p, Backend& b,
+                         const RunOptions& r) { return enhance(c, p, b, r); },
+                      cloud, params, backend);
 }
 
 Report compute_jets(Cloud& cloud, const PresetParams& params, const BackendOptions& backend) {
-  return with_backend([](Cloud& c, const PresetParams& p, Backend& b, const RunOptions& r) {
-    return compute_jets(c, p, b, r);
-  }, cloud, params, backend);
+  return with_backend([](Cloud& c, const PresetParams& p, Backend& b,
+                         const RunOptions& r) { return compute_jets(c, p, b, r); },
+                      cloud, params, backend);
 }
 
 }  // namespace pointjet

@@ -96,7 +96,8 @@ Report enhance(Cloud& cloud, const PresetParams& params, Backend& backend, const
   return runner.finish(cloud);
 }
 
-Report compute_jets(Cloud& cloud, const PresetParams& params, Backend& backend, const RunOptions& run) {
+Report compute_jets(Cloud& cloud, const PresetParams& params, Backend& backend,
+                    const RunOptions& run) {
   detail::validate_preset(cloud, params);
   PassRunner runner(cloud, params, backend, run);
   PassPlan plan;

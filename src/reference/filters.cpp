@@ -9,9 +9,9 @@
 #include "core/parallel.hpp"
 #include "reference/curvature_tensor.hpp"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <atomic>
-#include <Eigen/Geometry>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -84,7 +84,8 @@ struct NormalRange {
   double exponent(const Vec3& ni, const Vec3& m, double distance) const {
     double e = 0;
     if (use_angle)
-      e += angle.exponent(angle.profile == Profile::Paper ? 1.0 - std::abs(ni.dot(m)) : angle_between(ni, m));
+      e += angle.exponent(angle.profile == Profile::Paper ? 1.0 - std::abs(ni.dot(m))
+                                                          : angle_between(ni, m));
     if (use_position) e += position.exponent(distance);
     return e;
   }
@@ -273,8 +274,8 @@ Vec3 normal_from_normals_at(std::size_t i, const Points& points, const NeighborT
 // SPEC 4, drifting point filter at i: the weighted mean of the vertical projections
 // pi_j(i), influence |p_i - pi_j(i)| (and, robust, the angle between n_i and n_j).
 Vec3 drifting_point_at(std::size_t i, const Points& points, const NeighborTable& table,
-                       const std::vector<Jet>& jets, const WeightModel& w,
-                       const NormalRange& range, bool* underflow) {
+                       const std::vector<Jet>& jets, const WeightModel& w, const NormalRange& range,
+                       bool* underflow) {
   const Vec3& pi = points[i];
   const Vec3 ni = jets[i].normal();
   const double ri = neighbourhood_radius(table, i);
@@ -335,8 +336,7 @@ Vec3 non_drifting_point_at(std::size_t i, const Points& points, const NeighborTa
 void check_sizes(const Points& points, const NeighborTable& table, const JetSet& jets,
                  const char* stage) {
   if (table.n != points.size() || jets.jets.size() != points.size() || table.k < 1 ||
-      table.index.size() != table.n * std::size_t(table.k) ||
-      table.radius.size() != table.n)
+      table.index.size() != table.n * std::size_t(table.k) || table.radius.size() != table.n)
     throw InputError(std::string(stage) + ": points (" + std::to_string(points.size()) +
                      "), neighbour table (" + std::to_string(table.n) + ") and jets (" +
                      std::to_string(jets.jets.size()) + ") disagree");
@@ -365,8 +365,8 @@ WeightModel make_weights(const NeighborTable& table, const FilterParams& params,
 
 // The position range kernel shared by both point filters and the less-noisy normal
 // filter: paper |.| / s_d with sigma_g; robust |.| / (sigma_position sigma_n).
-RangeKernel position_range(const FilterParams& params, const PassScales& scales,
-                           double sigma_g, const char* stage) {
+RangeKernel position_range(const FilterParams& params, const PassScales& scales, double sigma_g,
+                           const char* stage) {
   RangeKernel r;
   r.profile = params.profile;
   if (params.profile == Profile::Paper) {
@@ -485,12 +485,14 @@ Points filter_normals(const Points& points, const NeighborTable& table, const Je
     range.use_position = variant == NormalFilter::LessNoisy;
     require_positive(params.sigma_g_normal, "sigma_g_normal", stage);
     range.angle.width = params.sigma_g_normal;
-    if (range.use_position) range.position = position_range(params, scales, params.sigma_g_normal, stage);
+    if (range.use_position)
+      range.position = position_range(params, scales, params.sigma_g_normal, stage);
   } else {
     require_positive(params.sigma_theta_deg, "sigma_theta_deg", stage);
     range.use_angle = true;
     range.angle.width = params.sigma_theta_deg * kPi / 180.0;
-    const double width = variant == NormalFilter::Noisy ? params.sigma_position_normal : params.sigma_position;
+    const double width =
+        variant == NormalFilter::Noisy ? params.sigma_position_normal : params.sigma_position;
     range.use_position = width > 0;
     if (range.use_position) {
       FilterParams p = params;
@@ -546,7 +548,8 @@ Points filter_normals(const Points& points, const NeighborTable& table, const Je
     }
   }
   if (rounds > 1 && (params.crease_angle_deg > 0 || params.crease_quality > 0)) {
-    const double limit = params.crease_angle_deg > 0 ? params.crease_angle_deg * kPi / 180.0 : 1e300;
+    const double limit =
+        params.crease_angle_deg > 0 ? params.crease_angle_deg * kPi / 180.0 : 1e300;
     detail::parallel_for(n, run.threads, [&](std::size_t b, std::size_t e) {
       for (std::size_t i = b; i < e; ++i) {
         const Index* row = table.row(i);
@@ -588,7 +591,8 @@ void update_jets_in_place(JetSet& jets, const Points& normals, const RunOptions&
   detail::parallel_for(
       jets.jets.size(), run.threads,
       [&](std::size_t b, std::size_t e) {
-        for (std::size_t i = b; i < e; ++i) jets.jets[i] = detail::reorient_jet(jets.jets[i], normals[i]);
+        for (std::size_t i = b; i < e; ++i)
+          jets.jets[i] = detail::reorient_jet(jets.jets[i], normals[i]);
       },
       run.progress, "update");
 }
@@ -618,11 +622,12 @@ Points filter_points(const Points& points, const NeighborTable& table, const Jet
     range.angle.width = params.sigma_theta_point_deg * kPi / 180.0;
   }
   Points out(points.size());
-  for_each_point(points.size(), run, stage, counts, [&](std::size_t i, bool* under, std::size_t* missed) {
-    out[i] = variant == PointFilter::Drifting
-                 ? drifting_point_at(i, points, table, jets.jets, w, range, under)
-                 : non_drifting_point_at(i, points, table, jets.jets, w, range, under, missed);
-  });
+  for_each_point(
+      points.size(), run, stage, counts, [&](std::size_t i, bool* under, std::size_t* missed) {
+        out[i] = variant == PointFilter::Drifting
+                     ? drifting_point_at(i, points, table, jets.jets, w, range, under)
+                     : non_drifting_point_at(i, points, table, jets.jets, w, range, under, missed);
+      });
   return out;
 }
 

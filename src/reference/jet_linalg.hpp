@@ -17,7 +17,8 @@ constexpr double kMinRcond = 1e-10;
 
 // Solves the normal equations A beta = rhs; false when A is (nearly) singular.
 template <int N>
-bool solve_normal_equations(const Eigen::Matrix<double, N, N>& A, const Eigen::Matrix<double, N, 1>& rhs,
+bool solve_normal_equations(const Eigen::Matrix<double, N, N>& A,
+                            const Eigen::Matrix<double, N, 1>& rhs,
                             Eigen::Matrix<double, N, 1>& beta) {
   const Eigen::LDLT<Eigen::Matrix<double, N, N>> ldlt(A);
   if (ldlt.info() != Eigen::Success || !(ldlt.rcond() >= kMinRcond)) return false;
@@ -28,7 +29,7 @@ bool solve_normal_equations(const Eigen::Matrix<double, N, N>& A, const Eigen::M
 // The minimal rotation that takes e_z = (0, 0, 1) to the unit vector v (v.z > 0):
 // Rodrigues' formula with axis e_z x v, written without trigonometry.
 inline Mat3 rotation_from_z(const Vec3& v) {
-  const double c = v.z();           // cos of the angle, > 0 here
+  const double c = v.z();            // cos of the angle, > 0 here
   const Vec3 a(-v.y(), v.x(), 0.0);  // e_z x v (length = sin of the angle)
   Mat3 K;
   K << 0, -a.z(), a.y(), a.z(), 0, -a.x(), -a.y(), a.x(), 0;

@@ -80,17 +80,17 @@ bool plane_defined(const detail::LocalPca& pca) {
 
 struct FitSettings {
   int frame_iterations = 4;
-  double robust_scale = 0;   // R3: c_r sigma_n, world units; 0 = Gaussian weights only
-  double noise_sigma = 0;    // R4: sigma_n (floored), world units
+  double robust_scale = 0;  // R3: c_r sigma_n, world units; 0 = Gaussian weights only
+  double noise_sigma = 0;   // R4: sigma_n (floored), world units
   bool robust_quality = false;
-  double sd = 0;             // paper quality (step 7)
+  double sd = 0;  // paper quality (step 7)
   bool quality = true;
-  bool noise_sample = false; // R2: also compute the point's noise sample
+  bool noise_sample = false;  // R2: also compute the point's noise sample
 };
 
 struct PointFit {
   Jet jet;
-  double noise_sample = -1;  // < 0: none (degenerate neighbourhood)
+  double noise_sample = -1;   // < 0: none (degenerate neighbourhood)
   double offset_sample = -1;  // R2, the filters' range widths: |c| over its leverage
 };
 
@@ -154,7 +154,8 @@ class NeighborhoodFitter {
     // Step 5: the final 4-parameter fit with the normal fixed (same robust weights).
     to_local(frame);
     Vec4 g;
-    if (!fit_monge(robust, g) && !(robust && fit_monge(false, g))) return plane_fallback(out, plane);
+    if (!fit_monge(robust, g) && !(robust && fit_monge(false, g)))
+      return plane_fallback(out, plane);
     // Undo the scaling: z = c + d x^2 + e x y + f y^2 in world units.
     const double c = g[0] * r, d = g[1] / r, e = g[2] / r, f = g[3] / r;
 
@@ -191,9 +192,9 @@ class NeighborhoodFitter {
  private:
   // A plane in scaled local coordinates: its PCA frame (normal = column 2) and a point.
   struct Plane {
-    Vec3 point;      // world: p_i (for the fallback)
+    Vec3 point;  // world: p_i (for the fallback)
     Mat3 frame;
-    double offset;   // world: signed distance of the plane from p_i along the normal
+    double offset;  // world: signed distance of the plane from p_i along the normal
   };
 
   // R3, side selection. A quadric bends over a crease and fits both sides within the
@@ -255,11 +256,13 @@ class NeighborhoodFitter {
   // Welsch support of the plane through `point` with normal n.
   double plane_support(const Vec3& point, const Vec3& n, const FitSettings& s) const {
     double sum = 0;
-    for (int m = 0; m < k_; ++m) sum += w_[m] * welsch((u_[m] - point).dot(n) * r_ / s.robust_scale);
+    for (int m = 0; m < k_; ++m)
+      sum += w_[m] * welsch((u_[m] - point).dot(n) * r_ / s.robust_scale);
     return sum;
   }
   void set_plane_rho(const Vec3& point, const Vec3& n, const FitSettings& s) {
-    for (int m = 0; m < k_; ++m) plane_rho_[m] = welsch((u_[m] - point).dot(n) * r_ / s.robust_scale);
+    for (int m = 0; m < k_; ++m)
+      plane_rho_[m] = welsch((u_[m] - point).dot(n) * r_ / s.robust_scale);
   }
 
   void to_local(const Mat3& frame) {
@@ -426,17 +429,21 @@ class NeighborhoodFitter {
   }
 
   int k_;
-  double r_ = 1;  // r_i of the current neighbourhood
-  std::vector<Vec3> u_, loc_;                     // scaled offsets; their local coordinates
+  double r_ = 1;                                     // r_i of the current neighbourhood
+  std::vector<Vec3> u_, loc_;                        // scaled offsets; their local coordinates
   std::vector<double> w_, plane_rho_, fit_rho_, v_;  // Gaussian, R3 robust, combined weights
 };
 
 FitSettings settings_for(const JetParams& params, double sd, double sigma_n) {
   if (params.frame_iterations < 0)
-    throw InputError("frame_iterations = " + std::to_string(params.frame_iterations) + " must be >= 0");
-  if (!(params.robust_c > 0) || !std::isfinite(params.robust_c)) throw InputError("robust_c must be > 0");
-  if (!(sd >= 0) || !std::isfinite(sd)) throw InputError("the sampling distance must be finite and >= 0");
-  if (!(sigma_n >= 0) || !std::isfinite(sigma_n)) throw InputError("sigma_n must be finite and >= 0");
+    throw InputError("frame_iterations = " + std::to_string(params.frame_iterations) +
+                     " must be >= 0");
+  if (!(params.robust_c > 0) || !std::isfinite(params.robust_c))
+    throw InputError("robust_c must be > 0");
+  if (!(sd >= 0) || !std::isfinite(sd))
+    throw InputError("the sampling distance must be finite and >= 0");
+  if (!(sigma_n >= 0) || !std::isfinite(sigma_n))
+    throw InputError("sigma_n must be finite and >= 0");
   FitSettings s;
   s.frame_iterations = params.frame_iterations;
   s.sd = sd;
@@ -449,9 +456,11 @@ FitSettings settings_for(const JetParams& params, double sd, double sigma_n) {
 }
 
 void check_table(const Points& points, const NeighborTable& table) {
-  if (table.n != points.size() || table.k < 3 || table.index.size() != table.n * std::size_t(table.k))
-    throw InputError("the neighbour table (" + std::to_string(table.n) + " x " + std::to_string(table.k) +
-                     ") does not match the " + std::to_string(points.size()) + " points");
+  if (table.n != points.size() || table.k < 3 ||
+      table.index.size() != table.n * std::size_t(table.k))
+    throw InputError("the neighbour table (" + std::to_string(table.n) + " x " +
+                     std::to_string(table.k) + ") does not match the " +
+                     std::to_string(points.size()) + " points");
 }
 
 }  // namespace
@@ -464,12 +473,16 @@ JetSet estimate_jets(const Points& points, const NeighborTable& table, const Jet
   out.jets.resize(points.size());
   out.sd = sd;
   out.sigma_n = s.robust_scale > 0 ? s.noise_sigma : 0.0;
-  detail::parallel_for(points.size(), run.threads, [&](std::size_t begin, std::size_t end) {
-    NeighborhoodFitter fitter(table.k);
-    for (std::size_t i = begin; i < end; ++i) out.jets[i] = fitter.fit(points, table.row(i), s).jet;
-  }, run.progress, "jets");
-  out.degenerate = std::size_t(std::count_if(out.jets.begin(), out.jets.end(),
-                                             [](const Jet& j) { return j.degenerate; }));
+  detail::parallel_for(
+      points.size(), run.threads,
+      [&](std::size_t begin, std::size_t end) {
+        NeighborhoodFitter fitter(table.k);
+        for (std::size_t i = begin; i < end; ++i)
+          out.jets[i] = fitter.fit(points, table.row(i), s).jet;
+      },
+      run.progress, "jets");
+  out.degenerate = std::size_t(
+      std::count_if(out.jets.begin(), out.jets.end(), [](const Jet& j) { return j.degenerate; }));
   return out;
 }
 
@@ -483,14 +496,17 @@ NoiseSamples jet_noise_samples(const Points& points, const NeighborTable& table,
   NoiseSamples out;
   out.residual.assign(points.size(), -1.0);
   out.offset.assign(points.size(), -1.0);
-  detail::parallel_for(points.size(), run.threads, [&](std::size_t begin, std::size_t end) {
-    NeighborhoodFitter fitter(table.k);
-    for (std::size_t i = begin; i < end; ++i) {
-      const PointFit f = fitter.fit(points, table.row(i), s);
-      out.residual[i] = f.noise_sample;
-      out.offset[i] = f.offset_sample;
-    }
-  }, run.progress, "noise");
+  detail::parallel_for(
+      points.size(), run.threads,
+      [&](std::size_t begin, std::size_t end) {
+        NeighborhoodFitter fitter(table.k);
+        for (std::size_t i = begin; i < end; ++i) {
+          const PointFit f = fitter.fit(points, table.row(i), s);
+          out.residual[i] = f.noise_sample;
+          out.offset[i] = f.offset_sample;
+        }
+      },
+      run.progress, "noise");
   return out;
 }
 
@@ -510,6 +526,8 @@ double noise_level(std::vector<double> samples) { return scaled_median(std::move
 double noise_level(const NoiseSamples& samples) { return noise_level(samples.residual); }
 
 // 1.4826: the median of |Gaussian| is 0.6745 sigma.
-double offset_level(std::vector<double> samples) { return scaled_median(std::move(samples), 1.4826); }
+double offset_level(std::vector<double> samples) {
+  return scaled_median(std::move(samples), 1.4826);
+}
 
 }  // namespace pointjet

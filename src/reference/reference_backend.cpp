@@ -27,8 +27,8 @@ class ReferenceBackend final : public Backend {
 
   void set_points(const Points& points, NeighborTable&& table) override {
     if (table.n != points.size())
-      throw InputError("set_points: neighbour table has " + std::to_string(table.n) +
-                       " rows for " + std::to_string(points.size()) + " points");
+      throw InputError("set_points: neighbour table has " + std::to_string(table.n) + " rows for " +
+                       std::to_string(points.size()) + " points");
     // The previous pass's state goes first, so that it and the new one never coexist.
     jets_ = JetSet{};
     normals_ = Points{};

@@ -59,7 +59,9 @@ void expect_matches_brute_force(const Points& p, int k) {
   EXPECT_NEAR(sampling_distance(t), total / double(p.size()), 1e-6 * total / double(p.size()));
 }
 
-TEST(Neighbors, RandomCloudMatchesBruteForce) { expect_matches_brute_force(random_points(2000, 1), 25); }
+TEST(Neighbors, RandomCloudMatchesBruteForce) {
+  expect_matches_brute_force(random_points(2000, 1), 25);
+}
 
 // A regular grid: many exact ties at every distance. Rows must follow (distance, index).
 TEST(Neighbors, GridTiesAreBrokenByIndex) {
@@ -90,7 +92,8 @@ TEST(Neighbors, NEqualsKUsesEveryPoint) {
 
 TEST(Neighbors, SameTableForAnyThreadCount) {
   const Points p = random_points(20000, 4);
-  const NeighborTable a = build_neighbors(p, 25, 1), b = build_neighbors(p, 25, 2), c = build_neighbors(p, 25, 7);
+  const NeighborTable a = build_neighbors(p, 25, 1), b = build_neighbors(p, 25, 2),
+                      c = build_neighbors(p, 25, 7);
   EXPECT_EQ(a.index, b.index);
   EXPECT_EQ(a.index, c.index);
   EXPECT_EQ(a.radius, c.radius);
@@ -216,7 +219,8 @@ TEST(Neighbors, ProgressAndCancellation) {
     return true;
   });
   EXPECT_DOUBLE_EQ(last, 1.0);
-  EXPECT_THROW(build_neighbors(p, 25, 2, [](std::string_view, double) { return false; }), Cancelled);
+  EXPECT_THROW(build_neighbors(p, 25, 2, [](std::string_view, double) { return false; }),
+               Cancelled);
 }
 
 }  // namespace

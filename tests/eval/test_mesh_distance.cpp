@@ -6,9 +6,9 @@
 
 #include <gtest/gtest.h>
 
+#include "eval/eval_test_support.hpp"
 #include "eval/triangle_distance.hpp"
 #include "support/test_support.hpp"
-#include "eval/eval_test_support.hpp"
 
 #include <random>
 
@@ -38,7 +38,8 @@ Vec3 reference_closest(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& 
 Mesh cube_mesh() {
   Mesh m;
   for (int i = 0; i < 8; ++i) m.vertices.emplace_back(i & 1, (i >> 1) & 1, (i >> 2) & 1);
-  const int quads[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
+  const int quads[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4},
+                           {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
   for (const auto& q : quads) {
     m.faces.push_back({q[0], q[1], q[2]});
     m.faces.push_back({q[0], q[2], q[3]});
@@ -66,7 +67,8 @@ TEST(TriangleDistance, MatchesAnIndependentFormula) {
 TEST(TriangleDistance, DegenerateTrianglesAreSegmentsOrPoints) {
   const Vec3 a(0, 0, 0), b(1, 0, 0), p(0.5, 2, 0);
   EXPECT_NEAR((detail::closest_on_triangle(p, a, b, b) - p).norm(), 2.0, 1e-15);  // segment
-  EXPECT_NEAR((detail::closest_on_triangle(p, a, b, Vec3(0.5, 0, 0)) - p).norm(), 2.0, 1e-15);  // collinear
+  EXPECT_NEAR((detail::closest_on_triangle(p, a, b, Vec3(0.5, 0, 0)) - p).norm(), 2.0,
+              1e-15);                                                                  // collinear
   EXPECT_NEAR((detail::closest_on_triangle(p, a, a, a) - p).norm(), p.norm(), 1e-15);  // point
 }
 
@@ -79,8 +81,11 @@ TEST(MeshDistance, BvhEqualsBruteForce) {
     const Vec3 p(u(rng), u(rng), 0.5 * u(rng));
     double brute = INFINITY;
     for (const auto& t : mesh.faces)
-      brute = std::min(brute, (detail::closest_on_triangle(p, mesh.vertices[t[0]], mesh.vertices[t[1]],
-                                                           mesh.vertices[t[2]]) - p).squaredNorm());
+      brute =
+          std::min(brute, (detail::closest_on_triangle(p, mesh.vertices[t[0]], mesh.vertices[t[1]],
+                                                       mesh.vertices[t[2]]) -
+                           p)
+                              .squaredNorm());
     const MeshDistance::Closest c = index.closest(p);
     ASSERT_EQ(c.distance, std::sqrt(brute)) << p.transpose();
     ASSERT_NEAR((c.point - p).norm(), c.distance, 1e-14);
@@ -127,7 +132,8 @@ TEST(MeshSampling, OnTheMeshWithFaceNormals) {
   // a handful find their own face.
   std::size_t same = 0;
   for (std::size_t i = 0; i < s.points.size(); ++i)
-    same += unoriented_angle_deg(s.normals[i], index.face_normal(index.closest(s.points[i]).face)) < 1e-9;
+    same += unoriented_angle_deg(s.normals[i], index.face_normal(index.closest(s.points[i]).face)) <
+            1e-9;
   EXPECT_GT(double(same) / s.points.size(), 0.999);
   EXPECT_EQ(sample_mesh(mesh, 100, 3).points, sample_mesh(mesh, 100, 3).points);
   EXPECT_NE(sample_mesh(mesh, 100, 3).points, sample_mesh(mesh, 100, 4).points);
@@ -137,7 +143,8 @@ TEST(MeshSampling, UniformByArea) {
   // Two triangles of areas 1/2 and 3/2 side by side, and uniformity inside a triangle:
   // the strip of the big triangle near its apex (top quarter of its height) holds 1/16.
   Mesh m;
-  m.vertices = {Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, 1, 0), Vec3(2, 0, 0), Vec3(5, 0, 0), Vec3(2, 1, 0)};
+  m.vertices = {Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, 1, 0),
+                Vec3(2, 0, 0), Vec3(5, 0, 0), Vec3(2, 1, 0)};
   m.faces = {{0, 1, 2}, {3, 4, 5}};
   const SurfaceSample s = sample_mesh(m, 40000, 5);
   double big = 0, apex = 0;
@@ -207,8 +214,10 @@ TEST(Creases, CubeHasTwelveSharpEdgesAndFlatDiagonals) {
   const auto edges = crease_edges(cube);
   EXPECT_EQ(edges.size(), 12u);  // the 6 face diagonals are flat
   for (const auto& e : edges)
-    EXPECT_NEAR((cube.vertices[std::size_t(e[0])] - cube.vertices[std::size_t(e[1])]).norm(), 1.0, 1e-15);
-  const auto d = crease_distances({Vec3(0.5, 0.5, 1.2), Vec3(0.5, 0.5, 0.5), Vec3(1.0, 0.3, 1.0)}, cube);
+    EXPECT_NEAR((cube.vertices[std::size_t(e[0])] - cube.vertices[std::size_t(e[1])]).norm(), 1.0,
+                1e-15);
+  const auto d =
+      crease_distances({Vec3(0.5, 0.5, 1.2), Vec3(0.5, 0.5, 0.5), Vec3(1.0, 0.3, 1.0)}, cube);
   EXPECT_NEAR(d[0], std::sqrt(0.25 + 0.04), 1e-15);
   EXPECT_NEAR(d[1], std::sqrt(0.5), 1e-15);
   EXPECT_EQ(d[2], 0.0);
@@ -231,7 +240,8 @@ TEST(Creases, FandiskHasItsFeatureLines) {
   const Mesh mesh = read_mesh(dir + "/meshes/fandisk.off");
   const auto edges = crease_edges(mesh);
   double length = 0;
-  for (const auto& e : edges) length += (mesh.vertices[std::size_t(e[0])] - mesh.vertices[std::size_t(e[1])]).norm();
+  for (const auto& e : edges)
+    length += (mesh.vertices[std::size_t(e[0])] - mesh.vertices[std::size_t(e[1])]).norm();
   const double diag = MeshDistance(mesh).bounding_box().diagonal().norm();
   pjtest::report("fandisk crease edges (30 deg)", double(edges.size()));
   pjtest::report("fandisk crease length / diagonal", length / diag);

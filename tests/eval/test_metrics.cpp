@@ -6,8 +6,8 @@
 
 #include <gtest/gtest.h>
 
-#include "support/test_support.hpp"
 #include "eval/eval_test_support.hpp"
+#include "support/test_support.hpp"
 
 #include <random>
 
@@ -65,7 +65,8 @@ TEST(Protocol, VertexCaseUsesTheMeanEdgeLength) {
   const auto torus = make_torus(1.0, 0.4);
   double worst = 0;
   for (std::size_t i = 0; i < c.clean.size(); ++i)
-    worst = std::max(worst, unoriented_angle_deg(c.clean_normals[i], torus->normal_at_closest(c.clean[i])));
+    worst = std::max(
+        worst, unoriented_angle_deg(c.clean_normals[i], torus->normal_at_closest(c.clean[i])));
   pjtest::report("torus mesh: max vertex normal error (deg)", worst);
   EXPECT_LT(worst, 0.5);
   EXPECT_GT(c.sd, 0.0);

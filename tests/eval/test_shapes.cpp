@@ -22,7 +22,8 @@ struct ShapeCase {
   std::string label;
   std::function<std::unique_ptr<Shape>()> make;
   double expected_area;
-  bool inward_offsets_ok;  // false for the sharp box: inside, near an edge, the other face is closer
+  bool
+      inward_offsets_ok;  // false for the sharp box: inside, near an edge, the other face is closer
 };
 void PrintTo(const ShapeCase& c, std::ostream* os) { *os << c.label; }
 
@@ -47,12 +48,17 @@ std::vector<ShapeCase> all_cases() {
       {"sphere", [] { return make_sphere(1.5); }, 4 * kPi * 1.5 * 1.5, true},
       {"cylinder", [] { return make_cylinder(0.8, 2.0); }, 2 * kPi * 0.8 * 2.0, true},
       {"torus", [] { return make_torus(1.0, 0.3); }, 4 * kPi * kPi * 1.0 * 0.3, true},
-      {"bowl", [] { return make_paraboloid(0.5, 0.25, 1.0); }, paraboloid_area(0.5, 0.25, 1.0, -1, 1), true},
-      {"saddle", [] { return make_paraboloid(0.8, -0.6, 0.7); }, paraboloid_area(0.8, -0.6, 0.7, -0.7, 0.7), true},
-      {"trough", [] { return make_paraboloid(0.0, 0.5, 1.0); }, paraboloid_area(0.0, 0.5, 1.0, -1, 1), true},
+      {"bowl", [] { return make_paraboloid(0.5, 0.25, 1.0); },
+       paraboloid_area(0.5, 0.25, 1.0, -1, 1), true},
+      {"saddle", [] { return make_paraboloid(0.8, -0.6, 0.7); },
+       paraboloid_area(0.8, -0.6, 0.7, -0.7, 0.7), true},
+      {"trough", [] { return make_paraboloid(0.0, 0.5, 1.0); },
+       paraboloid_area(0.0, 0.5, 1.0, -1, 1), true},
       {"box", [] { return make_box(Vec3(1.0, 2.0, 0.5)); }, 2 * (2.0 + 0.5 + 1.0), false},
       {"rounded_box", [=] { return make_rounded_box(rb, r); },
-       8 * (c.y() * c.z() + c.x() * c.z() + c.x() * c.y()) + 4 * kPi * r * c.sum() + 4 * kPi * r * r, true},
+       8 * (c.y() * c.z() + c.x() * c.z() + c.x() * c.y()) + 4 * kPi * r * c.sum() +
+           4 * kPi * r * r,
+       true},
   };
 }
 
@@ -112,7 +118,8 @@ TEST_P(EveryShape, OffsetsAlongTheNormalAreMeasuredExactly) {
     const double t = offset(rng);
     const Vec3 q = s.points[i] + t * s.normals[i];
     worst = std::max(worst, std::abs(shape->distance(q) - std::abs(t)));
-    worst_normal = std::max(worst_normal, 1 - std::abs(shape->normal_at_closest(q).dot(s.normals[i])));
+    worst_normal =
+        std::max(worst_normal, 1 - std::abs(shape->normal_at_closest(q).dot(s.normals[i])));
   }
   pjtest::report(GetParam().label + " max offset error", worst);
   EXPECT_LT(worst, 1e-12);
@@ -165,7 +172,8 @@ TEST_P(EveryShape, BoundingBoxIsTight) {
 
 TEST_P(EveryShape, SamplingIsDeterministicForASeed) {
   const auto shape = GetParam().make();
-  const SurfaceSample a = shape->sample(1000, 7), b = shape->sample(1000, 7), c = shape->sample(1000, 8);
+  const SurfaceSample a = shape->sample(1000, 7), b = shape->sample(1000, 7),
+                      c = shape->sample(1000, 8);
   EXPECT_EQ(a.points, b.points);
   EXPECT_EQ(a.normals, b.normals);
   EXPECT_NE(a.points, c.points);
@@ -235,8 +243,9 @@ TEST(Uniformity, ParaboloidStripsFollowTheAreaElement) {
   std::vector<double> counts(bins, 0), fractions(bins);
   for (const Vec3& p : s.points) counts[std::min(bins - 1, int((p.x() + w) / (2 * w) * bins))] += 1;
   for (int i = 0; i < bins; ++i)
-    fractions[i] = paraboloid_area(a, b, w, -w + 2 * w * i / bins, -w + 2 * w * (i + 1) / bins, 600) /
-                   shape->area();
+    fractions[i] =
+        paraboloid_area(a, b, w, -w + 2 * w * i / bins, -w + 2 * w * (i + 1) / bins, 600) /
+        shape->area();
   fractions.back() = 1.0 - std::accumulate(fractions.begin(), fractions.end() - 1, 0.0);
   expect_counts_match(counts, fractions, "paraboloid strips");
 }
@@ -341,7 +350,8 @@ TEST(Noise, GaussianWithTheRequestedSigma) {
 }
 
 TEST(Factory, EveryNameAndBadInput) {
-  for (const char* name : {"plane", "sphere", "cylinder", "torus", "box", "rounded-box", "paraboloid"}) {
+  for (const char* name :
+       {"plane", "sphere", "cylinder", "torus", "box", "rounded-box", "paraboloid"}) {
     const auto shape = make_shape(name);
     EXPECT_EQ(shape->name(), name);
     EXPECT_GT(shape->area(), 0.0);

@@ -28,11 +28,12 @@ TEST(AtomicWrite, AFailingWriterLeavesTheOldFileAndNoTemporary) {
   iotest::TempDir dir;
   const std::string path = dir.file("keep.ply");
   iotest::write_bytes(path, "old content");
-  EXPECT_THROW(write_file_atomically(path,
-                                     [](std::ostream& out) {
-                                       out << std::string(3 << 20, 'x');  // past the buffer: bytes hit the temp file
-                                       throw InputError("stop");
-                                     }),
+  EXPECT_THROW(write_file_atomically(
+                   path,
+                   [](std::ostream& out) {
+                     out << std::string(3 << 20, 'x');  // past the buffer: bytes hit the temp file
+                     throw InputError("stop");
+                   }),
                InputError);
   EXPECT_EQ(iotest::read_bytes(path), "old content");
   EXPECT_EQ(dir.entries(), (std::vector<std::string>{"keep.ply"}));
@@ -46,7 +47,8 @@ TEST(AtomicWrite, AFailingWriterLeavesTheOldFileAndNoTemporary) {
   Cloud over = iotest::full_cloud(10);
   over.extras.push_back({"c", "uchar", std::vector<double>(10, 7.0)});
   over.extras.back().values[6] = 300;
-  EXPECT_NE(iotest::input_error([&] { write_cloud(over, path); }).find("does not fit"), std::string::npos);
+  EXPECT_NE(iotest::input_error([&] { write_cloud(over, path); }).find("does not fit"),
+            std::string::npos);
   EXPECT_EQ(iotest::read_bytes(path), "old content");
   EXPECT_EQ(dir.entries(), (std::vector<std::string>{"keep.ply"}));
 }
@@ -60,8 +62,10 @@ TEST(AtomicWrite, RefusesToOverwriteTheInputUnderAnyName) {
   std::filesystem::create_symlink(input, dir.file("soft.ply"));
   WriteOptions o;
   o.protected_paths = {input};
-  for (const std::string& out : {input, dir.file("hard.ply"), dir.file("soft.ply"), dir.path().string() + "/./in.ply"}) {
-    const std::string msg = iotest::input_error([&] { write_cloud(iotest::full_cloud(5), out, o); });
+  for (const std::string& out :
+       {input, dir.file("hard.ply"), dir.file("soft.ply"), dir.path().string() + "/./in.ply"}) {
+    const std::string msg =
+        iotest::input_error([&] { write_cloud(iotest::full_cloud(5), out, o); });
     EXPECT_NE(msg.find("refusing to overwrite the input"), std::string::npos) << out << ": " << msg;
   }
   EXPECT_EQ(iotest::read_bytes(input), before);
@@ -82,12 +86,16 @@ TEST(AtomicWrite, KeepsTheModeOfAReplacedFileAndRejectsBadTargets) {
   struct stat st;
   ASSERT_EQ(::stat(path.c_str(), &st), 0);
   EXPECT_EQ(st.st_mode & 0777, 0640u);
-  EXPECT_NE(iotest::input_error([&] { write_cloud(iotest::full_cloud(4), dir.path().string()); }).size(), 0u);
-  EXPECT_NE(iotest::input_error([&] { write_cloud(iotest::full_cloud(4), dir.file("no/such/dir/x.ply")); })
-                .find("cannot create a temporary file"),
+  EXPECT_NE(
+      iotest::input_error([&] { write_cloud(iotest::full_cloud(4), dir.path().string()); }).size(),
+      0u);
+  EXPECT_NE(iotest::input_error([&] {
+              write_cloud(iotest::full_cloud(4), dir.file("no/such/dir/x.ply"));
+            }).find("cannot create a temporary file"),
             std::string::npos);
-  EXPECT_NE(iotest::input_error([&] { write_cloud(iotest::full_cloud(4), dir.file("x.las")); })
-                .find("unknown file format"),
+  EXPECT_NE(iotest::input_error([&] {
+              write_cloud(iotest::full_cloud(4), dir.file("x.las"));
+            }).find("unknown file format"),
             std::string::npos);
   EXPECT_EQ(dir.entries(), (std::vector<std::string>{"m.xyz"}));
 }

@@ -66,9 +66,9 @@ TEST(StanfordMerge, GeneratedScansComeBackToTheirCommonFrame) {
   iotest::TempDir dir;
   const Cloud world = iotest::full_cloud(90, 3);
   std::string conf = "camera 0 0 -1 0 0 0 1\n";
-  const Eigen::Quaterniond poses[3] = {Eigen::Quaterniond::Identity(),
-                                       Eigen::Quaterniond(Eigen::AngleAxisd(0.7, Vec3(0, 1, 0))),
-                                       Eigen::Quaterniond(Eigen::AngleAxisd(-2.1, Vec3(1, 2, 3).normalized()))};
+  const Eigen::Quaterniond poses[3] = {
+      Eigen::Quaterniond::Identity(), Eigen::Quaterniond(Eigen::AngleAxisd(0.7, Vec3(0, 1, 0))),
+      Eigen::Quaterniond(Eigen::AngleAxisd(-2.1, Vec3(1, 2, 3).normalized()))};
   const Vec3 shifts[3] = {Vec3::Zero(), Vec3(0.1, -0.2, 0.3), Vec3(-5, 2, 1)};
   for (int s = 0; s < 3; ++s) {
     StanfordScan pose{"", shifts[s], poses[s]};
@@ -84,8 +84,8 @@ TEST(StanfordMerge, GeneratedScansComeBackToTheirCommonFrame) {
     const auto& q = poses[s];
     std::ostringstream line;
     line.precision(17);
-    line << "bmesh " << name << " " << shifts[s].x() << " " << shifts[s].y() << " " << shifts[s].z() << " "
-         << q.x() << " " << q.y() << " " << q.z() << " " << q.w() << "\n";
+    line << "bmesh " << name << " " << shifts[s].x() << " " << shifts[s].y() << " " << shifts[s].z()
+         << " " << q.x() << " " << q.y() << " " << q.z() << " " << q.w() << "\n";
     conf += line.str();
   }
   iotest::write_bytes(dir.file("scans.conf"), conf);
@@ -110,13 +110,16 @@ TEST(StanfordMerge, ConfErrorsNameTheLine) {
     return iotest::input_error([&] { read_stanford_conf_from_buffer(data, "x.conf"); });
   };
   EXPECT_NE(msg("bmesh a.ply 0 0 0 0 0 0\n").find("line 1"), std::string::npos);
-  EXPECT_NE(msg("camera 0 0 0 0 0 0 1\nbmesh a.ply 0 0 0 0 0 0 2\n").find("line 2: the quaternion has length 2"),
+  EXPECT_NE(msg("camera 0 0 0 0 0 0 1\nbmesh a.ply 0 0 0 0 0 0 2\n")
+                .find("line 2: the quaternion has length 2"),
             std::string::npos);
   EXPECT_NE(msg("bmesh a.ply 0 0 nan 0 0 0 1\n").find("bad number 'nan'"), std::string::npos);
-  EXPECT_NE(msg("mesh a.ply 0 0 0 0 0 0 1\n").find("expected 'camera' or 'bmesh'"), std::string::npos);
+  EXPECT_NE(msg("mesh a.ply 0 0 0 0 0 0 1\n").find("expected 'camera' or 'bmesh'"),
+            std::string::npos);
   EXPECT_NE(msg("camera 1 2 3 0 0 0 1\n").find("no bmesh lines"), std::string::npos);
   EXPECT_NE(msg("bmesh a.ply 0 0 0 0 0 0 1 9\n").find("more than 7 numbers"), std::string::npos);
-  const auto scans = read_stanford_conf_from_buffer("# c\nbmesh a.ply 1 2 3 0 0 0.6 0.8\n", "ok.conf");
+  const auto scans =
+      read_stanford_conf_from_buffer("# c\nbmesh a.ply 1 2 3 0 0 0.6 0.8\n", "ok.conf");
   ASSERT_EQ(scans.size(), 1u);
   EXPECT_EQ(scans[0].file, "a.ply");
   EXPECT_EQ(scans[0].translation, Vec3(1, 2, 3));
@@ -124,6 +127,7 @@ TEST(StanfordMerge, ConfErrorsNameTheLine) {
   // A missing scan names its path.
   iotest::TempDir dir;
   iotest::write_bytes(dir.file("m.conf"), "bmesh missing.ply 0 0 0 0 0 0 1\n");
-  EXPECT_NE(iotest::input_error([&] { merge_stanford_conf(dir.file("m.conf")); }).find("missing.ply"),
-            std::string::npos);
+  EXPECT_NE(
+      iotest::input_error([&] { merge_stanford_conf(dir.file("m.conf")); }).find("missing.ply"),
+      std::string::npos);
 }

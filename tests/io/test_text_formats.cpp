@@ -22,7 +22,8 @@ std::string write_to_string(const Cloud& c, FileFormat f, WriteOptions o = {}) {
 
 TEST(Xyz, ThreeAndSixColumnsRoundTripExactly) {
   Cloud c = iotest::full_cloud(200);
-  const Cloud r6 = read_cloud_from_buffer(write_to_string(c, FileFormat::Xyz), FileFormat::Xyz, "n.xyz");
+  const Cloud r6 =
+      read_cloud_from_buffer(write_to_string(c, FileFormat::Xyz), FileFormat::Xyz, "n.xyz");
   EXPECT_EQ(r6.positions, c.positions);
   EXPECT_EQ(r6.normals, c.normals);
   EXPECT_FALSE(r6.has_curvatures());  // XYZ holds positions and normals only
@@ -35,7 +36,8 @@ TEST(Xyz, ThreeAndSixColumnsRoundTripExactly) {
 }
 
 TEST(Xyz, CommentsBlankLinesTabsAndCrlfAreAccepted) {
-  const Cloud c = read_cloud_from_buffer("# exported\n\n1\t2 3\r\n  4 5 +6  \n# end\n", FileFormat::Xyz, "c.xyz");
+  const Cloud c = read_cloud_from_buffer("# exported\n\n1\t2 3\r\n  4 5 +6  \n# end\n",
+                                         FileFormat::Xyz, "c.xyz");
   ASSERT_EQ(c.size(), 2u);
   EXPECT_EQ(c.positions[1], Vec3(4, 5, 6));
 }
@@ -57,16 +59,18 @@ TEST(Off, MeshRoundTripAndCloudFromVertices) {
 }
 
 TEST(Off, VariantsCountsOnTheMagicLineNoffCoffPolygonsComments) {
-  const Mesh a = read_mesh_from_buffer("OFF 4 1 0\n# a quad\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n4 0 1 2 3\n",
-                                       FileFormat::Off, "quad.off");
+  const Mesh a = read_mesh_from_buffer(
+      "OFF 4 1 0\n# a quad\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n4 0 1 2 3\n", FileFormat::Off, "quad.off");
   ASSERT_EQ(a.faces.size(), 2u);
   EXPECT_EQ(a.faces[1], (std::array<Index, 3>{0, 2, 3}));
-  const Cloud n = read_cloud_from_buffer("NOFF\n2 0 0\n0 0 0 0 0 1\n1 0 0 0 1 0\n", FileFormat::Off, "n.off");
+  const Cloud n =
+      read_cloud_from_buffer("NOFF\n2 0 0\n0 0 0 0 0 1\n1 0 0 0 1 0\n", FileFormat::Off, "n.off");
   ASSERT_TRUE(n.has_normals());
   EXPECT_EQ(n.normals[1], Vec3(0, 1, 0));
-  const Mesh c = read_mesh_from_buffer("COFF\n3 1 3\n0 0 0 255 0 0 255\n1 0 0 0 255 0 255\n0 1 0 0 0 255 255\n"
-                                       "3 0 1 2 0.5 0.5 0.5\n",
-                                       FileFormat::Off, "c.off");
+  const Mesh c = read_mesh_from_buffer(
+      "COFF\n3 1 3\n0 0 0 255 0 0 255\n1 0 0 0 255 0 255\n0 1 0 0 0 255 255\n"
+      "3 0 1 2 0.5 0.5 0.5\n",
+      FileFormat::Off, "c.off");
   EXPECT_EQ(c.vertices[2], Vec3(0, 1, 0));
   EXPECT_EQ(c.faces.size(), 1u);
 }
@@ -96,8 +100,10 @@ TEST(Pcd, AsciiAndBinaryRoundTripFieldsAndExtras) {
       o.precision = p;
       o.principal_directions = true;
       const std::string bytes = write_to_string(c, FileFormat::Pcd, o);
-      EXPECT_NE(bytes.find("FIELDS x y z normal_x normal_y normal_z k1 k2 quality d1x d1y d1z intensity\n"),
-                std::string::npos);
+      EXPECT_NE(
+          bytes.find(
+              "FIELDS x y z normal_x normal_y normal_z k1 k2 quality d1x d1y d1z intensity\n"),
+          std::string::npos);
       const Cloud r = read_cloud_from_buffer(bytes, FileFormat::Pcd, "rt.pcd");
       ASSERT_EQ(r.size(), c.size());
       for (std::size_t i = 0; i < c.size(); ++i) {
@@ -123,17 +129,21 @@ TEST(Pcd, AsciiAndBinaryRoundTripFieldsAndExtras) {
 TEST(Pcd, PclStyleHeaderWithPaddingArraysAndRgb) {
   // PCL's PointXYZRGBNormal-like layout: padding "_" fields, a float-packed rgb, and an
   // array field of COUNT 2.
-  std::string data = "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\n"
-                     "FIELDS x y z _ rgb h\nSIZE 4 4 4 1 4 2\nTYPE F F F U U I\nCOUNT 1 1 1 4 1 2\n"
-                     "WIDTH 2\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 2\nDATA binary\n";
+  std::string data =
+      "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\n"
+      "FIELDS x y z _ rgb h\nSIZE 4 4 4 1 4 2\nTYPE F F F U U I\nCOUNT 1 1 1 4 1 2\n"
+      "WIDTH 2\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 2\nDATA binary\n";
   auto f32 = [&](float v) { data.append(reinterpret_cast<const char*>(&v), 4); };
   auto u32 = [&](std::uint32_t v) { data.append(reinterpret_cast<const char*>(&v), 4); };
   auto i16 = [&](std::int16_t v) { data.append(reinterpret_cast<const char*>(&v), 2); };
   for (int i = 0; i < 2; ++i) {
-    f32(1.f + i); f32(2.f); f32(3.f);
+    f32(1.f + i);
+    f32(2.f);
+    f32(3.f);
     data.append(4, '\xAA');  // padding
     u32(0x00ff8000u + i);
-    i16(-7); i16(static_cast<std::int16_t>(i));
+    i16(-7);
+    i16(static_cast<std::int16_t>(i));
   }
   const Cloud c = read_cloud_from_buffer(data, FileFormat::Pcd, "pcl.pcd");
   ASSERT_EQ(c.size(), 2u);
@@ -148,8 +158,9 @@ TEST(Pcd, PclStyleHeaderWithPaddingArraysAndRgb) {
 }
 
 TEST(Pcd, AsciiWithNanPointsAsPclWritesThem) {
-  const std::string data = "VERSION .7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 3\nHEIGHT 1\n"
-                           "POINTS 3\nDATA ascii\n1 2 3\nnan nan nan\n4 5 6\n";
+  const std::string data =
+      "VERSION .7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 3\nHEIGHT 1\n"
+      "POINTS 3\nDATA ascii\n1 2 3\nnan nan nan\n4 5 6\n";
   const Cloud c = read_cloud_from_buffer(data, FileFormat::Pcd, "nan.pcd");
   ASSERT_EQ(c.size(), 3u);
   EXPECT_TRUE(std::isnan(c.positions[1].x()));
@@ -164,7 +175,8 @@ TEST(Formats, DetectionByContentAndByExtension) {
   EXPECT_EQ(detect_file_format("hello world\n"), FileFormat::Auto);
   EXPECT_EQ(file_format_from_path("a/b.PLY"), FileFormat::Ply);
   EXPECT_EQ(file_format_from_path("x.pcd"), FileFormat::Pcd);
-  EXPECT_NE(iotest::input_error([] { file_format_from_path("points.las"); }).find("points.las"), std::string::npos);
+  EXPECT_NE(iotest::input_error([] { file_format_from_path("points.las"); }).find("points.las"),
+            std::string::npos);
   EXPECT_EQ(file_format_from_string("OFF"), FileFormat::Off);
   EXPECT_FALSE(iotest::input_error([] { file_format_from_string("obj"); }).empty());
   // A .txt XYZ file is read by content.
@@ -188,9 +200,12 @@ TEST(Formats, StreamsReadAndWriteAndNeedAnExplicitFormat) {
   ASSERT_EQ(r.size(), 50u);
   EXPECT_EQ(r.positions[7].x(), double(float(c.positions[7].x())));
   std::ostringstream out;
-  EXPECT_NE(iotest::input_error([&] { write_cloud(c, out, WriteOptions{}); }).find("explicit format"),
-            std::string::npos);
+  EXPECT_NE(
+      iotest::input_error([&] { write_cloud(c, out, WriteOptions{}); }).find("explicit format"),
+      std::string::npos);
   std::istringstream junk("not a cloud");
-  EXPECT_NE(iotest::input_error([&] { read_cloud(junk, FileFormat::Auto, "stdin"); }).find("stdin: unknown file format"),
+  EXPECT_NE(iotest::input_error([&] {
+              read_cloud(junk, FileFormat::Auto, "stdin");
+            }).find("stdin: unknown file format"),
             std::string::npos);
 }

@@ -64,7 +64,7 @@ struct JetAgreement {
   double quality_ok = 0;     // |dq| <= 1e-4
   double max_quality_diff = 0;
   std::size_t flag_mismatches = 0;
-  double p999_angle = 0;     // 99.9th percentile of the angle, degrees
+  double p999_angle = 0;  // 99.9th percentile of the angle, degrees
 };
 
 inline bool curvature_close(double a, double ref, double sd) {
@@ -119,7 +119,8 @@ struct CloudAgreement {
   double normals_ok = 0;     // fraction within 0.01 degree
 };
 
-inline CloudAgreement compare_clouds(const pointjet::Cloud& a, const pointjet::Cloud& b, double sd) {
+inline CloudAgreement compare_clouds(const pointjet::Cloud& a, const pointjet::Cloud& b,
+                                     double sd) {
   CloudAgreement r;
   std::vector<double> d(a.size());
   std::size_t ok = 0, nok = 0;
@@ -173,7 +174,8 @@ inline void expect_denoise_agrees(const std::string& name, const pointjet::Point
   add_gaussian_noise(perturbed.positions, 1e-6 * rr.sd, 12345);
   denoise(perturbed, params, backend_of(BackendKind::Reference));
   const CloudAgreement self = compare_clouds(ref, perturbed, rr.sd);
-  report(what + ": reference vs itself, input moved 1e-6 s_d: positions within 1e-3 s_d", self.positions_ok);
+  report(what + ": reference vs itself, input moved 1e-6 s_d: positions within 1e-3 s_d",
+         self.positions_ok);
   EXPECT_LE(a.p999_position, std::max(1e-3, 2.0 * self.p999_position)) << what;
 }
 

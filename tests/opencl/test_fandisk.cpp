@@ -15,4 +15,3 @@ TEST(OpenCLFandisk, NoisyFandisk) {
   expect_jets_agree("fandisk 0.5 sd", pts);
   expect_denoise_agrees("fandisk 0.5 sd", pts, Profile::Robust);
 }
-

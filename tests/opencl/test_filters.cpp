@@ -63,13 +63,15 @@ TEST(OpenCLFilters, CurvatureFilterMatchesReference) {
       PassScales scales = in.scales;
       scales.s0 = s0;
       FilterCounts counts;
-      const JetSet ref = filter_curvature(in.c.points, in.c.table, in.jets, params_for(p), scales, &counts);
+      const JetSet ref =
+          filter_curvature(in.c.points, in.c.table, in.jets, params_for(p), scales, &counts);
       auto& b = loaded(in, in.jets);
       const StageReport rep = b.filter_curvature(params_for(p), scales);
       JetSet got;
       b.read_jets(got);
       const JetAgreement a = compare_jets(ref, got, in.c.sd);
-      const std::string what = std::string("curvature filter ") + to_string(p) + " s0=" + std::to_string(int(s0));
+      const std::string what =
+          std::string("curvature filter ") + to_string(p) + " s0=" + std::to_string(int(s0));
       report_agreement(what, a);
       EXPECT_GE(a.curvatures_ok, 0.999) << what;
       EXPECT_GE(a.normals_ok, 0.999) << what;  // untouched by this stage
@@ -84,7 +86,8 @@ TEST(OpenCLFilters, NormalFiltersMatchReference) {
     for (NormalFilter v : {NormalFilter::Noisy, NormalFilter::LessNoisy}) {
       FilterParams fp = params_for(p);
       FilterCounts counts;
-      const Points ref = filter_normals(in.c.points, in.c.table, in.jets, fp, in.scales, v, &counts);
+      const Points ref =
+          filter_normals(in.c.points, in.c.table, in.jets, fp, in.scales, v, &counts);
       auto& b = loaded(in, in.jets);
       const StageReport rep = b.filter_normals(fp, in.scales, v);
       Points got;
@@ -105,9 +108,15 @@ TEST(OpenCLFilters, FeatureAwareRoundsMatchReference) {
   // R9's crease rules, each alone and combined: by angle, by quality, by predictor spread
   // (with the flat-jet exception), with and without base rounds.
   const StageInput& in = input();
-  struct Rule { const char* name; double angle, quality, spread, flat; int base; };
-  const Rule rules[] = {{"angle", 10, 0, 0, 0, 1},     {"quality", 0, 0.5, 0, 0, 1},
-                        {"spread", 0, 0, 1.5, 0, 5},   {"spread+flat", 0, 0, 1.5, 5, 3},
+  struct Rule {
+    const char* name;
+    double angle, quality, spread, flat;
+    int base;
+  };
+  const Rule rules[] = {{"angle", 10, 0, 0, 0, 1},
+                        {"quality", 0, 0.5, 0, 0, 1},
+                        {"spread", 0, 0, 1.5, 0, 5},
+                        {"spread+flat", 0, 0, 1.5, 5, 3},
                         {"spread+angle", 8, 0, 1.2, 0, 2}};
   for (const Rule& r : rules) {
     FilterParams fp;
@@ -116,13 +125,15 @@ TEST(OpenCLFilters, FeatureAwareRoundsMatchReference) {
     fp.crease_spread = r.spread;
     fp.flat_turn_deg = r.flat;
     fp.base_rounds = r.base;
-    const Points ref = filter_normals(in.c.points, in.c.table, in.jets, fp, in.scales, NormalFilter::LessNoisy);
+    const Points ref =
+        filter_normals(in.c.points, in.c.table, in.jets, fp, in.scales, NormalFilter::LessNoisy);
     auto& b = loaded(in, in.jets);
     b.filter_normals(fp, in.scales, NormalFilter::LessNoisy);
     Points got;
     b.read_filtered_normals(got);
     const double ok = fraction_normals_close(ref, got, 0.01);
-    report(std::string("feature-aware rounds (") + r.name + "): normals within 0.01 deg (fraction)", ok);
+    report(std::string("feature-aware rounds (") + r.name + "): normals within 0.01 deg (fraction)",
+           ok);
     EXPECT_GE(ok, 0.999) << r.name;
   }
 }
@@ -155,7 +166,8 @@ TEST(OpenCLFilters, StreamedTableGivesTheSameFilters) {
 
 TEST(OpenCLFilters, JetUpdateMatchesReference) {
   const StageInput& in = input();
-  const Points normals = filter_normals(in.c.points, in.c.table, in.jets, {}, in.scales, NormalFilter::Noisy);
+  const Points normals =
+      filter_normals(in.c.points, in.c.table, in.jets, {}, in.scales, NormalFilter::Noisy);
   const JetSet ref = update_jets(in.jets, normals);
   auto& b = loaded(in, in.jets);
   b.set_filtered_normals(normals);
@@ -170,7 +182,8 @@ TEST(OpenCLFilters, JetUpdateMatchesReference) {
 TEST(OpenCLFilters, PointFiltersMatchReference) {
   const StageInput& in = input();
   // The point filters read updated jets (SPEC 5): use the reference's.
-  const Points normals = filter_normals(in.c.points, in.c.table, in.jets, {}, in.scales, NormalFilter::Noisy);
+  const Points normals =
+      filter_normals(in.c.points, in.c.table, in.jets, {}, in.scales, NormalFilter::Noisy);
   const JetSet jets = update_jets(in.jets, normals);
   for (Profile p : {Profile::Paper, Profile::Robust}) {
     for (PointFilter v : {PointFilter::Drifting, PointFilter::NonDrifting}) {
@@ -178,7 +191,8 @@ TEST(OpenCLFilters, PointFiltersMatchReference) {
         PassScales scales = in.scales;
         scales.s0 = s0;
         FilterCounts counts;
-        const Points ref = filter_points(in.c.points, in.c.table, jets, params_for(p), scales, v, &counts);
+        const Points ref =
+            filter_points(in.c.points, in.c.table, jets, params_for(p), scales, v, &counts);
         auto& b = loaded(in, jets);
         const StageReport rep = b.filter_points(params_for(p), scales, v);
         Points got;
@@ -201,7 +215,8 @@ TEST(OpenCLFilters, PointFiltersMatchReference) {
         EXPECT_GE(double(ok) / ref.size(), 0.999) << what;
         EXPECT_EQ(rep.underflowed, counts.underflowed) << what;
         EXPECT_NEAR(double(rep.missed_rays), double(counts.missed_rays),
-                    1 + 1e-3 * double(counts.missed_rays)) << what;
+                    1 + 1e-3 * double(counts.missed_rays))
+            << what;
         if (v == PointFilter::NonDrifting) {
           report(what + ": max tangential displacement / s_d", worst_tangential);
           EXPECT_LT(worst_tangential, 1e-4) << what;

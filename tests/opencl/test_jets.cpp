@@ -76,8 +76,9 @@ TEST(OpenCLJets, NoiseSamplesMatchReference) {
     for (std::size_t i = 0; i < r.size(); ++i)
       close += std::abs(g[i] - r[i]) <= 1e-3 * std::max(std::abs(r[i]), 1e-3 * c.sd);
     const bool residual = kind == &NoiseSamples::residual;
-    report(std::string(residual ? "residual" : "offset") + " samples within 1e-3 relative (fraction)",
-           double(close) / r.size());
+    report(
+        std::string(residual ? "residual" : "offset") + " samples within 1e-3 relative (fraction)",
+        double(close) / r.size());
     EXPECT_GE(double(close) / r.size(), 0.999) << (residual ? "residual" : "offset");
   }
 }

@@ -61,8 +61,10 @@ TEST(NoOpenCLPlatform, PresetsStillRunOnAuto) {
   ASSERT_EQ(cloud.normals.size(), cloud.positions.size());
   // And the answer is a real one: the mean curvature on the unit sphere is 1 in magnitude.
   std::vector<double> h;
-  for (std::size_t i = 0; i < cloud.size(); ++i) h.push_back(std::abs(0.5 * (cloud.k1[i] + cloud.k2[i])));
+  for (std::size_t i = 0; i < cloud.size(); ++i)
+    h.push_back(std::abs(0.5 * (cloud.k1[i] + cloud.k2[i])));
   std::nth_element(h.begin(), h.begin() + h.size() / 2, h.end());
-  std::printf("[ MEASURED ] fallback: median |mean curvature| on the unit sphere = %g\n", h[h.size() / 2]);
+  std::printf("[ MEASURED ] fallback: median |mean curvature| on the unit sphere = %g\n",
+              h[h.size() / 2]);
   EXPECT_NEAR(h[h.size() / 2], 1.0, 0.1);
 }

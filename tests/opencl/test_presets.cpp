@@ -31,7 +31,8 @@ TEST(OpenCLPresets, JetsPresetAgreesAndReportsTheBackend) {
   EXPECT_NE(rg.backend.find("opencl"), std::string::npos) << rg.backend;
   EXPECT_NE(rr.backend.find("reference"), std::string::npos) << rr.backend;
   std::size_t close = 0;
-  for (std::size_t i = 0; i < ref.size(); ++i) close += angle_deg(ref.normals[i], got.normals[i]) <= 0.01;
+  for (std::size_t i = 0; i < ref.size(); ++i)
+    close += angle_deg(ref.normals[i], got.normals[i]) <= 0.01;
   report("jets preset: normals within 0.01 deg (fraction)", double(close) / ref.size());
   EXPECT_GE(double(close) / ref.size(), 0.999);
 }
@@ -53,7 +54,8 @@ TEST(OpenCLPresets, EveryLaneCountGivesTheSameDenoise) {
   for (const char* lanes : {"2", "8"}) {
     const auto [narrow, rn] = run(lanes);
     const CloudAgreement a = compare_clouds(wide, narrow, rw.sd);
-    report(std::string("lanes ") + lanes + " vs 16: positions within 1e-3 s_d (fraction)", a.positions_ok);
+    report(std::string("lanes ") + lanes + " vs 16: positions within 1e-3 s_d (fraction)",
+           a.positions_ok);
     EXPECT_GE(a.positions_ok, 0.999) << lanes;
     EXPECT_EQ(rn.degenerate, rw.degenerate) << lanes;
     EXPECT_NEAR(rn.sigma_n / rw.sigma_n, 1.0, 1e-5) << lanes;

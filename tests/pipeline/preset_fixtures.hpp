@@ -20,7 +20,8 @@ struct NoisyShape {
   pointjet::Cloud cloud;
   double sd = 0;
 
-  NoisyShape(std::unique_ptr<pointjet::Shape> s, std::size_t n, double noise, std::uint64_t seed = 3)
+  NoisyShape(std::unique_ptr<pointjet::Shape> s, std::size_t n, double noise,
+             std::uint64_t seed = 3)
       : shape(std::move(s)) {
     cloud.positions = shape->sample(n, seed).points;
     sd = pointjet::sampling_distance(pointjet::build_neighbors(cloud.positions, 25));

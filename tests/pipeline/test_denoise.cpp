@@ -22,9 +22,10 @@ Report run_denoise(Cloud& cloud, const PresetParams& params = {}) {
 
 // Normal errors near the edges of a unit cube after denoise, in degrees.
 struct EdgeErrors {
-  double crease_p95 = 0;  // within 2 s_d of an edge (not of a corner): angle to the nearer of its two faces
-  double side_p95 = 0;    // 1-2 s_d from an edge: angle to the closest face (SPEC 9)
-  double face_p95 = 0;    // farther than 2 s_d from every edge (SPEC 9)
+  double crease_p95 =
+      0;  // within 2 s_d of an edge (not of a corner): angle to the nearer of its two faces
+  double side_p95 = 0;  // 1-2 s_d from an edge: angle to the closest face (SPEC 9)
+  double face_p95 = 0;  // farther than 2 s_d from every edge (SPEC 9)
 };
 
 // Exactly at a crease the surface normal is undefined, and within the noise (0.5 s_d)
@@ -49,10 +50,12 @@ EdgeErrors edge_errors(const PresetParams& params) {
     if (d >= 1) side.push_back(err[i]);
     // The two faces of the nearest edge: the axes of the two smallest h - |p_a|.
     int ax[3] = {0, 1, 2};
-    std::sort(ax, ax + 3, [&](int a, int b) { return 0.5 - std::abs(p[a]) < 0.5 - std::abs(p[b]); });
+    std::sort(ax, ax + 3,
+              [&](int a, int b) { return 0.5 - std::abs(p[a]) < 0.5 - std::abs(p[b]); });
     double best = 90;
     for (int f = 0; f < 2; ++f)
-      best = std::min(best, std::acos(std::min(1.0, std::abs(s.cloud.normals[i][ax[f]]))) * 180 / M_PI);
+      best = std::min(best,
+                      std::acos(std::min(1.0, std::abs(s.cloud.normals[i][ax[f]]))) * 180 / M_PI);
     crease.push_back(best);
   }
   EdgeErrors e;
@@ -92,11 +95,14 @@ TEST(Denoise, CubeEdgeNormalsAtLeast2xBetterThanWithoutInfluenceTerms) {
   off.filters.sigma_curvature = 1e9;
   const EdgeErrors without = edge_errors(off);
   pjtest::report("cube 0.5 s_d: < 2 s_d from an edge, crease normal p95, deg", on.crease_p95);
-  pjtest::report("cube 0.5 s_d: < 2 s_d from an edge, crease normal p95 without influence, deg", without.crease_p95);
+  pjtest::report("cube 0.5 s_d: < 2 s_d from an edge, crease normal p95 without influence, deg",
+                 without.crease_p95);
   pjtest::report("cube 0.5 s_d: 1-2 s_d from an edge, normal p95, deg", on.side_p95);
-  pjtest::report("cube 0.5 s_d: 1-2 s_d from an edge, normal p95 without influence, deg", without.side_p95);
+  pjtest::report("cube 0.5 s_d: 1-2 s_d from an edge, normal p95 without influence, deg",
+                 without.side_p95);
   pjtest::report("cube 0.5 s_d: faces (> 2 s_d), normal p95, deg", on.face_p95);
-  pjtest::report("cube 0.5 s_d: faces (> 2 s_d), normal p95 without influence, deg", without.face_p95);
+  pjtest::report("cube 0.5 s_d: faces (> 2 s_d), normal p95 without influence, deg",
+                 without.face_p95);
   EXPECT_LE(2.0 * on.crease_p95, without.crease_p95);
   EXPECT_LE(2.0 * on.side_p95, without.side_p95);
   // The price on the faces is small: without the ranges they are averaged a little more.
@@ -147,7 +153,8 @@ TEST(Denoise, CancellingReturnsPromptlyAndLeavesTheInputUntouched) {
     return true;
   };
   auto backend = make_reference_backend(options);
-  EXPECT_THROW(denoise(s.cloud, PresetParams{}, *backend, RunOptions{0, options.progress}), Cancelled);
+  EXPECT_THROW(denoise(s.cloud, PresetParams{}, *backend, RunOptions{0, options.progress}),
+               Cancelled);
   const double latency =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - cancelled_at).count();
   pjtest::report("cancel latency, s", latency);

@@ -17,7 +17,9 @@ namespace {
 
 const PresetParams kPaper = preset_params(Profile::Paper);
 
-NoisyShape noisy_box(std::size_t n = 15000) { return NoisyShape(make_box(Vec3(1, 0.8, 0.6)), n, 0.5); }
+NoisyShape noisy_box(std::size_t n = 15000) {
+  return NoisyShape(make_box(Vec3(1, 0.8, 0.6)), n, 0.5);
+}
 
 double denoised_rms(const PresetParams& p, NoisyShape s = noisy_box()) {
   denoise(s.cloud, p, *make_reference_backend({}));
@@ -33,7 +35,8 @@ TEST(PaperProfile, RangeTermsAreNearlyInert) {
     PresetParams p = kPaper;
     p.filters.sigma_g_curvature = p.filters.sigma_g_normal = p.filters.sigma_g_point = g;
     rms.push_back(denoised_rms(p));
-    pjtest::report("paper box 0.5 s_d: RMS / s_d with all sigma_g = " + std::to_string(g), rms.back());
+    pjtest::report("paper box 0.5 s_d: RMS / s_d with all sigma_g = " + std::to_string(g),
+                   rms.back());
   }
   const auto [lo, hi] = std::minmax_element(rms.begin(), rms.end());
   pjtest::report("paper: RMS spread over sigma_g 0.25..4 (%)", 100 * (*hi / *lo - 1));

@@ -31,8 +31,9 @@ TEST(Stability, TwentySmoothPassesKeepADenoisedSphereWithin5PercentOfItsBest) {
     smooth(s.cloud, five, *backend);
     last = radial_rms(s.cloud.positions);
     best = std::min(best, last);
-    pjtest::report("sphere radial RMS / s_d after denoise + " + std::to_string(k) + " smooth passes",
-                   last / s.sd);
+    pjtest::report(
+        "sphere radial RMS / s_d after denoise + " + std::to_string(k) + " smooth passes",
+        last / s.sd);
   }
   pjtest::report("sphere radial RMS / s_d after denoise", denoised / s.sd);
   pjtest::report("sphere radial RMS after 20 smooth passes / best", last / best);
@@ -43,7 +44,8 @@ TEST(Enhance, SharpensARoundedBoxAndKeepsItsFacesFlat) {
   // A unit box whose edges are rounded with radius 3 s_d, light noise (0.1 s_d) so that
   // the faces' RMS is measurable. Faces: points farther than r + 2 s_d from every edge.
   const std::size_t n = 8000;
-  const double sd0 = sampling_distance(build_neighbors(make_box(Vec3(1, 1, 1))->sample(n, 1).points, 25));
+  const double sd0 =
+      sampling_distance(build_neighbors(make_box(Vec3(1, 1, 1))->sample(n, 1).points, 25));
   const double radius = 3 * sd0;
   NoisyShape s(make_rounded_box(Vec3(1, 1, 1), radius), n, 0.1);
   auto sharp = make_box(Vec3(1, 1, 1));
@@ -62,8 +64,10 @@ TEST(Enhance, SharpensARoundedBoxAndKeepsItsFacesFlat) {
   auto backend = make_reference_backend({});
   const Report r = enhance(s.cloud, PresetParams{}, *backend);
   const double after = measure(&face_after);
-  pjtest::report("rounded box (r = 3 s_d): mean distance to the sharp box / s_d, before", before / s.sd);
-  pjtest::report("rounded box (r = 3 s_d): mean distance to the sharp box / s_d, after", after / s.sd);
+  pjtest::report("rounded box (r = 3 s_d): mean distance to the sharp box / s_d, before",
+                 before / s.sd);
+  pjtest::report("rounded box (r = 3 s_d): mean distance to the sharp box / s_d, after",
+                 after / s.sd);
   pjtest::report("rounded box: drop of the mean distance (%)", 100 * (1 - after / before));
   pjtest::report("rounded box: face RMS / s_d, before", face_before / s.sd);
   pjtest::report("rounded box: face RMS / s_d, after", face_after / s.sd);

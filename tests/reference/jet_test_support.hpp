@@ -24,7 +24,8 @@ struct Fitted {
   double sd = 0, sigma_n = 0;
 };
 
-inline Fitted fit_cloud(const pointjet::Points& pts, pointjet::Profile profile, int frame_iterations = 4) {
+inline Fitted fit_cloud(const pointjet::Points& pts, pointjet::Profile profile,
+                        int frame_iterations = 4) {
   using namespace pointjet;
   Fitted f;
   f.table = build_neighbors(pts, kK, kThreads);

@@ -120,9 +120,11 @@ TEST(RayQuadric, CurvedJetSmallestRootAndMiss) {
 TEST(NonDrifting, TangentialDisplacementIsZero) {
   SpherePass s;
   FilterCounts c;
-  const Points normals = filter_normals(s.points, s.table, s.jets, s.fp, s.scales, NormalFilter::LessNoisy, &c);
+  const Points normals =
+      filter_normals(s.points, s.table, s.jets, s.fp, s.scales, NormalFilter::LessNoisy, &c);
   const JetSet updated = update_jets(s.jets, normals);
-  const Points moved = filter_points(s.points, s.table, updated, s.fp, s.scales, PointFilter::NonDrifting, &c);
+  const Points moved =
+      filter_points(s.points, s.table, updated, s.fp, s.scales, PointFilter::NonDrifting, &c);
   double worst = 0, moved_max = 0;
   for (std::size_t i = 0; i < moved.size(); ++i) {
     const Vec3 d = moved[i] - s.points[i];
@@ -144,11 +146,15 @@ TEST(Filters, ResultsDoNotDependOnThreadCount) {
   RunOptions one{1, {}}, two{2, {}};
   const JetSet c1 = filter_curvature(s.points, s.table, s.jets, s.fp, s.scales, nullptr, one);
   const JetSet c2 = filter_curvature(s.points, s.table, s.jets, s.fp, s.scales, nullptr, two);
-  const Points n1 = filter_normals(s.points, s.table, c1, s.fp, s.scales, NormalFilter::Noisy, nullptr, one);
-  const Points n2 = filter_normals(s.points, s.table, c2, s.fp, s.scales, NormalFilter::Noisy, nullptr, two);
+  const Points n1 =
+      filter_normals(s.points, s.table, c1, s.fp, s.scales, NormalFilter::Noisy, nullptr, one);
+  const Points n2 =
+      filter_normals(s.points, s.table, c2, s.fp, s.scales, NormalFilter::Noisy, nullptr, two);
   const JetSet u = update_jets(c1, n1);
-  const Points p1 = filter_points(s.points, s.table, u, s.fp, s.scales, PointFilter::Drifting, nullptr, one);
-  const Points p2 = filter_points(s.points, s.table, u, s.fp, s.scales, PointFilter::Drifting, nullptr, two);
+  const Points p1 =
+      filter_points(s.points, s.table, u, s.fp, s.scales, PointFilter::Drifting, nullptr, one);
+  const Points p2 =
+      filter_points(s.points, s.table, u, s.fp, s.scales, PointFilter::Drifting, nullptr, two);
   for (std::size_t i = 0; i < s.points.size(); ++i) {
     ASSERT_EQ(c1.jets[i].k1, c2.jets[i].k1) << i;
     ASSERT_EQ(n1[i], n2[i]) << i;
@@ -162,7 +168,8 @@ TEST(Filters, CurvatureFilterTightensSphereCurvatures) {
   const JetSet f = filter_curvature(s.points, s.table, s.jets, s.fp, s.scales);
   std::vector<double> before, after;
   for (std::size_t i = 0; i < s.points.size(); ++i) {
-    const double sgn = s.jets.jets[i].normal().dot(s.points[i]) > 0 ? -1.0 : 1.0;  // outward normal: k = -1
+    const double sgn =
+        s.jets.jets[i].normal().dot(s.points[i]) > 0 ? -1.0 : 1.0;  // outward normal: k = -1
     before.push_back(std::abs(sgn * 0.5 * (s.jets.jets[i].k1 + s.jets.jets[i].k2) - 1.0));
     after.push_back(std::abs(sgn * 0.5 * (f.jets[i].k1 + f.jets[i].k2) - 1.0));
     ASSERT_LT((f.jets[i].normal() - s.jets.jets[i].normal()).norm(), 1e-15);  // normal untouched
@@ -178,12 +185,14 @@ TEST(Filters, UnderflowKeepsTheInput) {
   SpherePass s(4000);
   for (Jet& j : s.jets.jets) j.quality = 0;
   FilterCounts c;
-  const Points normals = filter_normals(s.points, s.table, s.jets, s.fp, s.scales, NormalFilter::Noisy, &c);
+  const Points normals =
+      filter_normals(s.points, s.table, s.jets, s.fp, s.scales, NormalFilter::Noisy, &c);
   EXPECT_EQ(c.underflowed, s.points.size());
   for (std::size_t i = 0; i < normals.size(); ++i) ASSERT_EQ(normals[i], s.jets.jets[i].normal());
   c = {};
   s.fp.quality_in_point_filters = true;  // robust point filters leave q_j out by default
-  const Points pts = filter_points(s.points, s.table, s.jets, s.fp, s.scales, PointFilter::Drifting, &c);
+  const Points pts =
+      filter_points(s.points, s.table, s.jets, s.fp, s.scales, PointFilter::Drifting, &c);
   EXPECT_EQ(c.underflowed, s.points.size());
   for (std::size_t i = 0; i < pts.size(); ++i) ASSERT_EQ(pts[i], s.points[i]);
 }
@@ -191,10 +200,12 @@ TEST(Filters, UnderflowKeepsTheInput) {
 TEST(Filters, RejectsMismatchedInputsAndScales) {
   SpherePass s(2000);
   Points fewer(s.points.begin(), s.points.end() - 1);
-  EXPECT_THROW(filter_points(fewer, s.table, s.jets, s.fp, s.scales, PointFilter::Drifting), InputError);
+  EXPECT_THROW(filter_points(fewer, s.table, s.jets, s.fp, s.scales, PointFilter::Drifting),
+               InputError);
   PassScales bad = s.scales;
   bad.sigma_n = 0;
-  EXPECT_THROW(filter_points(s.points, s.table, s.jets, s.fp, bad, PointFilter::Drifting), InputError);
+  EXPECT_THROW(filter_points(s.points, s.table, s.jets, s.fp, bad, PointFilter::Drifting),
+               InputError);
   bad = s.scales;
   bad.sd = -1;
   EXPECT_THROW(filter_curvature(s.points, s.table, s.jets, s.fp, bad), InputError);

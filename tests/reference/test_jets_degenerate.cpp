@@ -106,7 +106,8 @@ TEST_P(Degenerate, NEqualsKFits) {
   expect_sane(f.jets);
   EXPECT_EQ(f.jets.degenerate, 0u);
   const Jet j = f.jets.jets[0].aligned_to(p[0]);
-  pjtest::report(std::string(pjtest::name(GetParam())) + " N = k: normal error at p0 (deg)", angle_deg(j.normal(), p[0]));
+  pjtest::report(std::string(pjtest::name(GetParam())) + " N = k: normal error at p0 (deg)",
+                 angle_deg(j.normal(), p[0]));
   EXPECT_LT(angle_deg(j.normal(), p[0]), 1.0);
 }
 
@@ -133,7 +134,8 @@ TEST(FrameRefinement, ImprovesNormalsOverThePcaStart) {
         err.push_back(angle_deg(f.jets.jets[i].normal(), s.normals[i]));
       med[iterations > 0] = pjtest::median(err);
       pjtest::report("torus " + std::to_string(alpha).substr(0, 4) +
-                         " s_d noise: median normal error (deg), frame_iterations = " + std::to_string(iterations),
+                         " s_d noise: median normal error (deg), frame_iterations = " +
+                         std::to_string(iterations),
                      med[iterations > 0]);
     }
     EXPECT_LT(med[1], (alpha == 0 ? 0.2 : 0.85) * med[0]) << alpha;

@@ -21,7 +21,8 @@ constexpr double kCreaseAngleDeg = 30;  // dihedral angle that makes a mesh edge
 std::vector<std::pair<Vec3, Vec3>> crease_segments(const Mesh& mesh) {
   std::map<std::pair<Index, Index>, std::vector<Vec3>> edge_normals;
   for (const auto& f : mesh.faces) {
-    const Vec3 n = (mesh.vertices[f[1]] - mesh.vertices[f[0]]).cross(mesh.vertices[f[2]] - mesh.vertices[f[0]]);
+    const Vec3 n = (mesh.vertices[f[1]] - mesh.vertices[f[0]])
+                       .cross(mesh.vertices[f[2]] - mesh.vertices[f[0]]);
     if (n.norm() == 0) continue;
     for (int e = 0; e < 3; ++e) {
       Index a = f[e], b = f[(e + 1) % 3];
@@ -70,7 +71,8 @@ TEST(RobustJets, QualitySeparatesCreasesFromFacesOnNoisyFandisk) {
     const int r = profile == Profile::Robust;
     ratio[r] = pjtest::mean(near) / pjtest::mean(face);
     const std::string p = pjtest::name(profile);
-    pjtest::report(p + " fandisk 0.5 s_d: mean quality within 1 s_d of a crease", pjtest::mean(near));
+    pjtest::report(p + " fandisk 0.5 s_d: mean quality within 1 s_d of a crease",
+                   pjtest::mean(near));
     pjtest::report(p + " fandisk 0.5 s_d: mean quality on faces (>= 3 s_d)", pjtest::mean(face));
     pjtest::report(p + " fandisk 0.5 s_d: crease / face quality", ratio[r]);
   }

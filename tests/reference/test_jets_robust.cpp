@@ -20,7 +20,8 @@ TEST_P(NoiseScales, TangentSpacingAndNoiseLevelMatchTheTruth) {
   const SurfaceSample s = make_sphere(1.0)->sample(20000, 21);
   const NeighborTable clean_table = build_neighbors(s.points, pjtest::kK, pjtest::kThreads);
   const double sd_clean = sampling_distance(clean_table);
-  const double sd_tangent_clean = tangent_sampling_distance(s.points, clean_table, pjtest::kThreads);
+  const double sd_tangent_clean =
+      tangent_sampling_distance(s.points, clean_table, pjtest::kThreads);
 
   Points noisy = s.points;
   const double sigma = alpha * sd_clean;
@@ -42,14 +43,17 @@ TEST_P(NoiseScales, TangentSpacingAndNoiseLevelMatchTheTruth) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Alpha, NoiseScales, ::testing::Values(0.2, 0.5, 1.0),
-                         [](const auto& info) { return "alpha" + std::to_string(int(info.param * 10)); });
+                         [](const auto& info) {
+                           return "alpha" + std::to_string(int(info.param * 10));
+                         });
 
 // R4: the robust quality is normalised by the weight sum, so its range does not depend on
 // k; the paper quality sums over the neighbourhood and falls as k grows. Noisy sphere,
 // 0.5 s_d, k = 25 / 40 / 60.
 TEST(RobustJets, QualityRangeDoesNotDependOnK) {
   Points p = make_sphere(1.0)->sample(20000, 3).points;
-  add_gaussian_noise(p, 0.5 * sampling_distance(build_neighbors(p, pjtest::kK, pjtest::kThreads)), 4);
+  add_gaussian_noise(p, 0.5 * sampling_distance(build_neighbors(p, pjtest::kK, pjtest::kThreads)),
+                     4);
   RunOptions run;
   run.threads = pjtest::kThreads;
   std::vector<double> mean_q[2];
@@ -59,13 +63,15 @@ TEST(RobustJets, QualityRangeDoesNotDependOnK) {
       JetParams params;
       params.profile = profile;
       const bool robust = profile == Profile::Robust;
-      const double sd = robust ? tangent_sampling_distance(p, t, pjtest::kThreads) : sampling_distance(t);
+      const double sd =
+          robust ? tangent_sampling_distance(p, t, pjtest::kThreads) : sampling_distance(t);
       const double sigma = robust ? noise_level(jet_noise_samples(p, t, params, run)) : 0.0;
       const JetSet jets = estimate_jets(p, t, params, sd, sigma, run);
       std::vector<double> q;
       for (const Jet& j : jets.jets) q.push_back(j.quality);
       mean_q[robust].push_back(pjtest::mean(q));
-      pjtest::report(std::string(pjtest::name(profile)) + " noisy sphere mean quality, k = " + std::to_string(k),
+      pjtest::report(std::string(pjtest::name(profile)) +
+                         " noisy sphere mean quality, k = " + std::to_string(k),
                      mean_q[robust].back());
     }
   }
@@ -138,10 +144,12 @@ TEST_P(EdgeNormals, RobustNormalsNearEdgesStayCloserToTheirFace) {
     const auto f = pjtest::fit_cloud(cube.noisy, profile);
     std::vector<double> err;
     for (std::size_t i = 0; i < cube.noisy.size(); ++i)
-      if (cube.edge_distance[i] <= cube.sd) err.push_back(angle_deg(f.jets.jets[i].normal(), cube.clean.normals[i]));
+      if (cube.edge_distance[i] <= cube.sd)
+        err.push_back(angle_deg(f.jets.jets[i].normal(), cube.clean.normals[i]));
     const int r = profile == Profile::Robust;
     median_err[r] = pjtest::median(err);
-    const std::string tag = std::string(pjtest::name(profile)) + " cube " + std::to_string(alpha).substr(0, 3) +
+    const std::string tag = std::string(pjtest::name(profile)) + " cube " +
+                            std::to_string(alpha).substr(0, 3) +
                             " s_d: normal error within 1 s_d of an edge (deg), ";
     pjtest::report(tag + "p25", pjtest::quantile(err, 0.25));
     pjtest::report(tag + "median", median_err[r]);
@@ -156,7 +164,8 @@ TEST_P(EdgeNormals, RobustNormalsNearEdgesStayCloserToTheirFace) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Alpha, EdgeNormals, ::testing::Values(0.2, 0.5),
-                         [](const auto& info) { return "alpha" + std::to_string(int(info.param * 10)); });
+INSTANTIATE_TEST_SUITE_P(Alpha, EdgeNormals, ::testing::Values(0.2, 0.5), [](const auto& info) {
+  return "alpha" + std::to_string(int(info.param * 10));
+});
 
 }  // namespace

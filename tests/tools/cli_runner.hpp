@@ -38,8 +38,8 @@ class TempDir {
  public:
   TempDir() {
     const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    std::string name = std::string("pj_cli_") + (info ? info->name() : "test") + "_" +
-                       std::to_string(::getpid());
+    std::string name =
+        std::string("pj_cli_") + (info ? info->name() : "test") + "_" + std::to_string(::getpid());
     path_ = std::filesystem::temp_directory_path() / name;
     std::filesystem::remove_all(path_);
     std::filesystem::create_directories(path_);

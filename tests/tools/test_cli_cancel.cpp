@@ -17,7 +17,8 @@ using pjtest::TempDir;
 TEST(CliCancel, CtrlCStopsPromptlyAndWritesNothing) {
   TempDir dir;
   const std::string in = dir / "big.ply";
-  ASSERT_EQ(run_cli({"sample", "sphere", "-n", "200000", "--noise", "0.5", "-o", in, "-q"}, dir).code, 0);
+  ASSERT_EQ(
+      run_cli({"sample", "sphere", "-n", "200000", "--noise", "0.5", "-o", in, "-q"}, dir).code, 0);
   const std::string out = dir / "denoised.ply";
   { std::ofstream(out) << "an older result"; }  // must survive the cancelled run
 

@@ -43,7 +43,8 @@ TEST(CliFiles, MalformedInputExitsWith1AndNamesTheFile) {
     const std::string name = std::filesystem::path(input).filename().string();
     for (const std::vector<std::string>& args :
          {std::vector<std::string>{"denoise", input, "-o", dir / "out.ply"},
-          std::vector<std::string>{"info", input}, std::vector<std::string>{"eval", input, "sphere"}}) {
+          std::vector<std::string>{"info", input},
+          std::vector<std::string>{"eval", input, "sphere"}}) {
       const auto r = run_cli(args, dir);
       EXPECT_EQ(r.code, 1) << args[0] << " " << name << ": " << r.err;
       EXPECT_NE(r.err.find(name), std::string::npos) << args[0] << ": " << r.err;
@@ -183,7 +184,10 @@ TEST(CliFiles, InfoListsPropertiesItCarries) {
   EXPECT_NE(r.out.find("format         ply"), std::string::npos) << r.out;
 
   const std::string mesh = dir / "tetra.off";
-  { std::ofstream(mesh) << "OFF\n4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 1 2\n3 0 1 3\n3 0 2 3\n3 1 2 3\n"; }
+  {
+    std::ofstream(mesh)
+        << "OFF\n4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 1 2\n3 0 1 3\n3 0 2 3\n3 1 2 3\n";
+  }
   const auto m = run_cli({"info", mesh, "--quiet"}, dir);
   ASSERT_EQ(m.code, 0) << m.err;
   EXPECT_EQ(number_after(m.out, "points"), 4) << m.out;

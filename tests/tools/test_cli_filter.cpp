@@ -24,7 +24,8 @@ double json_number(const std::string& json, const std::string& key) {
 // Samples `shape` into dir/name and returns the sample's summary.
 std::string sample(const TempDir& dir, const std::string& shape, const std::string& name,
                    const std::string& points, const std::string& noise) {
-  const auto r = run_cli({"sample", shape, "-n", points, "--noise", noise, "-o", dir / name, "-q"}, dir);
+  const auto r =
+      run_cli({"sample", shape, "-n", points, "--noise", noise, "-o", dir / name, "-q"}, dir);
   EXPECT_EQ(r.code, 0) << r.err;
   return r.out;
 }
@@ -39,8 +40,8 @@ TEST(CliFilter, DenoiseReducesTheErrorAndReportsTheTrueScales) {
   TempDir dir;
   const std::string s = sample(dir, "sphere", "noisy.ply", "20000", "0.5");
   const double sd = number_after(s, "s_d =");
-  const auto r = run_cli({"denoise", dir / "noisy.ply", "-o", dir / "denoised.ply", "--backend",
-                          "cpu", "-q"}, dir);
+  const auto r = run_cli(
+      {"denoise", dir / "noisy.ply", "-o", dir / "denoised.ply", "--backend", "cpu", "-q"}, dir);
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_TRUE(r.err.empty()) << "--quiet must silence the progress line: " << r.err;
   // The summary: points, backend, s_d (R1, within a few % of the clean one), sigma_n / s_d
@@ -94,8 +95,9 @@ TEST(CliFilter, DefaultBackendDenoises) {
 TEST(CliFilter, JetsKeepPositionsAndReadTheSphere) {
   TempDir dir;
   sample(dir, "sphere", "clean.ply", "20000", "0");
-  const auto r = run_cli({"jets", dir / "clean.ply", "-o", dir / "jets.ply", "--backend", "cpu",
-                          "--directions", "-q"}, dir);
+  const auto r = run_cli(
+      {"jets", dir / "clean.ply", "-o", dir / "jets.ply", "--backend", "cpu", "--directions", "-q"},
+      dir);
   ASSERT_EQ(r.code, 0) << r.err;
   const auto in = pointjet::read_cloud(dir / "clean.ply");
   const auto out = pointjet::read_cloud(dir / "jets.ply");
@@ -118,8 +120,10 @@ TEST(CliFilter, ThreadCountDoesNotChangeTheOutput) {
   TempDir dir;
   sample(dir, "torus", "noisy.ply", "10000", "0.5");
   for (const char* t : {"1", "2"}) {
-    const auto r = run_cli({"denoise", dir / "noisy.ply", "-o", dir / (std::string("t") + t + ".ply"),
-                            "--backend", "cpu", "--threads", t, "-q"}, dir);
+    const auto r =
+        run_cli({"denoise", dir / "noisy.ply", "-o", dir / (std::string("t") + t + ".ply"),
+                 "--backend", "cpu", "--threads", t, "-q"},
+                dir);
     ASSERT_EQ(r.code, 0) << r.err;
   }
   EXPECT_EQ(read_text(dir / "t1.ply"), read_text(dir / "t2.ply"));
@@ -129,7 +133,8 @@ TEST(CliFilter, SmoothAndEnhanceDoWhatTheySay) {
   TempDir dir;
   sample(dir, "sphere", "noisy.ply", "10000", "0.2");
   auto r = run_cli({"smooth", dir / "noisy.ply", "-o", dir / "smooth.ply", "--backend", "cpu",
-                    "--passes", "2", "-q"}, dir);
+                    "--passes", "2", "-q"},
+                   dir);
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("passes 2"), std::string::npos) << r.out;
   EXPECT_LT(json_number(eval_json(dir, "smooth.ply", "sphere"), "rms"),
@@ -138,19 +143,22 @@ TEST(CliFilter, SmoothAndEnhanceDoWhatTheySay) {
   // enhance pulls the rounded edges of a box towards the sharp box.
   sample(dir, "rounded-box", "rounded.ply", "5000", "0");
   r = run_cli({"enhance", dir / "rounded.ply", "-o", dir / "enhanced.ply", "--backend", "cpu",
-               "--iterations", "3", "-q"}, dir);
+               "--iterations", "3", "-q"},
+              dir);
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("passes 3"), std::string::npos) << r.out;
   const double before = json_number(eval_json(dir, "rounded.ply", "box"), "mean");
   const double after = json_number(eval_json(dir, "enhanced.ply", "box"), "mean");
   EXPECT_LT(after, before);
-  pjtest::report("cli enhance 3 passes: mean distance to the sharp box, after / before", after / before);
+  pjtest::report("cli enhance 3 passes: mean distance to the sharp box, after / before",
+                 after / before);
 }
 
 TEST(CliFilter, ProgressLineOnStderrUnlessQuiet) {
   TempDir dir;
   sample(dir, "plane", "plane.xyz", "5000", "0.5");
-  const auto r = run_cli({"jets", dir / "plane.xyz", "-o", dir / "jets.ply", "--backend", "cpu"}, dir);
+  const auto r =
+      run_cli({"jets", dir / "plane.xyz", "-o", dir / "jets.ply", "--backend", "cpu"}, dir);
   ASSERT_EQ(r.code, 0) << r.err;
   // stderr is a pipe here: one line per update, no \r (that is for terminals only).
   EXPECT_EQ(r.err.find('\r'), std::string::npos) << r.err;
@@ -164,7 +172,8 @@ TEST(CliFilter, ProfileAndBackendAreReported) {
   TempDir dir;
   sample(dir, "sphere", "noisy.ply", "5000", "0.5");
   auto r = run_cli({"denoise", dir / "noisy.ply", "-o", dir / "paper.ply", "--backend", "cpu",
-                    "--profile", "paper", "-q"}, dir);
+                    "--profile", "paper", "-q"},
+                   dir);
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("profile        paper"), std::string::npos) << r.out;
 
@@ -172,11 +181,13 @@ TEST(CliFilter, ProfileAndBackendAreReported) {
   const std::filesystem::path empty = dir.path() / "no_vendors";
   std::filesystem::create_directories(empty);
   const std::vector<std::string> env = {"OCL_ICD_VENDORS=" + empty.string()};
-  r = run_cli({"jets", dir / "noisy.ply", "-o", dir / "cl.ply", "--backend", "opencl", "-q"}, dir, env);
+  r = run_cli({"jets", dir / "noisy.ply", "-o", dir / "cl.ply", "--backend", "opencl", "-q"}, dir,
+              env);
   EXPECT_EQ(r.code, 1) << r.out << r.err;
   EXPECT_NE(r.err.find("OpenCL"), std::string::npos) << r.err;
   EXPECT_FALSE(std::filesystem::exists(dir / "cl.ply"));
-  r = run_cli({"jets", dir / "noisy.ply", "-o", dir / "auto.ply", "--backend", "auto", "-q"}, dir, env);
+  r = run_cli({"jets", dir / "noisy.ply", "-o", dir / "auto.ply", "--backend", "auto", "-q"}, dir,
+              env);
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("backend        cpu"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("OpenCL"), std::string::npos) << "the auto note says why: " << r.out;

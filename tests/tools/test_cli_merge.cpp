@@ -63,7 +63,8 @@ TEST(CliMerge, AppliesEachPoseAsTransposedRotationThenTranslation) {
   EXPECT_LT((merged.positions[1] - a[1]).norm(), 1e-12);
   // R(q) turns +90 degrees about z; its transpose maps (x, y, z) to (y, -x, z).
   EXPECT_LT((merged.positions[2] - Vec3(1, 1, 3)).norm(), 1e-12) << merged.positions[2].transpose();
-  EXPECT_LT((merged.positions[3] - Vec3(3, 2, 3.5)).norm(), 1e-12) << merged.positions[3].transpose();
+  EXPECT_LT((merged.positions[3] - Vec3(3, 2, 3.5)).norm(), 1e-12)
+      << merged.positions[3].transpose();
 }
 
 TEST(CliMerge, BunnyScansLandOnTheZipperSurface) {
@@ -88,7 +89,8 @@ TEST(CliMerge, BunnyScansLandOnTheZipperSurface) {
     std::istringstream s(line);
     std::string kind, file;
     double t[3], q[4];
-    if (!(s >> kind >> file >> t[0] >> t[1] >> t[2] >> q[0] >> q[1] >> q[2] >> q[3]) || kind != "bmesh")
+    if (!(s >> kind >> file >> t[0] >> t[1] >> t[2] >> q[0] >> q[1] >> q[2] >> q[3]) ||
+        kind != "bmesh")
       continue;
     wrong.precision(17);
     wrong << "bmesh " << scans << "/" << file << " " << t[0] << " " << t[1] << " " << t[2] << " "

@@ -74,7 +74,8 @@ TEST(CliSampleEval, SamplesLieOnTheExactSurfaceAndAreDeterministic) {
 TEST(CliSampleEval, NoiseIsAlphaTimesTheCleanSpacing) {
   TempDir dir;
   const std::string noisy = dir / "noisy.ply";
-  const auto s = run_cli({"sample", "sphere", "-n", "20000", "--noise", "0.5", "-o", noisy, "-q"}, dir);
+  const auto s =
+      run_cli({"sample", "sphere", "-n", "20000", "--noise", "0.5", "-o", noisy, "-q"}, dir);
   ASSERT_EQ(s.code, 0) << s.err;
   const double sigma = number_after(s.out, "sigma =");
   const double sd = number_after(s.out, "s_d =");
@@ -94,11 +95,11 @@ TEST(CliSampleEval, MeshAndBuiltInBoxAgree) {
   const std::string cube = dir / "cube.off";
   write_cube(cube);
   const std::string from_mesh = dir / "from_mesh.ply", from_box = dir / "from_box.ply";
-  ASSERT_EQ(run_cli({"sample", cube, "-n", "20000", "--normals", "-o", from_mesh, "-q"}, dir).code, 0);
+  ASSERT_EQ(run_cli({"sample", cube, "-n", "20000", "--normals", "-o", from_mesh, "-q"}, dir).code,
+            0);
   ASSERT_EQ(run_cli({"sample", "box", "-n", "20000", "-o", from_box, "-q"}, dir).code, 0);
-  for (const auto& [cloud, reference] :
-       std::vector<std::pair<std::string, std::string>>{{from_mesh, "box"}, {from_mesh, cube},
-                                                        {from_box, cube}}) {
+  for (const auto& [cloud, reference] : std::vector<std::pair<std::string, std::string>>{
+           {from_mesh, "box"}, {from_mesh, cube}, {from_box, cube}}) {
     const auto r = run_cli({"eval", cloud, reference, "--json", "-q"}, dir);
     ASSERT_EQ(r.code, 0) << r.err;
     EXPECT_LT(json_number(r.out, "max"), 1e-12) << cloud << " vs " << reference << "\n" << r.out;
@@ -134,13 +135,15 @@ TEST(CliSampleEval, VertexProtocolMovesEachVertexBySigma) {
     for (int a = 0; a < 3; ++a) offsets.push_back(n.positions[i][a] - grid.vertices[i][a]);
   }
   EXPECT_NEAR(pjtest::rms(offsets), 0.2 * edge, 0.05 * 0.2 * edge);
-  pjtest::report("vertex protocol: rms offset / (0.2 x mean edge)", pjtest::rms(offsets) / (0.2 * edge));
+  pjtest::report("vertex protocol: rms offset / (0.2 x mean edge)",
+                 pjtest::rms(offsets) / (0.2 * edge));
 }
 
 TEST(CliSampleEval, NormalErrorReadsAKnownAngle) {
   TempDir dir;
   const std::string exact = dir / "exact.ply";
-  ASSERT_EQ(run_cli({"sample", "sphere", "-n", "20000", "--normals", "-o", exact, "-q"}, dir).code, 0);
+  ASSERT_EQ(run_cli({"sample", "sphere", "-n", "20000", "--normals", "-o", exact, "-q"}, dir).code,
+            0);
   auto cloud = pointjet::read_cloud(exact);
   ASSERT_TRUE(cloud.has_normals());
   // Tilt every normal by 10 degrees (odd indices also flipped: the error is unoriented).
@@ -165,7 +168,8 @@ TEST(CliSampleEval, NormalErrorReadsAKnownAngle) {
 TEST(CliSampleEval, JsonAndTextAgreeAndSdCanBeGiven) {
   TempDir dir;
   const std::string noisy = dir / "noisy.xyz";
-  ASSERT_EQ(run_cli({"sample", "torus", "-n", "20000", "--noise", "1", "-o", noisy, "-q"}, dir).code, 0);
+  ASSERT_EQ(
+      run_cli({"sample", "torus", "-n", "20000", "--noise", "1", "-o", noisy, "-q"}, dir).code, 0);
   const auto text = run_cli({"eval", noisy, "torus", "-q"}, dir);
   const auto json = run_cli({"eval", noisy, "torus", "--json", "-q"}, dir);
   ASSERT_EQ(text.code, 0) << text.err;
@@ -187,7 +191,11 @@ TEST(CliSampleEval, JsonAndTextAgreeAndSdCanBeGiven) {
 TEST(CliSampleEval, PerPointFiguresAreTheExactDistances) {
   TempDir dir;
   const std::string noisy = dir / "noisy.ply", figures = dir / "figures.ply";
-  ASSERT_EQ(run_cli({"sample", "sphere", "-n", "5000", "--noise", "1", "--normals", "-o", noisy, "-q"}, dir).code, 0);
+  ASSERT_EQ(
+      run_cli({"sample", "sphere", "-n", "5000", "--noise", "1", "--normals", "-o", noisy, "-q"},
+              dir)
+          .code,
+      0);
   const auto r = run_cli({"eval", noisy, "sphere", "--per-point", figures, "-q"}, dir);
   ASSERT_EQ(r.code, 0) << r.err;
   const auto cloud = pointjet::read_cloud(figures);

@@ -48,7 +48,8 @@ TEST(CliUsage, TopLevelHelpListsEveryCommand) {
   TempDir dir;
   const auto r = run_cli({"--help"}, dir);
   EXPECT_EQ(r.code, 0) << r.err;
-  for (const char* cmd : {"denoise", "smooth", "enhance", "jets", "merge", "sample", "eval", "info"})
+  for (const char* cmd :
+       {"denoise", "smooth", "enhance", "jets", "merge", "sample", "eval", "info"})
     EXPECT_NE(r.out.find(cmd), std::string::npos) << "missing command " << cmd << "\n" << r.out;
 }
 
@@ -104,7 +105,8 @@ TEST(CliUsage, FilterHelpShowsTheLibraryDefaults) {
   EXPECT_TRUE(shows_default(help_line(enhance.out, "--enhance-paper-kernels"),
                             d.enhance_paper_kernels ? "true" : "false"))
       << enhance.out;
-  EXPECT_TRUE(shows_default(help_line(enhance.out, "--enhance-robust-c"), shown(d.enhance_robust_c)))
+  EXPECT_TRUE(
+      shows_default(help_line(enhance.out, "--enhance-robust-c"), shown(d.enhance_robust_c)))
       << enhance.out;
 }
 
@@ -118,7 +120,8 @@ TEST(CliUsage, OptionsCoverEveryPresetParameter) {
 
 TEST(CliUsage, EveryCommandHasHelp) {
   TempDir dir;
-  for (const char* cmd : {"denoise", "smooth", "enhance", "jets", "merge", "sample", "eval", "info"}) {
+  for (const char* cmd :
+       {"denoise", "smooth", "enhance", "jets", "merge", "sample", "eval", "info"}) {
     const auto r = run_cli({cmd, "--help"}, dir);
     EXPECT_EQ(r.code, 0) << cmd << ": " << r.err;
     EXPECT_NE(r.out.find("--quiet"), std::string::npos) << cmd;
@@ -130,10 +133,10 @@ TEST(CliUsage, UsageErrorsExitWith2) {
   const std::string in = dir / "in.xyz";
   { std::ofstream(in) << "0 0 0\n1 0 0\n0 1 0\n"; }
   const std::vector<std::vector<std::string>> bad = {
-      {},                                              // no command
-      {"frobnicate"},                                  // unknown command
-      {"denoise", in},                                 // no -o
-      {"denoise", in, "-o", dir / "o.ply", "--bogus"}, // unknown option
+      {},                                               // no command
+      {"frobnicate"},                                   // unknown command
+      {"denoise", in},                                  // no -o
+      {"denoise", in, "-o", dir / "o.ply", "--bogus"},  // unknown option
       {"denoise", in, "-o", dir / "o.ply", "--backend", "gpu"},
       {"denoise", in, "-o", dir / "o.ply", "--profile", "fancy"},
       {"denoise", in, "-o", dir / "o.ply", "--threads", "-1"},
