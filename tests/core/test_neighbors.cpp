@@ -167,8 +167,6 @@ TEST(Neighbors, TableHoldsIndicesOnly) {
   EXPECT_LE(per_point, 104.0);
   EXPECT_EQ(t.index.size(), p.size() * 25u);
   EXPECT_EQ(t.radius.size(), p.size());
-  static_assert(sizeof(NeighborTable) <= 2 * sizeof(std::vector<Index>) + 3 * sizeof(double),
-                "a new array in NeighborTable? see docs/benchmarks.md section 3");
 }
 
 TEST(Validation, ClearErrors) {

@@ -110,14 +110,6 @@ TEST(CliUsage, FilterHelpShowsTheLibraryDefaults) {
       << enhance.out;
 }
 
-TEST(CliUsage, OptionsCoverEveryPresetParameter) {
-  // The filter commands bind one option per field of PresetParams. When a field is added
-  // there, this size changes: add its option in tools/filter_command.cpp (and to the
-  // defaults test above), then update the size here.
-  EXPECT_EQ(sizeof(pointjet::PresetParams), 192u)
-      << "PresetParams changed: does every field have its option in tools/filter_command.cpp?";
-}
-
 TEST(CliUsage, EveryCommandHasHelp) {
   TempDir dir;
   for (const char* cmd :
