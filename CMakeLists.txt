@@ -15,6 +15,9 @@ option(POINTJET_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(POINTJET_BUILD_TOOLS "Build the pointjet command line" ON)
 option(POINTJET_BUILD_PEERS "Build the CGAL/PCL peer comparison when they are found" ON)
 option(POINTJET_BUILD_FUZZERS "Build libFuzzer targets (needs clang)" OFF)
+option(POINTJET_WERROR "Treat compiler warnings in pointjet's own code as errors" OFF)
+set(POINTJET_SANITIZE "" CACHE STRING
+  "Sanitizers for every target, as -fsanitize takes them: address,undefined or thread")
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(OpenCL REQUIRED)
@@ -25,6 +28,14 @@ include(GNUInstallDirs)
 include(cmake/EmbedKernels.cmake)
 
 set(PJ_WARNINGS -Wall -Wextra -Wpedantic -Wno-ignored-attributes)
+if(POINTJET_WERROR)
+  list(APPEND PJ_WARNINGS -Werror)
+endif()
+if(POINTJET_SANITIZE)
+  # Everything, tests and the CLI included, so that a report names the real frame.
+  add_compile_options(-fsanitize=${POINTJET_SANITIZE} -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=${POINTJET_SANITIZE})
+endif()
 
 # The library is built from one static component per folder of src/, so that a
 # component and its tests build without the others; pointjet::pointjet is all of them.
