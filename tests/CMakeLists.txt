@@ -31,7 +31,9 @@ foreach(component core eval io reference opencl pipeline tools)
     if(component STREQUAL "tools" AND TARGET pointjet_cli)
       add_dependencies(${t} pointjet_cli)
     endif()
-    gtest_discover_tests(${t} DISCOVERY_TIMEOUT 120 PROPERTIES ENVIRONMENT "${PJ_TEST_ENV}")
+    # The component is the label: `ctest -L reference` runs one component's tests.
+    gtest_discover_tests(${t} DISCOVERY_TIMEOUT 120
+      PROPERTIES ENVIRONMENT "${PJ_TEST_ENV}" LABELS ${component})
   endforeach()
 endforeach()
 
@@ -40,4 +42,4 @@ add_test(NAME Package.FindPackageBuildsAndRunsTheExample
   COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${CMAKE_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
           -DWORK_DIR=${CMAKE_BINARY_DIR}/package-test -P ${CMAKE_CURRENT_SOURCE_DIR}/package/test_package.cmake)
 set_tests_properties(Package.FindPackageBuildsAndRunsTheExample PROPERTIES
-  ENVIRONMENT "${PJ_TEST_ENV}" TIMEOUT 600)
+  ENVIRONMENT "${PJ_TEST_ENV}" TIMEOUT 600 LABELS package)
