@@ -36,24 +36,25 @@ void parallel_for(std::size_t n, int threads,
       const std::size_t c = next.fetch_add(1);
       if (c >= chunks) return;
       const std::size_t b = c * chunk, e = std::min(n, b + chunk);
+      // The progress callback is the caller's code too: what it throws is rethrown.
       try {
         body(b, e);
+        const std::size_t d = done.fetch_add(1) + 1;
+        if (progress) {
+          std::unique_lock<std::mutex> lock(mutex, std::try_to_lock);
+          // try_to_lock: a busy callback never stalls the other threads; the final call
+          // (d == chunks) always waits so that 1.0 is reported.
+          if (!lock.owns_lock() && d == chunks) lock.lock();
+          if (lock.owns_lock() && !stop && !progress(stage, double(d) / double(chunks))) {
+            cancelled = true;
+            stop = true;
+          }
+        }
       } catch (...) {
         std::lock_guard<std::mutex> lock(mutex);
         if (!error) error = std::current_exception();
         stop = true;
         return;
-      }
-      const std::size_t d = done.fetch_add(1) + 1;
-      if (progress) {
-        std::unique_lock<std::mutex> lock(mutex, std::try_to_lock);
-        // try_to_lock: a busy callback never stalls the other threads; the final call
-        // (d == chunks) always waits so that 1.0 is reported.
-        if (!lock.owns_lock() && d == chunks) lock.lock();
-        if (lock.owns_lock() && !stop && !progress(stage, double(d) / double(chunks))) {
-          cancelled = true;
-          stop = true;
-        }
       }
     }
   };
