@@ -17,8 +17,6 @@ using pjtest::torus_mesh;
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-
 // Independent closest point: the plane projection when it falls inside (barycentric
 // coordinates by solving the 2x2 normal equations), else the nearest of the edges.
 Vec3 reference_closest(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
