@@ -1,15 +1,17 @@
-// k nearest neighbours with nanoflann (SPEC 0). Written against nanoflann 1.4.3 using only
-// knnSearch and the adaptor concept, so that newer versions compile too (NOTES.md).
+// k nearest neighbours with nanoflann (docs/method.md section 0). Written against nanoflann 1.4.3
+// using only knnSearch and the adaptor concept, so that newer versions compile too (NOTES.md).
 #include <pointjet/errors.hpp>
 #include <pointjet/neighbors.hpp>
 
 #include "core/parallel.hpp"
+#include "core/spatial_order.hpp"
 
 #include <nanoflann.hpp>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <numeric>
 #include <utility>
 
@@ -44,6 +46,83 @@ struct Candidate {
   bool operator<(const Candidate& o) const { return d2 != o.d2 ? d2 < o.d2 : index < o.index; }
 };
 
+// Squared distances of coordinates beyond about 1e154 overflow, and below 1e-154 they
+// underflow. Past 2^±200 the queries run on a copy scaled by a power of two: exact, so
+// the table is the one the unscaled points would give with exact arithmetic.
+int range_exponent(const Points& points) {
+  double m = 0;
+  for (const Vec3& p : points) m = std::max(m, p.cwiseAbs().maxCoeff());
+  if (!(m > 0)) return 0;
+  const int e = std::ilogb(m);
+  return e > 200 || e < -200 ? e : 0;
+}
+
+// Points with exactly equal coordinates, grouped: the tree holds each position once, so
+// that a query never sees more than k copies of one (with every copy in the tree, k-NN
+// among m duplicates costs O(m^2): each query ties with all of them).
+struct DuplicateGroups {
+  Points unique;                   // one position per group
+  std::vector<std::size_t> first;  // group u's members: member[first[u] .. first[u + 1])
+  std::vector<Index> member;       // original indices, ascending within a group
+};
+
+// Empty when no two points coincide. `sorted[r]` is the point of original index order[r],
+// in Hilbert order: equal points have equal keys, so only runs of equal keys are compared.
+DuplicateGroups find_duplicates(const Points& sorted, const std::vector<Index>& order) {
+  DuplicateGroups g;
+  const std::size_t n = sorted.size();
+  const std::vector<std::uint64_t> key = detail::hilbert_keys(sorted);
+  auto coordinates_less = [&](std::size_t a, std::size_t b) {
+    const Vec3 &p = sorted[a], &q = sorted[b];
+    if (p.x() != q.x()) return p.x() < q.x();
+    if (p.y() != q.y()) return p.y() < q.y();
+    if (p.z() != q.z()) return p.z() < q.z();
+    return order[a] < order[b];
+  };
+  bool any = false;
+  std::vector<std::size_t> run;
+  for (std::size_t a = 0; a < n && !any;) {
+    std::size_t b = a + 1;
+    while (b < n && key[b] == key[a]) ++b;
+    if (b - a > 1) {
+      run.resize(b - a);
+      std::iota(run.begin(), run.end(), a);
+      std::sort(run.begin(), run.end(), coordinates_less);
+      for (std::size_t j = 1; j < run.size() && !any; ++j)
+        any = sorted[run[j]] == sorted[run[j - 1]];
+    }
+    a = b;
+  }
+  if (!any) return g;
+  g.member.reserve(n);
+  g.first.push_back(0);
+  for (std::size_t a = 0; a < n;) {
+    std::size_t b = a + 1;
+    while (b < n && key[b] == key[a]) ++b;
+    run.resize(b - a);
+    std::iota(run.begin(), run.end(), a);
+    if (run.size() > 1) std::sort(run.begin(), run.end(), coordinates_less);
+    for (std::size_t j = 0; j < run.size(); ++j) {
+      if (j > 0 && sorted[run[j]] != sorted[run[j - 1]]) g.first.push_back(g.member.size());
+      if (j == 0 || sorted[run[j]] != sorted[run[j - 1]]) g.unique.push_back(sorted[run[j]]);
+      g.member.push_back(order[run[j]]);
+    }
+    g.first.push_back(g.member.size());
+    a = b;
+  }
+  return g;
+}
+
+// radius r_i in world units: `unit` undoes the power-of-two range scaling.
+float world_radius(double d2, double unit) {
+  const double r = std::sqrt(d2) * unit;
+  if (!(r <= double(std::numeric_limits<float>::max())))
+    throw InputError(
+        "the points are too far apart for the neighbourhood radii (beyond 3e38): scale the "
+        "cloud down");
+  return float(r);
+}
+
 }  // namespace
 
 NeighborTable build_neighbors(const Points& points, int k, int threads,
@@ -58,10 +137,32 @@ NeighborTable build_neighbors(const Points& points, int k, int threads,
   table.index.resize(n * std::size_t(k));
   table.radius.resize(n);
   const std::size_t need = std::size_t(k) - 1;  // others besides the point itself
-  // SPEC 0 per row: the mean distance to the 6 nearest others (all k - 1 when k < 7),
-  // summed over rows in index order below (a scalar, not n x k distances, is kept).
+  // Per row (docs/method.md section 0): the mean distance to the 6 nearest others (all k - 1 when k
+  // < 7), summed over rows in index order below (a scalar, not n x k distances, is kept).
   const int spacing_others = std::min(6, k - 1);
   std::vector<double> row_spacing(n);
+  const int exponent = range_exponent(points);
+  const double unit = std::ldexp(1.0, exponent);
+
+  // Writes the row of `self` from candidates sorted by (d2, index) that hold at least
+  // `need` others (self among them or not).
+  auto write_row = [&](Index self, const std::vector<Candidate>& sorted_candidates) {
+    Index* row = table.index.data() + std::size_t(self) * std::size_t(k);
+    row[0] = self;  // the point itself first, even among exact duplicates
+    std::size_t filled = 0;
+    double s = 0, last_d2 = 0;
+    for (const Candidate& c : sorted_candidates) {
+      if (filled == need) break;
+      if (c.index == self) continue;
+      row[++filled] = c.index;
+      last_d2 = c.d2;
+      // Distances as float, as the table stores them (in the scaled frame: exact).
+      if (int(filled) <= spacing_others) s += double(float(std::sqrt(c.d2))) * unit;
+    }
+    if (filled != need) throw InputError("the points are too far apart for a neighbour search");
+    table.radius[std::size_t(self)] = world_radius(last_d2, unit);
+    row_spacing[std::size_t(self)] = s / spacing_others;
+  };
 
   {
     // The tree and the queries run on a Hilbert-sorted copy: queries that follow each
@@ -71,55 +172,95 @@ NeighborTable build_neighbors(const Points& points, int k, int threads,
     Points copy;
     if (spatially_ordered) {
       std::iota(order.begin(), order.end(), Index(0));
+      if (exponent != 0) copy = points;
     } else {
       order = spatial_order(points);
       copy.resize(n);
       for (std::size_t r = 0; r < n; ++r) copy[r] = points[std::size_t(order[r])];
     }
-    const Points& sorted = spatially_ordered ? points : copy;
-    const PointsAdaptor adaptor{sorted};
-    const KdTree tree(3, adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(kLeafSize));
+    if (exponent != 0)
+      for (Vec3& p : copy)
+        p = Vec3(std::ldexp(p.x(), -exponent), std::ldexp(p.y(), -exponent),
+                 std::ldexp(p.z(), -exponent));
+    const Points& sorted = spatially_ordered && exponent == 0 ? points : copy;
 
-    detail::parallel_for(
-        n, threads,
-        [&](std::size_t begin, std::size_t end) {
-          std::vector<std::uint32_t> found;
-          std::vector<double> found_d2;
-          std::vector<Candidate> others;
-          for (std::size_t r = begin; r < end; ++r) {
-            const Index self = order[r];
-            std::size_t want = std::min(n, std::size_t(k) + kTieMargin);
-            for (;;) {
-              found.resize(want);
-              found_d2.resize(want);
-              const std::size_t got =
-                  tree.knnSearch(sorted[r].data(), want, found.data(), found_d2.data());
-              others.clear();
-              double farthest = 0;
-              for (std::size_t j = 0; j < got; ++j) {
-                farthest = std::max(farthest, found_d2[j]);
-                const Index idx = order[found[j]];
-                if (idx != self) others.push_back({found_d2[j], idx});
+    DuplicateGroups groups = find_duplicates(sorted, order);
+    if (!groups.unique.empty()) {
+      copy = Points{};  // the tree holds the unique positions only
+      const std::size_t nu = groups.unique.size();
+      const PointsAdaptor adaptor{groups.unique};
+      const KdTree tree(3, adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(kLeafSize));
+      // need + 1 candidates serve every member of a group: each member's own entry is the
+      // only one its row skips. A group contributes its need + 1 lowest indices at most.
+      const std::size_t keep = need + 1;
+      detail::parallel_for(
+          nu, threads,
+          [&](std::size_t begin, std::size_t end) {
+            std::vector<std::uint32_t> found;
+            std::vector<double> found_d2;
+            std::vector<Candidate> candidates;
+            for (std::size_t u = begin; u < end; ++u) {
+              std::size_t want = std::min(nu, std::size_t(k) + kTieMargin);
+              for (;;) {
+                found.resize(want);
+                found_d2.resize(want);
+                const std::size_t got =
+                    tree.knnSearch(groups.unique[u].data(), want, found.data(), found_d2.data());
+                candidates.clear();
+                double farthest = 0;
+                for (std::size_t j = 0; j < got; ++j) {
+                  farthest = std::max(farthest, found_d2[j]);
+                  const std::size_t v = found[j];
+                  const std::size_t m = std::min(keep, groups.first[v + 1] - groups.first[v]);
+                  for (std::size_t t = 0; t < m; ++t)
+                    candidates.push_back({found_d2[j], groups.member[groups.first[v] + t]});
+                }
+                std::sort(candidates.begin(), candidates.end());
+                if (want == nu || (candidates.size() >= keep && candidates[keep - 1].d2 < farthest))
+                  break;
+                want = std::min(nu, 2 * want);
               }
-              std::sort(others.begin(), others.end());
-              // Done when every point as close as the last kept one was returned: either
-              // all points were asked for, or the last kept one is strictly closer than
-              // the farthest returned. Otherwise a tie may continue outside: ask for more.
-              if (want == n || (others.size() >= need && others[need - 1].d2 < farthest)) break;
-              want = std::min(n, 2 * want);
+              for (std::size_t t = groups.first[u]; t < groups.first[u + 1]; ++t)
+                write_row(groups.member[t], candidates);
             }
-            Index* row = table.index.data() + std::size_t(self) * std::size_t(k);
-            row[0] = self;  // SPEC 0: the point itself first, even among exact duplicates
-            for (std::size_t j = 0; j < need; ++j) row[j + 1] = others[j].index;
-            // Distances as float, as the table used to store them (results unchanged).
-            table.radius[std::size_t(self)] = float(std::sqrt(others[need - 1].d2));
-            double s = 0;
-            for (int j = 0; j < spacing_others; ++j)
-              s += double(float(std::sqrt(others[std::size_t(j)].d2)));
-            row_spacing[std::size_t(self)] = s / spacing_others;
-          }
-        },
-        progress, "knn");
+          },
+          progress, "knn");
+    } else {
+      const PointsAdaptor adaptor{sorted};
+      const KdTree tree(3, adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(kLeafSize));
+      detail::parallel_for(
+          n, threads,
+          [&](std::size_t begin, std::size_t end) {
+            std::vector<std::uint32_t> found;
+            std::vector<double> found_d2;
+            std::vector<Candidate> others;
+            for (std::size_t r = begin; r < end; ++r) {
+              const Index self = order[r];
+              std::size_t want = std::min(n, std::size_t(k) + kTieMargin);
+              for (;;) {
+                found.resize(want);
+                found_d2.resize(want);
+                const std::size_t got =
+                    tree.knnSearch(sorted[r].data(), want, found.data(), found_d2.data());
+                others.clear();
+                double farthest = 0;
+                for (std::size_t j = 0; j < got; ++j) {
+                  farthest = std::max(farthest, found_d2[j]);
+                  const Index idx = order[found[j]];
+                  if (idx != self) others.push_back({found_d2[j], idx});
+                }
+                std::sort(others.begin(), others.end());
+                // Done when every point as close as the last kept one was returned: either
+                // all points were asked for, or the last kept one is strictly closer than
+                // the farthest returned. Otherwise a tie may continue outside: ask for more.
+                if (want == n || (others.size() >= need && others[need - 1].d2 < farthest)) break;
+                want = std::min(n, 2 * want);
+              }
+              write_row(self, others);
+            }
+          },
+          progress, "knn");
+    }
   }
   double total = 0;
   for (std::size_t i = 0; i < n; ++i) total += row_spacing[i];

@@ -1,8 +1,11 @@
 // Hilbert-curve order of a cloud: neighbours in space become neighbours in memory, which
 // is what makes k-NN queries and gather loops cache-friendly (NOTES.md: 3.3x on 1M points).
+#include "core/spatial_order.hpp"
+
 #include <pointjet/neighbors.hpp>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <numeric>
 
@@ -45,30 +48,40 @@ std::uint64_t hilbert_key(std::uint32_t x[3]) {
 
 }  // namespace
 
-std::vector<Index> spatial_order(const Points& points) {
+std::vector<std::uint64_t> detail::hilbert_keys(const Points& points) {
   const std::size_t n = points.size();
-  std::vector<Index> order(n);
-  std::iota(order.begin(), order.end(), Index(0));
-  if (n < 2) return order;
-
+  std::vector<std::uint64_t> key(n, 0);
+  if (n < 2) return key;
   Vec3 lo = points[0], hi = points[0];
   for (const Vec3& p : points) {
     lo = lo.cwiseMin(p);
     hi = hi.cwiseMax(p);
   }
-  // One scale for all axes keeps the curve's cells cubes.
+  // One scale for all axes keeps the curve's cells cubes. Near the double range hi - lo
+  // overflows: then halves are subtracted (the same cells up to rounding).
   const double extent = (hi - lo).maxCoeff();
-  const double scale = extent > 0 ? double((1u << kBits) - 1) / extent : 0.0;
-
-  std::vector<std::uint64_t> key(n);
+  const bool halves = !std::isfinite(extent);
+  const double span = halves ? (0.5 * hi - 0.5 * lo).maxCoeff() : extent;
+  const double top = double((1u << kBits) - 1);
+  const double scale = span > 0 ? top / span : 0.0;
   for (std::size_t i = 0; i < n; ++i) {
     std::uint32_t x[3];
     for (int a = 0; a < 3; ++a) {
-      const double v = (points[i][a] - lo[a]) * scale;  // non-finite -> 0 below
-      x[a] = v > 0 ? std::uint32_t(std::min(v, double((1u << kBits) - 1))) : 0u;
+      const double d = halves ? 0.5 * points[i][a] - 0.5 * lo[a] : points[i][a] - lo[a];
+      const double v = d * scale;  // non-finite -> 0 below
+      x[a] = v > 0 ? std::uint32_t(std::min(v, top)) : 0u;
     }
     key[i] = hilbert_key(x);
   }
+  return key;
+}
+
+std::vector<Index> spatial_order(const Points& points) {
+  const std::size_t n = points.size();
+  std::vector<Index> order(n);
+  std::iota(order.begin(), order.end(), Index(0));
+  if (n < 2) return order;
+  const std::vector<std::uint64_t> key = detail::hilbert_keys(points);
   // Ties (duplicate cells) by index: the order is a pure function of the input.
   std::sort(order.begin(), order.end(),
             [&](Index a, Index b) { return key[a] != key[b] ? key[a] < key[b] : a < b; });

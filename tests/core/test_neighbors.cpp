@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <numeric>
@@ -78,6 +79,67 @@ TEST(Neighbors, DuplicatesKeepSelfFirst) {
   for (int c = 0; c < 30; ++c) p.push_back(p[5]);
   for (int c = 0; c < 30; ++c) p.push_back(p[7]);
   expect_matches_brute_force(p, 25);
+}
+
+// Groups larger than k, ties between whole groups (a grid of stacks), a group as large as
+// the cloud's rest, and groups whose members are scattered over the index range.
+TEST(Neighbors, LargeDuplicateGroupsMatchBruteForce) {
+  Points p = random_points(400, 12);
+  for (int c = 0; c < 200; ++c) p.push_back(Vec3::Zero());
+  for (int x = 0; x < 4; ++x)
+    for (int y = 0; y < 4; ++y)
+      for (int c = 0; c < 9; ++c) p.emplace_back(2.0 + x, 2.0 + y, 0.0);
+  for (int c = 0; c < 40; ++c) p.insert(p.begin() + 3 * c, p[100 + 2 * c]);
+  expect_matches_brute_force(p, 25);
+  expect_matches_brute_force(p, 7);
+  // Fewer distinct positions than k: rows made of duplicates only.
+  Points q;
+  for (int c = 0; c < 60; ++c) q.emplace_back(double(c % 3), 0.0, 0.0);
+  expect_matches_brute_force(q, 25);
+}
+
+// Duplicates cost no more than distinct points: 40k copies of one point (a scan's zero
+// returns) beside a 20k-point cloud took 75 s when every copy was in the tree.
+TEST(Neighbors, ManyDuplicatesStayFast) {
+  Points p = random_points(20000, 13);
+  p.resize(60000, Vec3::Zero());
+  const auto t0 = std::chrono::steady_clock::now();
+  const NeighborTable t = build_neighbors(p, 25, 2);
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_LT(seconds, 10.0);
+  // A copy's row: itself, then the 24 lowest-indexed other copies, radius 0.
+  const std::size_t i = 50000;
+  EXPECT_EQ(t.row(i)[0], Index(i));
+  for (int m = 1; m < 25; ++m) EXPECT_EQ(t.row(i)[m], Index(20000 + m - 1));
+  EXPECT_EQ(t.radius[i], 0.0f);
+  const std::size_t j = 20003;  // among the first 25 copies: skips itself
+  std::vector<Index> expected{Index(j)};
+  for (Index m = 20000; expected.size() < 25; ++m)
+    if (m != Index(j)) expected.push_back(m);
+  EXPECT_TRUE(std::equal(expected.begin(), expected.end(), t.row(j)));
+}
+
+// Coordinates whose squared distances underflow (1e-160): the same rows as the cloud at
+// unit scale and the scaled s_d (radii are float: they underflow to 0). Where they would
+// overflow (1e160) the radii leave the float range: an error that says so, not a crash.
+TEST(Neighbors, ExtremeScales) {
+  const Points p = random_points(3000, 14);
+  const NeighborTable ref = build_neighbors(p, 25, 2);
+  const double tiny = std::ldexp(1.0, -530);
+  Points q = p;
+  for (Vec3& x : q) x *= tiny;
+  for (const bool ordered : {false, true}) {
+    const NeighborTable t = build_neighbors(q, 25, 2, {}, ordered);
+    EXPECT_EQ(t.index, ref.index);
+    EXPECT_NEAR(t.spacing / tiny, ref.spacing, 1e-6 * ref.spacing);
+  }
+  Points big = p;
+  for (Vec3& x : big) x *= 1e160;
+  EXPECT_THROW(build_neighbors(big, 25, 2), InputError);
+  big = p;
+  for (Vec3& x : big) x *= 1e308;  // differences overflow
+  EXPECT_THROW(build_neighbors(big, 25, 2), InputError);
 }
 
 TEST(Neighbors, NEqualsKUsesEveryPoint) {
