@@ -42,13 +42,44 @@ void validate_preset(const Cloud& cloud, const PresetParams& params) {
   if (params.jets.frame_iterations < 0) throw InputError("frame_iterations must not be negative");
 }
 
+namespace {
+
+// The frame the passes run in: centred on the bounding box, its largest half extent 1.
+// Squared distances then neither overflow nor underflow whatever the input's unit
+// (coordinates near 1e155 or 1e-155), the float path keeps its precision far from the
+// origin (coordinates near 1e6 with millimetre spacing), and a cloud in metres gives the
+// result of the same cloud in millimetres up to the scale. Every parameter is relative
+// (k, widths in s_d or sigma_n, s0 dimensionless): only the outputs are mapped back.
+struct Frame {
+  Vec3 centre = Vec3::Zero();
+  double scale = 1;
+};
+
+Frame frame_of(const Points& points) {
+  Frame f;
+  if (points.empty()) return f;
+  Vec3 lo = points[0], hi = points[0];
+  for (const Vec3& p : points) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  // Halves first: hi - lo overflows near the double range.
+  f.centre = 0.5 * lo + 0.5 * hi;
+  const double half = (0.5 * hi - 0.5 * lo).maxCoeff();
+  if (half > 0 && std::isfinite(half)) f.scale = half;
+  return f;
+}
+
+}  // namespace
+
 PassRunner::PassRunner(const Cloud& cloud, const PresetParams& params, Backend& backend,
                        const RunOptions& run)
     : params_(params), backend_(backend), run_(run) {
   order_ = spatial_order(cloud.positions);
+  const Frame frame = frame_of(cloud.positions);
   work_.resize(order_.size());
   for (std::size_t r = 0; r < order_.size(); ++r)
-    work_[r] = cloud.positions[std::size_t(order_[r])];
+    work_[r] = (cloud.positions[std::size_t(order_[r])] - frame.centre) / frame.scale;
   report_.backend = backend.name();
   report_.points = work_.size();
   for (const char* s : {"knn", "scales", "jets", "curvature", "normals", "update", "points"})
@@ -178,6 +209,8 @@ Report PassRunner::finish(Cloud& cloud) {
   // Only the results are needed now: the backend may free its table and scratch state.
   backend_.release(Backend::Keep::Results);
   const std::size_t n = order_.size();
+  // The cloud is the one the constructor saw (untouched until below): the same frame.
+  const Frame frame = frame_of(cloud.positions);
   // Build every output first, then move them in: nothing below can fail half-way. The
   // jets arrive in chunks, so that they are never all held in double beside the outputs.
   Points normals(n), d1(n);
@@ -191,23 +224,27 @@ Report PassRunner::finish(Cloud& cloud) {
       const Jet& j = jets[m];
       normals[i] = j.normal();
       d1[i] = j.ex();
-      k1[i] = j.k1;
-      k2[i] = j.k2;
+      k1[i] = j.k1 / frame.scale;
+      k2[i] = j.k2 / frame.scale;
       quality[i] = j.quality;
     }
     seen += jets.size();
   });
   if (seen != n) throw InputError("no pass ran: nothing to report");
+  Report report = report_;
+  report.sd *= frame.scale;
+  report.sigma_n *= frame.scale;
   if (moved_ && cloud.positions.size() != n) cloud.positions.resize(n);
   // The positions go straight into the caller's array (no throw from here on).
   if (moved_)
-    for (std::size_t r = 0; r < n; ++r) cloud.positions[std::size_t(order_[r])] = work_[r];
+    for (std::size_t r = 0; r < n; ++r)
+      cloud.positions[std::size_t(order_[r])] = work_[r] * frame.scale + frame.centre;
   cloud.normals = std::move(normals);
   cloud.d1 = std::move(d1);
   cloud.k1 = std::move(k1);
   cloud.k2 = std::move(k2);
   cloud.quality = std::move(quality);
-  return report_;
+  return report;
 }
 
 }  // namespace pointjet::detail
