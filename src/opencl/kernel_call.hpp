@@ -4,6 +4,7 @@
 #include "opencl/device_buffer.hpp"
 #include "opencl/device_context.hpp"
 
+#include <algorithm>
 #include <string>
 
 namespace pointjet::detail {
@@ -43,11 +44,14 @@ class KernelCall {
   }
 
   // A lane kernel (PJ_W points per work-item, kernels/common.cl) over `rows` points. The
-  // work-group is small on a CPU: each work-item holds kilobytes of private arrays (1888
-  // work-items, PoCL's own choice, overflowed its worker's stack); a GPU wants full warps.
+  // work-group is small on a CPU: each work-item holds private arrays of k x PJ_W values
+  // (1888 work-items, PoCL's own choice, overflowed its worker's stack), so a group holds
+  // 64 lanes in all: at k = 1000 with 8 lanes, 16 work-items overflowed PoCL's 8 MB stack
+  // in pj_noise_samples. A GPU wants full warps.
   void enqueue_lanes(cl_command_queue queue, std::size_t rows, const DeviceInfo& device) {
     const std::size_t lanes = std::size_t(jet_lanes(device));
-    enqueue(queue, (rows + lanes - 1) / lanes, (device.type & CL_DEVICE_TYPE_CPU) ? 16 : 64);
+    const std::size_t cpu_group = std::max<std::size_t>(1, 64 / lanes);
+    enqueue(queue, (rows + lanes - 1) / lanes, (device.type & CL_DEVICE_TYPE_CPU) ? cpu_group : 64);
   }
 
  private:
