@@ -81,15 +81,22 @@ int run_info(const InfoOptions& o, const GlobalOptions& global) {
   const int k = o.neighbors.k;
   double sd = NAN, tangent_sd = NAN;
   if (cloud.size() >= std::size_t(k)) {
-    const NeighborTable table = build_neighbors(cloud.positions, k, o.threads, progress.callback());
+    // Measured centred and in units of the largest half extent, then scaled back: squared
+    // distances of coordinates near 1e155 overflow, and the table's radii are float.
+    const Vec3 centre = 0.5 * lo + 0.5 * hi;
+    double scale = (0.5 * hi - 0.5 * lo).maxCoeff();
+    if (!(scale > 0) || !std::isfinite(scale)) scale = 1;
+    Points unit(cloud.size());
+    for (std::size_t i = 0; i < unit.size(); ++i) unit[i] = (cloud.positions[i] - centre) / scale;
+    const NeighborTable table = build_neighbors(unit, k, o.threads, progress.callback());
     progress.step("sampling distance");
-    sd = sampling_distance(table);
-    tangent_sd = tangent_sampling_distance(cloud.positions, table, o.threads);
+    sd = sampling_distance(table) * scale;
+    tangent_sd = tangent_sampling_distance(unit, table, o.threads) * scale;
   }
   progress.finish();
   std::printf("  bbox min       %.6g %.6g %.6g\n", lo.x(), lo.y(), lo.z());
   std::printf("  bbox max       %.6g %.6g %.6g\n", hi.x(), hi.y(), hi.z());
-  std::printf("  bbox diagonal  %.6g\n", (hi - lo).norm());
+  std::printf("  bbox diagonal  %.6g\n", 2.0 * (0.5 * hi - 0.5 * lo).stableNorm());
   if (std::isfinite(sd)) {
     std::printf("  s_d            %.6g (SPEC 0: mean distance to the 6 nearest others)\n", sd);
     std::printf("  s_d tangent    %.6g (R1: in the tangent plane, median; noise-free)\n",

@@ -269,7 +269,8 @@ NeighborTable build_neighbors(const Points& points, int k, int threads,
 }
 
 double sampling_distance(const NeighborTable& table) {
-  if (table.n == 0 || table.k < 2) throw InputError("sampling_distance: empty neighbour table");
+  if (table.n == 0 || table.k < 2)
+    throw InputError("no sampling distance: the neighbour table is empty");
   return table.spacing;
 }
 

@@ -38,7 +38,7 @@ SurfaceSample sample_mesh(const Mesh& mesh, std::size_t n, std::uint64_t seed) {
     total += 0.5 * detail::face_cross(mesh, f).norm();
     cumulative[f] = total;
   }
-  if (!(total > 0.0)) throw InputError("sample_mesh: the mesh has zero area");
+  if (!(total > 0.0)) throw InputError("the mesh has zero area: there is no surface to sample");
 
   detail::Random rng(seed);
   SurfaceSample s;

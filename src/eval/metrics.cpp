@@ -4,9 +4,12 @@
 #include <pointjet/neighbors.hpp>
 
 #include "core/parallel.hpp"
+#include "eval/spacing.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
+#include <string>
 
 namespace pointjet {
 namespace {
@@ -32,7 +35,7 @@ std::vector<double> point_distances(const Points& points, const Shape& surface, 
 std::vector<double> normal_errors_deg(const Points& points, const Points& normals,
                                       const Shape& surface, int threads) {
   if (normals.size() != points.size())
-    throw InputError("normal_errors_deg: " + std::to_string(normals.size()) + " normals for " +
+    throw InputError("" + std::to_string(normals.size()) + " normals for " +
                      std::to_string(points.size()) + " points");
   std::vector<double> err(points.size());
   detail::parallel_for(points.size(), threads, [&](std::size_t b, std::size_t e) {
@@ -43,13 +46,12 @@ std::vector<double> normal_errors_deg(const Points& points, const Points& normal
 
 Metrics evaluate(const Points& points, const Points& normals, const Shape& surface,
                  const EvaluateOptions& options) {
-  if (points.empty()) throw InputError("evaluate: no points");
+  if (points.empty()) throw InputError("no points to measure");
   if (!normals.empty() && normals.size() != points.size())
-    throw InputError("evaluate: " + std::to_string(normals.size()) + " normals for " +
+    throw InputError(std::to_string(normals.size()) + " normals for " +
                      std::to_string(points.size()) + " points");
   for (std::size_t i = 0; i < points.size(); ++i)
-    if (!points[i].allFinite())
-      throw InputError("evaluate: point " + std::to_string(i) + " is not finite");
+    if (!points[i].allFinite()) throw InputError("point " + std::to_string(i) + " is not finite");
 
   Metrics m;
   m.points = points.size();
@@ -57,19 +59,26 @@ Metrics evaluate(const Points& points, const Points& normals, const Shape& surfa
   if (!(m.sd > 0.0)) {
     // The protocol's s_d: clean samples of the reference, as many as the points.
     const std::size_t n = std::max<std::size_t>(points.size(), 8);
-    m.sd = sampling_distance(build_neighbors(surface.sample(n, 1).points, 7, options.threads));
+    m.sd = detail::scaled_sampling_distance(surface.sample(n, 1).points, 7, options.threads);
   }
   m.diagonal = surface.bounding_box().diagonal().norm();
 
   const std::vector<double> d = point_distances(points, surface, options.threads);
+  for (std::size_t i = 0; i < d.size(); ++i) {
+    if (!std::isfinite(d[i]))
+      throw InputError("the distance from point " + std::to_string(i) +
+                       " to the reference surface is not finite (the point is too far from it)");
+    m.max = std::max(m.max, d[i]);
+  }
+  // In units of the largest distance: squares of distances near 1e155 overflow.
+  const double unit = m.max > 0 ? m.max : 1.0;
   double sum = 0, sum2 = 0;
   for (double x : d) {
-    sum += x;
-    sum2 += x * x;
-    m.max = std::max(m.max, x);
+    sum += x / unit;
+    sum2 += (x / unit) * (x / unit);
   }
-  m.mean = sum / double(d.size());
-  m.rms = std::sqrt(sum2 / double(d.size()));
+  m.mean = sum / double(d.size()) * unit;
+  m.rms = std::sqrt(sum2 / double(d.size())) * unit;
   m.rms_sd = m.rms / m.sd;
   m.mean_sd = m.mean / m.sd;
   m.max_sd = m.max / m.sd;

@@ -4,7 +4,9 @@
 #include <pointjet/neighbors.hpp>
 
 #include "eval/mesh_check.hpp"
+#include "eval/spacing.hpp"
 
+#include <cmath>
 #include <string>
 
 namespace pointjet {
@@ -23,23 +25,27 @@ std::uint64_t derived_seed(std::uint64_t seed) {
 }
 
 double spec_sampling_distance(const Points& points) {
-  return sampling_distance(build_neighbors(points, kSpacingK));
+  return detail::scaled_sampling_distance(points, kSpacingK);
 }
 
 }  // namespace
 
 NoisyCase make_sampled_case(const Shape& surface, std::size_t n, double alpha, std::uint64_t seed) {
   if (!(alpha >= 0.0) || !std::isfinite(alpha))
-    throw InputError("make_sampled_case: alpha must be finite and >= 0, got " +
-                     std::to_string(alpha));
+    throw InputError("the noise (in s_d) must be a finite number >= 0");
   if (n < std::size_t(kSpacingK))
-    throw InputError("make_sampled_case: need at least " + std::to_string(kSpacingK) + " points");
+    throw InputError("sampling needs at least " + std::to_string(kSpacingK) + " points");
   SurfaceSample s = surface.sample(n, seed);
   NoisyCase c;
   c.sd = spec_sampling_distance(s.points);
-  c.sigma = alpha * c.sd;
+  c.sigma = alpha == 0.0 ? 0.0 : alpha * c.sd;
+  if (!std::isfinite(c.sigma))
+    throw InputError("the noise sigma (" + std::to_string(alpha) +
+                     " x s_d) is beyond the double range");
   c.noisy = s.points;
   add_gaussian_noise(c.noisy, c.sigma, derived_seed(seed));
+  for (const Vec3& p : c.noisy)
+    if (!p.allFinite()) throw InputError("the noise moves points beyond the double range");
   c.clean = std::move(s.points);
   c.clean_normals = std::move(s.normals);
   return c;
@@ -48,7 +54,7 @@ NoisyCase make_sampled_case(const Shape& surface, std::size_t n, double alpha, s
 NoisyCase make_vertex_case(const Mesh& mesh, double fraction, std::uint64_t seed) {
   detail::check_mesh(mesh, "make_vertex_case");
   if (!(fraction >= 0.0) || !std::isfinite(fraction))
-    throw InputError("make_vertex_case: fraction must be finite and >= 0");
+    throw InputError("the noise fraction must be a finite number >= 0");
   NoisyCase c;
   c.clean = mesh.vertices;
   // Vertex normals: area-weighted mean of the incident faces (the cross product's length
