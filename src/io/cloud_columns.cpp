@@ -3,7 +3,11 @@
 #include "io/text_scan.hpp"
 
 #include <array>
+#include <cmath>
+#include <functional>
+#include <limits>
 #include <optional>
+#include <string>
 
 namespace pointjet::io_detail {
 namespace {
@@ -126,9 +130,58 @@ std::vector<ColumnView> columns_for_writing(const Cloud& c, bool principal_direc
   return cols;
 }
 
-ScalarType field_type(Precision p, bool auto_is_float) {
-  if (p == Precision::Float || (p == Precision::Auto && auto_is_float)) return ScalarType::Float32;
-  return ScalarType::Float64;
+namespace {
+
+// The first value of the cloud's own fields that float would turn into infinity, if any.
+bool beyond_float(const Cloud& c, std::string* what) {
+  const double top = double(std::numeric_limits<float>::max());
+  auto over = [top](double v) { return std::isfinite(v) && std::abs(v) > top; };
+  auto check3 = [&](const Points& p, const char* name) {
+    for (std::size_t i = 0; i < p.size(); ++i)
+      for (int a = 0; a < 3; ++a)
+        if (over(p[i][a])) {
+          *what = std::string(name) + " of point " + std::to_string(i);
+          return true;
+        }
+    return false;
+  };
+  auto check1 = [&](const std::vector<double>& v, const char* name) {
+    for (std::size_t i = 0; i < v.size(); ++i)
+      if (over(v[i])) {
+        *what = std::string(name) + " of point " + std::to_string(i);
+        return true;
+      }
+    return false;
+  };
+  return check3(c.positions, "a coordinate") || check3(c.normals, "a normal") ||
+         check3(c.d1, "a direction") || check1(c.k1, "k1") || check1(c.k2, "k2") ||
+         check1(c.quality, "the quality");
+}
+
+}  // namespace
+
+namespace {
+ScalarType resolve(Precision p, bool auto_is_float, const std::function<bool(std::string*)>& over) {
+  if (p == Precision::Double || (p == Precision::Auto && !auto_is_float))
+    return ScalarType::Float64;
+  std::string what;
+  if (!over(&what)) return ScalarType::Float32;
+  // A format whose default is float writes double rather than infinity.
+  if (p == Precision::Auto) return ScalarType::Float64;
+  throw InputError(what + " is beyond the float range (3.4e38): write double precision instead");
+}
+}  // namespace
+
+ScalarType field_type(Precision p, bool auto_is_float, const Cloud& cloud) {
+  return resolve(p, auto_is_float, [&](std::string* what) { return beyond_float(cloud, what); });
+}
+
+ScalarType field_type(Precision p, bool auto_is_float, const Points& vertices) {
+  return resolve(p, auto_is_float, [&](std::string* what) {
+    Cloud c;
+    c.positions = vertices;  // only when float was asked for
+    return beyond_float(c, what);
+  });
 }
 
 }  // namespace pointjet::io_detail

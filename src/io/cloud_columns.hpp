@@ -39,7 +39,9 @@ std::vector<ColumnView> columns_for_writing(const Cloud& cloud, bool principal_d
 void check_cloud_sizes(const Cloud& cloud);
 
 // The precision option resolved for a format: double unless asked otherwise, or float
-// where `auto_is_float`.
-ScalarType field_type(Precision p, bool auto_is_float);
+// where `auto_is_float`. Where a value of the cloud's fields is beyond the float range,
+// `auto` gives double and `float` throws InputError.
+ScalarType field_type(Precision p, bool auto_is_float, const Cloud& cloud);
+ScalarType field_type(Precision p, bool auto_is_float, const Points& vertices);
 
 }  // namespace pointjet::io_detail

@@ -117,7 +117,7 @@ Mesh read_off(std::string_view data, const std::string& file, Points* normals) {
 void write_off(const Points& vertices, const std::vector<std::array<Index, 3>>& faces,
                std::ostream& out, const WriteOptions& options) {
   check_face_indices(faces, vertices.size(), "mesh to write");
-  const ScalarType t = field_type(options.precision, false);
+  const ScalarType t = field_type(options.precision, false, vertices);
   std::string buf =
       "OFF\n" + std::to_string(vertices.size()) + " " + std::to_string(faces.size()) + " 0\n";
   auto flush = [&] {

@@ -249,8 +249,8 @@ char pcd_type_letter(ScalarType t) {
 
 void write_pcd(const Cloud& cloud, std::ostream& out, const WriteOptions& options) {
   // PCL names normals normal_x normal_y normal_z; pointjet's reader maps them back.
-  auto cols =
-      columns_for_writing(cloud, options.principal_directions, field_type(options.precision, true));
+  auto cols = columns_for_writing(cloud, options.principal_directions,
+                                  field_type(options.precision, true, cloud));
   for (auto& c : cols) {
     if (c.name == "nx") c.name = "normal_x";
     if (c.name == "ny") c.name = "normal_y";

@@ -44,7 +44,7 @@ double storable(const ColumnView& c, std::size_t i) {
 void write_ply(const Cloud& cloud, std::ostream& out, const WriteOptions& options,
                const std::vector<std::array<Index, 3>>* faces) {
   const auto cols = columns_for_writing(cloud, options.principal_directions,
-                                        field_type(options.precision, false));
+                                        field_type(options.precision, false, cloud));
   if (faces) check_face_indices(*faces, cloud.size(), "mesh to write");
   const bool ascii = options.ply_encoding == PlyEncoding::Ascii;
   const bool big = options.ply_encoding == PlyEncoding::BinaryBigEndian;

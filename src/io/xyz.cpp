@@ -44,7 +44,7 @@ Cloud read_xyz(std::string_view data, const std::string& file) {
 
 void write_xyz(const Cloud& cloud, std::ostream& out, const WriteOptions& options) {
   check_cloud_sizes(cloud);
-  const ScalarType t = field_type(options.precision, false);
+  const ScalarType t = field_type(options.precision, false, cloud);
   std::string buf;
   for (std::size_t i = 0; i < cloud.size(); ++i) {
     for (int c = 0; c < 3; ++c) {
