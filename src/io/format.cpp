@@ -28,11 +28,19 @@ std::string lower(std::string_view s) {
   return out;
 }
 
+}  // namespace
+
 // The whole file in memory: the readers work on buffers (and report byte offsets).
-std::string slurp(const std::string& path) {
+std::string io_detail::slurp(const std::string& path) {
   std::error_code ec;
-  if (std::filesystem::is_directory(path, ec))
+  const auto status = std::filesystem::status(path, ec);
+  if (std::filesystem::is_directory(status))
     throw InputError(path + ": is a directory, not a file");
+  // A device (/dev/zero, a terminal) has no end: only files and pipes are read.
+  if (!ec && std::filesystem::exists(status) && !std::filesystem::is_regular_file(status) &&
+      !std::filesystem::is_fifo(status))
+    throw InputError(path +
+                     ": not a regular file (a device or a socket): cannot read a cloud from it");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path + ": cannot open for reading: " + std::strerror(errno));
   std::string data;
@@ -49,6 +57,8 @@ std::string slurp(const std::string& path) {
   if (in.bad()) throw InputError(path + ": read error");
   return data;
 }
+
+namespace {
 
 FileFormat resolve(FileFormat f, std::string_view data, const std::string& path) {
   if (f != FileFormat::Auto) return f;

@@ -38,4 +38,8 @@ void check_face_indices(const std::vector<std::array<Index, 3>>& faces, std::siz
 // Writes `bytes` to the stream, throwing InputError when the stream fails.
 void put(std::ostream& out, const std::string& bytes);
 
+// The whole file at `path` in memory (a file or a pipe; a directory or a device is an
+// InputError).
+std::string slurp(const std::string& path);
+
 }  // namespace pointjet::io_detail

@@ -1,4 +1,5 @@
 // Stanford 3D Scanning Repository .conf files: the pose of each range scan.
+#include "io/formats.hpp"
 #include "io/text_scan.hpp"
 
 #include <pointjet/errors.hpp>
@@ -48,10 +49,7 @@ std::vector<StanfordScan> read_stanford_conf_from_buffer(std::string_view data,
 }
 
 std::vector<StanfordScan> read_stanford_conf(const std::string& conf_path) {
-  std::ifstream in(conf_path, std::ios::binary);
-  if (!in) throw InputError(conf_path + ": cannot open for reading");
-  std::string data((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  return read_stanford_conf_from_buffer(data, conf_path);
+  return read_stanford_conf_from_buffer(slurp(conf_path), conf_path);
 }
 
 Mat3 pose_rotation(const StanfordScan& scan) {
@@ -68,8 +66,18 @@ Cloud merge_stanford_conf(const std::string& conf_path) {
   Cloud merged;
   bool first = true;
   for (const auto& s : scans) {
-    Cloud c = read_cloud((dir / s.file).string());
-    for (auto& p : c.positions) p = apply_pose(s, p);
+    const std::string scan_path = (dir / s.file).string();
+    Cloud c = read_cloud(scan_path);
+    for (std::size_t i = 0; i < c.positions.size(); ++i) {
+      Vec3& p = c.positions[i];
+      if (!p.allFinite())
+        throw InputError(scan_path + ": point " + std::to_string(i) +
+                         " has a NaN or infinite coordinate");
+      p = apply_pose(s, p);
+      if (!p.allFinite())
+        throw InputError(scan_path + ": point " + std::to_string(i) +
+                         " leaves the double range when posed");
+    }
     const Mat3 r = pose_rotation(s);
     for (auto& n : c.normals) n = r * n;
     for (auto& d : c.d1) d = r * d;
