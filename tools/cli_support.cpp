@@ -3,6 +3,9 @@
 #include <pointjet/errors.hpp>
 #include <pointjet/io.hpp>
 
+#include <CLI/CLI.hpp>
+
+#include <cmath>
 #include <csignal>
 #include <cstdarg>
 #include <cstdio>
@@ -16,18 +19,66 @@ namespace pointjet::cli {
 namespace {
 volatile std::sig_atomic_t g_interrupted = 0;
 
-extern "C" void on_sigint(int) {
-  g_interrupted = 1;
-  // The next Ctrl-C gets the default action: a user who insists is obeyed at once (the
+extern "C" void on_stop_signal(int sig) {
+  g_interrupted = sig;
+  // The next signal gets the default action: a user who insists is obeyed at once (the
   // output is written atomically, so even then no partial file is left under its name).
-  std::signal(SIGINT, SIG_DFL);
+  std::signal(sig, SIG_DFL);
 }
 }  // namespace
 
-void install_interrupt_handler() { std::signal(SIGINT, on_sigint); }
+void install_interrupt_handler() {
+  // SIGTERM is what `timeout` and job schedulers send, SIGHUP a closed terminal: each stops
+  // the run as Ctrl-C does, removing the temporary output.
+  for (int sig : {SIGINT, SIGTERM, SIGHUP}) std::signal(sig, on_stop_signal);
+  // A file size limit makes write() fail (EFBIG, reported) instead of killing the process
+  // with its temporary file left; a closed pipe makes writes fail (EPIPE) instead of killing
+  // it after its output was written (`pointjet ... | head`).
+  std::signal(SIGXFSZ, SIG_IGN);
+  std::signal(SIGPIPE, SIG_IGN);
+}
 bool interrupted() { return g_interrupted != 0; }
+int interrupt_signal() { return g_interrupted; }
 void throw_if_interrupted() {
   if (interrupted()) throw Cancelled();
+}
+
+void require_finite_floats(CLI::App& app) {
+  const CLI::Validator finite(
+      [](std::string& value) -> std::string {
+        double v = 0;
+        if (CLI::detail::lexical_cast(value, v) && !std::isfinite(v))
+          return "must be a finite number, got " + value;
+        return {};
+      },
+      "", "FINITE");
+  for (CLI::App* sub : app.get_subcommands({})) {
+    for (CLI::Option* opt : sub->get_options())
+      if (opt->get_type_name().find("FLOAT") != std::string::npos) opt->check(finite);
+    require_finite_floats(*sub);
+  }
+}
+
+CLI::Validator non_negative() {
+  return CLI::Validator(
+      [](std::string& value) -> std::string {
+        double v = 0;
+        if (!CLI::detail::lexical_cast(value, v)) return "must be a number, got " + value;
+        if (!(v >= 0)) return "must be 0 or more, got " + value;
+        return {};
+      },
+      "NONNEGATIVE");
+}
+
+CLI::Validator positive() {
+  return CLI::Validator(
+      [](std::string& value) -> std::string {
+        double v = 0;
+        if (!CLI::detail::lexical_cast(value, v)) return "must be a number, got " + value;
+        if (!(v > 0)) return "must be more than 0, got " + value;
+        return {};
+      },
+      "POSITIVE");
 }
 
 ProgressLine::ProgressLine(bool quiet) : quiet_(quiet), terminal_(::isatty(STDERR_FILENO) != 0) {}

@@ -3,6 +3,8 @@
 #pragma once
 #include <pointjet/progress.hpp>
 
+#include <CLI/CLI.hpp>
+
 #include <chrono>
 #include <stdexcept>
 #include <string>
@@ -25,8 +27,12 @@ struct UsageError : std::runtime_error {
 // Installs a SIGINT handler that only raises a flag: the library is stopped through its
 // progress callback (it then throws pointjet::Cancelled and leaves its input untouched),
 // so no partial output is ever written. A second Ctrl-C terminates at once.
+// SIGTERM and SIGHUP are handled alike; SIGXFSZ and SIGPIPE are ignored (writes then fail
+// with an error instead of killing the process).
 void install_interrupt_handler();
 bool interrupted();
+// The signal that stopped the run (SIGINT, SIGTERM or SIGHUP); 0 when none.
+int interrupt_signal();
 // Throws pointjet::Cancelled when Ctrl-C was pressed; called between a command's steps.
 void throw_if_interrupted();
 
@@ -54,6 +60,12 @@ class ProgressLine {
   std::string last_text_;
   std::chrono::steady_clock::time_point last_time_{};
 };
+
+// Every floating-point option of every subcommand rejects nan and inf (a usage error).
+void require_finite_floats(CLI::App& app);
+// Validators whose messages read as ranges ("must be 0 or more, got -1").
+CLI::Validator non_negative();
+CLI::Validator positive();
 
 // Refuses to write over the input (same path or same file through another name).
 void refuse_overwrite(const std::string& input, const std::string& output);

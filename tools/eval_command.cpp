@@ -129,9 +129,9 @@ void register_eval_command(CLI::App& app, CommandRegistry& registry, GlobalOptio
   sub->add_option("--sd", o->evaluate.sd,
                   "The s_d that distances are divided by; 0 = SPEC 0 s_d of as many clean "
                   "samples of the reference as the cloud has points")
-      ->check(CLI::NonNegativeNumber);
+      ->check(non_negative());
   sub->add_option("--threads", o->evaluate.threads, "Threads (0 = all cores)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(non_negative());
   sub->add_flag("--json", o->json, "Print the figures as one JSON object, one key per line");
   sub->add_option("--per-point", o->per_point,
                   "Also write the cloud with per-point `distance` (and `normal_error_deg`) "

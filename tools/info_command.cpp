@@ -116,7 +116,7 @@ void register_info_command(CLI::App& app, CommandRegistry& registry, GlobalOptio
   sub->add_option("-k,--neighbors", o->neighbors.k, "Neighbourhood size for s_d")
       ->check(CLI::Range(7, 1000));
   sub->add_option("--threads", o->threads, "Threads of the k-NN (0 = all cores)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(non_negative());
   add_quiet_flag(sub, global);
   registry.add(sub, [o, &global] { return run_info(*o, global); });
 }

@@ -6,14 +6,49 @@
 
 #include <CLI/CLI.hpp>
 
+#include <cerrno>
+#include <csignal>
 #include <cstdio>
+#include <cstring>
 #include <exception>
 #include <filesystem>
 #include <new>
+#include <string>
 
 #if defined(__GLIBC__)
 #include <malloc.h>
 #endif
+
+namespace {
+
+int run_command(pointjet::cli::CommandRegistry& registry) {
+  using namespace pointjet::cli;
+  try {
+    for (auto& [sub, run] : registry.commands)
+      if (sub->parsed()) return run();
+    return kExitUsage;  // unreachable: require_subcommand(1)
+  } catch (const UsageError& e) {
+    std::fprintf(stderr, "pointjet: %s\nRun with --help for more information.\n", e.what());
+    return kExitUsage;
+  } catch (const pointjet::Cancelled&) {
+    const int sig = interrupt_signal();
+    const char* name = sig == SIGTERM ? "SIGTERM" : sig == SIGHUP ? "SIGHUP" : "Ctrl-C";
+    std::fprintf(stderr, "pointjet: cancelled (%s); no output was written\n", name);
+    return sig > 0 && sig != SIGINT ? 128 + sig : kExitCancelled;
+  } catch (const std::filesystem::filesystem_error& e) {
+    std::fprintf(stderr, "pointjet: error: %s\n", e.what());
+    return kExitBadInput;
+  } catch (const std::bad_alloc&) {
+    std::fprintf(stderr, "pointjet: error: out of memory\n");
+    return kExitBadInput;
+  } catch (const std::exception& e) {
+    // pointjet::InputError (its message names the file), OpenCLError, I/O failures.
+    std::fprintf(stderr, "pointjet: error: %s\n", e.what());
+    return kExitBadInput;
+  }
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   using namespace pointjet::cli;
@@ -41,6 +76,25 @@ int main(int argc, char** argv) {
   register_eval_command(app, registry, global);
   register_info_command(app, registry, global);
 
+  require_finite_floats(app);
+
+  // A first word that is no option and no command: say so (CLI11 says a command is missing).
+  if (argc > 1 && argv[1][0] != '-') {
+    std::string known;
+    bool found = false;
+    for (auto& [sub, run] : registry.commands) {
+      found = found || sub->check_name(argv[1]);
+      known += (known.empty() ? "" : ", ") + sub->get_name();
+    }
+    if (!found) {
+      std::fprintf(stderr,
+                   "pointjet: unknown command '%s' (commands: %s)\nRun with --help for more "
+                   "information.\n",
+                   argv[1], known.c_str());
+      return kExitUsage;
+    }
+  }
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -49,25 +103,14 @@ int main(int argc, char** argv) {
   }
 
   install_interrupt_handler();
-  try {
-    for (auto& [sub, run] : registry.commands)
-      if (sub->parsed()) return run();
-    return kExitUsage;  // unreachable: require_subcommand(1)
-  } catch (const UsageError& e) {
-    std::fprintf(stderr, "pointjet: %s\nRun with --help for more information.\n", e.what());
-    return kExitUsage;
-  } catch (const pointjet::Cancelled&) {
-    std::fprintf(stderr, "pointjet: cancelled (Ctrl-C); no output was written\n");
-    return kExitCancelled;
-  } catch (const std::filesystem::filesystem_error& e) {
-    std::fprintf(stderr, "pointjet: error: %s\n", e.what());
-    return kExitBadInput;
-  } catch (const std::bad_alloc&) {
-    std::fprintf(stderr, "pointjet: error: out of memory\n");
-    return kExitBadInput;
-  } catch (const std::exception& e) {
-    // pointjet::InputError (its message names the file), OpenCLError, I/O failures.
-    std::fprintf(stderr, "pointjet: error: %s\n", e.what());
+  const int code = run_command(registry);
+  // The summary goes to stdout: a full disk there is an error. A reader that went away
+  // (`pointjet ... | head`) is not: the command's output file is complete.
+  errno = 0;
+  if ((std::fflush(stdout) != 0 || std::ferror(stdout)) && errno != EPIPE && code == kExitOk) {
+    std::fprintf(stderr, "pointjet: error: cannot write to standard output: %s\n",
+                 std::strerror(errno ? errno : EIO));
     return kExitBadInput;
   }
+  return code;
 }

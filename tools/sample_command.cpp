@@ -80,12 +80,13 @@ void register_sample_command(CLI::App& app, CommandRegistry& registry, GlobalOpt
   sub->add_option("source", o->source, surface_source_help())->required();
   sub->add_option("-o,--output", o->output, "Output point cloud")->required();
   sub->add_option("-n,--points", o->points, "Number of points (ignored with --vertices)")
-      ->check(CLI::PositiveNumber);
+      ->check(positive());
   sub->add_option("--noise", o->noise,
                   "Gaussian noise sigma = alpha x s_d of the clean sample "
                   "(with --vertices: x mean edge length; SPEC 9 uses 0.2)")
-      ->check(CLI::NonNegativeNumber);
-  sub->add_option("--seed", o->seed, "Random seed: the same seed gives the same points");
+      ->check(non_negative());
+  sub->add_option("--seed", o->seed, "Random seed: the same seed gives the same points")
+      ->check(non_negative());
   sub->add_flag("--vertices", o->vertices,
                 "Vertex protocol (SPEC 9, the paper's Figure 1): the mesh's own vertices");
   sub->add_flag("--normals", o->normals,

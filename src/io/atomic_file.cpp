@@ -20,6 +20,8 @@ namespace {
 
 std::string os_error() { return std::strerror(errno); }
 
+constexpr std::size_t kNameMax = 255;  // NAME_MAX of Linux file systems
+
 // A stream buffer over a file descriptor that remembers the first write error.
 class FdBuf : public std::streambuf {
  public:
@@ -65,9 +67,13 @@ int create_temp(const std::filesystem::path& path, std::string& temp_name) {
   static std::atomic<unsigned> counter{0};
   const auto dir = path.has_parent_path() ? path.parent_path() : std::filesystem::path(".");
   for (int attempt = 0; attempt < 100; ++attempt) {
-    temp_name = (dir / ("." + path.filename().string() + ".tmp-" + std::to_string(::getpid()) +
-                        "-" + std::to_string(counter++)))
-                    .string();
+    const std::string suffix =
+        ".tmp-" + std::to_string(::getpid()) + "-" + std::to_string(counter++);
+    // A name of up to 255 bytes is valid: its temporary name keeps as much of it as fits.
+    std::string base = path.filename().string();
+    const std::size_t room = kNameMax - 1 - suffix.size();
+    if (base.size() > room) base.resize(room);
+    temp_name = (dir / ("." + base + suffix)).string();
     int fd = ::open(temp_name.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
     if (fd >= 0) return fd;
     if (errno != EEXIST)
@@ -106,7 +112,14 @@ void write_file_atomically(const std::string& path, const std::function<void(std
     if (exists) (void)::fchmod(fd, existing.st_mode & 07777);  // a replaced file keeps its mode
     FdBuf buf(fd);
     std::ostream out(&buf);
-    write(out);
+    try {
+      write(out);
+    } catch (const InputError&) {
+      // The writer saw a failed stream: the descriptor knows why (ENOSPC, EFBIG, EIO).
+      if (buf.error() != 0)
+        throw InputError(path + ": writing failed: " + std::strerror(buf.error()));
+      throw;
+    }
     out.flush();
     if (buf.error() != 0 || !out)
       throw InputError(path +
