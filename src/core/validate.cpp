@@ -20,8 +20,7 @@ void validate_points(const Points& points, int k) {
   const auto bad = std::find_if_not(points.begin(), points.end(), finite);
   if (bad != points.end()) {
     const auto i = std::size_t(bad - points.begin());
-    throw InputError("point " + std::to_string(i) +
-                     " has a NaN or infinite coordinate (drop_non_finite() removes such points)");
+    throw InputError("point " + std::to_string(i) + " has a NaN or infinite coordinate");
   }
 }
 

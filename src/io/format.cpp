@@ -142,7 +142,22 @@ FileFormat detect_file_format(std::string_view head) {
   return FileFormat::Auto;
 }
 
+namespace {
+Cloud read_cloud_any(std::string_view data, FileFormat format, const std::string& name);
+}  // namespace
+
+// A point with a finite position has a finite normal: the filters and `info` trust both.
+// (A NaN point, as organised PCD clouds hold, may have NaN normals: it is dropped whole.)
 Cloud read_cloud_from_buffer(std::string_view data, FileFormat format, const std::string& name) {
+  Cloud c = read_cloud_any(data, format, name);
+  for (std::size_t i = 0; i < c.normals.size(); ++i)
+    if (c.positions[i].allFinite() && !c.normals[i].allFinite())
+      throw InputError(name + ": point " + std::to_string(i) + " has a NaN or infinite normal");
+  return c;
+}
+
+namespace {
+Cloud read_cloud_any(std::string_view data, FileFormat format, const std::string& name) {
   switch (format) {
     case FileFormat::Ply:
       return read_ply(data, name, false).cloud;
@@ -164,6 +179,7 @@ Cloud read_cloud_from_buffer(std::string_view data, FileFormat format, const std
   }
   throw InputError(name + ": unknown file format");
 }
+}  // namespace
 
 Cloud read_cloud(const std::string& path, FileFormat format) {
   const std::string data = slurp(path);

@@ -75,7 +75,13 @@ Cloud read_pcd(std::string_view data, const std::string& file) {
                      std::string(what) + " has " + std::to_string(values.size()) + " entries for " +
                          std::to_string(fields.size()) + " fields");
     };
-    if (key == "VERSION") continue;
+    if (key == "VERSION") {
+      // 0.5 to 0.7 (PCL writes ".7" or "0.7"); any other is a format this reader does not know.
+      const std::string v = values.size() == 1 ? std::string(values[0]) : std::string();
+      if (v != ".5" && v != ".6" && v != ".7" && v != "0.5" && v != "0.6" && v != "0.7")
+        fail_at_line(file, ln, "unsupported PCD VERSION (expected 0.5, 0.6 or 0.7)");
+      continue;
+    }
     if (key == "FIELDS" || key == "COLUMNS") {
       if (values.empty()) fail_at_line(file, ln, "FIELDS lists no field");
       fields.clear();

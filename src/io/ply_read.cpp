@@ -170,7 +170,10 @@ void read_body(Source& src, const PlyHeader& h, std::size_t data_bytes, bool wan
         for (std::size_t j = 0; j < n; ++j) {
           double v = src.value(p.type, p);
           if (keep) {
-            if (!is_integer(p.type) || v < 0 || v >= static_cast<double>(vertex_count))
+            if (!is_integer(p.type))
+              src.error("face " + std::to_string(i) + ": vertex indices are of type " +
+                        ply_name(p.type) + ", not an integer type");
+            if (v < 0 || v >= static_cast<double>(vertex_count))
               src.error("face " + std::to_string(i) + ": vertex index " + number_text(v) +
                         " is outside [0, " + std::to_string(vertex_count) + ")");
             polygon.push_back(v);
