@@ -9,7 +9,9 @@
 #include <csignal>
 #include <cstdarg>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
+#include <limits>
 #include <system_error>
 
 #include <unistd.h>
@@ -43,6 +45,40 @@ void throw_if_interrupted() {
   if (interrupted()) throw Cancelled();
 }
 
+namespace {
+
+// CLI11's ranges print their bounds with %f: "0.000000 to 17976931348623157..." (309
+// digits) for a non-negative number. The same check, its message in plain words.
+std::string plain_range_message(const std::string& msg) {
+  const std::string head = "Value ", mid = " not in range ", sep = " to ";
+  const auto m = msg.find(mid), t = msg.rfind(sep);
+  if (msg.rfind(head, 0) != 0 || m == std::string::npos || t == std::string::npos || t < m)
+    return msg;
+  const std::string value = msg.substr(head.size(), m - head.size());
+  const double lo = std::strtod(msg.c_str() + m + mid.size(), nullptr);
+  const double hi = std::strtod(msg.c_str() + t + sep.size(), nullptr);
+  const double top = std::numeric_limits<double>::max();
+  if (hi >= top && lo > 0 && lo <= std::numeric_limits<double>::min())
+    return "must be more than 0, got " + value;
+  if (hi >= top) return format("must be %g or more, got ", lo) + value;
+  return format("must be in %g to %g, got ", lo, hi) + value;
+}
+
+void tidy_range_messages(CLI::Option* opt) {
+  for (int i = 0;; ++i) {
+    CLI::Validator* v = nullptr;
+    try {
+      v = opt->get_validator(i);
+    } catch (const CLI::OptionNotFound&) {
+      return;
+    }
+    const CLI::Validator original = *v;
+    v->operation([original](std::string& value) { return plain_range_message(original(value)); });
+  }
+}
+
+}  // namespace
+
 void require_finite_floats(CLI::App& app) {
   const CLI::Validator finite(
       [](std::string& value) -> std::string {
@@ -53,8 +89,10 @@ void require_finite_floats(CLI::App& app) {
       },
       "", "FINITE");
   for (CLI::App* sub : app.get_subcommands({})) {
-    for (CLI::Option* opt : sub->get_options())
+    for (CLI::Option* opt : sub->get_options()) {
+      tidy_range_messages(opt);
       if (opt->get_type_name().find("FLOAT") != std::string::npos) opt->check(finite);
+    }
     require_finite_floats(*sub);
   }
 }
