@@ -1,6 +1,6 @@
-// `eval`: a cloud against a reference surface (SPEC 9): RMS / mean / max point-to-surface
-// distance in world units, in s_d and in bounding-box diagonals, and the normal error
-// when the cloud has normals. The measuring is eval.hpp's; this file only reports it.
+// `eval`: a cloud against a reference surface (docs/peers.md, "Protocol"): RMS / mean / max
+// point-to-surface distance in world units, in s_d and in bounding-box diagonals, and the normal
+// error when the cloud has normals. The measuring is eval.hpp's; this file only reports it.
 #include "cli_support.hpp"
 #include "cloud_files.hpp"
 #include "commands.hpp"
@@ -55,7 +55,8 @@ void print_json(const EvalOptions& o, const SurfaceSource& surface, const Metric
   j.add("mean", m.mean);
   j.add("max", m.max);
   j.add("sd", m.sd);
-  j.add("sd_source", sd_given ? "given" : "clean samples of the reference (SPEC 0)");
+  j.add("sd_source",
+        sd_given ? "given" : "clean samples of the reference (docs/method.md section 2)");
   j.add("diagonal", m.diagonal);
   j.add("rms_sd", m.rms_sd);
   j.add("mean_sd", m.mean_sd);
@@ -80,7 +81,7 @@ void print_text(const EvalOptions& o, const SurfaceSource& surface, const Metric
   row("mean", m.mean, m.mean_sd, m.mean_diagonal);
   row("max", m.max, m.max_sd, m.max_diagonal);
   std::printf("  s_d            %.6g (%s)\n", m.sd,
-              sd_given ? "given with --sd" : "SPEC 0, of as many clean samples of the reference");
+              sd_given ? "given with --sd" : "3D s_d of as many clean samples of the reference");
   std::printf("  bbox diagonal  %.6g (of the reference surface)\n", m.diagonal);
   if (m.has_normals)
     std::printf("  normal error   mean %.4g deg, p95 %.4g deg (unoriented, vs the closest point)\n",
@@ -123,11 +124,12 @@ void register_eval_command(CLI::App& app, CommandRegistry& registry, GlobalOptio
   CLI::App* sub = app.add_subcommand(
       "eval",
       "Measure a cloud against a reference surface: RMS, mean and max point-to-surface "
-      "distance (exact), normal error when the cloud has normals (SPEC 9)");
+      "distance (exact), normal error when the cloud has normals (docs/peers.md, \"Protocol\")");
   sub->add_option("input", o->input, "Point cloud to measure")->required();
   sub->add_option("reference", o->reference, surface_source_help())->required();
   sub->add_option("--sd", o->evaluate.sd,
-                  "The s_d that distances are divided by; 0 = SPEC 0 s_d of as many clean "
+                  "The s_d that distances are divided by; 0 = the 3D s_d (docs/method.md section "
+                  "2) of as many clean "
                   "samples of the reference as the cloud has points")
       ->check(non_negative());
   sub->add_option("--threads", o->evaluate.threads, "Threads (0 = all cores)")

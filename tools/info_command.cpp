@@ -98,8 +98,11 @@ int run_info(const InfoOptions& o, const GlobalOptions& global) {
   std::printf("  bbox max       %.6g %.6g %.6g\n", hi.x(), hi.y(), hi.z());
   std::printf("  bbox diagonal  %.6g\n", 2.0 * (0.5 * hi - 0.5 * lo).stableNorm());
   if (std::isfinite(sd)) {
-    std::printf("  s_d            %.6g (SPEC 0: mean distance to the 6 nearest others)\n", sd);
-    std::printf("  s_d tangent    %.6g (R1: in the tangent plane, median; noise-free)\n",
+    std::printf(
+        "  s_d            %.6g (3D: mean distance to the 6 nearest others; docs/method.md section "
+        "2)\n",
+        sd);
+    std::printf("  s_d tangent    %.6g (in the tangent plane, median; barely grows with noise)\n",
                 tangent_sd);
   } else {
     std::printf("  s_d            n/a (fewer than k = %d points)\n", k);

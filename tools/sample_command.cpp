@@ -1,6 +1,7 @@
 // `sample`: test data with a known truth. N points uniform by area from a mesh or a
-// built-in shape, optional Gaussian noise of alpha x s_d (s_d of the clean sample, SPEC 9),
-// or the vertex protocol: a mesh's own vertices with noise of alpha x mean edge length.
+// built-in shape, optional Gaussian noise of alpha x s_d (s_d of the clean sample, docs/peers.md
+// "Protocol"), or the vertex protocol: a mesh's own vertices with noise of alpha x mean edge
+// length.
 #include "cli_support.hpp"
 #include "cloud_files.hpp"
 #include "commands.hpp"
@@ -61,9 +62,8 @@ int run_sample(const SampleOptions& o, const GlobalOptions& global) {
     std::printf("  noise          sigma = %.6g = %g x mean edge length (%.6g)\n", c.sigma, o.noise,
                 edge);
   } else {
-    std::printf(
-        "  noise          sigma = %.6g = %g x s_d (s_d = %.6g, SPEC 0, of the clean sample)\n",
-        c.sigma, o.noise, c.sd);
+    std::printf("  noise          sigma = %.6g = %g x s_d (s_d = %.6g, 3D, of the clean sample)\n",
+                c.sigma, o.noise, c.sd);
   }
   std::printf("  seed           %llu\n", static_cast<unsigned long long>(o.seed));
   std::printf("  time           %.3g s\n", seconds_since(t0));
@@ -76,19 +76,19 @@ void register_sample_command(CLI::App& app, CommandRegistry& registry, GlobalOpt
   CLI::App* sub = app.add_subcommand(
       "sample",
       "Sample N points uniformly by area from a mesh or a built-in shape, with optional "
-      "Gaussian noise (SPEC 9); or take a mesh's vertices (--vertices)");
+      "Gaussian noise (docs/peers.md, \"Protocol\"); or take a mesh's vertices (--vertices)");
   sub->add_option("source", o->source, surface_source_help())->required();
   sub->add_option("-o,--output", o->output, "Output point cloud")->required();
   sub->add_option("-n,--points", o->points, "Number of points (ignored with --vertices)")
       ->check(positive());
   sub->add_option("--noise", o->noise,
                   "Gaussian noise sigma = alpha x s_d of the clean sample "
-                  "(with --vertices: x mean edge length; SPEC 9 uses 0.2)")
+                  "(with --vertices: x mean edge length; the protocol uses 0.2)")
       ->check(non_negative());
   sub->add_option("--seed", o->seed, "Random seed: the same seed gives the same points")
       ->check(non_negative());
   sub->add_flag("--vertices", o->vertices,
-                "Vertex protocol (SPEC 9, the paper's Figure 1): the mesh's own vertices");
+                "Vertex protocol (docs/peers.md, the paper's Figure 1): the mesh's own vertices");
   sub->add_flag("--normals", o->normals,
                 "Also write the exact surface normal of each sample (before noise)");
   add_output_options(sub, o->write);
