@@ -60,8 +60,8 @@ std::string plain_range_message(const std::string& msg) {
   const double top = std::numeric_limits<double>::max();
   if (hi >= top && lo > 0 && lo <= std::numeric_limits<double>::min())
     return "must be more than 0, got " + value;
-  if (hi >= top) return format("must be %g or more, got ", lo) + value;
-  return format("must be in %g to %g, got ", lo, hi) + value;
+  if (hi >= top) return format("must be %.15g or more, got ", lo) + value;
+  return format("must be in %.15g to %.15g, got ", lo, hi) + value;
 }
 
 void tidy_range_messages(CLI::Option* opt) {

@@ -38,6 +38,16 @@ int run_command(pointjet::cli::CommandRegistry& registry) {
   } catch (const std::filesystem::filesystem_error& e) {
     std::fprintf(stderr, "pointjet: error: %s\n", e.what());
     return kExitBadInput;
+  } catch (const pointjet::OpenCLError& e) {
+    std::fprintf(stderr, "pointjet: error: %s\n", e.what());
+    // A program that does not build where the kernels are known to compile: PoCL writes
+    // them into its cache (POCL_CACHE_DIR, else ~/.cache/pocl) first.
+    if (e.call.rfind("clBuild", 0) == 0 || e.call.rfind("clCompile", 0) == 0)
+      std::fprintf(stderr,
+                   "hint: PoCL compiles the kernels into POCL_CACHE_DIR (default "
+                   "~/.cache/pocl): check that it is writable and its disk has space, or run "
+                   "with --backend cpu\n");
+    return kExitBadInput;
   } catch (const std::bad_alloc&) {
     std::fprintf(stderr, "pointjet: error: out of memory\n");
     return kExitBadInput;

@@ -79,8 +79,9 @@ void register_sample_command(CLI::App& app, CommandRegistry& registry, GlobalOpt
       "Gaussian noise (docs/peers.md, \"Protocol\"); or take a mesh's vertices (--vertices)");
   sub->add_option("source", o->source, surface_source_help())->required();
   sub->add_option("-o,--output", o->output, "Output point cloud")->required();
+  // At most 2^31 - 1: what the neighbour table indexes (and the sample's memory fits).
   sub->add_option("-n,--points", o->points, "Number of points (ignored with --vertices)")
-      ->check(positive());
+      ->check(CLI::Range(std::size_t(1), std::size_t(2147483647)));
   sub->add_option("--noise", o->noise,
                   "Gaussian noise sigma = alpha x s_d of the clean sample "
                   "(with --vertices: x mean edge length; the protocol uses 0.2)")
