@@ -28,11 +28,19 @@ std::string lower(std::string_view s) {
   return out;
 }
 
+}  // namespace
+
 // The whole file in memory: the readers work on buffers (and report byte offsets).
-std::string slurp(const std::string& path) {
+std::string io_detail::slurp(const std::string& path) {
   std::error_code ec;
-  if (std::filesystem::is_directory(path, ec))
+  const auto status = std::filesystem::status(path, ec);
+  if (std::filesystem::is_directory(status))
     throw InputError(path + ": is a directory, not a file");
+  // A device (/dev/zero, a terminal) has no end: only files and pipes are read.
+  if (!ec && std::filesystem::exists(status) && !std::filesystem::is_regular_file(status) &&
+      !std::filesystem::is_fifo(status))
+    throw InputError(path +
+                     ": not a regular file (a device or a socket): cannot read a cloud from it");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path + ": cannot open for reading: " + std::strerror(errno));
   std::string data;
@@ -49,6 +57,8 @@ std::string slurp(const std::string& path) {
   if (in.bad()) throw InputError(path + ": read error");
   return data;
 }
+
+namespace {
 
 FileFormat resolve(FileFormat f, std::string_view data, const std::string& path) {
   if (f != FileFormat::Auto) return f;
@@ -132,7 +142,22 @@ FileFormat detect_file_format(std::string_view head) {
   return FileFormat::Auto;
 }
 
+namespace {
+Cloud read_cloud_any(std::string_view data, FileFormat format, const std::string& name);
+}  // namespace
+
+// A point with a finite position has a finite normal: the filters and `info` trust both.
+// (A NaN point, as organised PCD clouds hold, may have NaN normals: it is dropped whole.)
 Cloud read_cloud_from_buffer(std::string_view data, FileFormat format, const std::string& name) {
+  Cloud c = read_cloud_any(data, format, name);
+  for (std::size_t i = 0; i < c.normals.size(); ++i)
+    if (c.positions[i].allFinite() && !c.normals[i].allFinite())
+      throw InputError(name + ": point " + std::to_string(i) + " has a NaN or infinite normal");
+  return c;
+}
+
+namespace {
+Cloud read_cloud_any(std::string_view data, FileFormat format, const std::string& name) {
   switch (format) {
     case FileFormat::Ply:
       return read_ply(data, name, false).cloud;
@@ -154,6 +179,7 @@ Cloud read_cloud_from_buffer(std::string_view data, FileFormat format, const std
   }
   throw InputError(name + ": unknown file format");
 }
+}  // namespace
 
 Cloud read_cloud(const std::string& path, FileFormat format) {
   const std::string data = slurp(path);
