@@ -72,7 +72,8 @@ const Input& input(std::size_t n) {
   in.scales.sigma_n =
       std::max(noise_level(jet_noise_samples(in.points, in.table, {})), 0.01 * in.scales.sd);
   in.jets = estimate_jets(in.points, in.table, {}, in.scales.sd, in.scales.sigma_n);
-  in.normals = filter_normals(in.points, in.table, in.jets, {}, in.scales, NormalFilter::Noisy);
+  in.normals =
+      filter_normals(in.points, in.table, in.jets, {}, in.scales, NormalFilter::Noisy).value;
   in.updated = update_jets(in.jets, in.normals);
   return in;
 }

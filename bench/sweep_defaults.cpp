@@ -6,16 +6,17 @@
 //   sweep_defaults sweep [n=40000] [configs=name,name]
 //       one-at-a-time variations on the tuning cases: the markdown table of docs/sweep.md.
 //   sweep_defaults rule [n=40000]
-//       R9: the position range width against the noise level (fixed widths, no rule).
+//       §12: the position range width against the noise level (fixed widths, no rule).
 //   sweep_defaults heldout [n=40000]
 //       the held-back cases with the chosen defaults (never used for choosing).
 //   sweep_defaults noise shape=sphere n=100000 noise=0.5 [key=value ...]
-//       R2: sigma_n on the scan and after the drifting pass against the true residual,
+//       §2: sigma_n on the scan and after the drifting pass against the true residual,
 //       and the quality that denoise writes (fandisk: crease / face means).
 //
-// Parameter keys: profile k sigma_f theta pos curv rounds crease quality curvfilter adaptive
-// frame robust_c passes. Cases: analytic shapes of shapes.hpp with exact distances; noise is
-// Gaussian of sigma = noise x s_d, s_d by SPEC 0 on the clean samples.
+// Parameter keys: profile k frame robust_c (denoise / smooth) sigma_f theta pos npos ptheta
+// curv rounds spread base quality pquality curvfilter adaptive g_curv g_normal g_point passes.
+// Cases: analytic shapes of shapes.hpp with exact distances; noise is Gaussian of sigma = noise x
+// s_d, s_d by §1 on the clean samples.
 #include <pointjet/eval.hpp>
 #include <pointjet/io.hpp>
 #include <pointjet/jets.hpp>
@@ -91,33 +92,31 @@ const Shape& shape_by_name(const std::string& name) {
   return *slot;
 }
 
-PresetParams params_from(const Args& a) {
-  PresetParams p =
-      preset_params(str(a, "profile", "robust") == "paper" ? Profile::Paper : Profile::Robust);
+// smooth's parameters (denoise's and the number of passes); enhance and jets take theirs
+// from these in run_case.
+SmoothParams params_from(const Args& a) {
+  SmoothParams p = preset_params<SmoothParams>(
+      str(a, "profile", "robust") == "paper" ? Profile::Paper : Profile::Robust);
   p.neighbors.k = int(num(a, "k", p.neighbors.k));
   p.jets.frame_iterations = int(num(a, "frame", p.jets.frame_iterations));
   p.jets.robust_c = num(a, "robust_c", p.jets.robust_c);
   FilterParams& f = p.filters;
   f.sigma_f = num(a, "sigma_f", f.sigma_f);
-  f.sigma_theta_deg = num(a, "theta", f.sigma_theta_deg);
-  f.sigma_position = num(a, "pos", f.sigma_position);
-  f.sigma_position_normal = num(a, "npos", f.sigma_position_normal);
-  f.sigma_theta_point_deg = num(a, "ptheta", f.sigma_theta_point_deg);
-  f.anchor_width = num(a, "anchor", f.anchor_width);
-  f.sigma_curvature = num(a, "curv", f.sigma_curvature);
-  f.normal_iterations = int(num(a, "rounds", f.normal_iterations));
-  f.crease_angle_deg = num(a, "crease", f.crease_angle_deg);
-  f.crease_quality = num(a, "creaseq", f.crease_quality);
-  f.crease_spread = num(a, "spread", f.crease_spread);
-  f.base_rounds = int(num(a, "base", f.base_rounds));
-  f.flat_turn_deg = num(a, "flat", f.flat_turn_deg);
+  f.robust.theta_deg = num(a, "theta", f.robust.theta_deg);
+  f.robust.position = num(a, "pos", f.robust.position);
+  f.robust.position_normal = num(a, "npos", f.robust.position_normal);
+  f.robust.theta_point_deg = num(a, "ptheta", f.robust.theta_point_deg);
+  f.robust.curvature = num(a, "curv", f.robust.curvature);
+  f.rounds.iterations = int(num(a, "rounds", f.rounds.iterations));
+  f.rounds.crease_spread = num(a, "spread", f.rounds.crease_spread);
+  f.rounds.base = int(num(a, "base", f.rounds.base));
   f.use_quality = num(a, "quality", 1) != 0;
   f.quality_in_point_filters = num(a, "pquality", 0) != 0;
   f.filter_curvature = num(a, "curvfilter", 1) != 0;
   f.adaptive = num(a, "adaptive", 1) != 0;
-  f.sigma_g_curvature = num(a, "g_curv", f.sigma_g_curvature);
-  f.sigma_g_normal = num(a, "g_normal", f.sigma_g_normal);
-  f.sigma_g_point = num(a, "g_point", f.sigma_g_point);
+  f.paper.curvature = num(a, "g_curv", f.paper.curvature);
+  f.paper.normal = num(a, "g_normal", f.paper.normal);
+  f.paper.point = num(a, "g_point", f.paper.point);
   p.passes = int(num(a, "passes", p.passes));
   return p;
 }
@@ -149,7 +148,7 @@ Report drifting_pass(Cloud& cloud, const PresetParams& params, Backend& backend)
 }
 
 Measure run_case(const std::string& shape_name, std::size_t n, double noise, std::uint64_t seed,
-                 const std::string& preset, const PresetParams& params, bool clean_truth = false) {
+                 const std::string& preset, const SmoothParams& params, bool clean_truth = false) {
   const Shape& shape = shape_by_name(shape_name);
   const NoisyCase input = make_sampled_case(shape, n, noise, seed);
   const double sd = input.sd;
@@ -162,18 +161,25 @@ Measure run_case(const std::string& shape_name, std::size_t n, double noise, std
   auto backend = make_reference_backend({});
   auto t0 = std::chrono::steady_clock::now();
   Report r;
+  // enhance keeps its own Welsch constant (EnhanceParams); the other keys apply.
+  EnhanceParams enhance_params;
+  enhance_params.neighbors = params.neighbors;
+  enhance_params.filters = params.filters;
+  enhance_params.jets.profile = params.jets.profile;
+  enhance_params.jets.frame_iterations = params.jets.frame_iterations;
+  JetsParams jets_params;
+  static_cast<PresetParams&>(jets_params) = params;
   if (preset == "smooth")
     r = smooth(cloud, params, *backend);
   else if (preset == "enhance")
-    r = enhance(cloud, params, *backend);
+    r = enhance(cloud, enhance_params, *backend);
   else if (preset == "drift")
     r = drifting_pass(cloud, params, *backend);
   else if (preset == "jets")
-    r = compute_jets(cloud, params, *backend);
+    r = compute_jets(cloud, jets_params, *backend);
   else if (preset == "jets-filtered") {
-    PresetParams p = params;
-    p.filter_jets = true;
-    r = compute_jets(cloud, p, *backend);
+    jets_params.filter = true;
+    r = compute_jets(cloud, jets_params, *backend);
   } else
     r = denoise(cloud, params, *backend);
   m.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -183,7 +189,7 @@ Measure run_case(const std::string& shape_name, std::size_t n, double noise, std
   m.nerr_mean = out.normal_mean_deg;
   m.nerr_p95 = out.normal_p95_deg;
   // Clean truth: the normal of the sample the point came from (the filters keep the
-  // correspondence); else SPEC 9's normal of the closest surface point.
+  // correspondence); else the normal of the closest surface point (pointjet::evaluate).
   std::vector<double> err = normal_errors_deg(cloud.positions, cloud.normals, shape);
   if (clean_truth) {
     for (std::size_t i = 0; i < cloud.size(); ++i)
@@ -196,7 +202,7 @@ Measure run_case(const std::string& shape_name, std::size_t n, double noise, std
   }
   if (shape_name == "box") {
     // As tests/pipeline/test_denoise.cpp: within 2 s_d of an edge (corners excluded),
-    // the angle to the nearer of the edge's two faces; 1-2 s_d: SPEC 9's error.
+    // the angle to the nearer of the edge's two faces; 1-2 s_d: pointjet::evaluate's error.
     const Vec3 h(0.5, 0.4, 0.3);
     std::vector<double> crease, side;
     for (std::size_t i = 0; i < cloud.size(); ++i) {
@@ -238,7 +244,7 @@ struct CaseSpec {
   std::uint64_t seed;
 };
 
-// Tuning cases: the SPEC 9 protocol on both meshes and all three noise levels, plus the
+// Tuning cases: the protocol of docs/sweep.md on both meshes and all three noise levels, plus the
 // sharp box. Held-back cases: other shapes and other seeds, never used to choose.
 const std::vector<CaseSpec> kTuningCases = {
     {"fandisk", 0.2, 7},   {"fandisk", 0.5, 7},   {"fandisk", 1.0, 7}, {"armadillo", 0.2, 7},
@@ -263,11 +269,11 @@ const std::vector<std::pair<std::string, std::string>> kSweepConfigs = {
     {"sigma_f=1.5", "sigma_f=1.5"},
     {"quality off", "quality=0"},
     {"curvature filter off", "curvfilter=0"},
-    {"R9 rule off", "adaptive=0"},
+    {"§12 rule off", "adaptive=0"},
     {"paper profile", "profile=paper"},
 };
 
-// R9: the position range width against the noise level, fixed (adaptive=0 also turns
+// §12: the position range width against the noise level, fixed (adaptive=0 also turns
 // the feature-aware rounds' clean-scan gating off, so compare these rows with each other).
 const std::vector<std::pair<std::string, std::string>> kRuleConfigs = {
     {"pos=2 fixed", "adaptive=0 pos=2"}, {"pos=3 fixed", "adaptive=0 pos=3"},
@@ -326,7 +332,7 @@ std::vector<std::pair<std::string, std::string>> pick(
   return out;
 }
 
-// ---- R2 after a filtering pass (docs/sweep.md, "R2 after a filtering pass") ----------
+// ---- §2 after a filtering pass (docs/sweep.md, "after a filtering pass") ----------
 
 // The mesh edges whose two faces meet at more than 30 degrees (as
 // tests/reference/test_jets_fandisk.cpp).
@@ -359,7 +365,7 @@ int noise_report(const Args& a, std::size_t n, std::uint64_t seed) {
   const double alpha = num(a, "noise", 0.5);
   const Shape& shape = shape_by_name(shape_name);
   const NoisyCase input = make_sampled_case(shape, n, alpha, seed);
-  const PresetParams params = params_from(a);
+  const SmoothParams params = params_from(a);
   const double sd = input.sd;
   EvaluateOptions eo;
   eo.sd = sd;
@@ -392,7 +398,7 @@ int noise_report(const Args& a, std::size_t n, std::uint64_t seed) {
   if (shape_name == "sphere") {
     // How much of that residual is scatter about the neighbourhood (what a jet cannot
     // follow): the signed radial error minus its Gaussian-weighted mean over the pass's
-    // k neighbours (the weights of SPEC 1.1), against the smooth part (that mean).
+    // k neighbours (the weights of §3), against the smooth part (that mean).
     const NeighborTable t = build_neighbors(first.positions, k);
     std::vector<double> d(first.positions.size());
     for (std::size_t i = 0; i < d.size(); ++i) d[i] = first.positions[i].norm() - 0.5;

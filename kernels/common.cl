@@ -2,10 +2,10 @@
 // filters.cl at build time). Portable OpenCL C 1.2, float only, no extensions.
 //
 // A jet lives on the device as
-//   origin : float4 (xyz = o, w = offset c of SPEC 1.6)
+//   origin : float4 (xyz = o, w = offset c of §3)
 //   normal : float4 (xyz = e_z, w = ln quality: robust qualities go far below float's
 //            range, and every weight needs only e - ln q_j; -inf for q = 0)
-//   gamma  : float8 (Gamma of SPEC 2, symmetric: g00 g01 g02 g11 g12 g22, 0, 0)
+//   gamma  : float8 (Gamma of §6, symmetric: g00 g01 g02 g11 g12 g22, 0, 0)
 // Gamma carries k1, k2, e_x and e_y: every filter works on it directly, since
 // h_j(x, y) = t^T Gamma t and grad h = 2 Gamma t for t the tangential part of p - o.
 #ifndef PJ_K
@@ -208,7 +208,7 @@ inline void pj_complete_frame_v(v3 n, v3* ex, v3* ey) {
   *ex = x;
   *ey = v3_cross(n, x);
 }
-// SPEC 2 re-projection of symmetric G onto the plane orthogonal to unit n, in the basis
+// §6 re-projection of symmetric G onto the plane orthogonal to unit n, in the basis
 // (bx, by) of that plane: the eigenvalues of the 2x2 T are 1/2 k1 >= 1/2 k2 and *ex is the
 // eigenvector of k1 (closed form; atan2 stays stable when the eigenvalues are close).
 inline void pj_principal_v(vsym g, v3 bx, v3 by, vf* k1, vf* k2, v3* ex) {
@@ -224,7 +224,7 @@ inline void pj_principal_v(vsym g, v3 bx, v3 by, vf* k1, vf* k2, v3* ex) {
 }
 // T = P G P with P = I - n n^T: the tensor re-projected onto n, kept as a tensor (its
 // eigen-decomposition in the plane rebuilds exactly this matrix):
-// Gamma = 1/2 k1 e_x e_x^T + 1/2 k2 e_y e_y^T (SPEC 2).
+// Gamma = 1/2 k1 e_x e_x^T + 1/2 k2 e_y e_y^T (§6).
 inline vsym pj_reproject_v(vsym g, v3 n) {
   v3 bx, by, e1;
   pj_complete_frame_v(n, &bx, &by);
@@ -232,7 +232,7 @@ inline vsym pj_reproject_v(vsym g, v3 n) {
   pj_principal_v(g, bx, by, &k1, &k2, &e1);
   return vsym_add_outer(vsym_add_outer(vsym_zero(), e1, 0.5f * k1), v3_cross(n, e1), 0.5f * k2);
 }
-// ---- the stable quadratic (SPEC 4, non-drifting) ----
+// ---- the stable quadratic (§8, non-drifting) ----
 // Smallest-|t| real root of A t^2 + B t + C = 0 in *t, in the lanes of the returned mask
 // (the others have none).
 inline vi pj_smallest_root_v(vf A, vf B, vf C, vf* t) {
@@ -279,6 +279,6 @@ inline vf pj_angle_v(v3 a, v3 b) {
 }
 inline float pj_angle(float3 a, float3 b) { return pj_angle_v(v3_from(a), v3_from(b)).s0; }
 
-// ---- a jet seen from a receiving normal (SPEC 1, orientation) ----
+// ---- a jet seen from a receiving normal (§3, orientation) ----
 // Flipping e_z negates Gamma; the aligned jet's k1' = -k2, k2' = -k1 follow from it.
 inline float pj_align_sign(float3 nj, float3 ni) { return dot(nj, ni) < 0.0f ? -1.0f : 1.0f; }

@@ -1,8 +1,8 @@
-// SPEC 3-6 (and R5-R7): the bilateral filters with jet predictors, one gather kernel per
+// §7-6 (and §7-§9): the bilateral filters with jet predictors, one gather kernel per
 // stage over the neighbour table, double-buffered (each reads the previous stage's
 // buffers and writes new ones). Port of src/reference/filters.cpp, function by function.
 //
-// Weights, SPEC 3 and 6: W_ij = q_j exp(-(spatial + range + shock)). The exponents are
+// Weights, §7 and 6: W_ij = q_j exp(-(spatial + range + shock)). The exponents are
 // summed, ln q_j (what the device stores) joins them, and the smallest exponent of the
 // neighbourhood is taken out before the one exp: the normalised result is unchanged, and float
 // (whose exp underflows at 87, where double's does at 745) keeps every digit under shock formation
@@ -11,11 +11,11 @@
 //
 // Shared weight arguments (WEIGHT_ARGS):
 //   spatial_scale, spatial_by_ri: spatial exponent d^2 * spatial_scale, divided by r_i^2
-//     when spatial_by_ri (robust R6: 1 / (2 sigma_f^2)); paper: 1 / (k sigma_f s_d^2).
-//   shock_scale: s0 s_d^2 (SPEC 6: exponent s0 tr(Gamma_j^2) s_d^2), 0 = off.
+//     when spatial_by_ri (robust §7: 1 / (2 sigma_f^2)); paper: 1 / (k sigma_f s_d^2).
+//   shock_scale: s0 s_d^2 (§11: exponent s0 tr(Gamma_j^2) s_d^2), 0 = off.
 //   use_quality: q_j in W_ij.
 // Range terms are coef * raw^2 (paper: delta = raw * scale, delta^2 / sigma_g; robust
-// R5: (raw / width)^2 / 2): the host folds each into one coefficient.
+// §7: (raw / width)^2 / 2): the host folds each into one coefficient.
 
 #define PJ_DOUBLE_UNDERFLOW 744.44f
 
@@ -79,7 +79,7 @@ inline void pj_store3(__global float4* out, const int* pts, int lanes, v3 v, con
   for (int l = 0; l < lanes; ++l) out[pts[l]] = (float4)(x[l], y[l], z[l], w[l]);
 }
 
-// ---- SPEC 4, curvature filter (R5: robust range in the median ||dGamma||) ----
+// ---- §8, curvature filter (§7: robust range in the median ||dGamma||) ----
 // Every jet gets the weighted mean of its neighbours' aligned tensors, re-projected on
 // its own normal. range_coef multiplies ||Gamma_j' - Gamma_i||_F^2.
 __kernel void pj_filter_curvature(__global const float4* pos, __global const int* table, int row0,
@@ -141,88 +141,23 @@ __kernel void pj_filter_curvature(__global const float4* pos, __global const int
   if (n_under) atomic_add(&counters[1], n_under);
 }
 
-// ---- SPEC 4, normal filter, first round: predictors from the neighbours' jets ----
-// (see pj_normals_from_jets below)
+// ---- §8, normal filter, first round: predictors from the neighbours' jets ----
 // The aligned jet j's normal at p_i, n_j - 2 Gamma_j t (t = tangential part of p_i - o_j),
 // flipped towards n_i. Range: angle_coef * raw^2 with raw = 1 - |n_i . m| (angle_paper)
 // or the angle (robust); position_coef * |p_i - pi_j(i)|^2 (0 = unused).
-// Robust anchor of point i's normal (R3 at the filter level): among the normals of the
-// non-degenerate jets in N_k(i), the one whose plane through p_i the neighbours support
-// most, S(m) = sum_l exp(-spatial_l - (m . (p_l - p_i))^2 anchor_coef); oriented like the
-// point's own jet; ties keep the earlier candidate. anchor_coef <= 0: the own normal.
-// The anchor is an argmax, discontinuous where two candidates' supports tie: float sums
-// pick a different candidate than the reference for ~0.1% of points (up to a degree off,
-// spreading over the later rounds). Its sums use double where the device has it (the
-// inputs stay float); float elsewhere.
-#ifdef cl_khr_fp64
-#pragma OPENCL EXTENSION cl_khr_fp64 : enable
-typedef double pj_anchor_real;
-typedef double3 pj_anchor_real3;
-#define pj_anchor_convert3 convert_double3
-#else
-typedef float pj_anchor_real;
-typedef float3 pj_anchor_real3;
-#define pj_anchor_convert3(v) (v)
-#endif
-
-inline float3 pj_anchor_normal(__global const float4* pos, __global const int* row, float4 p4,
-                               __global const float4* normal, __global const int* flags, float3 own,
-                               float spatial_scale, int spatial_by_ri, float anchor_coef) {
-  if (!(anchor_coef > 0.0f)) return own;
-  pj_anchor_real3 d[PJ_K];
-  pj_anchor_real sp[PJ_K];
-  const pj_anchor_real3 pi = pj_anchor_convert3(p4.xyz);
-  const pj_anchor_real ri = p4.w, scale = spatial_scale, coef = anchor_coef;
-  for (int l = 0; l < PJ_K; ++l) {
-    d[l] = pj_anchor_convert3(pos[row[l]].xyz) - pi;
-    const pj_anchor_real dd = dot(d[l], d[l]);
-    sp[l] = !spatial_by_ri ? dd * scale : (ri > 0 ? dd * scale / (ri * ri) : 0);
-  }
-  float3 best = own;
-  pj_anchor_real best_support = -1;
-  for (int c = 0; c < PJ_K; ++c) {
-    const int j = row[c];
-    if (flags[j] & PJ_FLAG_DEGENERATE) continue;
-    const pj_anchor_real3 m = pj_anchor_convert3(normal[j].xyz);
-    pj_anchor_real support = 0;
-    for (int l = 0; l < PJ_K; ++l) {
-      const pj_anchor_real h = dot(m, d[l]);
-      support += exp(-sp[l] - h * h * coef);
-    }
-    if (support > best_support) {
-      best_support = support;
-      best = normal[j].xyz;
-    }
-  }
-  return dot(best, own) < 0.0f ? -best : best;
-}
-
 __kernel void pj_normals_from_jets(__global const float4* pos, __global const int* table, int row0,
                                    int table_row0, int n_rows, __global const float4* origin,
                                    __global const float4* normal, __global const float8* gamma,
-                                   __global const int* flags, WEIGHT_ARGS, float angle_coef,
-                                   int angle_paper, float position_coef, float anchor_coef,
-                                   __global float4* normal_out, __global int* marks) {
+                                   WEIGHT_ARGS, float angle_coef, int angle_paper,
+                                   float position_coef, __global float4* normal_out,
+                                   __global int* marks) {
   if ((int)get_global_id(0) * PJ_W >= n_rows) return;
   int pts[PJ_W], idx[PJ_W];
   __global const int* rows[PJ_W];
   const int lanes = pj_lanes(table, row0, table_row0, n_rows, pts, rows);
   const v3 pi = pj_gather3(pos, pts);
   const vf ri = pj_gather_w(pos, pts);
-  // n_i of the range term: the robust anchor, or the point's own jet normal.
-  v3 ni = pj_gather3(normal, pts);
-  if (anchor_coef > 0.0f) {
-    float ax[PJ_W], ay[PJ_W], az[PJ_W];
-    for (int l = 0; l < PJ_W; ++l) {
-      const float3 a =
-          pj_anchor_normal(pos, rows[l], pos[pts[l]], normal, flags, normal[pts[l]].xyz,
-                           spatial_scale, spatial_by_ri, anchor_coef);
-      ax[l] = a.x;
-      ay[l] = a.y;
-      az[l] = a.z;
-    }
-    ni = v3_make(pj_vload(0, ax), pj_vload(0, ay), pj_vload(0, az));
-  }
+  const v3 ni = pj_gather3(normal, pts);
   vf e[PJ_K];
   v3 pred[PJ_K];
   for (int m = 0; m < PJ_K; ++m) {
@@ -258,7 +193,7 @@ __kernel void pj_normals_from_jets(__global const float4* pos, __global const in
   for (int l = 0; l < lanes; ++l) marks[pts[l]] = u[l] != 0;
 }
 
-// R9 crease indicator: the spatially weighted RMS angle (unoriented) between the point's
+// §9 crease indicator: the spatially weighted RMS angle (unoriented) between the point's
 // first-round normal and the normals its neighbours' aligned jets predict at p_i.
 __kernel void pj_predictor_spread(__global const float4* pos, __global const int* table, int row0,
                                   int table_row0, int n_rows, __global const float4* origin,
@@ -298,48 +233,18 @@ __kernel void pj_predictor_spread(__global const float4* pos, __global const int
   for (int l = 0; l < lanes; ++l) spread[pts[l]] = out[l];
 }
 
-// R9 by spread: a point is active when its spread exceeds the limit (crease_spread x the
-// cloud's median) or its jet is flat (max |k| r_i below flat_rad).
+// §9 by spread: a point is active when its spread exceeds the limit (crease_spread x the
+// cloud's median).
 __kernel void pj_spread_active(int n_points, __global const float* spread, float limit,
-                               float flat_rad, __global const float4* pos,
-                               __global const float4* normal, __global const float8* gamma,
                                __global int* active) {
-  if ((int)get_global_id(0) * PJ_W >= n_points) return;
-  int pts[PJ_W];
-  const int lanes = pj_point_lanes(n_points, pts);
-  v3 bx, by, e1;
-  const v3 n = pj_gather3(normal, pts);
-  pj_complete_frame_v(n, &bx, &by);
-  vf k1, k2;
-  pj_principal_v(pj_gather_sym(gamma, pts), bx, by, &k1, &k2, &e1);
-  float turn[PJ_W];
-  pj_vstore(fmax(fabs(k1), fabs(k2)) * pj_gather_w(pos, pts), 0, turn);
-  for (int l = 0; l < lanes; ++l) active[pts[l]] = spread[pts[l]] > limit || turn[l] < flat_rad;
+  const int i = get_global_id(0);
+  if (i >= n_points) return;
+  active[i] = spread[i] > limit;
 }
 
-// R9 by angle / quality: a point stays active when some neighbour's jet has a quality
-// below the limit (log_q_limit = ln crease_quality; -inf = off) or some neighbour's
-// first-round normal is more than limit_rad away from its own (unoriented).
-__kernel void pj_crease_mask(__global const int* table, int row0, int table_row0, int n_rows,
-                             __global const float4* current, __global const float4* normal,
-                             float limit_rad, float log_q_limit, __global int* active) {
-  const int li = get_global_id(0);
-  if (li >= n_rows) return;
-  const int i = row0 + li;
-  __global const int* row = table + (size_t)(i - table_row0) * PJ_K;
-  const float3 ni = current[i].xyz;
-  int crease = 0;
-  for (int m = 0; m < PJ_K; ++m) crease |= normal[row[m]].w < log_q_limit;
-  for (int m = 1; m < PJ_K; ++m) {
-    const float3 nj = current[row[m]].xyz;
-    crease |= pj_angle(ni, pj_align_sign(nj, ni) * nj) > limit_rad;
-  }
-  active[i] = active[i] && crease;
-}
-
-// R7, a later round: predictors are the neighbours' current normals (no curvature
+// §9, a later round: predictors are the neighbours' current normals (no curvature
 // extrapolation), position = distance of p_i from the plane (p_j, m_j). With use_list the
-// work-items cover the points list[row0 ..] (R9: the active ones; the others keep their
+// work-items cover the points list[row0 ..] (§9: the active ones; the others keep their
 // normal in both buffers), else the rows row0 ..; n_rows counts either. marks
 // accumulate the underflows of all rounds.
 __kernel void pj_normals_from_normals(__global const float4* pos, __global const int* table,
@@ -405,7 +310,7 @@ __kernel void pj_count_marks(__global const int* marks, int n, __global int* cou
   if (marks[i]) atomic_inc(&counters[1]);
 }
 
-// ---- SPEC 5 step 5: the jet update ----
+// ---- §10, the jet update ----
 // e_z := the filtered normal (its jet aligned to it first, so the rotation is the small
 // one: an aligned jet negates Gamma and its offset), Gamma re-projected onto it.
 // In place: each work-item reads its own jet whole before writing it back.
@@ -443,7 +348,7 @@ inline vf pj_point_angle_v(v3 ni, v3 nj, float angle_coef) {
   return angle_coef * a * a;
 }
 
-// ---- SPEC 4, drifting point filter: the mean of the vertical projections pi_j(i) ----
+// ---- §8, drifting point filter: the mean of the vertical projections pi_j(i) ----
 // position_coef * |p_i - pi_j(i)|^2.
 __kernel void pj_points_drifting(__global const float4* pos, __global const int* table, int row0,
                                  int table_row0, int n_rows, __global const float4* origin,
@@ -488,7 +393,7 @@ __kernel void pj_points_drifting(__global const float4* pos, __global const int*
   if (n_under) atomic_add(&counters[1], n_under);
 }
 
-// ---- SPEC 4, non-drifting point filter: along n_i only ----
+// ---- §8, non-drifting point filter: along n_i only ----
 // The ray p_i + t n_i meets jet j's quadric (x - o_j) . n_j = (x - o_j)^T Gamma_j (x - o_j)
 // at A t^2 + B t + C = 0 with D = p_i - o_j: A = n_i^T Gamma n_i,
 // B = 2 D^T Gamma n_i - n_j . n_i, C = D^T Gamma D - n_j . D; smallest |t|, stable form.
@@ -544,7 +449,7 @@ __kernel void pj_points_non_drifting(__global const float4* pos, __global const 
   if (n_under) atomic_add(&counters[1], n_under);
 }
 
-// R5: the ||Gamma_j' - Gamma_i||_F of the sampled rows (every stride-th row, all m >= 1),
+// §7: the ||Gamma_j' - Gamma_i||_F of the sampled rows (every stride-th row, all m >= 1),
 // for the median the robust curvature range is measured in.
 __kernel void pj_gamma_differences(__global const int* table, int row0, int table_row0, int n_rows,
                                    int stride, __global const float4* normal,

@@ -1,6 +1,6 @@
-// SPEC 1 (and R2-R4 of the robust profile): jet fitting, PJ_W points per work-item.
+// §3 (and §2-§4 of the robust profile): jet fitting, PJ_W points per work-item.
 // Port of src/reference/jets.cpp in float: local coordinates are scaled by 1/r_i before
-// any system is formed (SPEC 1.3), which is what keeps float32 accurate.
+// any system is formed (§3), which is what keeps float32 accurate.
 //
 // Each work-item fits PJ_W points, one per lane (common.cl, "lanes"). A lane whose fit
 // fails keeps computing harmless numbers that are never stored.
@@ -70,7 +70,7 @@ inline void pj_sym3_eigen(vsym g, vf* ev, v3* v0, v3* v1, v3* v2) {
 }
 
 // ---- weighted least squares ----
-// Reciprocal condition below which a fit is degenerate (SPEC 1: collinear points, fewer
+// Reciprocal condition below which a fit is degenerate (§3: collinear points, fewer
 // than 6 distinct points, points on one conic). The reference path asks LDLT's rcond of
 // the normal equations for 1e-10; the QR below sees cond(sqrt(W) X) = sqrt(cond(A)), so
 // the same limit is 1e-5 on the ratio of R's diagonal entries.
@@ -123,7 +123,7 @@ typedef struct {
   v3 ex, ey, ez;
 } vframe;
 
-// The weighted design sqrt(w) X of SPEC 1.3 (full = 1: 1, x, y, x^2, xy, y^2) or SPEC 1.5
+// The weighted design sqrt(w) X of §3 (full = 1: 1, x, y, x^2, xy, y^2) or §3
 // (full = 0: 1, x^2, xy, y^2) and the weighted heights sqrt(w) z, in the frame fr.
 inline int pj_design(const v3* u, const vf* w, vframe fr, int full, vf* X, vf* b) {
   for (int m = 0; m < PJ_K; ++m) {
@@ -146,8 +146,8 @@ inline int pj_design(const v3* u, const vf* w, vframe fr, int full, vf* X, vf* b
   return full ? 6 : 4;
 }
 
-// Weighted least squares of z = c + a x + b y + d x^2 + e x y + f y^2 (full = 1, SPEC 1.3)
-// or z = c + d x^2 + e x y + f y^2 (full = 0, SPEC 1.5) on the scaled offsets u.
+// Weighted least squares of z = c + a x + b y + d x^2 + e x y + f y^2 (full = 1, §3)
+// or z = c + d x^2 + e x y + f y^2 (full = 0, §3) on the scaled offsets u.
 // coef = (c, a, b, d, e, f) in scaled units (a, b = 0 when !full). Returns the lanes that
 // have a fit.
 inline vi pj_fit(const v3* u, const vf* w, vframe fr, int full, vf* coef) {
@@ -175,11 +175,11 @@ inline vf pj_residual(v3 u, vframe fr, const vf* coef) {
 }
 
 // ---- neighbourhoods and planes ----
-// Loads the scaled offsets u_m = (q_m - p_i) / r_i and the Gaussian weights (SPEC 1.1) of
+// Loads the scaled offsets u_m = (q_m - p_i) / r_i and the Gaussian weights (§3) of
 // every lane. Positions come as float hi + lo parts (pos_lo = what float dropped of the
 // double): the offsets then keep float precision relative to their own length, not to the
 // cloud's extent; noise far below the extent (a scanner's, 1e-4 of the model) needs that
-// for the R4 energy. rows[l] is lane l's row of the table. Returns r_i.
+// for the §4 energy. rows[l] is lane l's row of the table. Returns r_i.
 inline vf pj_load_neighbourhood(__global const float4* pos, __global const float4* pos_lo,
                                 __global const int* const* rows, const int* pts, v3* u, vf* w) {
   float3 p[PJ_W], p_lo[PJ_W];
@@ -210,7 +210,7 @@ inline vf pj_load_neighbourhood(__global const float4* pos, __global const float
   return r;
 }
 
-// A weighted PCA plane (SPEC 1.2) in scaled coordinates: centroid c, frame with e_x the
+// A weighted PCA plane (§3) in scaled coordinates: centroid c, frame with e_x the
 // largest and e_z the smallest eigenvector (as the reference's LocalPca), and the lanes
 // where a plane is defined (not collinear nor coincident: the middle eigenvalue does not
 // vanish against the largest; float's threshold sits above its rounding, the reference's
@@ -276,14 +276,14 @@ inline void pj_plane_rho(const v3* u, v3 c, v3 n, vf ros, vf* rho) {
   for (int m = 0; m < PJ_K; ++m) rho[m] = pj_welsch(v3_dot(v3_sub(u[m], c), n) * ros);
 }
 
-// R3, side selection (the reference's select_side): candidates are the PCA plane and the
-// PCA planes of the half-neighbourhoods cut by lines through p_i in 4 tangent directions;
-// the best Welsch-supported one is polished by 3 IRLS rounds and its Welsch weights
-// (plane_rho) stay on in every later fit. A plane that less than half the neighbourhood's
-// weight supports selects nothing (plane_rho = 1, the PCA frame).
-#define PJ_SPLIT_DIRECTIONS 4
-#define PJ_PLANE_ITERATIONS 3
-#define PJ_MIN_PLANE_SUPPORT 0.5f
+// §3, side selection (the reference's select_side): candidates are the PCA plane and the
+// PCA planes of the half-neighbourhoods cut by lines through p_i in PJ_SPLIT_DIRECTIONS
+// tangent directions; the best Welsch-supported one is polished by PJ_PLANE_ITERATIONS
+// IRLS rounds and its Welsch weights (plane_rho) stay on in every later fit. A plane that
+// less than PJ_MIN_PLANE_SUPPORT of the neighbourhood's weight supports selects nothing
+// (plane_rho = 1, the PCA frame). These constants, and PJ_QUALITY_TAU, PJ_NOISE_SELECTION
+// and PJ_NOISE_MAX_UNSEEN below, are build options: the host defines them once
+// (src/core/method_constants.hpp).
 inline vframe pj_select_side(const v3* u, const vf* w, PjPlane pca, vf ros, vf* plane_rho) {
   PjPlane best = pca;
   vf best_support = pj_plane_support(u, w, best.c, best.fr.ez, ros);
@@ -330,12 +330,12 @@ inline vframe pj_select_side(const v3* u, const vf* w, PjPlane pca, vf ros, vf* 
   return fr;
 }
 
-// The fit weights: Gaussian, times the robust ones (R3) when asked.
+// The fit weights: Gaussian, times the robust ones (§3) when asked.
 inline void pj_fit_weights(const vf* w, const vf* plane_rho, const vf* fit_rho, int robust, vf* v) {
   for (int m = 0; m < PJ_K; ++m) v[m] = robust ? w[m] * plane_rho[m] * fit_rho[m] : w[m];
 }
 
-// One fit with the robust weights; where they leave too few points for the model (R3), the
+// One fit with the robust weights; where they leave too few points for the model (§3), the
 // Gaussian weights alone. Returns the lanes with a fit.
 inline vi pj_robust_fit(const v3* u, const vf* w, const vf* plane_rho, const vf* fit_rho,
                         int robust, vframe fr, int full, vi alive, vf* coef) {
@@ -352,7 +352,7 @@ inline vi pj_robust_fit(const v3* u, const vf* w, const vf* plane_rho, const vf*
   return ok;
 }
 
-// What SPEC 1 steps 1-5 leave for the lanes.
+// What §3 steps 1-5 leave for the lanes.
 typedef struct {
   vf r;         // r_i
   vframe fr;    // final frame (before the Monge rotation)
@@ -362,7 +362,7 @@ typedef struct {
   PjPlane pca;  // the PCA plane
 } PjFit;
 
-// Steps 1-5 (R3 when robust_scale > 0): PCA start (side selection), frame_iterations
+// Steps 1-5 (§3 when robust_scale > 0): PCA start (side selection), frame_iterations
 // quadric fits each followed by the minimal rotation onto the fit's normal, the final
 // Monge fit. u and w are left with the scaled offsets and Gaussian weights.
 inline PjFit pj_fit_jet(__global const float4* pos, __global const float4* pos_lo,
@@ -388,11 +388,11 @@ inline PjFit pj_fit_jet(__global const float4* pos, __global const float4* pos_l
   }
   vframe fr = robust ? pj_select_side(u, w, f.pca, ros, plane_rho) : f.pca.fr;
   for (int it = 0; it < frame_iterations; ++it) {
-    // R3: weights w plane_rho fit_rho, fit_rho from the previous fit's residuals (IRLS).
+    // §3: weights w plane_rho fit_rho, fit_rho from the previous fit's residuals (IRLS).
     alive &= pj_robust_fit(u, w, plane_rho, fit_rho, robust, fr, 1, alive, coef);
     if (robust)
       for (int m = 0; m < PJ_K; ++m) fit_rho[m] = pj_welsch(pj_residual(u[m], fr, coef) * ros);
-    // SPEC 1.4: normal normalize(-a, -b, 1) in the current frame, minimal rotation;
+    // §3: normal normalize(-a, -b, 1) in the current frame, minimal rotation;
     // a, b are slopes, unchanged by the 1/r scaling.
     const v3 nl = v3_normalize(v3_make(-coef[1], -coef[2], (vf)(1.0f)));
     const v3 nz = v3_normalize(
@@ -419,7 +419,7 @@ inline vf pj_world_residual(const v3* u, int m, const PjFit* f) {
 }
 
 // The Gaussian-weighted residual energy sum w n^2 of the final fit (world units), and the
-// weight sum in *total: R4's quality and R2's noise sample both divide it by the fit's dof.
+// weight sum in *total: §4's quality and §2's noise sample both divide it by the fit's dof.
 inline vf pj_residual_energy(const v3* u, const vf* w, const PjFit* f, vf* total) {
   vf energy = 0.0f, sum = 0.0f;
   for (int m = 0; m < PJ_K; ++m) {
@@ -479,11 +479,10 @@ inline vf pj_effective_parameters(const v3* u, const vf* w, const PjFit* f) {
 
 // ln of the quality, which is what the device keeps: robust qualities reach exp(-400) at
 // creases, far below float's range, and W_ij = q_j exp(-e) only ever needs e - ln q_j.
-// Paper (step 7): ln q = -sum w exp(-s_d^2 / n^2). Robust (R4): the residual energy in
+// Paper (step 7): ln q = -sum w exp(-s_d^2 / n^2). Robust (§4): the residual energy in
 // units of what noise sigma_n alone leaves, E = sum w n^2 / (sigma_n^2 dof),
-// dof = sum w - tr(A^-1 B); ln q = -max(0, E - 1) / 0.25. Residuals n of the final fit,
+// dof = sum w - tr(A^-1 B); ln q = -max(0, E - 1) / PJ_QUALITY_TAU. Residuals n of the final fit,
 // world units, c included; w the Gaussian weights.
-#define PJ_QUALITY_TAU 0.25f
 inline vf pj_log_quality(const v3* u, const vf* w, const PjFit* f, float sd, int robust_quality,
                          float noise_sigma) {
   if (robust_quality) {
@@ -505,8 +504,8 @@ inline vf pj_log_quality(const v3* u, const vf* w, const PjFit* f, float sd, int
   return -cost;
 }
 
-// SPEC 1 for every point. robust_scale = c_r sigma_n (R3; 0 = Gaussian weights only);
-// robust_quality with noise_sigma = max(sigma_n, floor) (R4), else the paper quality.
+// §3 for every point. robust_scale = c_r sigma_n (§3; 0 = Gaussian weights only);
+// robust_quality with noise_sigma = max(sigma_n, floor) (§4), else the paper quality.
 __kernel void pj_estimate_jets(__global const float4* pos, __global const float4* pos_lo,
                                __global const int* table, int row0, int table_row0, int n_rows,
                                float sd, float robust_scale, int robust_quality, float noise_sigma,
@@ -522,7 +521,7 @@ __kernel void pj_estimate_jets(__global const float4* pos, __global const float4
   vf w[PJ_K];
   PjFit f = pj_fit_jet(pos, pos_lo, rows, pts, frame_iterations, robust_scale, u, w);
 
-  // SPEC 1.6: origin moves along the normal by c; Gamma = 1/2 Hessian, world units:
+  // §3: origin moves along the normal by c; Gamma = 1/2 Hessian, world units:
   // d x^2 + e x y + f y^2 = t^T Gamma t with t = x e_x + y e_y.
   const vf log_q = pj_log_quality(u, w, &f, sd, robust_quality, noise_sigma);
   const vf c = f.coef[0] * f.r, inv_r = 1.0f / f.r;
@@ -532,7 +531,7 @@ __kernel void pj_estimate_jets(__global const float4* pos, __global const float4
   gamma = vsym_add_pair(gamma, f.fr.ex, f.fr.ey, 0.5f * f.coef[4] * inv_r);
   const vi ok = f.jet & ~isnan(log_q) & isfinite(c) & isfinite(gamma.xx) & isfinite(gamma.xy) &
                 isfinite(gamma.xz) & isfinite(gamma.yy) & isfinite(gamma.yz) & isfinite(gamma.zz);
-  // Degenerate with a plane (SPEC 1): p_i moved onto its PCA plane, zero curvature;
+  // Degenerate with a plane (§3): p_i moved onto its PCA plane, zero curvature;
   // without one: kept, any unit normal.
   const vi plane = ~ok & f.planar;
   const v3 normal = v3_select(f.fr.ez, f.pca.fr.ez, plane);
@@ -568,18 +567,17 @@ __kernel void pj_estimate_jets(__global const float4* pos, __global const float4
   if (degenerate > 0) atomic_add(&counters[0], degenerate);
 }
 
-// R2 (the reference's noise_sample), from R of the plain quadric in the final frame
+// §2 (the reference's noise_sample), from R of the plain quadric in the final frame
 // (pj_plain_r): s^2 = energy / dof, the Gaussian-weighted residual energy sum w n^2 of
 // the final fit (world units) over dof = sum w - tr(A^-1 B), A = X^T W X, B = X^T W^2 X
-// (the numbers of pj_log_quality's R4 normaliser; tr as pj_effective_parameters sums it,
+// (the numbers of pj_log_quality's §4 normaliser; tr as pj_effective_parameters sums it,
 // from the R at hand), unbiased for sigma^2. s^2 is close to sigma^2 chi2_nu / nu,
 // nu = dof^2 / tr(M^2) (Satterthwaite), tr(M^2) = sum w^2 - 2 tr(A^-1 C) + tr((A^-1 B)^2),
 // C = X^T W^3 X; with y_m = R^-T phi_m: tr(A^-1 B) = sum w^2 |y|^2, tr(A^-1 C) =
 // sum w^3 |y|^2, and A^-1 B ~ S = sum w^2 y y^T (R^-T B R^-1), tr(S^2) = |S|_F^2.
 // Returns s / sqrt(h^3 seen): h^3 the Wilson-Hilferty median (1 - 2 / (9 nu))^3, seen the
-// k-NN selection's 1 - 2.9 (s / r_i)^2 (at least 0.5); r in world units. -1: none.
-#define PJ_NOISE_SELECTION 2.9f
-#define PJ_NOISE_MAX_UNSEEN 0.5f
+// k-NN selection's 1 - PJ_NOISE_SELECTION (s / r_i)^2 (at least 1 - PJ_NOISE_MAX_UNSEEN);
+// r in world units. -1: none.
 inline vf pj_noise_sample(const v3* u, const vf* w, const PjFit* f, const vf* R) {
   vf S[21];
   for (int a = 0; a < 21; ++a) S[a] = 0.0f;
@@ -614,9 +612,9 @@ inline vf pj_noise_sample(const v3* u, const vf* w, const PjFit* f, const vf* R)
   return select((vf)(-1.0f), sqrt(s2 / (h * h * h * seen)), ok);
 }
 
-// R2, per point of the plain jet, out[2i] and out[2i + 1] (-1: no sample; both together):
+// §2, per point of the plain jet, out[2i] and out[2i + 1] (-1: no sample; both together):
 //  - residual: sqrt(energy / dof), calibrated so that its median over points is sigma_n
-//    (pj_noise_sample), for R3 and R4;
+//    (pj_noise_sample), for §3 and §4;
 //  - offset: |c| over the standard deviation factor of its own residual (leverage):
 //    Var(r_0) = sigma^2 (1 - 2 [A^-1]_00 + e_0^T A^-1 B A^-1 e_0), the unit of the
 //    filters' range widths.
@@ -663,7 +661,7 @@ __kernel void pj_noise_samples(__global const float4* pos, __global const float4
   }
 }
 
-// Principal curvatures and direction of every jet, for reading results back (SPEC 7).
+// Principal curvatures and direction of every jet, for reading results back (§13).
 __kernel void pj_jet_principal(__global const float4* normal, __global const float8* gamma, int n,
                                __global float4* out) {
   if ((int)get_global_id(0) * PJ_W >= n) return;

@@ -6,6 +6,7 @@
 #include <csignal>
 #include <cstdarg>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <system_error>
 
@@ -120,6 +121,18 @@ std::string format(const char* fmt, ...) {
   if (n > 0) std::vsnprintf(out.data(), out.size() + 1, fmt, args);
   va_end(args);
   return out;
+}
+
+BackendOptions backend_from_environment() {
+  BackendOptions o;
+  if (const char* device = std::getenv("POINTJET_OPENCL_DEVICE")) o.opencl.device = device;
+  if (const char* lanes = std::getenv("POINTJET_OPENCL_LANES"); lanes && *lanes) {
+    char* end = nullptr;
+    const long v = std::strtol(lanes, &end, 10);
+    // Not a number: -1, which the backend refuses with a message naming the lane count.
+    o.opencl.lanes = (end != lanes && *end == '\0') ? int(v) : -1;
+  }
+  return o;
 }
 
 }  // namespace pointjet::cli

@@ -1,6 +1,7 @@
 // What every command of the `pointjet` CLI shares: exit codes, the usage error, the
 // progress line with Ctrl-C cancellation, and small formatting helpers.
 #pragma once
+#include <pointjet/backend.hpp>
 #include <pointjet/progress.hpp>
 
 #include <chrono>
@@ -54,6 +55,11 @@ class ProgressLine {
   std::string last_text_;
   std::chrono::steady_clock::time_point last_time_{};
 };
+
+// Backend options with the defaults the environment gives: POINTJET_OPENCL_DEVICE (the
+// OpenCL device selector) and POINTJET_OPENCL_LANES (points per work-item). The library
+// reads no environment variable; the filter commands' options override these.
+BackendOptions backend_from_environment();
 
 // Refuses to write over the input (same path or same file through another name).
 void refuse_overwrite(const std::string& input, const std::string& output);

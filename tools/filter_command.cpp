@@ -1,6 +1,7 @@
 // `denoise`, `smooth`, `enhance` and `jets`: one command shape over the presets of
-// pipeline.hpp. Every option is bound to a field of a default-constructed PresetParams /
-// BackendOptions, so --help shows the library's own defaults and no number is repeated.
+// pipeline.hpp. Every option is bound to a field of a default-constructed parameter
+// struct of its preset (DenoiseParams, SmoothParams, ...) / BackendOptions, so --help
+// shows the library's own defaults and no number is repeated.
 #include "cli_support.hpp"
 #include "cloud_files.hpp"
 #include "commands.hpp"
@@ -11,6 +12,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <memory>
 #include <string>
 
@@ -18,15 +20,17 @@ namespace pointjet::cli {
 
 namespace {
 
-using Preset = Report (*)(Cloud&, const PresetParams&, const BackendOptions&);
+template <class Params>
+using Preset = Report (*)(Cloud&, const Params&, const BackendOptions&);
 
 // Everything one filter command reads from its command line.
+template <class Params>
 struct FilterOptions {
   std::string input, output;
   std::string profile;
   std::string backend;
-  PresetParams params;
-  BackendOptions backend_options;
+  Params params;
+  BackendOptions backend_options = backend_from_environment();
   OutputOptions write;
 };
 
@@ -36,14 +40,16 @@ CLI::Option* add_bool(CLI::App* sub, const std::string& name, bool& value,
   return sub->add_option(name, value, description)->default_str(value ? "true" : "false");
 }
 
-void add_common_options(CLI::App* sub, FilterOptions& o) {
+template <class Params>
+void add_common_options(CLI::App* sub, FilterOptions<Params>& o) {
   sub->add_option("input", o.input, "Input point cloud (.ply, .xyz, .off, .pcd)")->required();
   sub->add_option("-o,--output", o.output, "Output point cloud; the format follows the extension")
       ->required();
 
   o.profile = to_string(o.params.jets.profile);
   sub->add_option("--profile", o.profile,
-                  "paper: the paper read literally (SPEC 0-7); robust: SPEC 10")
+                  "paper: the 2004 paper's method read literally; robust: with side selection, "
+                  "robust weights and noise-adaptive widths (docs/method.md)")
       ->check(CLI::IsMember({"paper", "robust"}));
 
   o.backend = to_string(o.backend_options.kind);
@@ -51,13 +57,18 @@ void add_common_options(CLI::App* sub, FilterOptions& o) {
                   "auto: OpenCL when a device exists, else the CPU reference path")
       ->check(CLI::IsMember({"auto", "opencl", "cpu"}))
       ->group("Backend");
-  sub->add_option("--threads", o.backend_options.threads,
+  sub->add_option("--threads", o.backend_options.run.threads,
                   "Threads of the CPU reference path and the k-NN (0 = all cores)")
       ->check(CLI::NonNegativeNumber)
       ->group("Backend");
-  sub->add_option("--opencl-device", o.backend_options.opencl_device,
-                  "OpenCL device: \"\" = first GPU else first CPU, or PLATFORM:DEVICE "
-                  "indices (environment POINTJET_OPENCL_DEVICE when empty)")
+  sub->add_option("--opencl-device", o.backend_options.opencl.device,
+                  "OpenCL device: \"\" = first GPU else first CPU, gpu, cpu, or PLATFORM:DEVICE "
+                  "indices (default: environment POINTJET_OPENCL_DEVICE)")
+      ->group("Backend");
+  sub->add_option("--opencl-lanes", o.backend_options.opencl.lanes,
+                  "Points per OpenCL work-item: 2, 4, 8 or 16; 0 = the device's choice "
+                  "(default: environment POINTJET_OPENCL_LANES)")
+      ->check(CLI::IsMember({0, 2, 4, 8, 16}))
       ->group("Backend");
 
   sub->add_option("-k,--neighbors", o.params.neighbors.k,
@@ -65,17 +76,17 @@ void add_common_options(CLI::App* sub, FilterOptions& o) {
       ->check(CLI::Range(3, 1000))
       ->group("Jets");
   sub->add_option("--frame-iterations", o.params.jets.frame_iterations,
-                  "Jet fit + frame refinement rounds (SPEC 1 steps 3-4)")
+                  "Jet fit + frame refinement rounds")
       ->check(CLI::Range(1, 100))
       ->group("Jets");
   sub->add_option("--robust-c", o.params.jets.robust_c,
-                  "Welsch constant of the robust jet weights, in sigma_n (R3)")
+                  "Welsch constant of the robust jet weights, in sigma_n")
       ->check(CLI::PositiveNumber)
       ->group("Jets");
 }
 
-// In the order a reader tunes them: widths, the normal rounds (R7, R9), the paper's
-// widths, then the switches.
+// In the order a reader tunes them: widths, the normal rounds, the paper's widths, then
+// the switches.
 void add_filter_options(CLI::App* sub, FilterParams& f, const char* group) {
   const auto positive = [&](const std::string& name, double& v, const std::string& what) {
     sub->add_option(name, v, what)->check(CLI::PositiveNumber)->group(group);
@@ -84,53 +95,42 @@ void add_filter_options(CLI::App* sub, FilterParams& f, const char* group) {
     sub->add_option(name, v, what)->group(group);
   };
   positive("--sigma-f", f.sigma_f, "Spatial width (paper: k sigma_f s_d^2; robust: sigma_f r_i)");
-  positive("--sigma-theta", f.sigma_theta_deg, "Normal range width in degrees (robust)");
-  positive("--sigma-position", f.sigma_position, "Position range width in sigma_n (robust)");
-  any("--sigma-position-normal", f.sigma_position_normal,
+  positive("--sigma-theta", f.robust.theta_deg, "Normal range width in degrees (robust)");
+  positive("--sigma-position", f.robust.position, "Position range width in sigma_n (robust)");
+  any("--sigma-position-normal", f.robust.position_normal,
       "Position range width of the noisy normal filter, in sigma_n (robust; <= 0: angle only)");
-  any("--sigma-theta-point", f.sigma_theta_point_deg,
+  any("--sigma-theta-point", f.robust.theta_point_deg,
       "Angle range width of the point filters, degrees (robust; <= 0: off)");
-  positive("--sigma-curvature", f.sigma_curvature,
+  positive("--sigma-curvature", f.robust.curvature,
            "Curvature range width in median ||dGamma|| (robust)");
 
-  sub->add_option("--normal-iterations", f.normal_iterations,
-                  "Rounds of the normal filter per pass (R7; paper: one)")
+  sub->add_option("--normal-iterations", f.rounds.iterations,
+                  "Rounds of the normal filter per pass (robust; paper: one)")
       ->check(CLI::Range(1, 1000))
       ->group(group);
-  sub->add_option("--base-rounds", f.base_rounds,
-                  "Normal rounds every point runs; the further ones only where the crease "
-                  "rules below say so (R9)")
+  sub->add_option("--base-rounds", f.rounds.base,
+                  "Normal rounds every point runs; the further ones only near creases "
+                  "(see --crease-spread)")
       ->check(CLI::Range(1, 1000))
       ->group(group);
-  any("--crease-angle", f.crease_angle_deg,
-      "Crease rule: neighbour normals spread beyond this angle, degrees (R9; <= 0: off)");
-  any("--crease-quality", f.crease_quality,
-      "Crease rule: a neighbour jet's quality below this (R9; <= 0: off)");
-  any("--crease-spread", f.crease_spread,
-      "Crease rule: predictor spread above this x its median (R9; <= 0: off)");
-  any("--flat-turn", f.flat_turn_deg,
-      "With --crease-spread: points whose jet turns its normal by less than this across "
-      "the neighbourhood (degrees) are flat and run every round too (<= 0: off)");
-  any("--anchor-width", f.anchor_width,
-      "First normal round: anchor at the best-supported neighbour jet within this width, "
-      "in sigma_n (robust; <= 0: the point's own jet)");
+  any("--crease-spread", f.rounds.crease_spread,
+      "Further normal rounds only where the jets' predicted normals spread more than this x "
+      "their median spread (<= 0: every point runs every round)");
   add_bool(sub, "--adaptive", f.adaptive,
            "Derive the noise-dependent widths, normal rounds and k from the measured "
-           "sigma_n / s_d (R9); false: use them as given")
+           "noise (sigma_n / s_d); false: use them as given")
       ->group(group);
 
-  positive("--sigma-g-curvature", f.sigma_g_curvature, "Curvature influence width (paper)");
-  positive("--sigma-g-normal", f.sigma_g_normal, "Normal influence width (paper)");
-  positive("--sigma-g-point", f.sigma_g_point, "Point influence width (paper)");
+  positive("--sigma-g-curvature", f.paper.curvature, "Curvature influence width (paper)");
+  positive("--sigma-g-normal", f.paper.normal, "Normal influence width (paper)");
+  positive("--sigma-g-point", f.paper.point, "Point influence width (paper)");
 
   add_bool(sub, "--use-quality", f.use_quality, "Weight neighbours by their jet quality q_j")
       ->group(group);
   add_bool(sub, "--quality-in-point-filters", f.quality_in_point_filters,
            "Also weight the point filters by q_j (robust; paper: with --use-quality)")
       ->group(group);
-  add_bool(sub, "--filter-curvature", f.filter_curvature,
-           "Run the curvature filter (SPEC 5 stage 3)")
-      ->group(group);
+  add_bool(sub, "--filter-curvature", f.filter_curvature, "Run the curvature filter")->group(group);
 }
 
 // Read, each stage of the preset (summed over passes), write; total is the wall time.
@@ -144,14 +144,15 @@ std::string stage_times(const Report& report, double read_s, double write_s, dou
   return s;
 }
 
-void print_summary(const char* command, const FilterOptions& o, const Cloud& cloud, const Report& r,
-                   double read_s, double write_s, double total_s) {
+template <class Params>
+void print_summary(const char* command, const FilterOptions<Params>& o, const Cloud& cloud,
+                   const Report& r, double read_s, double write_s, double total_s) {
   std::printf("%s: %zu points -> %s\n", command, cloud.size(), o.output.c_str());
   std::printf("  backend        %s\n", r.backend.c_str());
   std::printf("  profile        %s, k = %d, passes %d\n", o.profile.c_str(), o.params.neighbors.k,
               r.passes);
   std::printf("  s_d            %.6g (sampling distance of the input%s)\n", r.sd,
-              o.params.jets.profile == Profile::Robust ? ", in the tangent plane (R1)" : "");
+              o.params.jets.profile == Profile::Robust ? ", in the tangent plane" : "");
   if (r.sd > 0 && r.sigma_n > 0)
     std::printf("  sigma_n / s_d  %.3g (noise level of the input)\n", r.sigma_n / r.sd);
   std::printf("  degenerate     %zu neighbourhoods (fell back to a plane, q = 0)\n", r.degenerate);
@@ -161,7 +162,9 @@ void print_summary(const char* command, const FilterOptions& o, const Cloud& clo
   std::printf("  time           %s\n", stage_times(r, read_s, write_s, total_s).c_str());
 }
 
-int run_filter(const char* command, Preset preset, FilterOptions& o, const GlobalOptions& global) {
+template <class Params>
+int run_filter(const char* command, Preset<Params> preset, FilterOptions<Params>& o,
+               const GlobalOptions& global) {
   refuse_overwrite(o.input, o.output);
   check_output_path(o.output);
   const Profile profile = profile_from_string(o.profile.c_str());
@@ -177,7 +180,7 @@ int run_filter(const char* command, Preset preset, FilterOptions& o, const Globa
   const double read_s = seconds_since(t0);
   throw_if_interrupted();
 
-  o.backend_options.progress = progress.callback();
+  o.backend_options.run.progress = progress.callback();
   Report report;
   try {
     report = preset(cloud, o.params, o.backend_options);
@@ -196,11 +199,11 @@ int run_filter(const char* command, Preset preset, FilterOptions& o, const Globa
 }
 
 // One subcommand; `extra` adds the preset's own options.
-template <class AddExtra>
+template <class Params, class AddExtra>
 void register_one(CLI::App& app, CommandRegistry& registry, GlobalOptions& global, const char* name,
-                  const char* description, Preset preset, const char* filter_group,
+                  const char* description, Preset<Params> preset, const char* filter_group,
                   AddExtra add_extra) {
-  auto options = std::make_shared<FilterOptions>();
+  auto options = std::make_shared<FilterOptions<Params>>();
   CLI::App* sub = app.add_subcommand(name, description);
   add_common_options(sub, *options);
   add_filter_options(sub, options->params.filters, filter_group);
@@ -214,38 +217,38 @@ void register_one(CLI::App& app, CommandRegistry& registry, GlobalOptions& globa
 }  // namespace
 
 void register_filter_commands(CLI::App& app, CommandRegistry& registry, GlobalOptions& global) {
-  register_one(app, registry, global, "denoise",
-               "Denoise a raw, noisy scan: a drifting pass, then a non-drifting pass (SPEC 5)",
-               &denoise, "Filters", [](CLI::App*, PresetParams&) {});
-  register_one(app, registry, global, "smooth",
-               "Smooth less noisy data: non-drifting passes (points move along their normal)",
-               &smooth, "Filters", [](CLI::App* sub, PresetParams& p) {
-                 sub->add_option("--passes", p.passes, "Number of non-drifting passes")
-                     ->check(CLI::Range(1, 1000));
-               });
-  register_one(app, registry, global, "enhance",
-               "Sharpen rounded edges into creases: passes with shock formation control (SPEC 6)",
-               &enhance, "Filters", [](CLI::App* sub, PresetParams& p) {
-                 sub->add_option("--iterations", p.iterations,
-                                 "Passes; s0 ramps from 0 to --s0-max")
-                     ->check(CLI::Range(1, 1000));
-                 sub->add_option("--s0-max", p.s0_max, "Shock formation control at the last pass")
-                     ->check(CLI::NonNegativeNumber);
-                 add_bool(sub, "--enhance-paper-kernels", p.enhance_paper_kernels,
-                          "Robust profile: filter with the paper's kernels (widths in s_d), "
-                          "which let rounded edges move to their crease");
-                 sub->add_option("--enhance-robust-c", p.enhance_robust_c,
-                                 "Welsch constant of enhance's jets (R3), in place of --robust-c; "
-                                 "<= 0: use --robust-c");
-               });
-  register_one(app, registry, global, "jets",
-               "Estimate per-point normals, principal curvatures and directions, and quality; "
-               "positions are kept",
-               &compute_jets, "Filters (used with --filter-jets true)",
-               [](CLI::App* sub, PresetParams& p) {
-                 add_bool(sub, "--filter-jets", p.filter_jets,
-                          "Also run the curvature and normal filters (SPEC 5 steps 3-5)");
-               });
+  register_one<DenoiseParams>(
+      app, registry, global, "denoise",
+      "Denoise a raw, noisy scan: a drifting pass, then a non-drifting pass", &denoise, "Filters",
+      [](CLI::App*, DenoiseParams&) {});
+  register_one<SmoothParams>(
+      app, registry, global, "smooth",
+      "Smooth less noisy data: non-drifting passes (points move along their normal)", &smooth,
+      "Filters", [](CLI::App* sub, SmoothParams& p) {
+        sub->add_option("--passes", p.passes, "Number of non-drifting passes")
+            ->check(CLI::Range(1, 1000));
+      });
+  register_one<EnhanceParams>(
+      app, registry, global, "enhance",
+      "Sharpen rounded edges into creases: passes with shock formation control", &enhance,
+      "Filters", [](CLI::App* sub, EnhanceParams& p) {
+        sub->add_option("--iterations", p.iterations, "Passes; s0 ramps from 0 to --s0-max")
+            ->check(CLI::Range(1, 1000));
+        sub->add_option("--s0-max", p.s0_max, "Shock formation control at the last pass")
+            ->check(CLI::NonNegativeNumber);
+        add_bool(sub, "--paper-kernels", p.paper_kernels,
+                 "Robust profile: filter with the paper's kernels (widths in s_d), which let "
+                 "rounded edges move to their crease");
+      });
+  register_one<JetsParams>(
+      app, registry, global, "jets",
+      "Estimate per-point normals, principal curvatures and directions, and quality; "
+      "positions are kept",
+      &compute_jets, "Filters (used with --filter-jets true)", [](CLI::App* sub, JetsParams& p) {
+        add_bool(sub, "--filter-jets", p.filter,
+                 "Also run the curvature and normal filters (normals and curvatures filtered, "
+                 "positions kept)");
+      });
 }
 
 }  // namespace pointjet::cli

@@ -12,7 +12,7 @@
 
 namespace pointjet {
 
-// Counts of SPEC 7 that a stage reports.
+// Counts of §13 that a stage reports.
 struct StageReport {
   std::size_t degenerate = 0;   // jets that fell back
   std::size_t underflowed = 0;  // points whose weight sum underflowed (kept their input)
@@ -45,53 +45,74 @@ class Backend {
   // between passes and before reading the results). Afterwards, until the next
   // set_points, only read_jets / read_points (Keep::Results) are valid. Default: keeps all.
   virtual void release(Keep keep) { (void)keep; }
-  // R2: per-point noise samples, residual and offset (see jet_noise_samples in jets.hpp).
+  // §2: per-point noise samples, residual and offset (see jet_noise_samples in jets.hpp).
   virtual NoiseSamples jet_noise_samples(const JetParams& params) = 0;
-  // SPEC 1: jets and quality of every point.
+  // §3: jets and quality of every point.
   virtual StageReport estimate_jets(const JetParams& params, double sd, double sigma_n) = 0;
-  // SPEC 4, curvature: every jet gets its filtered Gamma (re-projected on its normal).
+  // §8, curvature: every jet gets its filtered Gamma (re-projected on its normal).
   virtual StageReport filter_curvature(const FilterParams& params, const PassScales& scales) = 0;
-  // SPEC 4, normals (R7: iterated in the robust profile).
+  // §8, normals (§9: iterated in the robust profile).
   virtual StageReport filter_normals(const FilterParams& params, const PassScales& scales,
                                      NormalFilter variant) = 0;
-  // SPEC 5 step 5: normal := filtered normal, Gamma re-projected on it; origin stays.
+  // §10, the jet update: normal := filtered normal, Gamma re-projected on it; origin stays.
   virtual void update_jets() = 0;
-  // SPEC 4, points: the filtered positions.
+  // §8, points: the filtered positions.
   virtual StageReport filter_points(const FilterParams& params, const PassScales& scales,
                                     PointFilter variant) = 0;
 
   // Results, converted to double on the host.
-  virtual void read_jets(JetSet& out) = 0;
-  virtual void read_points(Points& out) = 0;
+  virtual JetSet read_jets() = 0;
+  virtual Points read_points() = 0;
   // The jets of read_jets in chunks of consecutive points, in order: visit(first, jets)
   // with jets[m] the jet of point first + m. A caller that converts them (the pipeline's
   // outputs) then never holds every jet in double at once. Default: one chunk.
   using JetVisitor = std::function<void(std::size_t first, const std::vector<Jet>& jets)>;
-  virtual void visit_jets(const JetVisitor& visit) {
-    JetSet all;
-    read_jets(all);
-    visit(0, all.jets);
-  }
+  virtual void visit_jets(const JetVisitor& visit) { visit(0, read_jets().jets); }
 };
 
 enum class BackendKind { Auto, OpenCL, Reference };
 const char* to_string(BackendKind k);
 BackendKind backend_from_string(const char* s);  // "auto" | "opencl" | "cpu"; throws InputError
 
+// Options of the OpenCL backend.
+struct OpenCLOptions {
+  // "" = the first GPU, else the first CPU device; "gpu" / "cpu" = the first of that type;
+  // "PLATFORM:DEVICE" = indices (as `pointjet info` lists them).
+  std::string device;
+  // Points per work-item of the kernels: 2, 4, 8 or 16; 0 = by device (a CPU: as many as
+  // its SIMD registers hold, a GPU: 2, which leaves registers for occupancy).
+  int lanes = 0;
+};
+
 struct BackendOptions {
   BackendKind kind = BackendKind::Auto;
-  int threads = 0;            // reference path threads (0 = all cores)
-  std::string opencl_device;  // "" = first GPU, else first CPU; or "PLATFORM:DEVICE" indices.
-                              // Environment POINTJET_OPENCL_DEVICE overrides when empty.
-  ProgressCallback progress;
+  RunOptions run;  // the reference path's threads; progress and cancellation of every stage
+  OpenCLOptions opencl;
 };
 
 // The reference backend (double, Eigen, threads). Never fails.
 std::unique_ptr<Backend> make_reference_backend(const BackendOptions& options);
-// The OpenCL backend; throws OpenCLError when no device or the kernels fail to build.
+// The OpenCL backend; throws OpenCLError when no device or the kernels fail to build,
+// InputError for a malformed device selector or lane count.
 std::unique_ptr<Backend> make_opencl_backend(const BackendOptions& options);
-// Auto: OpenCL when a device exists, else the reference path. `note` says which was used
-// and why (e.g. "no OpenCL platform found (error -1001): using the CPU reference path").
-std::unique_ptr<Backend> make_backend(const BackendOptions& options, std::string* note = nullptr);
+
+// A backend and why it was chosen.
+struct SelectedBackend {
+  std::unique_ptr<Backend> backend;
+  // e.g. "requested", or "OpenCL unavailable (no OpenCL platform found (error -1001)):
+  // using cpu (reference, 2 threads)"
+  std::string note;
+};
+// Auto: OpenCL when a device exists (and its kernels build), else the reference path.
+SelectedBackend select_backend(const BackendOptions& options);
+std::unique_ptr<Backend> make_backend(const BackendOptions& options);
+
+// OpenCL backends keep, between calls and after they are destroyed, each device's
+// context, its built programs and a pool of device buffers, so that the next preset
+// reuses them. A long-lived program frees all of that here (e.g. after a batch): the
+// next OpenCL backend creates them again (and builds its programs again, ~1 s). Backends
+// still alive keep working; the memory of their own state is theirs to free
+// (Backend::release(Keep::Nothing), or destroying them). Thread-safe; a no-op without OpenCL.
+void release_opencl_caches();
 
 }  // namespace pointjet

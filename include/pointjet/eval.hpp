@@ -1,5 +1,5 @@
-// Measuring a result against a clean reference surface (SPEC 9): mesh sampling, the noise
-// protocols, exact point-to-mesh distance and the metrics. OWNER: eval work.
+// Measuring a result against a clean reference surface: mesh sampling, the noise
+// protocols, exact point-to-mesh distance and the metrics.
 #pragma once
 #include <pointjet/shapes.hpp>
 #include <pointjet/types.hpp>
@@ -67,18 +67,18 @@ std::unique_ptr<Shape> make_mesh_surface(Mesh mesh);
 std::vector<std::array<Index, 2>> crease_edges(const Mesh& mesh, double angle_deg = 30.0);
 
 // Distance from each point to the nearest crease edge of the mesh (INFINITY for all when
-// it has none): to split results into "near a crease" and "on a face" (SPEC 12).
+// it has none): to split results into "near a crease" and "on a face".
 std::vector<double> crease_distances(const Points& points, const Mesh& mesh,
                                      double angle_deg = 30.0, int threads = 0);
 
-// --- the SPEC 9 input protocols ---------------------------------------------------------
+// --- the input protocols ---------------------------------------------------------------
 
 // One test input: clean points with their true normals and the noisy copy the filters get.
 struct NoisyCase {
   Points clean;
   Points clean_normals;
   Points noisy;
-  double sd = 0;     // SPEC 0 sampling distance of the clean points
+  double sd = 0;     // §1 sampling distance of the clean points
   double sigma = 0;  // standard deviation of the noise that was added (world units)
 };
 
@@ -107,7 +107,7 @@ struct Metrics {
 };
 
 struct EvaluateOptions {
-  // The s_d the distances are divided by; 0 = SPEC 0 s_d of as many clean samples of the
+  // The s_d the distances are divided by; 0 = the §1 s_d of as many clean samples of the
   // reference surface as there are points (seed 1), i.e. the protocol's s_d.
   double sd = 0;
   int threads = 0;  // 0 = all cores

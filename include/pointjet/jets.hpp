@@ -1,5 +1,7 @@
-// Jets: local second-order surface fits in Monge form (SPEC 1-2), reference path.
+// Jets: local second-order surface fits in Monge form (docs/method.md §2-§5), reference
+// path.
 #pragma once
+#include <pointjet/jet.hpp>
 #include <pointjet/neighbors.hpp>
 #include <pointjet/params.hpp>
 #include <pointjet/types.hpp>
@@ -9,26 +11,6 @@
 
 namespace pointjet {
 
-// A jet in Monge form: origin o, frame columns (e_x, e_y, e_z), height function
-// h(x, y) = 1/2 k1 x^2 + 1/2 k2 y^2, k1 >= k2, e_z the normal.
-struct Jet {
-  Vec3 origin = Vec3::Zero();
-  Mat3 frame = Mat3::Identity();  // columns e_x, e_y, e_z; right-handed
-  double k1 = 0, k2 = 0;
-  double quality = 0;       // SPEC 1.7 (paper) or R4 (robust), in [0, 1]
-  double offset = 0;        // c: origin = p_i + c e_z (SPEC 1.6)
-  bool degenerate = false;  // a fallback fit was used (SPEC 1, degenerate)
-
-  Vec3 ex() const { return frame.col(0); }
-  Vec3 ey() const { return frame.col(1); }
-  Vec3 normal() const { return frame.col(2); }
-  // Gamma = 1/2 k1 e_x e_x^T + 1/2 k2 e_y e_y^T (SPEC 2).
-  Mat3 gamma() const;
-  // This jet seen from a point with normal n: flipped when normal().dot(n) < 0 (SPEC 1,
-  // orientation): k1' = -k2, k2' = -k1, e_x' = e_y, e_y' = e_x, e_z' = -e_z.
-  Jet aligned_to(const Vec3& n) const;
-};
-
 struct JetSet {
   std::vector<Jet> jets;
   std::size_t degenerate = 0;  // how many used a fallback
@@ -37,22 +19,22 @@ struct JetSet {
                                // floor of 1e-3 sd (see estimate_jets)
 };
 
-// R2, per point, from one non-robust jet (Gaussian weights, the same frame_iterations)
+// §2, per point, from one non-robust jet (Gaussian weights, the same frame_iterations)
 // and A = X^T W X, B = X^T W^2 X of its weighted quadric in the final frame:
 //  - residual: from s_i^2 = sum w n^2 / (sum w - tr(A^-1 B)), the residual energy of the
-//    final fit over its degrees of freedom (the R4 quality uses the same two numbers;
+//    final fit over its degrees of freedom (the §4 quality uses the same two numbers;
 //    unbiased for the noise variance), calibrated so that its median over points is the
 //    noise: divided by the chi-square median (1 - 2 / (9 nu))^3 (Wilson-Hilferty, nu the
 //    fit's Satterthwaite degrees of freedom) and by the share 1 - 2.9 (s_i / r_i)^2 of
-//    the variance that the k-NN's selection leaves in a neighbourhood (measured;
-//    src/reference/jets.cpp). It reads the scatter of the neighbourhood about the jet,
-//    which a filtering pass does not hide: sigma_n (noise_level), the unit of the R3
-//    weights and the R4 quality.
+//    the variance that the k-NN's selection leaves in a neighbourhood (measured:
+//    core/method_constants.hpp). It reads the scatter of the neighbourhood about the jet,
+//    which a filtering pass does not hide: sigma_n (noise_level), the unit of the §3
+//    weights and the §4 quality.
 //  - offset: |c_i| divided by the standard deviation factor of the point's own residual
 //    (leverage correction, exact for the weighted quadric fit). After a filtering pass the
-//    point lies near its own jet and this reads low (0.55-0.85 x the residual level on a
-//    denoised sphere, fandisk or armadillo): offset_level, the unit of the filters' range
-//    widths (PassScales::sigma_n), where the sweep tuned them (docs/sweep.md).
+//    point lies near its own jet and this reads below the residual level (docs/sweep.md,
+//    "after a filtering pass"): offset_level, the unit of the filters' range widths
+//    (PassScales::sigma_n), where the sweep tuned them.
 // On a raw scan both read the noise. A negative entry (-1) marks a degenerate
 // neighbourhood that has no sample (both are -1 together). params.profile is not used.
 struct NoiseSamples {
@@ -62,22 +44,21 @@ struct NoiseSamples {
 NoiseSamples jet_noise_samples(const Points& points, const NeighborTable& table,
                                const JetParams& params, const RunOptions& run = {});
 // sigma_n = the median of the non-negative residual samples (0 when there are none).
-// Measured on a sphere with known noise (k = 25): +0.1% / -0.3% / -7% at 0.2 / 0.5 / 1.0
-// s_d (tests/reference/test_jets_robust.cpp), +0.1% at 0.5 s_d with k = 40 and 60.
+// Its accuracy against known noise: tests/reference/test_jets_robust.cpp.
 double noise_level(std::vector<double> residual_samples);
 double noise_level(const NoiseSamples& samples);  // of samples.residual
-// 1.4826 x the median of the non-negative offset samples (0 when there are none): on a
-// raw sphere +0.4% / -1.0% / -13% of the noise at 0.2 / 0.5 / 1.0 s_d.
+// 1.4826 x the median of the non-negative offset samples (0 when there are none): the
+// noise on a raw scan (within a few percent up to 0.5 s_d; it reads low above).
 double offset_level(std::vector<double> offset_samples);
 
-// SPEC 1 for every point. `sd` is the sampling distance (paper quality; robust: the floor
+// §3 for every point. `sd` is the sampling distance (paper quality; robust: the floor
 // below); `sigma_n` the noise level for the robust weights and quality.
 // Profile robust (src/reference/jets.cpp documents each step):
-//  - R3: the start plane is the best supported of the PCA plane and the PCA planes of
+//  - §3: the start plane is the best supported of the PCA plane and the PCA planes of
 //    half-neighbourhoods (side selection at creases), polished by IRLS; its Welsch weights
 //    and those of each quadric fit's residuals, exp(-(r / (robust_c sigma_n))^2), multiply
 //    the Gaussian weights of every later fit.
-//  - R4: q = exp(-max(0, E - 1) / 0.25), E the Gaussian-weighted residual energy of the
+//  - §4: q = exp(-max(0, E - 1) / tau), E the Gaussian-weighted residual energy of the
 //    final fit in units of the energy that noise sigma_n alone would leave.
 //  - pass sigma_n >= 1e-2 sd (the pipeline floors it there): on clean data the measured
 //    sigma_n is only the jets' misfit, and quality measured in its units is erratic.

@@ -1,4 +1,4 @@
-// k nearest neighbours on the CPU (nanoflann) and the sampling distance s_d (SPEC 0, R1).
+// k nearest neighbours on the CPU (nanoflann) and the sampling distance s_d (§1, §2).
 #pragma once
 #include <pointjet/params.hpp>
 #include <pointjet/types.hpp>
@@ -11,13 +11,13 @@ namespace pointjet {
 // N x k table of neighbour indices, row-major. Row i is N_k(i): the point itself first,
 // then the others sorted by (distance, index), so that ties are reproducible. Per entry
 // only the index is kept (4 bytes; no distances: callers that need one recompute it from
-// the positions); per row the radius r_i, and the table's SPEC 0 sampling distance.
+// the positions); per row the radius r_i, and the table's §1 sampling distance.
 struct NeighborTable {
   std::size_t n = 0;
   int k = 0;
   std::vector<Index> index;   // n * k
   std::vector<float> radius;  // n: r_i, the distance from point i to the last of its row
-  double spacing = 0;         // SPEC 0 sampling distance of the rows (sampling_distance)
+  double spacing = 0;         // §1 sampling distance of the rows (sampling_distance)
 
   const Index* row(std::size_t i) const { return index.data() + i * std::size_t(k); }
   // Bytes held (the regression test of docs/benchmarks.md section 3 bounds it per point).
@@ -42,12 +42,12 @@ NeighborTable build_neighbors(const Points& points, int k, int threads = 0,
                               const ProgressCallback& progress = {},
                               bool spatially_ordered = false);
 
-// SPEC 0: mean over points of the mean distance to the 6 nearest other points
+// §1: mean over points of the mean distance to the 6 nearest other points
 // (all k-1 others when k < 7). build_neighbors measures it (table.spacing) while the
 // distances are at hand; this returns it, and throws InputError for an empty table.
 double sampling_distance(const NeighborTable& table);
 
-// R1: the same in each point's tangent plane (the PCA plane of its k neighbours; the 6
+// §2: the same in each point's tangent plane (the PCA plane of its k neighbours; the 6
 // of them nearest in that plane), median over points; noise barely inflates it. Measured
 // on a sphere (k = 25) against the clean cloud's value: +0.3% / +0.5% / +3.3% at noise
 // 0.2 / 0.5 / 1.0 s_d, where the 3D definition grows 4% / 19% / 44%. 0 when every

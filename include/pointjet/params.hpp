@@ -5,25 +5,27 @@
 
 namespace pointjet {
 
-// `paper`: SPEC sections 0-7 read literally. `robust` (default): SPEC section 10.
+// `paper`: the 2004 paper's method read literally; `robust` (default): docs/method.md §14.
 enum class Profile { Paper, Robust };
 
 const char* to_string(Profile p);
 Profile profile_from_string(const char* s);  // "paper" | "robust"; throws InputError
 
-// Neighbourhoods (SPEC 0).
+// Neighbourhoods (§1).
 struct NeighborParams {
   int k = 25;  // neighbourhood size, the point itself included; k >= 3
 };
 
-// Jet estimation (SPEC 1, R2-R4).
+// Jet estimation (§3, §4).
 struct JetParams {
   Profile profile = Profile::Robust;
-  int frame_iterations = 4;  // steps 3-4 of SPEC 1, in all
-  double robust_c = 2.5;     // R3: Welsch constant c_r, residual weight exp(-(r/(c_r sigma_n))^2)
+  int frame_iterations = 4;  // §3: fit + frame refinement rounds, in all
+  double robust_c = 2.5;     // §3: Welsch constant c_r, residual weight exp(-(r/(c_r sigma_n))^2)
 };
 
-// How to run: threads (0 = all cores) and the progress callback.
+// How to run: threads of the CPU work (0 = all cores) and the progress callback, which can
+// also cancel (return false: the call throws Cancelled). One struct for every call that
+// takes them: the stage functions, the presets, BackendOptions::run.
 struct RunOptions {
   int threads = 0;
   ProgressCallback progress;

@@ -1,5 +1,5 @@
-// One pass (SPEC 5) and the presets denoise / smooth / enhance / jets, written once over
-// the Backend interface. OWNER: filters/pipeline work (issue 3).
+// One pass (§10) and the presets denoise / smooth / enhance / jets, written once over
+// the Backend interface.
 #pragma once
 #include <pointjet/backend.hpp>
 #include <pointjet/cloud.hpp>
@@ -11,31 +11,49 @@
 
 namespace pointjet {
 
-// All parameters of a preset. Defaults are the documented ones (docs/sweep.md).
+// The Welsch constant of the presets' jets that denoise and smooth (§3, §14). The sweep
+// (docs/sweep.md, "Accuracy round") measured 8 better than JetParams' 2.5 on every denoise
+// case: the filters' angle ranges already keep the far side of a crease out of a point's
+// filtered normal and position, and a stricter residual weight only makes the fits noisier.
+inline constexpr double kDenoiseRobustC = 8.0;
+
+// What every preset reads: neighbourhoods, jets and filters. It is denoise's parameter
+// set; the other presets add their own fields. Defaults: docs/sweep.md.
 struct PresetParams {
   NeighborParams neighbors;
-  // The presets' jets: R3 with a wider Welsch constant (8 instead of JetParams' 2.5). The
-  // sweep (docs/sweep.md, "Accuracy round") measured it better on every denoise case: the
-  // filters' angle ranges already keep the far side of a crease out, and the stricter
-  // residual weight only made the fits noisier (fandisk 1.0 s_d: 0.270 -> 0.253 at 100k).
   JetParams jets = [] {
     JetParams j;
-    j.robust_c = 8.0;
+    j.robust_c = kDenoiseRobustC;
     return j;
   }();
   FilterParams filters;
-  int passes = 1;            // smooth: number of non-drifting passes
-  int iterations = 20;       // enhance: passes, s0 ramps 0 -> s0_max
-  double s0_max = 400.0;     // enhance: shock formation control (SPEC 6)
-  bool filter_jets = false;  // jets preset: also run curvature + normal filters (SPEC 5 steps 3-5)
-  // enhance with the robust profile: filter with the paper's kernels (widths in s_d). The
-  // robust kernels (widths in sigma_n, angle ranges) are made to keep points on their
-  // side of the noise, so a clean rounded edge never moves to its crease (docs/sweep.md).
-  bool enhance_paper_kernels = true;
-  // enhance: the Welsch constant of its jets (R3), in place of jets.robust_c (<= 0: keep
-  // jets.robust_c). Sharpening wants jets that fit the side their point lies on: with 8 the
-  // rounded box of the enhance test sharpened by 29% instead of the required 30%.
-  double enhance_robust_c = 2.5;
+};
+
+using DenoiseParams = PresetParams;
+
+struct SmoothParams : PresetParams {
+  int passes = 1;  // non-drifting passes
+};
+
+// Enhance (§11): passes with shock formation control, s0 ramping from 0 to s0_max.
+struct EnhanceParams : PresetParams {
+  // Its jets keep JetParams' general Welsch constant (2.5) rather than kDenoiseRobustC:
+  // shock formation moves a point towards the jets that fit the side it lies on (§3 side
+  // selection, §11), and a wide constant lets a jet near an edge blend both sides, which
+  // rounds the edge instead of sharpening it. The filters' angle ranges that make 8 safe
+  // for denoising are not used here (paper kernels, below).
+  EnhanceParams() { jets.robust_c = JetParams{}.robust_c; }
+  int iterations = 20;    // passes
+  double s0_max = 400.0;  // shock formation control at the last pass (§11)
+  // Robust profile: filter with the paper's kernels (widths in s_d). The robust kernels
+  // (widths in sigma_n, angle ranges) keep points on their side of the noise, so a clean
+  // rounded edge never moves to its crease (docs/sweep.md).
+  bool paper_kernels = true;
+};
+
+// Jets (§3, §13): per-point jets, positions kept.
+struct JetsParams : PresetParams {
+  bool filter = false;  // also run the curvature and normal filters (§10)
 };
 
 // Seconds spent in one stage, summed over passes.
@@ -44,43 +62,49 @@ struct StageTime {
   double seconds = 0;
 };
 
-// What a preset did: SPEC 7 counts and the scales it measured.
+// What a preset did: §13 counts and the scales it measured.
 struct Report {
   std::string backend;  // the backend that ran, and the auto-selection note
   std::size_t points = 0;
   int passes = 0;
   double sd = 0;           // sampling distance of the first pass (world units)
   double sigma_n = 0;      // first pass noise estimate (robust), world units
-  double noise_ratio = 0;  // sigma_n / sd of the first pass: how noisy the scan is (R2)
+  double noise_ratio = 0;  // sigma_n / sd of the first pass: how noisy the scan is (§2)
   std::size_t degenerate = 0, underflowed = 0, missed_rays = 0;  // summed over passes
   std::vector<StageTime> timings;
 };
 
 // Each preset replaces the cloud's positions (except `jets`) and sets normals, k1, k2,
 // d1 and quality. On Cancelled or any error the cloud is left untouched.
-Report denoise(Cloud& cloud, const PresetParams& params = {}, const BackendOptions& backend = {});
-Report smooth(Cloud& cloud, const PresetParams& params = {}, const BackendOptions& backend = {});
-Report enhance(Cloud& cloud, const PresetParams& params = {}, const BackendOptions& backend = {});
-Report compute_jets(Cloud& cloud, const PresetParams& params = {},
+Report denoise(Cloud& cloud, const DenoiseParams& params = {}, const BackendOptions& backend = {});
+Report smooth(Cloud& cloud, const SmoothParams& params = {}, const BackendOptions& backend = {});
+Report enhance(Cloud& cloud, const EnhanceParams& params = {}, const BackendOptions& backend = {});
+Report compute_jets(Cloud& cloud, const JetsParams& params = {},
                     const BackendOptions& backend = {});
 
 // The same presets on a backend the caller made and may reuse across calls (an OpenCL
 // backend keeps its programs and buffers). `run` serves the pipeline's own CPU work
 // (k-NN, spacing, spatial sort): its progress callback may cancel there too; the backend
 // reports progress through the options it was made with.
-Report denoise(Cloud& cloud, const PresetParams& params, Backend& backend,
+Report denoise(Cloud& cloud, const DenoiseParams& params, Backend& backend,
                const RunOptions& run = {});
-Report smooth(Cloud& cloud, const PresetParams& params, Backend& backend,
+Report smooth(Cloud& cloud, const SmoothParams& params, Backend& backend,
               const RunOptions& run = {});
-Report enhance(Cloud& cloud, const PresetParams& params, Backend& backend,
+Report enhance(Cloud& cloud, const EnhanceParams& params, Backend& backend,
                const RunOptions& run = {});
-Report compute_jets(Cloud& cloud, const PresetParams& params, Backend& backend,
+Report compute_jets(Cloud& cloud, const JetsParams& params, Backend& backend,
                     const RunOptions& run = {});
 
-// Default parameters with every stage (jets and filters) set to `profile`.
-PresetParams preset_params(Profile profile);
+// A preset's default parameters with every stage (jets and filters) set to `profile`.
+template <class Params = PresetParams>
+Params preset_params(Profile profile) {
+  Params p;
+  p.jets.profile = profile;
+  p.filters.profile = profile;
+  return p;
+}
 
-// R9: the filter widths the pipeline uses for a pass whose measured noise is
+// §12: the filter widths the pipeline uses for a pass whose measured noise is
 // noise_ratio = sigma_n / s_d (params.adaptive; the rule is documented in docs/sweep.md).
 // Returns params unchanged when params.adaptive is false or the profile is `paper`.
 FilterParams adapt_filters_to_noise(const FilterParams& params, double noise_ratio);

@@ -5,6 +5,7 @@
 #include <pointjet/errors.hpp>
 #include <pointjet/filters.hpp>
 #include <pointjet/io.hpp>
+#include <pointjet/jet.hpp>
 #include <pointjet/jets.hpp>
 #include <pointjet/neighbors.hpp>
 #include <pointjet/params.hpp>

@@ -1,5 +1,5 @@
-// Analytic surfaces with exact distance: test data, demos and ground truth (SPEC 8-9).
-// OWNER: eval work. Implemented in src/eval/shapes.cpp.
+// Analytic surfaces with exact distance: test data, demos and ground truth.
+// Implemented in src/eval/shapes.cpp.
 #pragma once
 #include <pointjet/types.hpp>
 

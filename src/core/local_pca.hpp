@@ -1,5 +1,5 @@
-// Internal: the weighted PCA of one neighbourhood (SPEC 1 steps 1-2), shared by the
-// reference jets and the tangent-plane spacing (R1, with unit weights).
+// Internal: the weighted PCA of one neighbourhood (§3 steps 1-2), shared by the
+// reference jets and the tangent-plane spacing (§2, with unit weights).
 #pragma once
 #include <pointjet/types.hpp>
 
@@ -10,7 +10,7 @@
 
 namespace pointjet::detail {
 
-// SPEC 1.1: w = exp(-d^2 / r^2), with d and r already divided by r (so w = exp(-|u|^2));
+// §3: w = exp(-d^2 / r^2), with d and r already divided by r (so w = exp(-|u|^2));
 // r == 0 (all neighbours coincide) gives weights 1.
 inline double gaussian_weight(double scaled_squared_distance) {
   return std::exp(-scaled_squared_distance);

@@ -1,4 +1,4 @@
-// R1: the sampling distance measured in each point's tangent plane, so that noise (which
+// §2: the sampling distance measured in each point's tangent plane, so that noise (which
 // moves points mostly along the normal) does not inflate it.
 #include <pointjet/errors.hpp>
 #include <pointjet/neighbors.hpp>
@@ -34,7 +34,7 @@ double tangent_sampling_distance(const Points& points, const NeighborTable& tabl
       // The PCA plane of the whole neighbourhood, unweighted: under noise, the more points
       // the less the plane tilts, and a tilted plane leaks the normal component of the
       // noise into the planar distances. Noise 1.0 s_d on a sphere (k = 25, 4 seeds):
-      // +4.1..5.1% with SPEC 1.1's Gaussian weights, +3.1..4.0% without (+1.0% with the
+      // +4.1..5.1% with §3's Gaussian weights, +3.1..4.0% without (+1.0% with the
       // exact normals: the rest is neighbours the 3D k-NN leaves out).
       // The closed-form eigen-solver: a plane off by 1e-6 degrees changes no planar distance.
       const Vec3 n = detail::weighted_pca(u.data(), w.data(), k, false).frame.col(2);

@@ -1,4 +1,4 @@
-// Input validation shared by every path (issue 2): clear errors instead of NaN later.
+// Input validation shared by every path (§5): clear errors instead of NaN later.
 #include <pointjet/errors.hpp>
 #include <pointjet/neighbors.hpp>
 

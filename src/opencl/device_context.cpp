@@ -2,6 +2,8 @@
 
 #include "opencl/kernel_sources.hpp"
 
+#include "core/method_constants.hpp"
+
 #include <pointjet/errors.hpp>
 
 #include <chrono>
@@ -82,10 +84,7 @@ std::vector<DeviceInfo> list_devices() {
 }
 
 DeviceInfo select_device(const std::string& selector_in) {
-  std::string selector = selector_in;
-  if (selector.empty()) {
-    if (const char* env = std::getenv("POINTJET_OPENCL_DEVICE")) selector = env;
-  }
+  const std::string& selector = selector_in;
   const std::vector<DeviceInfo> devices = list_devices();
   auto first_of = [&](cl_device_type t) -> const DeviceInfo* {
     for (const auto& d : devices)
@@ -121,26 +120,41 @@ std::string embedded_source(const std::string& name) {
   throw OpenCLError("kernel_sources", CL_INVALID_VALUE, "no embedded kernel source " + name);
 }
 
-int jet_lanes(const DeviceInfo& device) {
+int jet_lanes(const DeviceInfo& device, int requested) {
+  if (requested != 0) {
+    if (requested == 2 || requested == 4 || requested == 8 || requested == 16) return requested;
+    throw InputError("OpenCL lanes = " + std::to_string(requested) +
+                     " (expected 2, 4, 8 or 16, or 0 for the device's choice)");
+  }
   // A CPU runs each work-item's floatW operations as SIMD instructions: as many lanes as
   // its registers hold (PoCL: 8 with AVX2, 16 with AVX-512, where 16 halves the CPU time
   // of the jets against 8). A GPU already runs work-items in SIMD groups: narrow vectors
   // leave registers for occupancy.
-  // POINTJET_OPENCL_LANES (2, 4, 8 or 16) overrides: the tests run a GPU's 2 lanes on PoCL.
-  if (const char* env = std::getenv("POINTJET_OPENCL_LANES")) {
-    const std::string v = env;
-    if (v == "2" || v == "4" || v == "8" || v == "16") return std::stoi(v);
-  }
   if (!(device.type & CL_DEVICE_TYPE_CPU)) return 2;
   int lanes = 2;
   while (lanes < 16 && lanes < device.float_width) lanes *= 2;
   return lanes;
 }
 
+namespace {
+// A float as an exact OpenCL C literal (hexadecimal, with the f suffix).
+std::string float_literal(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%af", double(float(v)));
+  return buf;
+}
+}  // namespace
+
 std::string kernel_options(int k, int lanes) {
-  // k as a build option: uniform trip counts, private arrays of known size.
+  // k as a build option: uniform trip counts, private arrays of known size. The method's
+  // constants come from the one host definition (core/method_constants.hpp).
   return "-DPJ_K=" + std::to_string(k) + " -DPJ_W=" + std::to_string(lanes) +
-         " -cl-denorms-are-zero";
+         " -DPJ_SPLIT_DIRECTIONS=" + std::to_string(kSplitDirections) +
+         " -DPJ_PLANE_ITERATIONS=" + std::to_string(kPlaneIterations) +
+         " -DPJ_MIN_PLANE_SUPPORT=" + float_literal(kMinPlaneSupport) +
+         " -DPJ_QUALITY_TAU=" + float_literal(kQualityTau) +
+         " -DPJ_NOISE_SELECTION=" + float_literal(kSelection) +
+         " -DPJ_NOISE_MAX_UNSEEN=" + float_literal(kMaxUnseen) + " -cl-denorms-are-zero";
 }
 
 ProgramHandle build_program(cl_context context, cl_device_id device,
@@ -182,13 +196,65 @@ DeviceContext::DeviceContext(const DeviceInfo& info) : info_(info) {
   cl_check(err, "clCreateCommandQueue", info.device_name);
 }
 
+namespace {
+// The process's device contexts, one per device, created on first use.
+struct ContextRegistry {
+  std::mutex mutex;
+  std::map<cl_device_id, std::shared_ptr<DeviceContext>> contexts;
+};
+ContextRegistry& registry() {
+  static ContextRegistry r;
+  return r;
+}
+}  // namespace
+
 std::shared_ptr<DeviceContext> DeviceContext::get(const DeviceInfo& info) {
-  static std::mutex mutex;
-  static std::map<cl_device_id, std::shared_ptr<DeviceContext>> contexts;
-  std::lock_guard<std::mutex> lock(mutex);
-  auto& slot = contexts[info.device];
+  ContextRegistry& r = registry();
+  std::lock_guard<std::mutex> lock(r.mutex);
+  auto& slot = r.contexts[info.device];
   if (!slot) slot.reset(new DeviceContext(info));
   return slot;
+}
+
+void DeviceContext::release_caches() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  pool_.clear();
+  programs_.clear();
+}
+
+std::size_t DeviceContext::pooled_bytes() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  std::size_t bytes = 0;
+  for (const auto& [role, buffer] : pool_) bytes += buffer.bytes;
+  return bytes;
+}
+
+std::size_t DeviceContext::cached_programs() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return programs_.size();
+}
+
+std::size_t DeviceContext::release_all() {
+  ContextRegistry& r = registry();
+  std::lock_guard<std::mutex> lock(r.mutex);
+  std::size_t dropped = 0;
+  for (auto it = r.contexts.begin(); it != r.contexts.end();) {
+    it->second->release_caches();
+    // A context no backend holds any more goes too (its queue and the device's memory).
+    if (it->second.use_count() == 1) {
+      it = r.contexts.erase(it);
+      ++dropped;
+    } else {
+      ++it;
+    }
+  }
+  return dropped;
+}
+
+std::size_t DeviceContext::live_contexts() {
+  ContextRegistry& r = registry();
+  std::lock_guard<std::mutex> lock(r.mutex);
+  return r.contexts.size();
 }
 
 ProgramHandle DeviceContext::program(const std::string& family, const std::string& options) {
@@ -241,3 +307,9 @@ void DeviceContext::return_buffer(const std::string& role, MemHandle buffer, std
 }
 
 }  // namespace pointjet::detail
+
+namespace pointjet {
+
+void release_opencl_caches() { detail::DeviceContext::release_all(); }
+
+}  // namespace pointjet

@@ -22,9 +22,11 @@ struct DeviceInfo {
   int float_width = 1;  // CL_DEVICE_PREFERRED_VECTOR_WIDTH_FLOAT (a CPU: its SIMD lanes)
 };
 
-// Points per work-item of the jet kernels (PJ_W in kernels/jets.cl) on a device.
-int jet_lanes(const DeviceInfo& device);
-// The build options of every kernel family: neighbourhood size k (PJ_K) and lanes (PJ_W).
+// Points per work-item of the kernels (PJ_W) on a device: `requested` (2, 4, 8 or 16;
+// anything else but 0 is an InputError), or the device's choice for 0.
+int jet_lanes(const DeviceInfo& device, int requested);
+// The build options of every kernel family: neighbourhood size k (PJ_K), lanes (PJ_W) and
+// the method's constants (core/method_constants.hpp).
 std::string kernel_options(int k, int lanes);
 
 // Every device of every platform. Throws OpenCLError when there is no platform
@@ -32,8 +34,7 @@ std::string kernel_options(int k, int lanes);
 std::vector<DeviceInfo> list_devices();
 
 // The device a selector names: "" = first GPU, else first CPU, else first device;
-// "gpu" / "cpu" = first of that type; "P:D" = device D of platform P. An empty selector
-// takes POINTJET_OPENCL_DEVICE from the environment when that is set.
+// "gpu" / "cpu" = first of that type; "P:D" = device D of platform P.
 // Throws OpenCLError (no platform/device) or InputError (a malformed or unknown selector).
 DeviceInfo select_device(const std::string& selector);
 
@@ -41,6 +42,15 @@ class DeviceContext {
  public:
   // The process-wide context of a device (created on first use).
   static std::shared_ptr<DeviceContext> get(const DeviceInfo& info);
+  // release_opencl_caches (backend.hpp): every context's pooled buffers and programs go,
+  // and the contexts no backend holds. Returns how many contexts went.
+  static std::size_t release_all();
+  static std::size_t live_contexts();
+
+  // Drops this context's pooled buffers and built programs.
+  void release_caches();
+  std::size_t pooled_bytes() const;
+  std::size_t cached_programs() const;
 
   const DeviceInfo& info() const { return info_; }
   cl_context context() const { return context_.get(); }

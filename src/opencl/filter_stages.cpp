@@ -1,27 +1,20 @@
 // Host side of kernels/filters.cl: the curvature, normal and point filters and the jet
-// update (SPEC 3-6, R5-R7), each a gather kernel over the neighbour table. The host only
-// turns FilterParams / PassScales into the kernels' coefficients (as the reference's
-// WeightModel and RangeKernel do) and keeps the double buffers straight.
+// update (docs/method.md §7-§10), each a gather kernel over the neighbour table. The host
+// only folds the stages' setups (core/stage_setup.hpp, shared with the reference path)
+// into the kernels' float coefficients and keeps the double buffers straight.
 #include "opencl/kernel_call.hpp"
 #include "opencl/opencl_backend.hpp"
+
+#include "core/stage_setup.hpp"
 
 #include <pointjet/errors.hpp>
 
 #include <algorithm>
 #include <cfloat>
 #include <cmath>
-#include <limits>
 
 namespace pointjet::detail {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
-
-void require_positive(double v, const char* what, const char* stage) {
-  if (!(v > 0) || !std::isfinite(v))
-    throw InputError(std::string(stage) + ": " + what + " must be positive and finite (got " +
-                     std::to_string(v) + ")");
-}
 
 // The weight arguments shared by every filter kernel (WEIGHT_ARGS in filters.cl).
 struct WeightArgs {
@@ -31,41 +24,18 @@ struct WeightArgs {
   int use_quality = 1;
 };
 
-WeightArgs weight_args(int k, const FilterParams& params, const PassScales& scales,
-                       const char* stage) {
-  require_positive(scales.sd, "the sampling distance s_d", stage);
-  require_positive(params.sigma_f, "sigma_f", stage);
-  if (scales.s0 < 0) throw InputError(std::string(stage) + ": s0 must not be negative");
+WeightArgs weight_args(const WeightSetup& s) {
   WeightArgs w;
-  if (params.profile == Profile::Paper) {
-    w.spatial_scale = float(1.0 / (double(k) * params.sigma_f * scales.sd * scales.sd));  // eq. 5
-  } else {
-    w.spatial_scale = float(1.0 / (2.0 * params.sigma_f * params.sigma_f));  // R6, over r_i^2
-    w.spatial_by_ri = 1;
-  }
-  w.shock_scale = float(scales.s0 * scales.sd * scales.sd);
-  w.use_quality = params.use_quality ? 1 : 0;
+  w.spatial_scale = float(s.spatial_coef());
+  w.spatial_by_ri = s.profile == Profile::Robust ? 1 : 0;
+  w.shock_scale = float(s.shock_coef());
+  w.use_quality = s.use_quality ? 1 : 0;
   return w;
 }
 
-// A range term's coefficient on raw^2: paper (raw scale)^2 / sigma_g, robust
-// (raw / width)^2 / 2. Clamped to float's range (a zero width means "infinitely far").
-float range_coef(Profile profile, double scale, double width) {
-  const double c = profile == Profile::Paper ? scale * scale / width : 0.5 / (width * width);
-  return float(std::min(c, double(FLT_MAX)));
-}
-
-// Both point filters' and the less-noisy normal filter's position range.
-float position_coef(const FilterParams& params, const PassScales& scales, double sigma_g,
-                    double robust_width, const char* stage) {
-  if (params.profile == Profile::Paper) {
-    require_positive(sigma_g, "sigma_g", stage);
-    return range_coef(Profile::Paper, 1.0 / scales.sd, sigma_g);
-  }
-  require_positive(scales.sigma_n, "the noise level sigma_n", stage);
-  require_positive(robust_width, "sigma_position", stage);
-  return range_coef(Profile::Robust, 1.0, robust_width * scales.sigma_n);
-}
+// A range term's coefficient on raw^2, clamped to float's range (a zero width means
+// "infinitely far"); 0 when the term is off.
+float range_coef(const RangeSetup& r) { return float(std::min(r.coef(), double(FLT_MAX))); }
 
 KernelCall& add_weights(KernelCall& call, const WeightArgs& w) {
   return call.arg(w.spatial_scale).arg(w.spatial_by_ri).arg(w.shock_scale).arg(w.use_quality);
@@ -75,10 +45,9 @@ KernelCall& add_weights(KernelCall& call, const WeightArgs& w) {
 
 double OpenCLBackend::median_gamma_difference() {
   // The reference's sample: every stride-th row, all neighbours but the point itself.
-  const std::size_t per_row = std::size_t(std::max(0, k_ - 1));
-  if (per_row == 0 || n_ == 0) return 0;
-  const std::size_t stride = std::max<std::size_t>(1, n_ * per_row / 1000000);
-  const std::size_t samples = (n_ + stride - 1) / stride;
+  const MedianSampling plan = gamma_difference_sampling(n_, k_);
+  if (plan.samples() == 0) return 0;
+  const std::size_t per_row = plan.per_row, stride = plan.stride, samples = plan.rows;
   DeviceBuffer diffs(device_, "gamma differences");
   diffs.reserve(samples * per_row * sizeof(float));
   KernelHandle k = kernel("filters.cl", "pj_gamma_differences");
@@ -107,17 +76,10 @@ double OpenCLBackend::median_gamma_difference() {
 StageReport OpenCLBackend::filter_curvature(const FilterParams& params, const PassScales& scales) {
   const char* stage = "curvature";
   require_jets(stage);
-  const WeightArgs w = weight_args(k_, params, scales, stage);
-  float coef = 0;
-  if (params.profile == Profile::Paper) {
-    require_positive(params.sigma_g_curvature, "sigma_g_curvature", stage);
-    coef = range_coef(Profile::Paper, scales.sd, params.sigma_g_curvature);
-  } else {
-    require_positive(params.sigma_curvature, "sigma_curvature", stage);
-    const double median = median_gamma_difference();
-    // A cloud of identical tensors (a plane): any difference is infinitely far.
-    coef = median > 0 ? range_coef(Profile::Robust, 1.0, params.sigma_curvature * median) : FLT_MAX;
-  }
+  const CurvatureSetup setup = curvature_setup(params, scales, k_);
+  const WeightArgs w = weight_args(setup.weights);
+  const float coef =
+      range_coef(setup.range_for(setup.needs_median ? median_gamma_difference() : 0.0));
   const int src = gamma_cur_, dst = 1 - gamma_cur_;
   gamma_[dst].reserve(n_ * sizeof(cl_float8));
   counters_.fill_zero(4 * sizeof(cl_int));
@@ -136,7 +98,7 @@ StageReport OpenCLBackend::filter_curvature(const FilterParams& params, const Pa
         .arg(coef)
         .arg(gamma_[dst])
         .arg(counters_)
-        .enqueue_lanes(device_->queue(), std::size_t(rows), device_->info());
+        .enqueue_lanes(device_->queue(), std::size_t(rows), lanes_, device_->info());
   });
   gamma_cur_ = dst;       // origin and normal are unchanged
   gamma_[src].release();  // stale until read_jets or the next curvature filter needs it
@@ -149,37 +111,17 @@ StageReport OpenCLBackend::filter_normals(const FilterParams& params, const Pass
                                           NormalFilter variant) {
   const char* stage = "normals";
   require_jets(stage);
-  const WeightArgs w = weight_args(k_, params, scales, stage);
-  // The range terms, as the reference's NormalRange: paper noisy = 1 - |n.m| alone, paper
-  // less noisy = the distance alone; robust = the angle, plus a distance when its width > 0.
-  float angle = 0, position = 0;
-  const int angle_paper = params.profile == Profile::Paper ? 1 : 0;
-  if (params.profile == Profile::Paper) {
-    require_positive(params.sigma_g_normal, "sigma_g_normal", stage);
-    if (variant == NormalFilter::Noisy)
-      angle = range_coef(Profile::Paper, 1.0, params.sigma_g_normal);
-    else
-      position = position_coef(params, scales, params.sigma_g_normal, 0, stage);
-  } else {
-    require_positive(params.sigma_theta_deg, "sigma_theta_deg", stage);
-    angle = range_coef(Profile::Robust, 1.0, params.sigma_theta_deg * kPi / 180.0);
-    const double width =
-        variant == NormalFilter::Noisy ? params.sigma_position_normal : params.sigma_position;
-    if (width > 0) position = position_coef(params, scales, 0, width, stage);
-  }
-  // Robust: the first round's range is anchored at each point's robust anchor normal.
-  float anchor = 0;
-  if (params.profile == Profile::Robust && params.anchor_width > 0) {
-    require_positive(scales.sigma_n, "the noise level sigma_n", stage);
-    anchor = range_coef(Profile::Robust, 1.0, params.anchor_width * scales.sigma_n);
-  }
-  const int rounds = params.profile == Profile::Paper ? 1 : std::max(1, params.normal_iterations);
+  const NormalSetup setup = normal_setup(params, scales, k_, variant);
+  const WeightArgs w = weight_args(setup.weights);
+  const float angle = range_coef(setup.angle), position = range_coef(setup.position);
+  const int angle_paper = setup.angle.profile == Profile::Paper ? 1 : 0;
+  const int rounds = setup.rounds;
   for (auto& b : filtered_) b.reserve(n_ * sizeof(cl_float4));
   marks_.reserve(n_ * sizeof(cl_int));
   counters_.fill_zero(4 * sizeof(cl_int));
   const double share = 1.0 / double(rounds);
 
-  // Round 1 (R7): predictors from the jets.
+  // Round 1 (§9): predictors from the jets.
   KernelHandle first = kernel("filters.cl", "pj_normals_from_jets");
   nrm_cur_ = 0;
   for_rows(
@@ -193,32 +135,22 @@ StageReport OpenCLBackend::filter_normals(const FilterParams& params, const Pass
             .arg(rows)
             .arg(origin_[jet_cur_])
             .arg(normal_[jet_cur_])
-            .arg(gamma_[gamma_cur_])
-            .arg(flags_);
+            .arg(gamma_[gamma_cur_]);
         add_weights(call, w)
             .arg(angle)
             .arg(angle_paper)
             .arg(position)
-            .arg(anchor)
             .arg(filtered_[0])
             .arg(marks_)
-            .enqueue_lanes(device_->queue(), std::size_t(rows), device_->info());
+            .enqueue_lanes(device_->queue(), std::size_t(rows), lanes_, device_->info());
       },
       0.0, share);
 
-  // R9: every point runs base_rounds rounds; the further ones only the points that each
-  // enabled crease rule marks (by spread, then by angle / quality), as the reference.
-  const bool by_spread = rounds > 1 && params.crease_spread > 0;
-  const bool by_crease = rounds > 1 && (params.crease_angle_deg > 0 || params.crease_quality > 0);
-  const bool use_active = by_spread || by_crease;
+  // §9: every point runs base_rounds rounds; the further ones only the points whose
+  // predictor spread marks them (as the reference).
+  const bool use_active = rounds > 1 && setup.crease_spread > 0;
   active_.reserve(n_ * sizeof(cl_int));
   if (use_active) {
-    const cl_int one = 1;
-    cl_check(clEnqueueFillBuffer(device_->queue(), active_.get(), &one, sizeof(one), 0,
-                                 n_ * sizeof(cl_int), 0, nullptr, nullptr),
-             "clEnqueueFillBuffer", "active");
-  }
-  if (by_spread) {
     KernelHandle spread = kernel("filters.cl", "pj_predictor_spread");
     for_rows(
         stage,
@@ -236,52 +168,24 @@ StageReport OpenCLBackend::filter_normals(const FilterParams& params, const Pass
               .arg(w.spatial_by_ri)
               .arg(filtered_[0])
               .arg(scratch_)
-              .enqueue_lanes(device_->queue(), std::size_t(rows), device_->info());
+              .enqueue_lanes(device_->queue(), std::size_t(rows), lanes_, device_->info());
         },
         share, 0.0);
     std::vector<float> values(n_);
     scratch_.read(values.data(), n_ * sizeof(float));
     auto mid = values.begin() + std::ptrdiff_t(n_ / 2);
     std::nth_element(values.begin(), mid, values.end());
-    const float limit = float(params.crease_spread * double(*mid));
-    const float flat = float(params.flat_turn_deg * kPi / 180.0);
+    const float limit = float(setup.crease_spread * double(*mid));
     KernelCall(kernel("filters.cl", "pj_spread_active"), "pj_spread_active")
         .arg(int(n_))
         .arg(scratch_)
         .arg(limit)
-        .arg(flat)
-        .arg(pos_[pos_cur_])
-        .arg(normal_[jet_cur_])
-        .arg(gamma_[gamma_cur_])
         .arg(active_)
-        .enqueue_lanes(device_->queue(), n_, device_->info());
-  }
-  if (by_crease) {
-    KernelHandle mask = kernel("filters.cl", "pj_crease_mask");
-    const float limit =
-        params.crease_angle_deg > 0 ? float(params.crease_angle_deg * kPi / 180.0) : FLT_MAX;
-    const float log_q = params.crease_quality > 0 ? float(std::log(params.crease_quality))
-                                                  : -std::numeric_limits<float>::infinity();
-    for_rows(
-        stage,
-        [&](int row0, int rows, int table_row0) {
-          KernelCall(mask, "pj_crease_mask")
-              .arg(table_)
-              .arg(row0)
-              .arg(table_row0)
-              .arg(rows)
-              .arg(filtered_[0])
-              .arg(normal_[jet_cur_])
-              .arg(limit)
-              .arg(log_q)
-              .arg(active_)
-              .enqueue(device_->queue(), std::size_t(rows));
-        },
-        share, 0.0);
+        .enqueue(device_->queue(), n_);
   }
 
-  // Rounds 2.. (R7): predictors from the previous round's normals. From base_rounds on
-  // (R9) only the active points run, as a list: a lane kernel over the rows would compute
+  // Rounds 2.. (§9): predictors from the previous round's normals. From base_rounds on
+  // (§9) only the active points run, as a list: a lane kernel over the rows would compute
   // whole groups of PJ_W points for the few active ones among them. The list is
   // ascending, so each table chunk's points are one range of it.
   KernelHandle later = kernel("filters.cl", "pj_normals_from_normals");
@@ -289,7 +193,7 @@ StageReport OpenCLBackend::filter_normals(const FilterParams& params, const Pass
   bool listing = false;
   for (int round = 1; round < rounds; ++round) {
     const int src = nrm_cur_, dst = 1 - nrm_cur_;
-    const bool by_list = use_active && round >= params.base_rounds;
+    const bool by_list = use_active && round >= setup.base_rounds;
     if (by_list && !listing) {
       std::vector<cl_int> on(n_);
       active_.read(on.data(), n_ * sizeof(cl_int));
@@ -331,7 +235,7 @@ StageReport OpenCLBackend::filter_normals(const FilterParams& params, const Pass
               .arg(by_list ? 1 : 0)
               .arg(filtered_[dst])
               .arg(marks_)
-              .enqueue_lanes(device_->queue(), std::size_t(count), device_->info());
+              .enqueue_lanes(device_->queue(), std::size_t(count), lanes_, device_->info());
         },
         share * round, share);
     nrm_cur_ = dst;
@@ -359,7 +263,7 @@ void OpenCLBackend::update_jets() {
       .arg(normal_[jet_cur_])
       .arg(gamma_[gamma_cur_])
       .arg(filtered_[nrm_cur_])
-      .enqueue_lanes(device_->queue(), n_, device_->info());
+      .enqueue_lanes(device_->queue(), n_, lanes_, device_->info());
   cl_check(clFinish(device_->queue()), "clFinish", "update");
   if (progress_ && !progress_("update", 1.0)) throw Cancelled();
 }
@@ -368,16 +272,9 @@ StageReport OpenCLBackend::filter_points(const FilterParams& params, const PassS
                                          PointFilter variant) {
   const char* stage = "points";
   require_jets(stage);
-  WeightArgs w = weight_args(k_, params, scales, stage);
-  // Robust: q_j stays out of the point filters unless asked for (as the reference).
-  if (params.profile == Profile::Robust && !params.quality_in_point_filters) w.use_quality = 0;
-  const float position =
-      position_coef(params, scales, params.sigma_g_point, params.sigma_position, stage);
-  // Robust: the angle to jet j's normal too, so that the other side of a crease does not pull.
-  const float angle =
-      params.profile == Profile::Robust && params.sigma_theta_point_deg > 0
-          ? range_coef(Profile::Robust, 1.0, params.sigma_theta_point_deg * kPi / 180.0)
-          : 0.0f;
+  const PointSetup setup = point_setup(params, scales, k_);
+  const WeightArgs w = weight_args(setup.weights);
+  const float position = range_coef(setup.position), angle = range_coef(setup.angle);
   const bool drifting = variant == PointFilter::Drifting;
   const char* name = drifting ? "pj_points_drifting" : "pj_points_non_drifting";
   KernelHandle k = kernel("filters.cl", name);
@@ -398,7 +295,7 @@ StageReport OpenCLBackend::filter_points(const FilterParams& params, const PassS
         .arg(normal_[jet_cur_])
         .arg(gamma_[gamma_cur_]);
     add_weights(call, w).arg(position).arg(angle).arg(pos_[dst]).arg(counters_).enqueue_lanes(
-        device_->queue(), std::size_t(rows), device_->info());
+        device_->queue(), std::size_t(rows), lanes_, device_->info());
   });
   pos_cur_ = dst;
   pos_[src].release();  // the input points: stale now (for_rows drained the queue)

@@ -45,8 +45,9 @@ class KernelCall {
   // A lane kernel (PJ_W points per work-item, kernels/common.cl) over `rows` points. The
   // work-group is small on a CPU: each work-item holds kilobytes of private arrays (1888
   // work-items, PoCL's own choice, overflowed its worker's stack); a GPU wants full warps.
-  void enqueue_lanes(cl_command_queue queue, std::size_t rows, const DeviceInfo& device) {
-    const std::size_t lanes = std::size_t(jet_lanes(device));
+  void enqueue_lanes(cl_command_queue queue, std::size_t rows, int lanes_per_item,
+                     const DeviceInfo& device) {
+    const std::size_t lanes = std::size_t(lanes_per_item);
     enqueue(queue, (rows + lanes - 1) / lanes, (device.type & CL_DEVICE_TYPE_CPU) ? 16 : 64);
   }
 

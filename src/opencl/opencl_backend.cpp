@@ -31,8 +31,9 @@ constexpr std::size_t kStagingPoints = std::size_t(1) << 16;
 }  // namespace
 
 OpenCLBackend::OpenCLBackend(const BackendOptions& options)
-    : device_(DeviceContext::get(select_device(options.opencl_device))),
-      progress_(options.progress),
+    : device_(DeviceContext::get(select_device(options.opencl.device))),
+      progress_(options.run.progress),
+      lanes_(jet_lanes(device_->info(), options.opencl.lanes)),
       table_{device_, "table"},
       counters_{device_, "counters"},
       flags_{device_, "flags"},
@@ -67,7 +68,7 @@ KernelHandle OpenCLBackend::kernel(const std::string& family, const char* name) 
   const std::string key = family + "/" + name + "/" + std::to_string(k);
   auto it = kernels_.find(key);
   if (it != kernels_.end()) return it->second;
-  const std::string options = kernel_options(k, jet_lanes(device_->info()));
+  const std::string options = kernel_options(k, lanes_);
   KernelHandle kh = make_kernel(device_->program(family, options), name);
   kernels_.emplace(key, kh);
   return kh;
@@ -99,7 +100,7 @@ void OpenCLBackend::load_points(const Points& points, const NeighborTable& table
   // The table first, while the device holds nothing else of this pass: on a CPU device
   // (device memory is host memory) its host and device copies then coexist beside the
   // least other state. The table stays on the device when it fits beside the per-point
-  // state; otherwise it is streamed in chunks of rows (SPEC's N x k table is the one
+  // state; otherwise it is streamed in chunks of rows (the N x k table is the one
   // array that grows with k), and the host keeps it.
   const DeviceInfo& info = device_->info();
   const std::size_t row_bytes = std::size_t(k_) * sizeof(cl_int);
@@ -213,9 +214,9 @@ void OpenCLBackend::require_jets(const char* stage) const {
     throw InputError(std::string("opencl backend: ") + stage + " before estimate_jets");
 }
 
-void OpenCLBackend::read_points(Points& out) {
+Points OpenCLBackend::read_points() {
   require_points("read_points");
-  out.resize(n_);
+  Points out(n_);
   std::vector<cl_float4> host(std::min(n_, kStagingPoints));
   for (std::size_t b = 0; b < n_; b += host.size()) {
     const std::size_t m = std::min(n_, b + host.size()) - b;
@@ -223,10 +224,12 @@ void OpenCLBackend::read_points(Points& out) {
     for (std::size_t i = 0; i < m; ++i)
       out[b + i] = center_ + Vec3(host[i].s[0], host[i].s[1], host[i].s[2]);
   }
+  return out;
 }
 
-void OpenCLBackend::read_jets(JetSet& out) {
+JetSet OpenCLBackend::read_jets() {
   require_jets("read_jets");
+  JetSet out;
   out.jets.resize(n_);
   out.degenerate = 0;
   out.sd = sd_;
@@ -237,6 +240,7 @@ void OpenCLBackend::read_jets(JetSet& out) {
       out.degenerate += jets[m].degenerate ? 1 : 0;
     }
   });
+  return out;
 }
 
 void OpenCLBackend::visit_jets(const JetVisitor& visit) {
@@ -250,7 +254,7 @@ void OpenCLBackend::visit_jets(const JetVisitor& visit) {
       .arg(gamma_[gamma_cur_])
       .arg(int(n_))
       .arg(principal)
-      .enqueue_lanes(device_->queue(), n_, device_->info());
+      .enqueue_lanes(device_->queue(), n_, lanes_, device_->info());
   // Read back and converted a chunk at a time (blocking reads drain the kernel first).
   const std::size_t chunk = std::min(n_, kStagingPoints);
   std::vector<cl_float4> origin(chunk), normal(chunk), frames(2 * chunk);
@@ -295,10 +299,7 @@ void OpenCLBackend::set_jets(const JetSet& jets) {
     const Jet& j = jets.jets[i];
     const Vec3 o = j.origin - center_;
     const Vec3 n = j.normal();
-    // Gamma = 1/2 k1 e_x e_x^T + 1/2 k2 e_y e_y^T (SPEC 2; Jet::gamma lives in the
-    // reference component, which this one does not link).
-    const Mat3 g =
-        0.5 * j.k1 * j.ex() * j.ex().transpose() + 0.5 * j.k2 * j.ey() * j.ey().transpose();
+    const Mat3 g = j.gamma();
     origin[i] = {{float(o.x()), float(o.y()), float(o.z()), float(j.offset)}};
     normal[i] = {
         {float(n.x()), float(n.y()), float(n.z()), float(std::log(std::max(0.0, j.quality)))}};
@@ -320,15 +321,16 @@ void OpenCLBackend::set_jets(const JetSet& jets) {
   have_normals_ = false;
 }
 
-void OpenCLBackend::read_filtered_normals(Points& out) {
+Points OpenCLBackend::read_filtered_normals() {
   require_jets("read_filtered_normals");
   if (!have_normals_)
     throw InputError("opencl backend: read_filtered_normals before filter_normals");
   std::vector<cl_float4> host(n_);
   filtered_[nrm_cur_].read(host.data(), n_ * sizeof(cl_float4));
-  out.resize(n_);
+  Points out(n_);
   for (std::size_t i = 0; i < n_; ++i)
     out[i] = Vec3(host[i].s[0], host[i].s[1], host[i].s[2]).normalized();
+  return out;
 }
 
 void OpenCLBackend::set_filtered_normals(const Points& normals) {

@@ -30,21 +30,22 @@ class OpenCLBackend final : public Backend {
   void update_jets() override;
   StageReport filter_points(const FilterParams& params, const PassScales& scales,
                             PointFilter variant) override;
-  void read_jets(JetSet& out) override;
-  void read_points(Points& out) override;
+  JetSet read_jets() override;
+  Points read_points() override;
   void visit_jets(const JetVisitor& visit) override;
 
   // Beyond the interface, for tests and callers that mix paths:
   // replace the device jets (e.g. by the reference path's jets, to test one stage alone);
   void set_jets(const JetSet& jets);
   // the normals of the last filter_normals (before update_jets), and replacing them;
-  void read_filtered_normals(Points& out);
+  Points read_filtered_normals();
   void set_filtered_normals(const Points& normals);
   // cap the table rows held on the device (0 = as many as memory allows): forces the
   // chunked path that clouds larger than device memory take.
   void set_max_table_rows(std::size_t rows) { max_table_rows_override_ = rows; }
   bool table_streamed() const { return !table_resident_; }
   DeviceContext& device() { return *device_; }
+  int lanes() const { return lanes_; }
 
  private:
   // The program of a family for the current k, and one of its kernels.
@@ -59,11 +60,12 @@ class OpenCLBackend final : public Backend {
   int read_counter(int slot);
   void require_points(const char* stage) const;
   void require_jets(const char* stage) const;
-  // R5: median over sampled rows of ||Gamma_j' - Gamma_i||_F, as the reference samples it.
+  // The median over sampled rows of ||Gamma_j' - Gamma_i||_F (core/stage_setup.hpp's plan).
   double median_gamma_difference();
 
   std::shared_ptr<DeviceContext> device_;
   ProgressCallback progress_;
+  int lanes_ = 2;  // points per work-item (PJ_W)
   std::size_t n_ = 0;
   int k_ = 0;
   Vec3 center_ = Vec3::Zero();  // float coordinates are relative to it

@@ -4,6 +4,7 @@
 #include <pointjet/errors.hpp>
 
 #include <string>
+#include <utility>
 
 namespace pointjet {
 
@@ -27,36 +28,29 @@ BackendKind backend_from_string(const char* s) {
   throw InputError("unknown backend '" + v + "' (expected auto, opencl or cpu)");
 }
 
-std::unique_ptr<Backend> make_backend(const BackendOptions& options, std::string* note) {
-  auto say = [&](const std::string& s) {
-    if (note) *note = s;
-  };
+SelectedBackend select_backend(const BackendOptions& options) {
   switch (options.kind) {
-    case BackendKind::Reference: {
-      auto b = make_reference_backend(options);
-      say("requested");
-      return b;
-    }
-    case BackendKind::OpenCL: {
-      auto b = make_opencl_backend(options);  // throws OpenCLError with the reason
-      say("requested");
-      return b;
-    }
+    case BackendKind::Reference:
+      return {make_reference_backend(options), "requested"};
+    case BackendKind::OpenCL:
+      return {make_opencl_backend(options), "requested"};  // throws OpenCLError with the reason
     case BackendKind::Auto:
       break;
   }
   try {
-    auto b = make_opencl_backend(options);
-    say("auto: an OpenCL device was found");
-    return b;
+    return {make_opencl_backend(options), "auto: an OpenCL device was found"};
   } catch (const OpenCLError& e) {
     auto b = make_reference_backend(options);
     // The first line of the error is the reason; a build log would swamp the note.
     std::string why = e.what();
     why = why.substr(0, why.find('\n'));
-    say("OpenCL unavailable (" + why + "): using " + b->name());
-    return b;
+    std::string note = "OpenCL unavailable (" + why + "): using " + b->name();
+    return {std::move(b), std::move(note)};
   }
+}
+
+std::unique_ptr<Backend> make_backend(const BackendOptions& options) {
+  return select_backend(options).backend;
 }
 
 }  // namespace pointjet

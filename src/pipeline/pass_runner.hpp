@@ -1,4 +1,4 @@
-// Internal: one pass of SPEC 5 over the Backend interface, and the state between passes.
+// Internal: one pass of §10 over the Backend interface, and the state between passes.
 #pragma once
 #include <pointjet/backend.hpp>
 #include <pointjet/cloud.hpp>
@@ -10,13 +10,13 @@
 
 namespace pointjet::detail {
 
-// What one pass does after the jets (SPEC 5 steps 3-6).
+// What one pass does after the jets (§10).
 struct PassPlan {
-  bool filter = true;       // steps 3-5: curvature (if enabled), normals, jet update
-  bool move_points = true;  // step 6
+  bool filter = true;       // curvature (if enabled), normals, jet update
+  bool move_points = true;  // the point filter
   NormalFilter normals = NormalFilter::LessNoisy;
   PointFilter points = PointFilter::NonDrifting;
-  double s0 = 0;  // shock formation control (SPEC 6)
+  double s0 = 0;  // shock formation control (§11)
 };
 
 // Holds the working copy of the points in spatial (Hilbert) order, runs passes on the
@@ -40,13 +40,13 @@ class PassRunner {
   std::vector<Index> order_;  // order_[r] = caller's index of the point at rank r
   Points work_;
   bool moved_ = false;
-  int k_ = 0;  // the passes' neighbourhood size (R9: set by the first pass)
+  int k_ = 0;  // the passes' neighbourhood size (§12: set by the first pass)
   Report report_;
 };
 
 void validate_preset(const Cloud& cloud, const PresetParams& params);
 
-// R9: the neighbourhood size for a scan whose first pass measured scan_noise_ratio =
+// §12: the neighbourhood size for a scan whose first pass measured scan_noise_ratio =
 // sigma_n / s_d with params.neighbors.k: k x max(1, ratio / 0.65), at most n - 1 points
 // (robust profile with params.filters.adaptive; else params.neighbors.k). docs/sweep.md.
 int adapt_neighbors_to_noise(const PresetParams& params, double scan_noise_ratio, std::size_t n);

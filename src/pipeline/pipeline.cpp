@@ -1,4 +1,4 @@
-// One pass (SPEC 5) over the Backend interface: k-NN on the current points, the pass's
+// One pass (§10) over the Backend interface: k-NN on the current points, the pass's
 // scales (s_d, sigma_n), then the backend's stages. Written once for every backend.
 #include "pipeline/pass_runner.hpp"
 
@@ -16,10 +16,8 @@ namespace {
 // are round-off, and position widths of "4 sigma_n" would then reject every predictor.
 constexpr double kMinNoiseRatio = 0.01;
 
-// R9: above this sigma_n / s_d of scan noise the neighbourhoods grow with it. Set at 0.6
-// with the |c_i| estimate of R2, which read 7-9% low near 1.0 s_d; the residual estimate
-// reads within 4% there, and 0.65 gives the same k for the same scan (fandisk 1.0: 35 ->
-// 36; docs/sweep.md, "R2 after a filtering pass").
+// §12: above this sigma_n / s_d of scan noise the neighbourhoods grow with it (larger
+// neighbourhoods pay off only at high noise; docs/sweep.md, "Accuracy round").
 constexpr double kNeighborGrowthRatio = 0.65;
 
 }  // namespace
@@ -35,10 +33,6 @@ int adapt_neighbors_to_noise(const PresetParams& params, double scan_noise_ratio
 
 void validate_preset(const Cloud& cloud, const PresetParams& params) {
   validate_points(cloud.positions, params.neighbors.k);
-  if (params.passes < 1) throw InputError("passes must be at least 1");
-  if (params.iterations < 1) throw InputError("iterations must be at least 1");
-  if (!(params.s0_max >= 0) || !std::isfinite(params.s0_max))
-    throw InputError("s0_max must be a non-negative number");
   if (params.jets.frame_iterations < 0) throw InputError("frame_iterations must not be negative");
 }
 
@@ -79,10 +73,10 @@ void PassRunner::run(const PassPlan& plan) {
   NeighborTable table = build_neighbors(work_, k_, run_.threads, run_.progress, true);
   add_time("knn", t);
 
-  // R2 (jets.hpp): sigma_n from the plain jets' residual energy, the unit of R3 and R4;
+  // §2 (jets.hpp): sigma_n from the plain jets' residual energy, the unit of §3 and §4;
   // sigma_c from the points' offsets to their jets, the unit of the filters' range widths.
   // Both read the noise of a raw scan; after a filtering pass the points lie near their
-  // jets and sigma_c reads 0.55-0.85 sigma_n (docs/sweep.md, "R2 after a filtering pass").
+  // jets and sigma_c reads 0.55-0.85 sigma_n (docs/sweep.md, "after a filtering pass").
   double sd = 0, sigma_n = 0, sigma_c = 0;
   auto measure = [&] {
     t = clock::now();
@@ -106,7 +100,7 @@ void PassRunner::run(const PassPlan& plan) {
   };
   measure();
   if (first) {
-    // R9: a noisy scan gets larger neighbourhoods for all its passes (docs/sweep.md); the
+    // §12: a noisy scan gets larger neighbourhoods for all its passes (docs/sweep.md); the
     // scales are measured again on them.
     const int k = adapt_neighbors_to_noise(params_, sigma_n / sd, work_.size());
     if (k != k_) {
@@ -133,7 +127,7 @@ void PassRunner::run(const PassPlan& plan) {
   scales.sigma_n = robust_scales() ? std::max(sigma_c, kMinNoiseRatio * sd) : 0.0;
   scales.s0 = plan.s0;
 
-  // Step 2: jets (R3, R4 in units of sigma_n).
+  // Step 2: jets (§3, §4 in units of sigma_n).
   t = clock::now();
   StageReport r = backend_.estimate_jets(
       params_.jets, sd, robust_scales() ? std::max(sigma_n, kMinNoiseRatio * sd) : 0.0);
@@ -166,7 +160,7 @@ void PassRunner::run(const PassPlan& plan) {
     add(backend_.filter_points(fp, scales, plan.points));
     // The pass is done: only its results (jets, points) are still needed.
     backend_.release(Backend::Keep::Results);
-    backend_.read_points(work_);
+    work_ = backend_.read_points();
     moved_ = true;
     add_time("points", t);
   }

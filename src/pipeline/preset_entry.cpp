@@ -7,39 +7,37 @@
 namespace pointjet {
 namespace {
 
-template <class Preset>
-Report with_backend(Preset preset, Cloud& cloud, const PresetParams& params,
+template <class Params, class Preset>
+Report with_backend(Preset preset, Cloud& cloud, const Params& params,
                     const BackendOptions& options) {
-  std::string note;
-  auto backend = make_backend(options, &note);
-  RunOptions run{options.threads, options.progress};
-  Report r = preset(cloud, params, *backend, run);
-  if (!note.empty()) r.backend += " [" + note + "]";
+  SelectedBackend selected = select_backend(options);
+  Report r = preset(cloud, params, *selected.backend, options.run);
+  if (!selected.note.empty()) r.backend += " [" + selected.note + "]";
   return r;
 }
 
 }  // namespace
 
-Report denoise(Cloud& cloud, const PresetParams& params, const BackendOptions& backend) {
-  return with_backend([](Cloud& c, const PresetParams& p, Backend& b,
+Report denoise(Cloud& cloud, const DenoiseParams& params, const BackendOptions& backend) {
+  return with_backend([](Cloud& c, const DenoiseParams& p, Backend& b,
                          const RunOptions& r) { return denoise(c, p, b, r); },
                       cloud, params, backend);
 }
 
-Report smooth(Cloud& cloud, const PresetParams& params, const BackendOptions& backend) {
-  return with_backend([](Cloud& c, const PresetParams& p, Backend& b,
+Report smooth(Cloud& cloud, const SmoothParams& params, const BackendOptions& backend) {
+  return with_backend([](Cloud& c, const SmoothParams& p, Backend& b,
                          const RunOptions& r) { return smooth(c, p, b, r); },
                       cloud, params, backend);
 }
 
-Report enhance(Cloud& cloud, const PresetParams& params, const BackendOptions& backend) {
-  return with_backend([](Cloud& c, const PresetParams& p, Backend& b,
+Report enhance(Cloud& cloud, const EnhanceParams& params, const BackendOptions& backend) {
+  return with_backend([](Cloud& c, const EnhanceParams& p, Backend& b,
                          const RunOptions& r) { return enhance(c, p, b, r); },
                       cloud, params, backend);
 }
 
-Report compute_jets(Cloud& cloud, const PresetParams& params, const BackendOptions& backend) {
-  return with_backend([](Cloud& c, const PresetParams& p, Backend& b,
+Report compute_jets(Cloud& cloud, const JetsParams& params, const BackendOptions& backend) {
+  return with_backend([](Cloud& c, const JetsParams& p, Backend& b,
                          const RunOptions& r) { return compute_jets(c, p, b, r); },
                       cloud, params, backend);
 }

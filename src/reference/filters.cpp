@@ -1,37 +1,45 @@
-// The bilateral filters with jet predictors, reference path (SPEC 3-4, R5-R7).
+// The bilateral filters with jet predictors, reference path (docs/method.md §7-§9).
 //
-// Layout: the weight model (SPEC 3, R5, R6, SPEC 6) first, then one function per filter
-// that computes the filtered value of ONE receiving point i: these are the functions
-// kernels/ port. The stage functions at the end only loop them over the cloud.
+// Layout: the weight model (§7, §11) first, then one function per filter that computes
+// the filtered value of ONE receiving point i: these are the functions kernels/ port.
+// The stage functions at the end only loop them over the cloud; what they derive from
+// the parameters comes from core/stage_setup.hpp, as for the OpenCL path.
 #include <pointjet/errors.hpp>
 #include <pointjet/filters.hpp>
 
+#include "core/jet_geometry.hpp"
 #include "core/parallel.hpp"
-#include "reference/curvature_tensor.hpp"
+#include "core/stage_setup.hpp"
 
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <optional>
 #include <string>
 #include <vector>
 
 namespace pointjet {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-
 // ---- Weights: W_ij = q_j * exp(-(spatial + range + shock)) -------------------------
 
 // The spatial and shock terms and q_j, shared by every filter of a stage.
 struct WeightModel {
-  Profile profile = Profile::Robust;
-  int k = 25;
-  double sd = 0, sigma_f = 1, s0 = 0;
-  bool use_quality = true;
+  explicit WeightModel(const detail::WeightSetup& s)
+      : profile(s.profile),
+        k(s.k),
+        sd(s.sd),
+        sigma_f(s.sigma_f),
+        s0(s.s0),
+        use_quality(s.use_quality) {}
+  Profile profile;
+  int k;
+  double sd, sigma_f, s0;
+  bool use_quality;
 
   // Exponent of the spatial term for the squared distance d2 = |p_i - o_j|^2.
-  // paper (eq. 5): d2 / (k sigma_f s_d^2). robust (R6): d2 / (2 (sigma_f r_i)^2), with
+  // paper (eq. 5): d2 / (k sigma_f s_d^2). robust: d2 / (2 (sigma_f r_i)^2), with
   // r_i the radius of i's own neighbourhood (weight 1 when r_i == 0).
   double spatial(double d2, double r_i) const {
     if (profile == Profile::Paper) return d2 / (double(k) * sigma_f * sd * sd);
@@ -39,12 +47,12 @@ struct WeightModel {
     const double w = sigma_f * r_i;
     return d2 / (2.0 * w * w);
   }
-  // SPEC 6: s_j = tr(Gamma_j^2) s_d^2 = (k1^2 + k2^2) / 4 * s_d^2, exponent s_j * s0.
+  // §11: s_j = tr(Gamma_j^2) s_d^2 = (k1^2 + k2^2) / 4 * s_d^2, exponent s_j * s0.
   double shock(const Jet& j) const {
     if (s0 == 0) return 0;
     return s0 * 0.25 * (j.k1 * j.k1 + j.k2 * j.k2) * sd * sd;
   }
-  // The one exp of SPEC 3/6; q_j multiplies (a zero quality is a zero weight).
+  // The one exp of §7; q_j multiplies (a zero quality is a zero weight).
   double weight(const Jet& j, double exponent) const {
     const double q = use_quality ? j.quality : 1.0;
     return q > 0 ? q * std::exp(-exponent) : 0.0;
@@ -52,9 +60,12 @@ struct WeightModel {
 };
 
 // A range (influence) term. `raw` is the influence distance in its natural unit;
-// paper: delta = raw * scale (dimensionless, SPEC 4), exponent delta^2 / sigma_g;
-// robust (R5): exponent (raw / width)^2 / 2.
+// paper: delta = raw * scale (dimensionless, §8), exponent delta^2 / sigma_g;
+// robust: exponent (raw / width)^2 / 2.
 struct RangeKernel {
+  RangeKernel() = default;
+  explicit RangeKernel(const detail::RangeSetup& r)
+      : profile(r.profile), scale(r.scale), width(r.width) {}
   Profile profile = Profile::Robust;
   double scale = 1;  // paper: raw -> delta
   double width = 1;  // paper: sigma_g; robust: the Gaussian's standard deviation
@@ -73,12 +84,14 @@ double angle_between(const Vec3& a, const Vec3& b) {
   return std::atan2(a.cross(b).norm(), a.dot(b));  // accurate for small angles, unlike acos
 }
 
-// The influence of a normal predictor m at p_i (SPEC 4 rows 2-3, R5): an angle term
+// The influence of a normal predictor m at p_i (§8): an angle term
 // between n_i and m and a position term on the predictor's distance from p_i, each
 // used or not. paper noisy: 1 - |n_i . m| alone; paper less noisy: the distance alone;
 // robust: the angle and the distance together (each variant its own position width).
 struct NormalRange {
-  bool use_angle = false, use_position = false;
+  NormalRange(const detail::RangeSetup& a, const detail::RangeSetup& p)
+      : use_angle(a.on), use_position(p.on), angle(a), position(p) {}
+  bool use_angle, use_position;
   RangeKernel angle, position;
 
   double exponent(const Vec3& ni, const Vec3& m, double distance) const {
@@ -95,7 +108,7 @@ double neighbourhood_radius(const NeighborTable& table, std::size_t i) {
   return double(table.radius[i]);
 }
 
-// The vertical projection pi_j(i) of p onto jet j (SPEC 4), in world coordinates.
+// The vertical projection pi_j(i) of p onto jet j (§8), in world coordinates.
 // Also returns the local (x, y) through `local`.
 Vec3 vertical_projection(const Jet& j, const Vec3& p, Vec3* local = nullptr) {
   const Vec3 u = j.frame.transpose() * (p - j.origin);
@@ -111,7 +124,7 @@ Vec3 predicted_normal(const Jet& j, const Vec3& local) {
 
 // ---- Per-point filters (one receiving point i each) --------------------------------
 
-// SPEC 4, curvature filter at i. Each jet's tensor Gamma_j = jets[j].gamma() (computed
+// §8, curvature filter at i. Each jet's tensor Gamma_j = jets[j].gamma() (computed
 // where it is used: the same bits as a precomputed array, without its 72 bytes per
 // point); a neighbour's is aligned to n_i by its sign (an aligned jet has Gamma' =
 // -Gamma). Returns i's new Gamma, re-projected on n_i, as the frame's e_x, e_y and k1, k2
@@ -164,41 +177,8 @@ Vec3 normalized_or_input(const Vec3& sum, double wsum, const Vec3& ni, bool* und
   return sum / len;
 }
 
-// Robust anchor of point i's normal (R3 at the filter level): among the normals of the
-// jets in N_k(i), the one whose plane through p_i is supported by the most neighbours,
-//   S(m) = sum_l spatial_l * exp(-(m . (p_l - p_i))^2 / (2 width^2)).
-// Near a crease the point's own jet may have fitted the other side (or a blend); the
-// plane through the point itself only fits the side the point lies on. Oriented like
-// the point's own jet; ties keep the earlier candidate (deterministic).
-Vec3 anchor_normal_at(std::size_t i, const Points& points, const NeighborTable& table,
-                      const std::vector<Jet>& jets, const WeightModel& w, double width) {
-  const Vec3 own = jets[i].normal();
-  const Vec3& pi = points[i];
-  const double ri = neighbourhood_radius(table, i);
-  const Index* row = table.row(i);
-  const double inv2w2 = 0.5 / (width * width);
-  Vec3 best = own;
-  double best_support = -1;
-  for (int c = 0; c < table.k; ++c) {
-    const Jet& jc = jets[std::size_t(row[c])];
-    if (jc.degenerate) continue;
-    const Vec3 m = jc.normal();
-    double support = 0;
-    for (int l = 0; l < table.k; ++l) {
-      const Vec3 d = points[std::size_t(row[l])] - pi;
-      const double h = m.dot(d);
-      support += std::exp(-w.spatial(d.squaredNorm(), ri) - h * h * inv2w2);
-    }
-    if (support > best_support) {
-      best_support = support;
-      best = m;
-    }
-  }
-  return best.dot(own) < 0 ? -best : best;
-}
-
-// SPEC 4, normal filter at i, first round: n_i is the anchor of the range term (the
-// point's own jet normal, or its robust anchor); predictors are the normals of the
+// §8, normal filter at i, first round: n_i (the point's own jet normal) anchors the
+// range term; predictors are the normals of the
 // neighbours' (aligned) jets at p_i; the position term measures |p_i - pi_j(i)|. Returns the unit
 // filtered normal, or n_i on underflow.
 Vec3 normal_from_jets_at(std::size_t i, const Points& points, const NeighborTable& table,
@@ -214,7 +194,7 @@ Vec3 normal_from_jets_at(std::size_t i, const Points& points, const NeighborTabl
     Vec3 local;
     const Vec3 proj = vertical_projection(jj, pi, &local);
     Vec3 pred = predicted_normal(jj, local);
-    if (pred.dot(ni) < 0) pred = -pred;  // SPEC 4: predictors point like n_i
+    if (pred.dot(ni) < 0) pred = -pred;  // §8: predictors point like n_i
     const double e = w.spatial((pi - jj.origin).squaredNorm(), ri) +
                      range.exponent(ni, pred, (pi - proj).norm()) + w.shock(jj);
     const double W = w.weight(jj, e);
@@ -224,7 +204,7 @@ Vec3 normal_from_jets_at(std::size_t i, const Points& points, const NeighborTabl
   return normalized_or_input(sum, wsum, ni, underflow);
 }
 
-// R9 crease indicator at i: the spatially weighted RMS angle between i's first-round
+// §9 crease indicator at i: the spatially weighted RMS angle between i's first-round
 // normal and the normals its neighbours' jets predict at p_i. On a smooth surface, curved
 // or not, the jets agree up to the noise; across a crease they split into two sides.
 double predictor_spread_at(std::size_t i, const Points& points, const NeighborTable& table,
@@ -245,7 +225,7 @@ double predictor_spread_at(std::size_t i, const Points& points, const NeighborTa
   return wsum > 0 ? std::sqrt(sum / wsum) : 0.0;
 }
 
-// R7, a later normal round at i: predictors are the neighbours' current normals
+// §9, a later normal round at i: predictors are the neighbours' current normals
 // (first-order: no curvature extrapolation); the position term measures the distance of
 // p_i from the plane (o_j, n_j). `current` holds the previous round.
 Vec3 normal_from_normals_at(std::size_t i, const Points& points, const NeighborTable& table,
@@ -271,7 +251,7 @@ Vec3 normal_from_normals_at(std::size_t i, const Points& points, const NeighborT
   return normalized_or_input(sum, wsum, ni, underflow);
 }
 
-// SPEC 4, drifting point filter at i: the weighted mean of the vertical projections
+// §8, drifting point filter at i: the weighted mean of the vertical projections
 // pi_j(i), influence |p_i - pi_j(i)| (and, robust, the angle between n_i and n_j).
 Vec3 drifting_point_at(std::size_t i, const Points& points, const NeighborTable& table,
                        const std::vector<Jet>& jets, const WeightModel& w, const NormalRange& range,
@@ -299,7 +279,7 @@ Vec3 drifting_point_at(std::size_t i, const Points& points, const NeighborTable&
   return sum / wsum;
 }
 
-// SPEC 4, non-drifting point filter at i: the ray p_i + t n_i (n_i = i's filtered normal)
+// §8, non-drifting point filter at i: the ray p_i + t n_i (n_i = i's filtered normal)
 // meets each jet's quadric at t_j; the point moves by the weighted mean of t_j along n_i
 // only, so its tangential displacement is exactly zero. A missed ray has no weight.
 Vec3 non_drifting_point_at(std::size_t i, const Points& points, const NeighborTable& table,
@@ -312,11 +292,12 @@ Vec3 non_drifting_point_at(std::size_t i, const Points& points, const NeighborTa
   double sum = 0, wsum = 0;
   for (int m = 0; m < table.k; ++m) {
     const Jet& jj = jets[std::size_t(row[m])];
-    double t;
-    if (!intersect_ray_jet(jj, pi, ni, &t)) {
+    const std::optional<double> hit = intersect_ray_jet(jj, pi, ni);
+    if (!hit) {
       ++*missed;
       continue;
     }
+    const double t = *hit;
     const Vec3 nj = jj.normal().dot(ni) < 0 ? Vec3(-jj.normal()) : jj.normal();
     const double e = w.spatial((pi - jj.origin).squaredNorm(), ri) +
                      range.exponent(ni, nj, std::abs(t)) + w.shock(jj);
@@ -342,49 +323,10 @@ void check_sizes(const Points& points, const NeighborTable& table, const JetSet&
                      std::to_string(jets.jets.size()) + ") disagree");
 }
 
-void require_positive(double v, const char* what, const char* stage) {
-  if (!(v > 0) || !std::isfinite(v))
-    throw InputError(std::string(stage) + ": " + what + " must be positive and finite (got " +
-                     std::to_string(v) + ")");
-}
-
-WeightModel make_weights(const NeighborTable& table, const FilterParams& params,
-                         const PassScales& scales, const char* stage) {
-  require_positive(scales.sd, "the sampling distance s_d", stage);
-  require_positive(params.sigma_f, "sigma_f", stage);
-  if (scales.s0 < 0) throw InputError(std::string(stage) + ": s0 must not be negative");
-  WeightModel w;
-  w.profile = params.profile;
-  w.k = table.k;
-  w.sd = scales.sd;
-  w.sigma_f = params.sigma_f;
-  w.s0 = scales.s0;
-  w.use_quality = params.use_quality;
-  return w;
-}
-
-// The position range kernel shared by both point filters and the less-noisy normal
-// filter: paper |.| / s_d with sigma_g; robust |.| / (sigma_position sigma_n).
-RangeKernel position_range(const FilterParams& params, const PassScales& scales, double sigma_g,
-                           const char* stage) {
-  RangeKernel r;
-  r.profile = params.profile;
-  if (params.profile == Profile::Paper) {
-    require_positive(sigma_g, "sigma_g", stage);
-    r.scale = 1.0 / scales.sd;
-    r.width = sigma_g;
-  } else {
-    require_positive(scales.sigma_n, "the noise level sigma_n", stage);
-    require_positive(params.sigma_position, "sigma_position", stage);
-    r.width = params.sigma_position * scales.sigma_n;
-  }
-  return r;
-}
-
-// Runs per_point(i, &underflow, &missed) over the cloud and adds the counts.
+// Runs per_point(i, &underflow, &missed) over the cloud and returns the counts.
 template <class PerPoint>
-void for_each_point(std::size_t n, const RunOptions& run, const char* stage, FilterCounts* counts,
-                    PerPoint per_point) {
+FilterCounts for_each_point(std::size_t n, const RunOptions& run, const char* stage,
+                            PerPoint per_point) {
   std::atomic<std::size_t> underflowed{0}, missed{0};
   detail::parallel_for(
       n, run.threads,
@@ -399,21 +341,20 @@ void for_each_point(std::size_t n, const RunOptions& run, const char* stage, Fil
         missed += mr;
       },
       run.progress, stage);
-  if (counts) {
-    counts->underflowed += underflowed.load();
-    counts->missed_rays += missed.load();
-  }
+  FilterCounts counts;
+  counts.underflowed = underflowed.load();
+  counts.missed_rays = missed.load();
+  return counts;
 }
 
-// R5: the median over the cloud of ||Gamma_j - Gamma_i||_F (j != i, aligned), from at
-// most ~1M deterministic samples. The robust curvature range is measured in it.
+// The median over the cloud of ||Gamma_j - Gamma_i||_F (j != i, aligned), over the
+// sample of core/stage_setup.hpp. The robust curvature range is measured in it (§8).
 double median_gamma_difference(const NeighborTable& table, const std::vector<Jet>& jets) {
-  const std::size_t per_row = std::size_t(std::max(0, table.k - 1));
-  if (per_row == 0 || table.n == 0) return 0;
-  const std::size_t stride = std::max<std::size_t>(1, table.n * per_row / 1000000);
+  const detail::MedianSampling plan = detail::gamma_difference_sampling(table.n, table.k);
+  if (plan.samples() == 0) return 0;
   std::vector<double> d;
-  d.reserve(table.n / stride * per_row + per_row);
-  for (std::size_t i = 0; i < table.n; i += stride) {
+  d.reserve(plan.samples());
+  for (std::size_t i = 0; i < table.n; i += plan.stride) {
     const Index* row = table.row(i);
     const Vec3 ni = jets[i].normal();
     const Mat3 Gi = jets[i].gamma();
@@ -430,31 +371,22 @@ double median_gamma_difference(const NeighborTable& table, const std::vector<Jet
 
 }  // namespace
 
-void filter_curvature_in_place(const Points& points, const NeighborTable& table, JetSet& jets,
-                               const FilterParams& params, const PassScales& scales,
-                               FilterCounts* counts, const RunOptions& run) {
+FilterCounts filter_curvature_in_place(const Points& points, const NeighborTable& table,
+                                       JetSet& jets, const FilterParams& params,
+                                       const PassScales& scales, const RunOptions& run) {
   const char* stage = "curvature";
   check_sizes(points, table, jets, stage);
-  const WeightModel w = make_weights(table, params, scales, stage);
-
-  RangeKernel range;
-  range.profile = params.profile;
-  if (params.profile == Profile::Paper) {
-    require_positive(params.sigma_g_curvature, "sigma_g_curvature", stage);
-    range.scale = scales.sd;  // delta = s_d ||dGamma||_F, dimensionless
-    range.width = params.sigma_g_curvature;
-  } else {
-    require_positive(params.sigma_curvature, "sigma_curvature", stage);
-    const double median = median_gamma_difference(table, jets.jets);
-    // A cloud of identical tensors (a plane): any difference is infinitely far.
-    range.width = params.sigma_curvature * (median > 0 ? median : 1e-300);
-  }
+  const detail::CurvatureSetup setup = detail::curvature_setup(params, scales, table.k);
+  const WeightModel w(setup.weights);
+  const RangeKernel range(
+      setup.range_for(setup.needs_median ? median_gamma_difference(table, jets.jets) : 0.0));
 
   // Every point's result from the unchanged jets first (64 bytes per point), then written.
   std::vector<CurvatureResult> out(points.size());
-  for_each_point(points.size(), run, stage, counts, [&](std::size_t i, bool* under, std::size_t*) {
-    out[i] = curvature_at(i, points, table, jets.jets, w, range, under);
-  });
+  const FilterCounts counts =
+      for_each_point(points.size(), run, stage, [&](std::size_t i, bool* under, std::size_t*) {
+        out[i] = curvature_at(i, points, table, jets.jets, w, range, under);
+      });
   for (std::size_t i = 0; i < out.size(); ++i) {
     Jet& j = jets.jets[i];
     j.frame.col(0) = out[i].ex;
@@ -462,73 +394,44 @@ void filter_curvature_in_place(const Points& points, const NeighborTable& table,
     j.k1 = out[i].k1;
     j.k2 = out[i].k2;
   }
+  return counts;
 }
 
-JetSet filter_curvature(const Points& points, const NeighborTable& table, const JetSet& jets,
-                        const FilterParams& params, const PassScales& scales, FilterCounts* counts,
-                        const RunOptions& run) {
-  JetSet out = jets;
-  filter_curvature_in_place(points, table, out, params, scales, counts, run);
+Filtered<JetSet> filter_curvature(const Points& points, const NeighborTable& table,
+                                  const JetSet& jets, const FilterParams& params,
+                                  const PassScales& scales, const RunOptions& run) {
+  Filtered<JetSet> out{jets, {}};
+  out.counts = filter_curvature_in_place(points, table, out.value, params, scales, run);
   return out;
 }
 
-Points filter_normals(const Points& points, const NeighborTable& table, const JetSet& jets,
-                      const FilterParams& params, const PassScales& scales, NormalFilter variant,
-                      FilterCounts* counts, const RunOptions& run) {
+Filtered<Points> filter_normals(const Points& points, const NeighborTable& table,
+                                const JetSet& jets, const FilterParams& params,
+                                const PassScales& scales, NormalFilter variant,
+                                const RunOptions& run) {
   const char* stage = "normals";
   check_sizes(points, table, jets, stage);
-  const WeightModel w = make_weights(table, params, scales, stage);
-  NormalRange range;
-  range.angle.profile = params.profile;
-  if (params.profile == Profile::Paper) {
-    range.use_angle = variant == NormalFilter::Noisy;
-    range.use_position = variant == NormalFilter::LessNoisy;
-    require_positive(params.sigma_g_normal, "sigma_g_normal", stage);
-    range.angle.width = params.sigma_g_normal;
-    if (range.use_position)
-      range.position = position_range(params, scales, params.sigma_g_normal, stage);
-  } else {
-    require_positive(params.sigma_theta_deg, "sigma_theta_deg", stage);
-    range.use_angle = true;
-    range.angle.width = params.sigma_theta_deg * kPi / 180.0;
-    const double width =
-        variant == NormalFilter::Noisy ? params.sigma_position_normal : params.sigma_position;
-    range.use_position = width > 0;
-    if (range.use_position) {
-      FilterParams p = params;
-      p.sigma_position = width;
-      range.position = position_range(p, scales, 0, stage);
-    }
-  }
-  // The paper filters normals once; robust iterates (R7).
-  const int rounds = params.profile == Profile::Paper ? 1 : std::max(1, params.normal_iterations);
+  const detail::NormalSetup setup = detail::normal_setup(params, scales, table.k, variant);
+  const WeightModel w(setup.weights);
+  const NormalRange range(setup.angle, setup.position);
+  const int rounds = setup.rounds;
 
   const std::size_t n = points.size();
   std::vector<char> underflowed(n, 0);
   Points current(n);
-  // Robust: the first round's range is anchored at each point's robust anchor normal
-  // (anchor_width > 0), else at its own jet's normal.
-  const bool anchored = params.profile == Profile::Robust && params.anchor_width > 0;
-  if (anchored) require_positive(scales.sigma_n, "the noise level sigma_n", stage);
-  for_each_point(n, run, stage, nullptr, [&](std::size_t i, bool*, std::size_t*) {
+  for_each_point(n, run, stage, [&](std::size_t i, bool*, std::size_t*) {
     bool under = false;
-    const Vec3 anchor = anchored ? anchor_normal_at(i, points, table, jets.jets, w,
-                                                    params.anchor_width * scales.sigma_n)
-                                 : jets.jets[i].normal();
-    current[i] = normal_from_jets_at(i, points, table, jets.jets, anchor, w, range, &under);
-    if (under) current[i] = jets.jets[i].normal();  // SPEC 3: the input value stays
+    const Vec3 ni = jets.jets[i].normal();
+    current[i] = normal_from_jets_at(i, points, table, jets.jets, ni, w, range, &under);
+    if (under) current[i] = ni;  // §7: the input value stays
     underflowed[i] = under;
   });
 
-  // R9 feature-aware rounds: every point runs base_rounds rounds; only crease points run
-  // the further ones, the others keep their normal. A crease point has a neighbour normal
-  // beyond the crease angle (first round).
-  // Or, by quality: only points whose neighbourhood holds a jet of quality below
-  // crease_quality (R4: low near creases).
-  // Or, by spread (crease_spread > 0): only points whose predictor spread exceeds
-  // crease_spread x its median over the cloud (scale- and noise-free).
+  // §9 feature-aware rounds: every point runs base_rounds rounds; the further ones only
+  // the points whose first-round predictor spread exceeds crease_spread x its median
+  // over the cloud (scale- and noise-free); the others keep their normal.
   std::vector<char> active(n, 1);
-  if (rounds > 1 && params.crease_spread > 0) {
+  if (rounds > 1 && setup.crease_spread > 0) {
     std::vector<double> spread(n);
     detail::parallel_for(n, run.threads, [&](std::size_t b, std::size_t e) {
       for (std::size_t i = b; i < e; ++i)
@@ -537,39 +440,15 @@ Points filter_normals(const Points& points, const NeighborTable& table, const Je
     std::vector<double> sorted = spread;
     auto mid = sorted.begin() + std::ptrdiff_t(n / 2);
     std::nth_element(sorted.begin(), mid, sorted.end());
-    const double limit = params.crease_spread * *mid;
-    // Flat points (the jet's normal turns less than flat_turn_deg across the
-    // neighbourhood) lose nothing to first-order rounds: they run them too.
-    const double flat = params.flat_turn_deg * kPi / 180.0;
-    for (std::size_t i = 0; i < n; ++i) {
-      const Jet& j = jets.jets[i];
-      const double turn = std::max(std::abs(j.k1), std::abs(j.k2)) * neighbourhood_radius(table, i);
-      active[i] = spread[i] > limit || turn < flat;
-    }
-  }
-  if (rounds > 1 && (params.crease_angle_deg > 0 || params.crease_quality > 0)) {
-    const double limit =
-        params.crease_angle_deg > 0 ? params.crease_angle_deg * kPi / 180.0 : 1e300;
-    detail::parallel_for(n, run.threads, [&](std::size_t b, std::size_t e) {
-      for (std::size_t i = b; i < e; ++i) {
-        const Index* row = table.row(i);
-        char crease = 0;
-        for (int m = 0; m < table.k && !crease; ++m)
-          crease = jets.jets[std::size_t(row[m])].quality < params.crease_quality;
-        for (int m = 1; m < table.k && !crease; ++m) {
-          const Vec3& nj = current[std::size_t(row[m])];
-          crease = std::atan2(current[i].cross(nj).norm(), std::abs(current[i].dot(nj))) > limit;
-        }
-        active[i] = active[i] && crease;
-      }
-    });
+    const double limit = setup.crease_spread * *mid;
+    for (std::size_t i = 0; i < n; ++i) active[i] = spread[i] > limit;
   }
 
-  // The second buffer only now: the crease rules' arrays above are gone.
+  // The second buffer only now: the spread array above is gone.
   Points next(rounds > 1 ? n : 0);
   for (int round = 1; round < rounds; ++round) {
-    for_each_point(n, run, stage, nullptr, [&](std::size_t i, bool*, std::size_t*) {
-      if (!active[i] && round >= params.base_rounds) {
+    for_each_point(n, run, stage, [&](std::size_t i, bool*, std::size_t*) {
+      if (!active[i] && round >= setup.base_rounds) {
         next[i] = current[i];
         return;
       }
@@ -579,9 +458,9 @@ Points filter_normals(const Points& points, const NeighborTable& table, const Je
     });
     current.swap(next);
   }
-  if (counts)
-    counts->underflowed += std::size_t(std::count(underflowed.begin(), underflowed.end(), 1));
-  return current;
+  Filtered<Points> out{std::move(current), {}};
+  out.counts.underflowed = std::size_t(std::count(underflowed.begin(), underflowed.end(), 1));
+  return out;
 }
 
 void update_jets_in_place(JetSet& jets, const Points& normals, const RunOptions& run) {
@@ -603,30 +482,21 @@ JetSet update_jets(const JetSet& jets, const Points& normals, const RunOptions& 
   return out;
 }
 
-Points filter_points(const Points& points, const NeighborTable& table, const JetSet& jets,
-                     const FilterParams& params, const PassScales& scales, PointFilter variant,
-                     FilterCounts* counts, const RunOptions& run) {
+Filtered<Points> filter_points(const Points& points, const NeighborTable& table, const JetSet& jets,
+                               const FilterParams& params, const PassScales& scales,
+                               PointFilter variant, const RunOptions& run) {
   const char* stage = "points";
   check_sizes(points, table, jets, stage);
-  WeightModel w = make_weights(table, params, scales, stage);
-  // Robust: q_j stays out of the point filters unless asked for (it biased the surface:
-  // a denoised sphere grew under repeated passes, docs/sweep.md).
-  if (params.profile == Profile::Robust && !params.quality_in_point_filters) w.use_quality = false;
-  NormalRange range;
-  range.use_position = true;
-  range.position = position_range(params, scales, params.sigma_g_point, stage);
-  if (params.profile == Profile::Robust && params.sigma_theta_point_deg > 0) {
-    // Robust: a jet of the other side of a crease does not move the point.
-    range.use_angle = true;
-    range.angle.profile = Profile::Robust;
-    range.angle.width = params.sigma_theta_point_deg * kPi / 180.0;
-  }
-  Points out(points.size());
-  for_each_point(
-      points.size(), run, stage, counts, [&](std::size_t i, bool* under, std::size_t* missed) {
-        out[i] = variant == PointFilter::Drifting
-                     ? drifting_point_at(i, points, table, jets.jets, w, range, under)
-                     : non_drifting_point_at(i, points, table, jets.jets, w, range, under, missed);
+  const detail::PointSetup setup = detail::point_setup(params, scales, table.k);
+  const WeightModel w(setup.weights);
+  const NormalRange range(setup.angle, setup.position);
+  Filtered<Points> out{Points(points.size()), {}};
+  out.counts = for_each_point(
+      points.size(), run, stage, [&](std::size_t i, bool* under, std::size_t* missed) {
+        out.value[i] =
+            variant == PointFilter::Drifting
+                ? drifting_point_at(i, points, table, jets.jets, w, range, under)
+                : non_drifting_point_at(i, points, table, jets.jets, w, range, under, missed);
       });
   return out;
 }

@@ -11,7 +11,7 @@
 namespace pointjet::detail {
 
 // Systems whose reciprocal condition number (estimated by LDLT) is below this are
-// treated as degenerate (SPEC 1): collinear points, fewer than 6 distinct points, points
+// treated as degenerate (§3): collinear points, fewer than 6 distinct points, points
 // on one conic. Well-sampled neighbourhoods, in coordinates scaled by 1/r, sit near 1e-3.
 constexpr double kMinRcond = 1e-10;
 

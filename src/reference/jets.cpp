@@ -1,6 +1,7 @@
-// The reference jet fit (SPEC 1, R2-R4): the one place of this math on the CPU path.
-// kernels/jets.cl ports it step by step; the step numbers below are SPEC 1's, the R
-// numbers SPEC 10's.
+// The reference jet fit (docs/method.md §2-§5): the one place of this math on the CPU
+// path. kernels/jets.cl ports it step by step. The steps of the paper's fit (§3): 1
+// Gaussian weights, 2 initial (PCA) frame, 3 quadric fit, 4 frame refinement, 5 final
+// fit, 6 Monge form, 7 quality (§4).
 //
 // All coordinates of a neighbourhood are taken relative to p_i and divided by r_i (step
 // 3's scaling, applied from the start), so every threshold below is scale-free.
@@ -8,7 +9,9 @@
 #include <pointjet/jets.hpp>
 
 #include "core/local_pca.hpp"
+#include "core/method_constants.hpp"
 #include "core/parallel.hpp"
+#include "core/stage_setup.hpp"
 #include "reference/jet_linalg.hpp"
 
 #include <algorithm>
@@ -28,34 +31,15 @@ using Mat6 = Eigen::Matrix<double, 6, 6>;
 // Collinear (or coincident) neighbourhoods: the middle PCA eigenvalue vanishes relative
 // to the largest, so no plane is defined.
 constexpr double kMinPlaneSpread = 1e-12;
-// sigma_n below this fraction of s_d is not noise but the jets' own misfit on clean data
-// (rounding, third-order terms): the robust weights and the R4 quality use this floor
-// rather than measure the misfit in units of itself. kernels/jets.cl uses the same value.
-// It is a last resort: callers should floor sigma_n at 1e-2 s_d as the pipeline does
-// (kMinNoiseRatio): on clean samples (20k points) a torus's mean R4 quality is 0.54 with
-// sigma_n = its measured misfit (3e-4 s_d), 0.998 with 1e-2 s_d. Noisy data
-// (sigma_n >= 0.05 s_d) never reaches either floor.
-constexpr double kSigmaFloor = 1e-3;
-// R3 side selection: half-neighbourhoods cut by lines through p_i in this many tangent
-// directions (2 halves each), and IRLS rounds that polish the chosen plane.
-constexpr int kSplitDirections = 4;
-constexpr int kPlaneIterations = 3;
-// ... and the share of the neighbourhood's weight the chosen plane must support.
-constexpr double kMinPlaneSupport = 0.5;
-// R4: q = exp(-max(0, E - 1) / tau), E the residual energy in units of the noise (see
-// quality()). tau from a sweep on the noisy cube (k = 25, 0.5 s_d): crease/face mean
-// quality 0.29 / 0.39 / 0.51 for tau = 0.1 / 0.25 / 0.5; 0.25 keeps faces near 0.77.
-// A threshold above 1 (E - 1.5) keeps smooth noisy faces at 1 but lets the 0.5 s_d crease
-// ratio rise to 0.65 (cube and fandisk): the energies of the two overlap at that noise.
-constexpr double kQualityTau = 0.25;
-// R2, the noise sample's k-NN selection term (noise_sample()): the energy sees
-// 1 - kSelection (s / r_i)^2 of the noise variance. Measured on a sphere (20k points,
-// k = 25): the median of the chi-square-corrected samples read 0.959 / 1.002 of the noise
-// at 0.5 / 0.1 s_d, and 1 / (1 - kSelection (s / r_i)^2) with 2.9 gives 1.000 / 1.003; it
-// then reads 1.001 at 0.5 s_d with k = 40 and 60, 0.961 at 1.0 s_d (k = 25). At most half
-// the variance is taken as unseen (the samples stay monotonic in s).
-constexpr double kSelection = 2.9;
-constexpr double kMaxUnseen = 0.5;
+// kSigmaFloor, the side selection's kSplitDirections / kPlaneIterations /
+// kMinPlaneSupport, the quality's kQualityTau and the noise sample's kSelection /
+// kMaxUnseen: core/method_constants.hpp (kernels/jets.cl receives the same values).
+using detail::kMaxUnseen;
+using detail::kMinPlaneSupport;
+using detail::kPlaneIterations;
+using detail::kQualityTau;
+using detail::kSelection;
+using detail::kSplitDirections;
 
 const double kPi = std::acos(-1.0);
 
@@ -80,18 +64,18 @@ bool plane_defined(const detail::LocalPca& pca) {
 
 struct FitSettings {
   int frame_iterations = 4;
-  double robust_scale = 0;  // R3: c_r sigma_n, world units; 0 = Gaussian weights only
-  double noise_sigma = 0;   // R4: sigma_n (floored), world units
+  double robust_scale = 0;  // §3: c_r sigma_n, world units; 0 = Gaussian weights only
+  double noise_sigma = 0;   // §4: sigma_n (floored), world units
   bool robust_quality = false;
   double sd = 0;  // paper quality (step 7)
   bool quality = true;
-  bool noise_sample = false;  // R2: also compute the point's noise sample
+  bool noise_sample = false;  // §2: also compute the point's noise sample
 };
 
 struct PointFit {
   Jet jet;
   double noise_sample = -1;   // < 0: none (degenerate neighbourhood)
-  double offset_sample = -1;  // R2, the filters' range widths: |c| over its leverage
+  double offset_sample = -1;  // §2, the filters' range widths: |c| over its leverage
 };
 
 // Fits one neighbourhood. Holds per-thread scratch space so that the loop allocates once
@@ -121,21 +105,21 @@ class NeighborhoodFitter {
     const detail::LocalPca pca = detail::weighted_pca(u_.data(), w_.data(), k_);
     jet.frame = pca.frame.allFinite() ? pca.frame : Mat3::Identity();
     if (!plane_defined(pca)) return degenerate(out);  // collinear
-    // Fallback when the quadric is not defined (SPEC 1, degenerate): the PCA plane.
+    // Fallback when the quadric is not defined (§3, degenerate): the PCA plane.
     const Plane plane{p, pca.frame, pca.centroid.dot(pca.frame.col(2)) * r};
 
     const bool robust = s.robust_scale > 0;
     std::fill(plane_rho_.begin(), plane_rho_.end(), 1.0);
     std::fill(fit_rho_.begin(), fit_rho_.end(), 1.0);
     Mat3 frame = pca.frame;
-    // R3, side selection: start from the plane that the most neighbours support.
+    // §3, side selection: start from the plane that the most neighbours support.
     if (robust) frame = select_side(pca, s);
 
     // Steps 3-4: fit the quadric, tilt the frame onto its normal, repeat.
     for (int it = 0; it < s.frame_iterations; ++it) {
       to_local(frame);
       Vec6 beta;
-      // R3: robust weights w * plane_rho * fit_rho, fit_rho from the previous fit's
+      // §3: robust weights w * plane_rho * fit_rho, fit_rho from the previous fit's
       // residuals (IRLS, so 1 in the first round). If they leave too few points for a
       // quadric, this round uses the Gaussian weights alone.
       if (!fit_quadric(robust, beta) && !(robust && fit_quadric(false, beta)))
@@ -161,7 +145,7 @@ class NeighborhoodFitter {
 
     // Step 7 (before step 6 moves the origin): quality from the final fit's residuals.
     if (s.quality) jet.quality = quality(g, s);
-    // R2: the point's noise samples, in the final frame.
+    // §2: the point's noise samples, in the final frame.
     if (s.noise_sample) {
       Mat6 A, B;
       plain_moments(A, B);
@@ -197,7 +181,7 @@ class NeighborhoodFitter {
     double offset;  // world: signed distance of the plane from p_i along the normal
   };
 
-  // R3, side selection. A quadric bends over a crease and fits both sides within the
+  // §3, side selection. A quadric bends over a crease and fits both sides within the
   // noise, so IRLS on the quadric alone never leaves the blend. A plane cannot bend: the
   // candidates are the PCA plane and the PCA planes of the half-neighbourhoods cut by
   // lines through p_i in kSplitDirections tangent directions (next to a crease, the half
@@ -268,7 +252,7 @@ class NeighborhoodFitter {
   void to_local(const Mat3& frame) {
     for (int m = 0; m < k_; ++m) loc_[m] = frame.transpose() * u_[m];
   }
-  // Fit weights: Gaussian, times the robust weights (R3) when asked.
+  // Fit weights: Gaussian, times the robust weights (§3) when asked.
   const std::vector<double>& weights(bool robust) {
     for (int m = 0; m < k_; ++m) v_[m] = robust ? w_[m] * plane_rho_[m] * fit_rho_[m] : w_[m];
     return v_;
@@ -315,7 +299,7 @@ class NeighborhoodFitter {
       }
       return std::exp(-cost);
     }
-    // R4: the residual energy of the (robust) fit in units of what noise sigma_n alone
+    // §4: the residual energy of the (robust) fit in units of what noise sigma_n alone
     // would leave, E = sum w n^2 / (sigma_n^2 (sum w - tr(A^-1 B))) (residual_energy()), so
     // E = 1 on average on a smooth noisy surface, for any k (it is a weighted mean).
     // Gaussian weights: the neighbours the robust fit rejects (the far side of a crease,
@@ -328,7 +312,7 @@ class NeighborhoodFitter {
     return std::exp(-std::max(0.0, e - 1.0) / kQualityTau);
   }
 
-  // R2 and R4: the Gaussian-weighted residual energy of the final fit g, sum w n^2, and
+  // §2 and §4: the Gaussian-weighted residual energy of the final fit g, sum w n^2, and
   // its degrees of freedom, dof = sum w - tr(A^-1 B), A = X^T W X and B = X^T W^2 X of the
   // plain quadric in the final frame (tr(A^-1 B) is the fit's effective number of
   // parameters). For a linear smoother with residuals r = (I - H) y, H = X A^-1 X^T W, and
@@ -362,7 +346,7 @@ class NeighborhoodFitter {
     }
   }
 
-  // R2: the point's noise sample from its plain jet's final fit: s^2 = energy / dof (see
+  // §2: the point's noise sample from its plain jet's final fit: s^2 = energy / dof (see
   // residual_energy(); unbiased for sigma^2), calibrated so that its median over points
   // is sigma (noise_level() takes the plain median):
   //  - s^2 is a quadratic form of the noise, sigma^2 e^T M e / dof, M = W - W X A^-1 X^T W;
@@ -396,7 +380,7 @@ class NeighborhoodFitter {
     return std::sqrt(s2 / (h * h * h * seen));
   }
 
-  // R2, the unit of the filters' range widths: |c| / sd(r_0 / sigma) with A, B of the
+  // §2, the unit of the filters' range widths: |c| / sd(r_0 / sigma) with A, B of the
   // plain quadric fit in the final frame. The point sits at (0, 0) (design row e_0, weight
   // 1) and its residual is -c, so Var(r_0) = sigma^2 (1 - 2 [A^-1]_00 + e_0^T A^-1 B A^-1
   // e_0) (its own leverage). On a raw scan it reads the noise as noise_sample does; after
@@ -409,7 +393,7 @@ class NeighborhoodFitter {
     return factor > 0 ? std::abs(c) / std::sqrt(factor) : -1;
   }
 
-  // SPEC 1, degenerate: keep the point and a unit normal (the PCA one when defined),
+  // §3, degenerate: keep the point and a unit normal (the PCA one when defined),
   // zero curvature, q = 0.
   static PointFit& degenerate(PointFit& out) {
     out.jet.k1 = out.jet.k2 = 0;
@@ -419,7 +403,7 @@ class NeighborhoodFitter {
     out.noise_sample = out.offset_sample = -1;
     return out;
   }
-  // SPEC 1, degenerate, when a plane is defined: p_i moved onto its PCA plane.
+  // §3, degenerate, when a plane is defined: p_i moved onto its PCA plane.
   static PointFit& plane_fallback(PointFit& out, const Plane& plane) {
     out.jet.frame = plane.frame;
     degenerate(out);
@@ -431,25 +415,17 @@ class NeighborhoodFitter {
   int k_;
   double r_ = 1;                                     // r_i of the current neighbourhood
   std::vector<Vec3> u_, loc_;                        // scaled offsets; their local coordinates
-  std::vector<double> w_, plane_rho_, fit_rho_, v_;  // Gaussian, R3 robust, combined weights
+  std::vector<double> w_, plane_rho_, fit_rho_, v_;  // Gaussian, §3 robust, combined weights
 };
 
 FitSettings settings_for(const JetParams& params, double sd, double sigma_n) {
-  if (params.frame_iterations < 0)
-    throw InputError("frame_iterations = " + std::to_string(params.frame_iterations) +
-                     " must be >= 0");
-  if (!(params.robust_c > 0) || !std::isfinite(params.robust_c))
-    throw InputError("robust_c must be > 0");
-  if (!(sd >= 0) || !std::isfinite(sd))
-    throw InputError("the sampling distance must be finite and >= 0");
-  if (!(sigma_n >= 0) || !std::isfinite(sigma_n))
-    throw InputError("sigma_n must be finite and >= 0");
+  const detail::JetSetup j = detail::jet_setup(params, sd, sigma_n);
   FitSettings s;
-  s.frame_iterations = params.frame_iterations;
-  s.sd = sd;
-  if (params.profile == Profile::Robust) {
-    s.noise_sigma = std::max(sigma_n, kSigmaFloor * sd);
-    s.robust_scale = sigma_n > 0 ? params.robust_c * s.noise_sigma : 0.0;
+  s.frame_iterations = j.frame_iterations;
+  s.sd = j.sd;
+  if (j.robust) {
+    s.noise_sigma = j.noise_sigma;
+    s.robust_scale = j.robust_scale;
     s.robust_quality = true;
   }
   return s;
@@ -472,7 +448,7 @@ JetSet estimate_jets(const Points& points, const NeighborTable& table, const Jet
   JetSet out;
   out.jets.resize(points.size());
   out.sd = sd;
-  out.sigma_n = s.robust_scale > 0 ? s.noise_sigma : 0.0;
+  out.sigma_n = s.robust_scale > 0 ? s.noise_sigma : 0.0;  // JetSetup::reported_sigma
   detail::parallel_for(
       points.size(), run.threads,
       [&](std::size_t begin, std::size_t end) {
@@ -490,7 +466,7 @@ NoiseSamples jet_noise_samples(const Points& points, const NeighborTable& table,
                                const JetParams& params, const RunOptions& run) {
   check_table(points, table);
   FitSettings s = settings_for(params, 0.0, 0.0);
-  s.robust_scale = 0;  // R2 reads the plain (non-robust) jets
+  s.robust_scale = 0;  // §2 reads the plain (non-robust) jets
   s.quality = false;
   s.noise_sample = true;
   NoiseSamples out;

@@ -14,8 +14,7 @@ namespace {
 
 class ReferenceBackend final : public Backend {
  public:
-  explicit ReferenceBackend(const BackendOptions& options)
-      : run_{options.threads, options.progress} {}
+  explicit ReferenceBackend(const BackendOptions& options) : run_(options.run) {}
 
   std::string name() const override {
     return "cpu (reference, " + std::to_string(detail::resolve_threads(run_.threads)) + " threads)";
@@ -59,17 +58,17 @@ class ReferenceBackend final : public Backend {
 
   StageReport filter_curvature(const FilterParams& params, const PassScales& scales) override {
     require_jets("filter_curvature");
-    FilterCounts c;
-    pointjet::filter_curvature_in_place(points_, table_, jets_, params, scales, &c, run_);
-    return to_report(c);
+    return to_report(
+        pointjet::filter_curvature_in_place(points_, table_, jets_, params, scales, run_));
   }
 
   StageReport filter_normals(const FilterParams& params, const PassScales& scales,
                              NormalFilter variant) override {
     require_jets("filter_normals");
-    FilterCounts c;
-    normals_ = pointjet::filter_normals(points_, table_, jets_, params, scales, variant, &c, run_);
-    return to_report(c);
+    Filtered<Points> f =
+        pointjet::filter_normals(points_, table_, jets_, params, scales, variant, run_);
+    normals_ = std::move(f.value);
+    return to_report(f.counts);
   }
 
   void update_jets() override {
@@ -82,14 +81,15 @@ class ReferenceBackend final : public Backend {
   StageReport filter_points(const FilterParams& params, const PassScales& scales,
                             PointFilter variant) override {
     require_jets("filter_points");
-    FilterCounts c;
-    points_ = pointjet::filter_points(points_, table_, jets_, params, scales, variant, &c, run_);
-    return to_report(c);
+    Filtered<Points> f =
+        pointjet::filter_points(points_, table_, jets_, params, scales, variant, run_);
+    points_ = std::move(f.value);
+    return to_report(f.counts);
   }
 
-  void read_jets(JetSet& out) override { out = jets_; }
+  JetSet read_jets() override { return jets_; }
   void visit_jets(const JetVisitor& visit) override { visit(0, jets_.jets); }  // no copy
-  void read_points(Points& out) override { out = points_; }
+  Points read_points() override { return points_; }
 
  private:
   void require_jets(const char* stage) const {

@@ -21,8 +21,8 @@ struct Case {
   std::string name;
   pointjet::Points points;
   pointjet::NeighborTable table;
-  double sd = 0;       // SPEC 0 sampling distance
-  double sigma_n = 0;  // R2 noise level (reference path)
+  double sd = 0;       // §1 sampling distance
+  double sigma_n = 0;  // §2 noise level (reference path)
 };
 
 inline Case make_case(std::string name, pointjet::Points points, int k = 25) {
@@ -57,7 +57,8 @@ inline double angle_deg(const pointjet::Vec3& a, const pointjet::Vec3& b) {
   return std::acos(std::min(1.0, c)) * 180.0 / M_PI;
 }
 
-// Issue 4's tolerances, as fractions of points that meet them.
+// The agreement the OpenCL path must reach, as fractions of points that meet each
+// tolerance (float against double: see the tolerances' names below).
 struct JetAgreement {
   double normals_ok = 0;     // unoriented angle <= 0.01 degree
   double curvatures_ok = 0;  // k1 and k2 within 1e-3 relative, or 1e-3 / s_d absolute
@@ -79,7 +80,7 @@ inline JetAgreement compare_jets(const pointjet::JetSet& ref, const pointjet::Je
   std::size_t nok = 0, kok = 0, qok = 0;
   for (std::size_t i = 0; i < n; ++i) {
     const pointjet::Jet& r = ref.jets[i];
-    // The sign of e_z is arbitrary (SPEC 1): compare the OpenCL jet aligned to the reference.
+    // The sign of e_z is arbitrary (§3): compare the OpenCL jet aligned to the reference.
     const pointjet::Jet g = got.jets[i].aligned_to(r.normal());
     angles[i] = angle_deg(r.normal(), g.normal());
     nok += angles[i] <= 0.01;
@@ -112,7 +113,7 @@ inline void expect_agreement(const JetAgreement& a) {
   EXPECT_EQ(a.flag_mismatches, 0u);
 }
 
-// How closely two `denoise` results agree (issue 4: positions within 1e-3 s_d).
+// How closely two `denoise` results agree (positions within 1e-3 s_d).
 struct CloudAgreement {
   double positions_ok = 0;   // fraction within 1e-3 s_d
   double p999_position = 0;  // 99.9th percentile of the difference, in s_d
@@ -141,7 +142,7 @@ inline pointjet::BackendOptions backend_of(pointjet::BackendKind kind) {
   return o;
 }
 
-// Runs `denoise` on both paths and checks issue 4's agreement: positions within 1e-3 s_d
+// Runs `denoise` on both paths and checks their agreement: positions within 1e-3 s_d
 // on 99.9% of points, both profiles. For the robust profile it also prints how well the
 // reference agrees with itself when its input moves by 1e-6 s_d (about float's rounding
 // of the coordinates): the pipeline is not continuous at that level (argmax side
@@ -179,7 +180,7 @@ inline void expect_denoise_agrees(const std::string& name, const pointjet::Point
   EXPECT_LE(a.p999_position, std::max(1e-3, 2.0 * self.p999_position)) << what;
 }
 
-// Jets of both profiles on one cloud, with issue 4's tolerances.
+// Jets of both profiles on one cloud, with the tolerances above.
 inline void expect_jets_agree(const std::string& name, const pointjet::Points& input) {
   using namespace pointjet;
   const Case c = make_case(name, input);
@@ -191,8 +192,7 @@ inline void expect_jets_agree(const std::string& name, const pointjet::Points& i
     auto& b = ocl();
     b.set_points(c.points, c.table);
     b.estimate_jets(params, c.sd, sigma_n);
-    JetSet got;
-    b.read_jets(got);
+    const JetSet got = b.read_jets();
     const JetAgreement a = compare_jets(ref, got, c.sd);
     report_agreement(name + " jets " + to_string(p), a);
     expect_agreement(a);

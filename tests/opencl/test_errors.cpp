@@ -64,19 +64,33 @@ TEST(OpenCLErrors, DeviceSelectors) {
   EXPECT_NO_THROW(select_device("cpu"));
   EXPECT_THROW(select_device("7:3"), InputError);
   EXPECT_THROW(select_device("fast please"), InputError);
-  // The environment variable applies when the option is empty, and only then.
+  // The library reads no environment variable (the CLI passes POINTJET_OPENCL_DEVICE on
+  // as an option): an unknown device there changes nothing.
   setenv("POINTJET_OPENCL_DEVICE", "9:9", 1);
-  EXPECT_THROW(select_device(""), InputError);
-  EXPECT_NO_THROW(select_device("0:0"));
-  unsetenv("POINTJET_OPENCL_DEVICE");
   EXPECT_NO_THROW(select_device(""));
+  unsetenv("POINTJET_OPENCL_DEVICE");
+}
+
+TEST(OpenCLErrors, LaneCountIsAnOption) {
+  for (int lanes : {2, 4, 8, 16}) {
+    BackendOptions o;
+    o.opencl.lanes = lanes;
+    EXPECT_EQ(OpenCLBackend{o}.lanes(), lanes);
+  }
+  for (int lanes : {-1, 1, 3, 32}) {
+    BackendOptions o;
+    o.opencl.lanes = lanes;
+    EXPECT_THROW(OpenCLBackend{o}, InputError) << lanes;
+  }
+  // 0: the device's choice, 2 to 16.
+  const int chosen = OpenCLBackend{BackendOptions{}}.lanes();
+  EXPECT_TRUE(chosen == 2 || chosen == 4 || chosen == 8 || chosen == 16) << chosen;
 }
 
 TEST(OpenCLErrors, StagesOutOfOrderAreInputErrors) {
   OpenCLBackend b{BackendOptions{}};
   EXPECT_THROW(b.estimate_jets({}, 1.0, 0.0), InputError);
-  Points p;
-  EXPECT_THROW(b.read_points(p), InputError);
+  EXPECT_THROW(b.read_points(), InputError);
   EXPECT_NE(b.name().find("opencl"), std::string::npos);
 }
 
@@ -88,7 +102,7 @@ TEST(OpenCLErrors, ProgressCanCancelAStage) {
   const NeighborTable table = build_neighbors(pts, 25);
   int calls = 0;
   BackendOptions o;
-  o.progress = [&](std::string_view stage, double fraction) {
+  o.run.progress = [&](std::string_view stage, double fraction) {
     ++calls;
     EXPECT_EQ(stage, "jets");
     EXPECT_GT(fraction, 0.0);

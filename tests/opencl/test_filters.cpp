@@ -1,6 +1,7 @@
 // Each kernel of kernels/filters.cl against its reference stage (src/reference/filters.cpp)
 // on the same input: the reference jets are loaded into the OpenCL backend, so that only
-// the stage under test differs. Issue 4's tolerances; SPEC 4's exact properties too.
+// the stage under test differs. The tolerances of opencl_test_support.hpp; §8's exact properties
+// too.
 #include "opencl_test_support.hpp"
 
 #include <pointjet/filters.hpp>
@@ -62,13 +63,13 @@ TEST(OpenCLFilters, CurvatureFilterMatchesReference) {
     for (double s0 : {0.0, 400.0}) {
       PassScales scales = in.scales;
       scales.s0 = s0;
-      FilterCounts counts;
-      const JetSet ref =
-          filter_curvature(in.c.points, in.c.table, in.jets, params_for(p), scales, &counts);
+      const Filtered<JetSet> filtered =
+          filter_curvature(in.c.points, in.c.table, in.jets, params_for(p), scales);
+      const JetSet& ref = filtered.value;
+      const FilterCounts& counts = filtered.counts;
       auto& b = loaded(in, in.jets);
       const StageReport rep = b.filter_curvature(params_for(p), scales);
-      JetSet got;
-      b.read_jets(got);
+      const JetSet got = b.read_jets();
       const JetAgreement a = compare_jets(ref, got, in.c.sd);
       const std::string what =
           std::string("curvature filter ") + to_string(p) + " s0=" + std::to_string(int(s0));
@@ -85,13 +86,13 @@ TEST(OpenCLFilters, NormalFiltersMatchReference) {
   for (Profile p : {Profile::Paper, Profile::Robust}) {
     for (NormalFilter v : {NormalFilter::Noisy, NormalFilter::LessNoisy}) {
       FilterParams fp = params_for(p);
-      FilterCounts counts;
-      const Points ref =
-          filter_normals(in.c.points, in.c.table, in.jets, fp, in.scales, v, &counts);
+      const Filtered<Points> filtered =
+          filter_normals(in.c.points, in.c.table, in.jets, fp, in.scales, v);
+      const Points& ref = filtered.value;
+      const FilterCounts& counts = filtered.counts;
       auto& b = loaded(in, in.jets);
       const StageReport rep = b.filter_normals(fp, in.scales, v);
-      Points got;
-      b.read_filtered_normals(got);
+      const Points got = b.read_filtered_normals();
       double p999 = 0;
       const double ok = fraction_normals_close(ref, got, 0.01, &p999);
       const std::string what = std::string("normal filter ") + to_string(p) +
@@ -105,32 +106,25 @@ TEST(OpenCLFilters, NormalFiltersMatchReference) {
 }
 
 TEST(OpenCLFilters, FeatureAwareRoundsMatchReference) {
-  // R9's crease rules, each alone and combined: by angle, by quality, by predictor spread
-  // (with the flat-jet exception), with and without base rounds.
+  // The feature-aware rounds (predictor spread), with and without base rounds, and off.
   const StageInput& in = input();
   struct Rule {
     const char* name;
-    double angle, quality, spread, flat;
+    double spread;
     int base;
   };
-  const Rule rules[] = {{"angle", 10, 0, 0, 0, 1},
-                        {"quality", 0, 0.5, 0, 0, 1},
-                        {"spread", 0, 0, 1.5, 0, 5},
-                        {"spread+flat", 0, 0, 1.5, 5, 3},
-                        {"spread+angle", 8, 0, 1.2, 0, 2}};
+  const Rule rules[] = {
+      {"every round everywhere", 0, 1}, {"spread", 1.5, 5}, {"spread, base 2", 1.2, 2}};
   for (const Rule& r : rules) {
     FilterParams fp;
-    fp.crease_angle_deg = r.angle;
-    fp.crease_quality = r.quality;
-    fp.crease_spread = r.spread;
-    fp.flat_turn_deg = r.flat;
-    fp.base_rounds = r.base;
+    fp.rounds.crease_spread = r.spread;
+    fp.rounds.base = r.base;
     const Points ref =
-        filter_normals(in.c.points, in.c.table, in.jets, fp, in.scales, NormalFilter::LessNoisy);
+        filter_normals(in.c.points, in.c.table, in.jets, fp, in.scales, NormalFilter::LessNoisy)
+            .value;
     auto& b = loaded(in, in.jets);
     b.filter_normals(fp, in.scales, NormalFilter::LessNoisy);
-    Points got;
-    b.read_filtered_normals(got);
+    const Points got = b.read_filtered_normals();
     const double ok = fraction_normals_close(ref, got, 0.01);
     report(std::string("feature-aware rounds (") + r.name + "): normals within 0.01 deg (fraction)",
            ok);
@@ -155,9 +149,8 @@ TEST(OpenCLFilters, StreamedTableGivesTheSameFilters) {
     b->update_jets();
     b->filter_points(fp, in.scales, PointFilter::NonDrifting);
   }
-  Points a, c;
-  streamed.read_points(a);
-  whole.read_points(c);
+  const Points a = streamed.read_points();
+  const Points c = whole.read_points();
   std::size_t same = 0;
   for (std::size_t i = 0; i < a.size(); ++i) same += a[i] == c[i];
   report("streamed vs resident table: identical positions (fraction)", double(same) / a.size());
@@ -167,13 +160,12 @@ TEST(OpenCLFilters, StreamedTableGivesTheSameFilters) {
 TEST(OpenCLFilters, JetUpdateMatchesReference) {
   const StageInput& in = input();
   const Points normals =
-      filter_normals(in.c.points, in.c.table, in.jets, {}, in.scales, NormalFilter::Noisy);
+      filter_normals(in.c.points, in.c.table, in.jets, {}, in.scales, NormalFilter::Noisy).value;
   const JetSet ref = update_jets(in.jets, normals);
   auto& b = loaded(in, in.jets);
   b.set_filtered_normals(normals);
   b.update_jets();
-  JetSet got;
-  b.read_jets(got);
+  const JetSet got = b.read_jets();
   const JetAgreement a = compare_jets(ref, got, in.c.sd);
   report_agreement("jet update", a);
   expect_agreement(a);
@@ -181,28 +173,28 @@ TEST(OpenCLFilters, JetUpdateMatchesReference) {
 
 TEST(OpenCLFilters, PointFiltersMatchReference) {
   const StageInput& in = input();
-  // The point filters read updated jets (SPEC 5): use the reference's.
+  // The point filters read updated jets (§10): use the reference's.
   const Points normals =
-      filter_normals(in.c.points, in.c.table, in.jets, {}, in.scales, NormalFilter::Noisy);
+      filter_normals(in.c.points, in.c.table, in.jets, {}, in.scales, NormalFilter::Noisy).value;
   const JetSet jets = update_jets(in.jets, normals);
   for (Profile p : {Profile::Paper, Profile::Robust}) {
     for (PointFilter v : {PointFilter::Drifting, PointFilter::NonDrifting}) {
       for (double s0 : {0.0, 400.0}) {
         PassScales scales = in.scales;
         scales.s0 = s0;
-        FilterCounts counts;
-        const Points ref =
-            filter_points(in.c.points, in.c.table, jets, params_for(p), scales, v, &counts);
+        const Filtered<Points> filtered =
+            filter_points(in.c.points, in.c.table, jets, params_for(p), scales, v);
+        const Points& ref = filtered.value;
+        const FilterCounts& counts = filtered.counts;
         auto& b = loaded(in, jets);
         const StageReport rep = b.filter_points(params_for(p), scales, v);
-        Points got;
-        b.read_points(got);
+        const Points got = b.read_points();
         std::size_t ok = 0;
         double worst_tangential = 0;
         for (std::size_t i = 0; i < ref.size(); ++i) {
           ok += (got[i] - ref[i]).norm() <= 1e-3 * in.c.sd;
           if (v == PointFilter::NonDrifting) {
-            // SPEC 4: only the normal component moves (float: to its rounding).
+            // §8: only the normal component moves (float: to its rounding).
             const Vec3 d = got[i] - in.c.points[i];
             const Vec3 n = jets.jets[i].normal();
             worst_tangential = std::max(worst_tangential, (d - n * n.dot(d)).norm() / in.c.sd);

@@ -1,5 +1,5 @@
 // kernels/jets.cl against the reference jets (src/reference/jets.cpp) on the same input,
-// both profiles, with issue 4's tolerances; and against SPEC 8's ground truth.
+// both profiles, with the tolerances of opencl_test_support.hpp; and against ground truth.
 #include "opencl_test_support.hpp"
 
 #include <pointjet/errors.hpp>
@@ -17,8 +17,7 @@ JetAgreement run_both(const Case& c, Profile profile, JetSet* ocl_out = nullptr)
   auto& b = ocl();
   b.set_points(c.points, c.table);
   const StageReport rep = b.estimate_jets(params, c.sd, sigma_n);
-  JetSet got;
-  b.read_jets(got);
+  const JetSet got = b.read_jets();
   EXPECT_EQ(rep.degenerate, ref.degenerate);
   if (ocl_out) *ocl_out = got;
   const JetAgreement a = compare_jets(ref, got, c.sd);
@@ -95,9 +94,8 @@ TEST(OpenCLJets, StreamedTableGivesTheSameJets) {
   whole.set_points(c.points, c.table);
   ASSERT_FALSE(whole.table_streamed());
   whole.estimate_jets({}, c.sd, c.sigma_n);
-  JetSet a, b;
-  streamed.read_jets(a);
-  whole.read_jets(b);
+  const JetSet a = streamed.read_jets();
+  const JetSet b = whole.read_jets();
   for (std::size_t i = 0; i < a.jets.size(); ++i) {
     ASSERT_EQ(a.jets[i].normal(), b.jets[i].normal()) << i;
     ASSERT_EQ(a.jets[i].k1, b.jets[i].k1) << i;

@@ -42,13 +42,13 @@ TEST(NoOpenCLPlatform, OpenCLBackendFailsWithClearError) {
 }
 
 TEST(NoOpenCLPlatform, AutoFallsBackToReferenceAndSaysWhy) {
-  std::string note;
-  auto b = make_backend(BackendOptions{}, &note);
-  ASSERT_TRUE(b);
-  EXPECT_NE(b->name().find("reference"), std::string::npos) << b->name();
+  const SelectedBackend selected = select_backend(BackendOptions{});
+  ASSERT_TRUE(selected.backend);
+  const std::string& note = selected.note;
+  EXPECT_NE(selected.backend->name().find("reference"), std::string::npos)
+      << selected.backend->name();
   EXPECT_NE(note.find("-1001"), std::string::npos) << note;
   EXPECT_NE(note.find("reference"), std::string::npos) << note;
-  std::printf("[ MEASURED ] fallback note: %s\n", note.c_str());
 }
 
 TEST(NoOpenCLPlatform, PresetsStillRunOnAuto) {
@@ -64,7 +64,5 @@ TEST(NoOpenCLPlatform, PresetsStillRunOnAuto) {
   for (std::size_t i = 0; i < cloud.size(); ++i)
     h.push_back(std::abs(0.5 * (cloud.k1[i] + cloud.k2[i])));
   std::nth_element(h.begin(), h.begin() + h.size() / 2, h.end());
-  std::printf("[ MEASURED ] fallback: median |mean curvature| on the unit sphere = %g\n",
-              h[h.size() / 2]);
   EXPECT_NEAR(h[h.size() / 2], 1.0, 0.1);
 }

@@ -42,19 +42,19 @@ TEST(OpenCLPresets, EveryLaneCountGivesTheSameDenoise) {
   // lane does the same float operations, so a robust denoise agrees to float rounding.
   const Points input = noisy_torus();
   const PresetParams params = preset_params(Profile::Robust);
-  auto run = [&](const char* lanes) {
-    setenv("POINTJET_OPENCL_LANES", lanes, 1);
+  auto run = [&](int lanes) {
+    BackendOptions o = backend_of(BackendKind::OpenCL);
+    o.opencl.lanes = lanes;
     Cloud c;
     c.positions = input;
-    const Report r = denoise(c, params, backend_of(BackendKind::OpenCL));
-    unsetenv("POINTJET_OPENCL_LANES");
+    const Report r = denoise(c, params, o);
     return std::make_pair(c, r);
   };
-  const auto [wide, rw] = run("16");
-  for (const char* lanes : {"2", "8"}) {
+  const auto [wide, rw] = run(16);
+  for (int lanes : {2, 8}) {
     const auto [narrow, rn] = run(lanes);
     const CloudAgreement a = compare_clouds(wide, narrow, rw.sd);
-    report(std::string("lanes ") + lanes + " vs 16: positions within 1e-3 s_d (fraction)",
+    report("lanes " + std::to_string(lanes) + " vs 16: positions within 1e-3 s_d (fraction)",
            a.positions_ok);
     EXPECT_GE(a.positions_ok, 0.999) << lanes;
     EXPECT_EQ(rn.degenerate, rw.degenerate) << lanes;

@@ -13,7 +13,7 @@
 
 namespace pjtest {
 
-// A shape sampled with n points and Gaussian noise of noise x s_d (s_d by SPEC 0 on
+// A shape sampled with n points and Gaussian noise of noise x s_d (s_d by §1 on
 // the clean samples, as the benchmark protocol says).
 struct NoisyShape {
   std::unique_ptr<pointjet::Shape> shape;

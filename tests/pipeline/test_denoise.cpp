@@ -1,4 +1,4 @@
-// The `denoise` preset of the robust profile against ground truth (issue 3 tests):
+// The `denoise` preset of the robust profile against ground truth:
 // RMS drop on a sphere, feature preservation on a cube, quality / curvature-filter
 // ablations, cancellation and errors that leave the input untouched.
 #include <pointjet/errors.hpp>
@@ -24,15 +24,15 @@ Report run_denoise(Cloud& cloud, const PresetParams& params = {}) {
 struct EdgeErrors {
   double crease_p95 =
       0;  // within 2 s_d of an edge (not of a corner): angle to the nearer of its two faces
-  double side_p95 = 0;  // 1-2 s_d from an edge: angle to the closest face (SPEC 9)
-  double face_p95 = 0;  // farther than 2 s_d from every edge (SPEC 9)
+  double side_p95 = 0;  // 1-2 s_d from an edge: angle to the closest face (pointjet::evaluate)
+  double face_p95 = 0;  // farther than 2 s_d from every edge (pointjet::evaluate)
 };
 
 // Exactly at a crease the surface normal is undefined, and within the noise (0.5 s_d)
 // of it the closest face is a coin toss, so the error there is measured against the
 // nearer of the two faces that meet at the edge: a blended normal (the rounded edge of
 // a filter without influence terms) is ~45 degrees off both, a preserved crease ~0.
-// Farther out, 1-2 s_d, the closest face is well defined and SPEC 9's error is used.
+// Farther out, 1-2 s_d, the closest face is well defined and pointjet::evaluate's error is used.
 EdgeErrors edge_errors(const PresetParams& params) {
   NoisyShape s(make_box(Vec3(1, 1, 1)), 30000, 0.5);
   run_denoise(s.cloud, params);
@@ -80,7 +80,7 @@ TEST(Denoise, SphereRmsDropsAtLeast3x) {
   EXPECT_EQ(r.passes, 2);
   EXPECT_EQ(s.cloud.normals.size(), s.cloud.size());
   EXPECT_EQ(s.cloud.quality.size(), s.cloud.size());
-  // R2: the noise estimate of the first pass reads the true noise level.
+  // §2: the noise estimate of the first pass reads the true noise level.
   EXPECT_NEAR(r.noise_ratio, 0.5, 0.1);
 }
 
@@ -88,11 +88,11 @@ TEST(Denoise, CubeEdgeNormalsAtLeast2xBetterThanWithoutInfluenceTerms) {
   const EdgeErrors on = edge_errors(PresetParams{});
   PresetParams off;  // sigma_g -> infinity: every range term is 1
   off.filters.adaptive = false;
-  off.filters.sigma_theta_deg = 1e9;
-  off.filters.sigma_theta_point_deg = 1e9;
-  off.filters.sigma_position = 1e9;
-  off.filters.sigma_position_normal = 1e9;
-  off.filters.sigma_curvature = 1e9;
+  off.filters.robust.theta_deg = 1e9;
+  off.filters.robust.theta_point_deg = 1e9;
+  off.filters.robust.position = 1e9;
+  off.filters.robust.position_normal = 1e9;
+  off.filters.robust.curvature = 1e9;
   const EdgeErrors without = edge_errors(off);
   pjtest::report("cube 0.5 s_d: < 2 s_d from an edge, crease normal p95, deg", on.crease_p95);
   pjtest::report("cube 0.5 s_d: < 2 s_d from an edge, crease normal p95 without influence, deg",
@@ -144,7 +144,7 @@ TEST(Denoise, CancellingReturnsPromptlyAndLeavesTheInputUntouched) {
   BackendOptions options;
   options.kind = BackendKind::Reference;
   std::chrono::steady_clock::time_point cancelled_at;
-  options.progress = [&](std::string_view stage, double) {
+  options.run.progress = [&](std::string_view stage, double) {
     // Let the first pass start its normal rounds, then stop.
     if (stage == "normals" && ++calls == 3) {
       cancelled_at = std::chrono::steady_clock::now();
@@ -153,8 +153,7 @@ TEST(Denoise, CancellingReturnsPromptlyAndLeavesTheInputUntouched) {
     return true;
   };
   auto backend = make_reference_backend(options);
-  EXPECT_THROW(denoise(s.cloud, PresetParams{}, *backend, RunOptions{0, options.progress}),
-               Cancelled);
+  EXPECT_THROW(denoise(s.cloud, PresetParams{}, *backend, options.run), Cancelled);
   const double latency =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - cancelled_at).count();
   pjtest::report("cancel latency, s", latency);
@@ -180,7 +179,11 @@ TEST(Denoise, BadInputThrowsAndLeavesTheCloudUntouched) {
     EXPECT_NE(std::string(e.what()).find("17"), std::string::npos) << e.what();
   }
   EXPECT_TRUE(s.cloud.normals.empty());
-  PresetParams bad;
+  SmoothParams bad;
   bad.passes = 0;
   EXPECT_THROW(smooth(s.cloud, bad, *make_reference_backend({})), InputError);
+  EnhanceParams no_passes;
+  no_passes.iterations = 0;
+  EXPECT_THROW(enhance(s.cloud, no_passes, *make_reference_backend({})), InputError);
+  EXPECT_TRUE(s.cloud.normals.empty());
 }

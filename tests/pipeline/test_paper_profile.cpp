@@ -1,5 +1,6 @@
-// The `paper` profile is SPEC 0-7 read literally; it must reproduce what SPEC 11 found
-// with a prototype (it is allowed to be worse than `robust`, it must be faithful):
+// The `paper` profile is the 2004 method read literally (§14); it must reproduce what a
+// literal prototype of it showed (it is allowed to be worse than `robust`, it must be
+// faithful):
 // inert range terms, a quality that barely matters, repeated passes that do not help,
 // enhance that roughens noisy data, and creases that are not preserved.
 #include <pointjet/pipeline.hpp>
@@ -29,11 +30,11 @@ double denoised_rms(const PresetParams& p, NoisyShape s = noisy_box()) {
 }  // namespace
 
 TEST(PaperProfile, RangeTermsAreNearlyInert) {
-  // SPEC 11: across the suggested sigma_g values RMS moved under 4%.
+  // The prototype: across the suggested sigma_g values RMS moved under 4%.
   std::vector<double> rms;
   for (double g : {0.25, 1.0, 4.0}) {
     PresetParams p = kPaper;
-    p.filters.sigma_g_curvature = p.filters.sigma_g_normal = p.filters.sigma_g_point = g;
+    p.filters.paper.curvature = p.filters.paper.normal = p.filters.paper.point = g;
     rms.push_back(denoised_rms(p));
     pjtest::report("paper box 0.5 s_d: RMS / s_d with all sigma_g = " + std::to_string(g),
                    rms.back());
@@ -51,7 +52,7 @@ TEST(PaperProfile, QualityBarelyMattersAndRepeatingDoesNotHelp) {
   pjtest::report("paper: RMS change with quality off (%)", 100 * (without_q / with_q - 1));
   EXPECT_LT(std::abs(without_q / with_q - 1), 0.05);
 
-  // 2+2 passes against 1+1 (SPEC 11: worse). Asserted: no better than 2% of 1+1.
+  // 2+2 passes against 1+1 (the prototype: worse). Asserted: no better than 2% of 1+1.
   NoisyShape s = noisy_box();
   auto backend = make_reference_backend({});
   denoise(s.cloud, kPaper, *backend);
@@ -64,7 +65,7 @@ TEST(PaperProfile, QualityBarelyMattersAndRepeatingDoesNotHelp) {
 }
 
 TEST(PaperProfile, CreasesAreNotPreservedAndEnhanceRoughensNoisyData) {
-  // Normal p95 on the box: paper far above robust (SPEC 11: 26-30 degrees on fandisk).
+  // Normal p95 on the box: paper far above robust (the prototype: 26-30 degrees on fandisk).
   auto p95 = [](const PresetParams& p) {
     NoisyShape s = noisy_box();
     denoise(s.cloud, p, *make_reference_backend({}));
@@ -75,7 +76,7 @@ TEST(PaperProfile, CreasesAreNotPreservedAndEnhanceRoughensNoisyData) {
   pjtest::report("box 0.5 s_d: normal p95, robust, deg", robust);
   EXPECT_GT(paper, 2 * robust);
 
-  // enhance as written on noisy data: worse than the input (SPEC 11: fandisk 3.9x).
+  // enhance as written on noisy data: worse than the input (the prototype: fandisk 3.9x).
   NoisyShape s = noisy_box(6000);
   const double before = s.rms_distance(s.cloud.positions);
   enhance(s.cloud, kPaper, *make_reference_backend({}));

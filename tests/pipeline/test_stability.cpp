@@ -1,4 +1,4 @@
-// Repeated passes (SPEC R8) and shock formation control (SPEC 6): `smooth` must converge
+// Repeated passes (§10) and shock formation control (§11): `smooth` must converge
 // on a denoised sphere, `enhance` must sharpen a rounded box without roughening its faces.
 #include <pointjet/pipeline.hpp>
 
@@ -25,7 +25,7 @@ TEST(Stability, TwentySmoothPassesKeepADenoisedSphereWithin5PercentOfItsBest) {
   denoise(s.cloud, PresetParams{}, *backend);
   const double denoised = radial_rms(s.cloud.positions);
   double best = denoised, last = denoised;
-  PresetParams five;
+  SmoothParams five;
   five.passes = 5;
   for (int k = 5; k <= 20; k += 5) {
     smooth(s.cloud, five, *backend);
@@ -62,7 +62,7 @@ TEST(Enhance, SharpensARoundedBoxAndKeepsItsFacesFlat) {
   double face_before = 0, face_after = 0;
   const double before = measure(&face_before);
   auto backend = make_reference_backend({});
-  const Report r = enhance(s.cloud, PresetParams{}, *backend);
+  const Report r = enhance(s.cloud, EnhanceParams{}, *backend);
   const double after = measure(&face_after);
   pjtest::report("rounded box (r = 3 s_d): mean distance to the sharp box / s_d, before",
                  before / s.sd);
@@ -71,7 +71,7 @@ TEST(Enhance, SharpensARoundedBoxAndKeepsItsFacesFlat) {
   pjtest::report("rounded box: drop of the mean distance (%)", 100 * (1 - after / before));
   pjtest::report("rounded box: face RMS / s_d, before", face_before / s.sd);
   pjtest::report("rounded box: face RMS / s_d, after", face_after / s.sd);
-  EXPECT_EQ(r.passes, PresetParams{}.iterations);
+  EXPECT_EQ(r.passes, EnhanceParams{}.iterations);
   EXPECT_LE(after, 0.7 * before);
   EXPECT_LE(face_after, face_before);
 }

@@ -16,8 +16,8 @@ namespace pjtest {
 constexpr int kK = 25;
 constexpr int kThreads = 2;
 
-// Jets of a cloud with the profile's own scales: s_d (SPEC 0) for paper, tangent s_d
-// (R1) and sigma_n (R2) for robust.
+// Jets of a cloud with the profile's own scales: s_d (§1) for paper, tangent s_d
+// (§2) and sigma_n (§2) for robust.
 struct Fitted {
   pointjet::NeighborTable table;
   pointjet::JetSet jets;

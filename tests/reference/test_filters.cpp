@@ -1,4 +1,4 @@
-// The filter stages of the reference path on their own (SPEC 2, 4, 5): re-projection,
+// The filter stages of the reference path on their own (§6, 4, 5): re-projection,
 // the stable ray-quadric intersection, the non-drifting filter's zero tangential motion,
 // determinism, and the underflow rule.
 #include <pointjet/errors.hpp>
@@ -7,10 +7,12 @@
 #include <pointjet/neighbors.hpp>
 #include <pointjet/shapes.hpp>
 
-#include "reference/curvature_tensor.hpp"
+#include "core/jet_geometry.hpp"
 #include "support/test_support.hpp"
 
 #include <gtest/gtest.h>
+
+#include <optional>
 
 #include <Eigen/Geometry>
 #include <cmath>
@@ -94,37 +96,40 @@ TEST(RayQuadric, StableRootOnANearlyFlatJet) {
   // full precision, where the naive formula (-B - sqrt(B^2 - 4AC)) / 2A loses every digit.
   const Jet j = make_jet(Vec3::Zero(), Vec3::UnitZ(), 1e-9, 1e-10);
   const Vec3 p(0.01, -0.02, 0.3);
-  double t = 0;
-  ASSERT_TRUE(intersect_ray_jet(j, p, Vec3(0, 0, -1), &t));
+  const std::optional<double> t = intersect_ray_jet(j, p, Vec3(0, 0, -1));
+  ASSERT_TRUE(t);
   const double h = 0.5e-9 * 0.01 * 0.01 + 0.5e-10 * 0.02 * 0.02;
-  EXPECT_NEAR(t, 0.3 - h, 1e-15);
+  EXPECT_NEAR(*t, 0.3 - h, 1e-15);
   // Exactly flat (A == 0): the linear root.
   const Jet flat = make_jet(Vec3::Zero(), Vec3::UnitZ(), 0, 0);
-  ASSERT_TRUE(intersect_ray_jet(flat, p, Vec3(0, 0, 1), &t));
-  EXPECT_DOUBLE_EQ(t, -0.3);
+  const std::optional<double> t_flat = intersect_ray_jet(flat, p, Vec3(0, 0, 1));
+  ASSERT_TRUE(t_flat);
+  EXPECT_DOUBLE_EQ(*t_flat, -0.3);
 }
 
 TEST(RayQuadric, CurvedJetSmallestRootAndMiss) {
   // z = x^2 / 2 (k1 = 1): the ray from (1, 0, 2) down -e_z meets it at z = 0.5: t = 1.5.
   const Jet j = make_jet(Vec3::Zero(), Vec3::UnitZ(), 1.0, 0.0);
-  double t = 0;
-  ASSERT_TRUE(intersect_ray_jet(j, Vec3(1, 0, 2), Vec3(0, 0, -1), &t));
-  EXPECT_NEAR(t, 1.5, 1e-14);
+  const std::optional<double> down = intersect_ray_jet(j, Vec3(1, 0, 2), Vec3(0, 0, -1));
+  ASSERT_TRUE(down);
+  EXPECT_NEAR(*down, 1.5, 1e-14);
   // A horizontal ray below the parabola never meets it.
-  EXPECT_FALSE(intersect_ray_jet(j, Vec3(0, 0, -1), Vec3(1, 0, 0), &t));
+  EXPECT_FALSE(intersect_ray_jet(j, Vec3(0, 0, -1), Vec3(1, 0, 0)));
   // A horizontal ray above meets it twice (x = +-sqrt(2)); the nearer root is taken.
-  ASSERT_TRUE(intersect_ray_jet(j, Vec3(0.5, 0, 1), Vec3(1, 0, 0), &t));
-  EXPECT_NEAR(t, std::sqrt(2.0) - 0.5, 1e-14);
+  const std::optional<double> across = intersect_ray_jet(j, Vec3(0.5, 0, 1), Vec3(1, 0, 0));
+  ASSERT_TRUE(across);
+  EXPECT_NEAR(*across, std::sqrt(2.0) - 0.5, 1e-14);
 }
 
 TEST(NonDrifting, TangentialDisplacementIsZero) {
   SpherePass s;
-  FilterCounts c;
   const Points normals =
-      filter_normals(s.points, s.table, s.jets, s.fp, s.scales, NormalFilter::LessNoisy, &c);
+      filter_normals(s.points, s.table, s.jets, s.fp, s.scales, NormalFilter::LessNoisy).value;
   const JetSet updated = update_jets(s.jets, normals);
-  const Points moved =
-      filter_points(s.points, s.table, updated, s.fp, s.scales, PointFilter::NonDrifting, &c);
+  const Filtered<Points> filtered =
+      filter_points(s.points, s.table, updated, s.fp, s.scales, PointFilter::NonDrifting);
+  const Points& moved = filtered.value;
+  const FilterCounts& c = filtered.counts;
   double worst = 0, moved_max = 0;
   for (std::size_t i = 0; i < moved.size(); ++i) {
     const Vec3 d = moved[i] - s.points[i];
@@ -144,17 +149,17 @@ TEST(NonDrifting, TangentialDisplacementIsZero) {
 TEST(Filters, ResultsDoNotDependOnThreadCount) {
   SpherePass s(8000);
   RunOptions one{1, {}}, two{2, {}};
-  const JetSet c1 = filter_curvature(s.points, s.table, s.jets, s.fp, s.scales, nullptr, one);
-  const JetSet c2 = filter_curvature(s.points, s.table, s.jets, s.fp, s.scales, nullptr, two);
+  const JetSet c1 = filter_curvature(s.points, s.table, s.jets, s.fp, s.scales, one).value;
+  const JetSet c2 = filter_curvature(s.points, s.table, s.jets, s.fp, s.scales, two).value;
   const Points n1 =
-      filter_normals(s.points, s.table, c1, s.fp, s.scales, NormalFilter::Noisy, nullptr, one);
+      filter_normals(s.points, s.table, c1, s.fp, s.scales, NormalFilter::Noisy, one).value;
   const Points n2 =
-      filter_normals(s.points, s.table, c2, s.fp, s.scales, NormalFilter::Noisy, nullptr, two);
+      filter_normals(s.points, s.table, c2, s.fp, s.scales, NormalFilter::Noisy, two).value;
   const JetSet u = update_jets(c1, n1);
   const Points p1 =
-      filter_points(s.points, s.table, u, s.fp, s.scales, PointFilter::Drifting, nullptr, one);
+      filter_points(s.points, s.table, u, s.fp, s.scales, PointFilter::Drifting, one).value;
   const Points p2 =
-      filter_points(s.points, s.table, u, s.fp, s.scales, PointFilter::Drifting, nullptr, two);
+      filter_points(s.points, s.table, u, s.fp, s.scales, PointFilter::Drifting, two).value;
   for (std::size_t i = 0; i < s.points.size(); ++i) {
     ASSERT_EQ(c1.jets[i].k1, c2.jets[i].k1) << i;
     ASSERT_EQ(n1[i], n2[i]) << i;
@@ -165,7 +170,7 @@ TEST(Filters, ResultsDoNotDependOnThreadCount) {
 TEST(Filters, CurvatureFilterTightensSphereCurvatures) {
   // Unit sphere: k1 = k2 = 1 (sign by orientation). The filtered tensor scatters less.
   SpherePass s;
-  const JetSet f = filter_curvature(s.points, s.table, s.jets, s.fp, s.scales);
+  const JetSet f = filter_curvature(s.points, s.table, s.jets, s.fp, s.scales).value;
   std::vector<double> before, after;
   for (std::size_t i = 0; i < s.points.size(); ++i) {
     const double sgn =
@@ -184,16 +189,16 @@ TEST(Filters, UnderflowKeepsTheInput) {
   // Every jet of quality 0: every weight is 0, every point keeps its input and is counted.
   SpherePass s(4000);
   for (Jet& j : s.jets.jets) j.quality = 0;
-  FilterCounts c;
-  const Points normals =
-      filter_normals(s.points, s.table, s.jets, s.fp, s.scales, NormalFilter::Noisy, &c);
-  EXPECT_EQ(c.underflowed, s.points.size());
-  for (std::size_t i = 0; i < normals.size(); ++i) ASSERT_EQ(normals[i], s.jets.jets[i].normal());
-  c = {};
+  const Filtered<Points> normals =
+      filter_normals(s.points, s.table, s.jets, s.fp, s.scales, NormalFilter::Noisy);
+  EXPECT_EQ(normals.counts.underflowed, s.points.size());
+  for (std::size_t i = 0; i < normals.value.size(); ++i)
+    ASSERT_EQ(normals.value[i], s.jets.jets[i].normal());
   s.fp.quality_in_point_filters = true;  // robust point filters leave q_j out by default
-  const Points pts =
-      filter_points(s.points, s.table, s.jets, s.fp, s.scales, PointFilter::Drifting, &c);
-  EXPECT_EQ(c.underflowed, s.points.size());
+  const Filtered<Points> moved =
+      filter_points(s.points, s.table, s.jets, s.fp, s.scales, PointFilter::Drifting);
+  EXPECT_EQ(moved.counts.underflowed, s.points.size());
+  const Points& pts = moved.value;
   for (std::size_t i = 0; i < pts.size(); ++i) ASSERT_EQ(pts[i], s.points[i]);
 }
 

@@ -1,4 +1,4 @@
-// Jet::gamma and Jet::aligned_to (SPEC 1 orientation, SPEC 2), determinism over thread
+// Jet::gamma and Jet::aligned_to (§3 orientation, §6), determinism over thread
 // counts, progress and cancellation, and the errors of estimate_jets.
 #include <pointjet/errors.hpp>
 
@@ -29,7 +29,7 @@ TEST(Jet, GammaIsTheCurvatureTensor) {
   EXPECT_NEAR((G - G.transpose()).norm(), 0.0, 1e-15);
   EXPECT_NEAR((G * j.normal()).norm(), 0.0, 1e-15);
   EXPECT_NEAR((G * G).trace(), (j.k1 * j.k1 + j.k2 * j.k2) / 4, 1e-14);
-  // n . p = p^T Gamma p for tangent offsets p (SPEC 2): the height of the Monge quadric.
+  // n . p = p^T Gamma p for tangent offsets p (§6): the height of the Monge quadric.
   const double x = 0.2, y = -0.7;
   const Vec3 p = x * j.ex() + y * j.ey();
   EXPECT_NEAR(p.dot(G * p), 0.5 * j.k1 * x * x + 0.5 * j.k2 * y * y, 1e-15);

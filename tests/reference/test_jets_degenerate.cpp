@@ -1,5 +1,5 @@
-// SPEC 1, degenerate neighbourhoods: never NaN/Inf, the right fallback, q = 0, counted.
-// And SPEC 1 steps 3-4: the frame refinement improves normals over the PCA start.
+// §3, degenerate neighbourhoods: never NaN/Inf, the right fallback, q = 0, counted.
+// And §3 steps 3-4: the frame refinement improves normals over the PCA start.
 #include "reference/jet_test_support.hpp"
 
 #include <gtest/gtest.h>
@@ -114,7 +114,7 @@ TEST_P(Degenerate, NEqualsKFits) {
 INSTANTIATE_TEST_SUITE_P(Profiles, Degenerate, ::testing::Values(Profile::Paper, Profile::Robust),
                          [](const auto& info) { return std::string(pjtest::name(info.param)); });
 
-// SPEC 1 steps 3-4 against the PCA start (frame_iterations = 0). PCA's normal is biased
+// §3 steps 3-4 against the PCA start (frame_iterations = 0). PCA's normal is biased
 // where the surface bends within the neighbourhood and the samples sit unevenly around
 // the point; the quadric fit removes that bias at the price of more variance, so the gain
 // shows where curvature matters relative to noise: a torus of 5,000 points (r_i about a

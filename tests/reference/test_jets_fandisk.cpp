@@ -1,4 +1,4 @@
-// Quality on a noisy sample of fandisk.off (SPEC 12 / issue 2): within 1 s_d of a crease
+// Quality on a noisy sample of fandisk.off (§4): within 1 s_d of a crease
 // the robust mean quality is at most half the mean on the faces. Needs ../shared/data.
 #include <pointjet/eval.hpp>
 #include <pointjet/io.hpp>

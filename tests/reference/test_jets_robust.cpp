@@ -1,4 +1,4 @@
-// The robust profile (SPEC 10, R1-R4) against known noise: spacing, noise level, crease
+// The robust profile (§14, §2-§4) against known noise: spacing, noise level, crease
 // quality and normals near the edges of a noisy cube. k = 25, fixed seeds.
 #include "reference/jet_test_support.hpp"
 
@@ -12,7 +12,7 @@ using pjtest::angle_deg;
 
 namespace {
 
-// R1 + R2 on a unit sphere with noise of alpha x s_d (SPEC 0 s_d of the clean samples).
+// §2 + §2 on a unit sphere with noise of alpha x s_d (§1 s_d of the clean samples).
 class NoiseScales : public ::testing::TestWithParam<double> {};
 
 TEST_P(NoiseScales, TangentSpacingAndNoiseLevelMatchTheTruth) {
@@ -47,7 +47,7 @@ INSTANTIATE_TEST_SUITE_P(Alpha, NoiseScales, ::testing::Values(0.2, 0.5, 1.0),
                            return "alpha" + std::to_string(int(info.param * 10));
                          });
 
-// R4: the robust quality is normalised by the weight sum, so its range does not depend on
+// §4: the robust quality is normalised by the weight sum, so its range does not depend on
 // k; the paper quality sums over the neighbourhood and falls as k grows. Noisy sphere,
 // 0.5 s_d, k = 25 / 40 / 60.
 TEST(RobustJets, QualityRangeDoesNotDependOnK) {
@@ -131,7 +131,7 @@ TEST(RobustJets, QualitySeparatesCreasesFromFacesOnANoisyCube) {
   EXPECT_LT(ratio[1], ratio[0]);
 }
 
-// Robust jets near an edge fit their own face rather than a blend of both (R3). The
+// Robust jets near an edge fit their own face rather than a blend of both (§3). The
 // medians must improve; the tail need not: a point within a noise width of the edge can
 // lock onto the other face, which costs up to 90 degrees where a blend costs 45.
 class EdgeNormals : public ::testing::TestWithParam<double> {};

@@ -44,8 +44,8 @@ TEST(CliFilter, DenoiseReducesTheErrorAndReportsTheTrueScales) {
       {"denoise", dir / "noisy.ply", "-o", dir / "denoised.ply", "--backend", "cpu", "-q"}, dir);
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_TRUE(r.err.empty()) << "--quiet must silence the progress line: " << r.err;
-  // The summary: points, backend, s_d (R1, within a few % of the clean one), sigma_n / s_d
-  // (R2, the noise that was added), counts and the time per stage.
+  // The summary: points, backend, s_d (§2, within a few % of the clean one), sigma_n / s_d
+  // (§2, the noise that was added), counts and the time per stage.
   EXPECT_EQ(number_after(r.out, "denoise:"), 20000) << r.out;
   EXPECT_NE(r.out.find("backend        cpu"), std::string::npos) << r.out;
   EXPECT_NEAR(number_after(r.out, "\n  s_d"), sd, 0.03 * sd) << r.out;
@@ -61,7 +61,7 @@ TEST(CliFilter, DenoiseReducesTheErrorAndReportsTheTrueScales) {
   pjtest::report("cli denoise sphere 0.5 s_d: rms before (s_d)", rms_before);
   pjtest::report("cli denoise sphere 0.5 s_d: rms after (s_d)", rms_after);
 
-  // The output carries the per-point results of SPEC 7.
+  // The output carries the per-point results of §13.
   const auto out = pointjet::read_cloud(dir / "denoised.ply");
   ASSERT_EQ(out.size(), 20000u);
   ASSERT_TRUE(out.has_normals());
@@ -75,7 +75,7 @@ TEST(CliFilter, DenoiseReducesTheErrorAndReportsTheTrueScales) {
     EXPECT_TRUE(out.quality[i] >= 0 && out.quality[i] <= 1) << i << ": " << out.quality[i];
     curvature.push_back(std::abs(out.k1[i] + out.k2[i]) / 2);
   }
-  // The filtered curvature is the filters' to get right (issue 3); reported, not asserted.
+  // The filtered curvature is the filters' to get right (tests/pipeline).
   pjtest::report("cli denoise sphere: median |mean curvature| (true 1)", pjtest::median(curvature));
 }
 

@@ -62,28 +62,24 @@ TEST(CliUsage, FilterHelpShowsTheLibraryDefaults) {
       {"--frame-iterations", shown(d.jets.frame_iterations)},
       {"--robust-c", shown(d.jets.robust_c)},
       {"--sigma-f", shown(d.filters.sigma_f)},
-      {"--sigma-theta", shown(d.filters.sigma_theta_deg)},
-      {"--sigma-position", shown(d.filters.sigma_position)},
-      {"--sigma-curvature", shown(d.filters.sigma_curvature)},
-      {"--sigma-position-normal", shown(d.filters.sigma_position_normal)},
-      {"--sigma-theta-point", shown(d.filters.sigma_theta_point_deg)},
-      {"--anchor-width", shown(d.filters.anchor_width)},
-      {"--crease-angle", shown(d.filters.crease_angle_deg)},
+      {"--sigma-theta", shown(d.filters.robust.theta_deg)},
+      {"--sigma-position", shown(d.filters.robust.position)},
+      {"--sigma-curvature", shown(d.filters.robust.curvature)},
+      {"--sigma-position-normal", shown(d.filters.robust.position_normal)},
+      {"--sigma-theta-point", shown(d.filters.robust.theta_point_deg)},
       {"--adaptive", d.filters.adaptive ? "true" : "false"},
-      {"--crease-quality", shown(d.filters.crease_quality)},
-      {"--crease-spread", shown(d.filters.crease_spread)},
-      {"--base-rounds", shown(d.filters.base_rounds)},
-      {"--flat-turn", shown(d.filters.flat_turn_deg)},
+      {"--crease-spread", shown(d.filters.rounds.crease_spread)},
+      {"--base-rounds", shown(d.filters.rounds.base)},
       {"--quality-in-point-filters", d.filters.quality_in_point_filters ? "true" : "false"},
-      {"--normal-iterations", shown(d.filters.normal_iterations)},
-      {"--sigma-g-curvature", shown(d.filters.sigma_g_curvature)},
-      {"--sigma-g-normal", shown(d.filters.sigma_g_normal)},
-      {"--sigma-g-point", shown(d.filters.sigma_g_point)},
+      {"--normal-iterations", shown(d.filters.rounds.iterations)},
+      {"--sigma-g-curvature", shown(d.filters.paper.curvature)},
+      {"--sigma-g-normal", shown(d.filters.paper.normal)},
+      {"--sigma-g-point", shown(d.filters.paper.point)},
       {"--use-quality", d.filters.use_quality ? "true" : "false"},
       {"--filter-curvature", d.filters.filter_curvature ? "true" : "false"},
       {"--profile", pointjet::to_string(d.jets.profile)},
       {"--backend", pointjet::to_string(b.kind)},
-      {"--threads", shown(b.threads)},
+      {"--threads", shown(b.run.threads)},
   };
   const auto r = run_cli({"denoise", "--help"}, dir);
   ASSERT_EQ(r.code, 0) << r.err;
@@ -96,25 +92,31 @@ TEST(CliUsage, FilterHelpShowsTheLibraryDefaults) {
   for (const char* flag : {"--quiet", "--ascii", "--directions", "--output"})
     EXPECT_FALSE(help_line(r.out, flag).empty()) << flag;
 
+  const pointjet::SmoothParams sm;
   const auto smooth = run_cli({"smooth", "--help"}, dir);
-  EXPECT_TRUE(shows_default(help_line(smooth.out, "--passes"), shown(d.passes))) << smooth.out;
+  EXPECT_TRUE(shows_default(help_line(smooth.out, "--passes"), shown(sm.passes))) << smooth.out;
+  const pointjet::EnhanceParams en;
   const auto enhance = run_cli({"enhance", "--help"}, dir);
-  EXPECT_TRUE(shows_default(help_line(enhance.out, "--iterations"), shown(d.iterations)))
+  EXPECT_TRUE(shows_default(help_line(enhance.out, "--iterations"), shown(en.iterations)))
       << enhance.out;
-  EXPECT_TRUE(shows_default(help_line(enhance.out, "--s0-max"), shown(d.s0_max))) << enhance.out;
-  EXPECT_TRUE(shows_default(help_line(enhance.out, "--enhance-paper-kernels"),
-                            d.enhance_paper_kernels ? "true" : "false"))
-      << enhance.out;
+  EXPECT_TRUE(shows_default(help_line(enhance.out, "--s0-max"), shown(en.s0_max))) << enhance.out;
   EXPECT_TRUE(
-      shows_default(help_line(enhance.out, "--enhance-robust-c"), shown(d.enhance_robust_c)))
+      shows_default(help_line(enhance.out, "--paper-kernels"), en.paper_kernels ? "true" : "false"))
       << enhance.out;
+  // enhance's jets keep JetParams' Welsch constant: its --robust-c shows that one.
+  EXPECT_TRUE(shows_default(help_line(enhance.out, "--robust-c"), shown(en.jets.robust_c)))
+      << enhance.out;
+  const pointjet::JetsParams jp;
+  const auto jets = run_cli({"jets", "--help"}, dir);
+  EXPECT_TRUE(shows_default(help_line(jets.out, "--filter-jets"), jp.filter ? "true" : "false"))
+      << jets.out;
 }
 
 TEST(CliUsage, OptionsCoverEveryPresetParameter) {
   // The filter commands bind one option per field of PresetParams. When a field is added
   // there, this size changes: add its option in tools/filter_command.cpp (and to the
   // defaults test above), then update the size here.
-  EXPECT_EQ(sizeof(pointjet::PresetParams), 192u)
+  EXPECT_EQ(sizeof(pointjet::PresetParams), 128u)
       << "PresetParams changed: does every field have its option in tools/filter_command.cpp?";
 }
 
