@@ -21,7 +21,7 @@ TEST(OpenCLErrors, FailedBuildShowsTheLog) {
       "__kernel void pj_broken(__global float* x) { x[get_global_id(0)] = undeclared_name; }\n";
   try {
     build_program(dev->context(), info.device, {embedded_source("common.cl"), broken},
-                  kernel_options(25, jet_lanes(info)));
+                  kernel_options(25, jet_lanes(info, 0)));
     FAIL() << "expected OpenCLError";
   } catch (const OpenCLError& e) {
     EXPECT_EQ(e.call, "clBuildProgram");

@@ -79,7 +79,7 @@ TEST(PaperProfile, CreasesAreNotPreservedAndEnhanceRoughensNoisyData) {
   // enhance as written on noisy data: worse than the input (the prototype: fandisk 3.9x).
   NoisyShape s = noisy_box(6000);
   const double before = s.rms_distance(s.cloud.positions);
-  enhance(s.cloud, kPaper, *make_reference_backend({}));
+  enhance(s.cloud, preset_params<EnhanceParams>(Profile::Paper), *make_reference_backend({}));
   const double after = s.rms_distance(s.cloud.positions);
   pjtest::report("paper enhance on the noisy box: RMS after / before", after / before);
   EXPECT_GT(after, before);
