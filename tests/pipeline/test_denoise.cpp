@@ -1,10 +1,11 @@
-// The `denoise` preset of the robust profile against ground truth:
+// The `denoise` preset of the robust profile against ground truth, on every backend:
 // RMS drop on a sphere, feature preservation on a cube, quality / curvature-filter
-// ablations, cancellation and errors that leave the input untouched.
+// ablations; and (reference) cancellation and errors that leave the input untouched.
 #include <pointjet/errors.hpp>
 #include <pointjet/pipeline.hpp>
 
 #include "preset_fixtures.hpp"
+#include "support/backend_cases.hpp"
 
 #include <gtest/gtest.h>
 
@@ -15,10 +16,24 @@ using pjtest::NoisyShape;
 
 namespace {
 
+// The truths every backend must meet (ground truth, not agreement with the other path:
+// float against double changes the result by far less than these margins).
+constexpr double kSphereRmsDrop = 3.0;          // RMS before / after, at least
+constexpr double kNoiseRatioTolerance = 0.1;    // measured sigma_n / s_d against 0.5
+constexpr double kInfluenceGain = 2.0;          // crease / side normal p95 without / with ranges
+constexpr double kFacePriceFactor = 1.5;        // face p95 with ranges < this x without
+constexpr double kAblationDenoiseFactor = 0.5;  // every ablation at least halves the RMS
+
+Report run_denoise(Backend& backend, Cloud& cloud, const PresetParams& params = {}) {
+  return denoise(cloud, params, backend);
+}
+
 Report run_denoise(Cloud& cloud, const PresetParams& params = {}) {
   auto backend = make_reference_backend({});
   return denoise(cloud, params, *backend);
 }
+
+class DenoiseOn : public ::testing::TestWithParam<BackendKind> {};
 
 // Normal errors near the edges of a unit cube after denoise, in degrees.
 struct EdgeErrors {
@@ -33,9 +48,9 @@ struct EdgeErrors {
 // nearer of the two faces that meet at the edge: a blended normal (the rounded edge of
 // a filter without influence terms) is ~45 degrees off both, a preserved crease ~0.
 // Farther out, 1-2 s_d, the closest face is well defined and pointjet::evaluate's error is used.
-EdgeErrors edge_errors(const PresetParams& params) {
+EdgeErrors edge_errors(Backend& backend, const PresetParams& params) {
   NoisyShape s(make_box(Vec3(1, 1, 1)), 30000, 0.5);
-  run_denoise(s.cloud, params);
+  run_denoise(backend, s.cloud, params);
   const std::vector<double> err = s.normal_errors(s.cloud);
   std::vector<double> crease, side, face;
   for (std::size_t i = 0; i < err.size(); ++i) {
@@ -67,25 +82,26 @@ EdgeErrors edge_errors(const PresetParams& params) {
 
 }  // namespace
 
-TEST(Denoise, SphereRmsDropsAtLeast3x) {
+TEST_P(DenoiseOn, SphereRmsDropsAtLeast3x) {
+  PJ_BACKEND_OR_SKIP(backend, GetParam());
   NoisyShape s(make_sphere(1.0), 30000, 0.5);
   const double before = s.rms_distance(s.cloud.positions);
-  const Report r = run_denoise(s.cloud);
+  const Report r = run_denoise(*backend, s.cloud);
   const double after = s.rms_distance(s.cloud.positions);
-  pjtest::report("sphere 0.5 s_d: RMS before / s_d", before / s.sd);
-  pjtest::report("sphere 0.5 s_d: RMS after / s_d", after / s.sd);
-  pjtest::report("sphere 0.5 s_d: RMS drop (x)", before / after);
-  pjtest::report("sphere 0.5 s_d: measured sigma_n / s_d", r.noise_ratio);
-  EXPECT_GE(before / after, 3.0);
+  const std::string b = pjtest::backend_name(GetParam());
+  pjtest::report(b + " sphere 0.5 s_d: RMS drop (x)", before / after);
+  pjtest::report(b + " sphere 0.5 s_d: measured sigma_n / s_d", r.noise_ratio);
+  EXPECT_GE(before / after, kSphereRmsDrop);
   EXPECT_EQ(r.passes, 2);
   EXPECT_EQ(s.cloud.normals.size(), s.cloud.size());
   EXPECT_EQ(s.cloud.quality.size(), s.cloud.size());
   // §2: the noise estimate of the first pass reads the true noise level.
-  EXPECT_NEAR(r.noise_ratio, 0.5, 0.1);
+  EXPECT_NEAR(r.noise_ratio, 0.5, kNoiseRatioTolerance);
 }
 
-TEST(Denoise, CubeEdgeNormalsAtLeast2xBetterThanWithoutInfluenceTerms) {
-  const EdgeErrors on = edge_errors(PresetParams{});
+TEST_P(DenoiseOn, CubeEdgeNormalsAtLeast2xBetterThanWithoutInfluenceTerms) {
+  PJ_BACKEND_OR_SKIP(backend, GetParam());
+  const EdgeErrors on = edge_errors(*backend, PresetParams{});
   PresetParams off;  // sigma_g -> infinity: every range term is 1
   off.filters.adaptive = false;
   off.filters.robust.theta_deg = 1e9;
@@ -93,49 +109,45 @@ TEST(Denoise, CubeEdgeNormalsAtLeast2xBetterThanWithoutInfluenceTerms) {
   off.filters.robust.position = 1e9;
   off.filters.robust.position_normal = 1e9;
   off.filters.robust.curvature = 1e9;
-  const EdgeErrors without = edge_errors(off);
-  pjtest::report("cube 0.5 s_d: < 2 s_d from an edge, crease normal p95, deg", on.crease_p95);
-  pjtest::report("cube 0.5 s_d: < 2 s_d from an edge, crease normal p95 without influence, deg",
-                 without.crease_p95);
-  pjtest::report("cube 0.5 s_d: 1-2 s_d from an edge, normal p95, deg", on.side_p95);
-  pjtest::report("cube 0.5 s_d: 1-2 s_d from an edge, normal p95 without influence, deg",
-                 without.side_p95);
-  pjtest::report("cube 0.5 s_d: faces (> 2 s_d), normal p95, deg", on.face_p95);
-  pjtest::report("cube 0.5 s_d: faces (> 2 s_d), normal p95 without influence, deg",
-                 without.face_p95);
-  EXPECT_LE(2.0 * on.crease_p95, without.crease_p95);
-  EXPECT_LE(2.0 * on.side_p95, without.side_p95);
+  const EdgeErrors without = edge_errors(*backend, off);
+  const std::string b = pjtest::backend_name(GetParam());
+  pjtest::report(b + " cube 0.5 s_d: crease normal p95 (deg), with / without ranges",
+                 on.crease_p95 / without.crease_p95);
+  pjtest::report(b + " cube 0.5 s_d: 1-2 s_d normal p95 (deg), with / without ranges",
+                 on.side_p95 / without.side_p95);
+  pjtest::report(b + " cube 0.5 s_d: face normal p95 (deg), with / without ranges",
+                 on.face_p95 / without.face_p95);
+  EXPECT_LE(kInfluenceGain * on.crease_p95, without.crease_p95);
+  EXPECT_LE(kInfluenceGain * on.side_p95, without.side_p95);
   // The price on the faces is small: without the ranges they are averaged a little more.
-  EXPECT_LT(on.face_p95, 1.5 * without.face_p95);
+  EXPECT_LT(on.face_p95, kFacePriceFactor * without.face_p95);
 }
 
-TEST(Denoise, QualityAndCurvatureFilterAblations) {
-  // Reported, not tuned here: what q_j and the curvature stage bring on a box (creases)
-  // and on a torus (curved). Each variant still denoises.
+TEST_P(DenoiseOn, QualityAndCurvatureFilterAblationsStillDenoise) {
+  // Each variant (q_j off, curvature filter off) still denoises a box (creases) and a
+  // torus (curved). What each brings is measured in docs/sweep.md, not here.
+  PJ_BACKEND_OR_SKIP(backend, GetParam());
   for (const char* name : {"box", "torus"}) {
     auto make = [&] {
       return std::string(name) == "box" ? make_box(Vec3(1, 0.8, 0.6)) : make_torus(0.5, 0.2);
     };
-    auto rms_with = [&](const PresetParams& p) {
+    auto expect_denoises = [&](const PresetParams& p) {
       NoisyShape s(make(), 20000, 0.5);
       const double before = s.rms_distance(s.cloud.positions);
-      run_denoise(s.cloud, p);
+      run_denoise(*backend, s.cloud, p);
       const double after = s.rms_distance(s.cloud.positions);
-      EXPECT_LT(after, 0.5 * before) << name;
-      return after / s.sd;
+      EXPECT_LT(after, kAblationDenoiseFactor * before) << name;
     };
     PresetParams no_q, no_curv;
     no_q.filters.use_quality = false;
     no_curv.filters.filter_curvature = false;
-    const double all = rms_with({}), q_off = rms_with(no_q), c_off = rms_with(no_curv);
-    const std::string n = name;
-    pjtest::report(n + " 0.5 s_d: RMS / s_d, defaults", all);
-    pjtest::report(n + " 0.5 s_d: RMS / s_d, quality off", q_off);
-    pjtest::report(n + " 0.5 s_d: RMS / s_d, curvature filter off", c_off);
-    pjtest::report(n + " 0.5 s_d: RMS change quality off (%)", 100 * (q_off / all - 1));
-    pjtest::report(n + " 0.5 s_d: RMS change curvature filter off (%)", 100 * (c_off / all - 1));
+    expect_denoises({});
+    expect_denoises(no_q);
+    expect_denoises(no_curv);
   }
 }
+
+INSTANTIATE_TEST_SUITE_P(Backends, DenoiseOn, pjtest::every_backend(), pjtest::BackendParamName());
 
 TEST(Denoise, CancellingReturnsPromptlyAndLeavesTheInputUntouched) {
   NoisyShape s(make_sphere(1.0), 30000, 0.5);

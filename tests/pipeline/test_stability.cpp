@@ -1,8 +1,10 @@
-// Repeated passes (§10) and shock formation control (§11): `smooth` must converge
-// on a denoised sphere, `enhance` must sharpen a rounded box without roughening its faces.
+// Repeated passes (§10) and shock formation control (§11), on every backend: `smooth`
+// must converge on a denoised sphere, `enhance` must sharpen a rounded box without
+// roughening its faces.
 #include <pointjet/pipeline.hpp>
 
 #include "preset_fixtures.hpp"
+#include "support/backend_cases.hpp"
 
 #include <gtest/gtest.h>
 
@@ -10,6 +12,14 @@ using namespace pointjet;
 using pjtest::NoisyShape;
 
 namespace {
+
+// §10: 20 further passes keep the RMS within 5% of its best.
+constexpr double kStabilityFactor = 1.05;
+// §11: enhance brings a rounded box at least 30% closer to the sharp one (its mean
+// distance), and leaves its faces no rougher.
+constexpr double kSharpeningFactor = 0.7;
+
+class PresetsOn : public ::testing::TestWithParam<BackendKind> {};
 
 double radial_rms(const Points& pts) {
   std::vector<double> d;
@@ -19,9 +29,9 @@ double radial_rms(const Points& pts) {
 
 }  // namespace
 
-TEST(Stability, TwentySmoothPassesKeepADenoisedSphereWithin5PercentOfItsBest) {
+TEST_P(PresetsOn, TwentySmoothPassesKeepADenoisedSphereWithin5PercentOfItsBest) {
+  PJ_BACKEND_OR_SKIP(backend, GetParam());
   NoisyShape s(make_sphere(1.0), 10000, 0.5);
-  auto backend = make_reference_backend({});
   denoise(s.cloud, PresetParams{}, *backend);
   const double denoised = radial_rms(s.cloud.positions);
   double best = denoised, last = denoised;
@@ -31,16 +41,15 @@ TEST(Stability, TwentySmoothPassesKeepADenoisedSphereWithin5PercentOfItsBest) {
     smooth(s.cloud, five, *backend);
     last = radial_rms(s.cloud.positions);
     best = std::min(best, last);
-    pjtest::report(
-        "sphere radial RMS / s_d after denoise + " + std::to_string(k) + " smooth passes",
-        last / s.sd);
   }
-  pjtest::report("sphere radial RMS / s_d after denoise", denoised / s.sd);
-  pjtest::report("sphere radial RMS after 20 smooth passes / best", last / best);
-  EXPECT_LE(last, 1.05 * best);
+  pjtest::report(std::string(pjtest::backend_name(GetParam())) +
+                     " sphere radial RMS after 20 smooth passes / best",
+                 last / best);
+  EXPECT_LE(last, kStabilityFactor * best);
 }
 
-TEST(Enhance, SharpensARoundedBoxAndKeepsItsFacesFlat) {
+TEST_P(PresetsOn, EnhanceSharpensARoundedBoxAndKeepsItsFacesFlat) {
+  PJ_BACKEND_OR_SKIP(backend, GetParam());
   // A unit box whose edges are rounded with radius 3 s_d, light noise (0.1 s_d) so that
   // the faces' RMS is measurable. Faces: points farther than r + 2 s_d from every edge.
   const std::size_t n = 8000;
@@ -61,17 +70,15 @@ TEST(Enhance, SharpensARoundedBoxAndKeepsItsFacesFlat) {
   };
   double face_before = 0, face_after = 0;
   const double before = measure(&face_before);
-  auto backend = make_reference_backend({});
   const Report r = enhance(s.cloud, EnhanceParams{}, *backend);
   const double after = measure(&face_after);
-  pjtest::report("rounded box (r = 3 s_d): mean distance to the sharp box / s_d, before",
-                 before / s.sd);
-  pjtest::report("rounded box (r = 3 s_d): mean distance to the sharp box / s_d, after",
-                 after / s.sd);
-  pjtest::report("rounded box: drop of the mean distance (%)", 100 * (1 - after / before));
-  pjtest::report("rounded box: face RMS / s_d, before", face_before / s.sd);
-  pjtest::report("rounded box: face RMS / s_d, after", face_after / s.sd);
+  const std::string b = pjtest::backend_name(GetParam());
+  pjtest::report(b + " rounded box (r = 3 s_d): mean distance to the sharp box, after / before",
+                 after / before);
+  pjtest::report(b + " rounded box: face RMS, after / before", face_after / face_before);
   EXPECT_EQ(r.passes, EnhanceParams{}.iterations);
-  EXPECT_LE(after, 0.7 * before);
+  EXPECT_LE(after, kSharpeningFactor * before);
   EXPECT_LE(face_after, face_before);
 }
+
+INSTANTIATE_TEST_SUITE_P(Backends, PresetsOn, pjtest::every_backend(), pjtest::BackendParamName());
