@@ -3,6 +3,9 @@
 #include "support/backend_cases.hpp"
 #include "support/test_support.hpp"
 
+#include <pointjet/errors.hpp>
+#include <pointjet/filters.hpp>
+
 #include <Eigen/Geometry>
 #include <Eigen/LU>
 
@@ -163,6 +166,38 @@ TEST_P(Degenerate, NEqualsKFits) {
   EXPECT_EQ(f.jets.degenerate, 0u);
   const Jet j = f.jets.jets[0].aligned_to(p[0]);
   EXPECT_LT(angle_deg(j.normal(), p[0]), kCapNormalDeg);
+}
+
+// Both backends check a stage's parameters in one place (core/stage_setup): the same
+// bad values are the same InputError on each, before any work.
+TEST_P(Degenerate, BadParametersAreInputErrors) {
+  PJ_SKIP_WITHOUT_BACKEND();
+  Points p;
+  for (int i = 0; i < 10; ++i)
+    for (int j = 0; j < 10; ++j) p.emplace_back(0.1 * i, 0.1 * j, 0.0);
+  Backend& b = *made_.backend;
+  b.set_points(p, build_neighbors(p, 25));
+  for (double c : {0.0, -1.0, double(INFINITY), double(NAN)}) {
+    JetParams params;
+    params.profile = profile();
+    params.robust_c = c;
+    EXPECT_THROW(b.estimate_jets(params, 0.1, 0.01), InputError) << c;
+  }
+  JetParams negative;
+  negative.frame_iterations = -1;
+  EXPECT_THROW(b.estimate_jets(negative, 0.1, 0.01), InputError);
+  EXPECT_THROW(b.estimate_jets({}, NAN, 0.01), InputError);
+  EXPECT_THROW(b.estimate_jets({}, 0.1, INFINITY), InputError);
+  b.estimate_jets({}, 0.1, 0.01);
+  FilterParams f;
+  f.profile = profile();
+  f.sigma_f = 0;
+  PassScales scales;
+  scales.sd = 0.1;
+  scales.sigma_n = 0.01;
+  EXPECT_THROW(b.filter_curvature(f, scales), InputError);
+  EXPECT_THROW(b.filter_normals(f, scales, NormalFilter::Noisy), InputError);
+  EXPECT_THROW(b.filter_points(f, scales, PointFilter::Drifting), InputError);
 }
 
 INSTANTIATE_TEST_SUITE_P(Backends, Degenerate,

@@ -67,16 +67,13 @@ TEST(CliFilter, DenoiseReducesTheErrorAndReportsTheTrueScales) {
   ASSERT_TRUE(out.has_normals());
   ASSERT_EQ(out.k1.size(), out.size());
   ASSERT_EQ(out.quality.size(), out.size());
-  std::vector<double> curvature;
   for (std::size_t i = 0; i < out.size(); ++i) {
     ASSERT_TRUE(out.positions[i].allFinite() && out.normals[i].allFinite()) << i;
     EXPECT_NEAR(out.normals[i].norm(), 1.0, 1e-9) << i;
     EXPECT_GE(out.k1[i], out.k2[i]) << i;
     EXPECT_TRUE(out.quality[i] >= 0 && out.quality[i] <= 1) << i << ": " << out.quality[i];
-    curvature.push_back(std::abs(out.k1[i] + out.k2[i]) / 2);
   }
-  // The filtered curvature is the filters' to get right (tests/pipeline).
-  pjtest::report("cli denoise sphere: median |mean curvature| (true 1)", pjtest::median(curvature));
+  // The filtered curvature's accuracy is the filters' to get right (tests/pipeline).
 }
 
 TEST(CliFilter, DefaultBackendDenoises) {
