@@ -21,7 +21,9 @@ class DeviceBuffer {
   void reserve(std::size_t bytes) {
     if (mem_ && bytes_ >= bytes) return;
     device_->return_buffer(role_, std::move(mem_), bytes_);
-    mem_ = device_->take_buffer(role_, bytes, &bytes_);
+    DeviceContext::Taken t = device_->take_buffer(role_, bytes);
+    mem_ = std::move(t.mem);
+    bytes_ = t.bytes;
   }
   // Frees the storage now (not into the pool: on a CPU device it is host memory that
   // the process's peak size counts); the next reserve allocates again.

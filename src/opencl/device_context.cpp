@@ -276,17 +276,15 @@ double DeviceContext::build_seconds() const {
   return build_seconds_;
 }
 
-MemHandle DeviceContext::take_buffer(const std::string& role, std::size_t min_bytes,
-                                     std::size_t* bytes) {
+DeviceContext::Taken DeviceContext::take_buffer(const std::string& role, std::size_t min_bytes) {
   {
     std::lock_guard<std::mutex> lock(mutex_);
     auto range = pool_.equal_range(role);
     for (auto it = range.first; it != range.second; ++it) {
       if (it->second.bytes >= min_bytes) {
-        MemHandle m = std::move(it->second.mem);
-        *bytes = it->second.bytes;
+        Taken t{std::move(it->second.mem), it->second.bytes};
         pool_.erase(it);
-        return m;
+        return t;
       }
     }
     // Too small: drop them, a bigger one replaces them.
@@ -296,8 +294,7 @@ MemHandle DeviceContext::take_buffer(const std::string& role, std::size_t min_by
   const std::size_t n = min_bytes == 0 ? 16 : min_bytes;
   MemHandle m(clCreateBuffer(context_.get(), CL_MEM_READ_WRITE, n, nullptr, &err));
   cl_check(err, "clCreateBuffer", role + ", " + std::to_string(n) + " bytes");
-  *bytes = n;
-  return m;
+  return {std::move(m), n};
 }
 
 void DeviceContext::return_buffer(const std::string& role, MemHandle buffer, std::size_t bytes) {

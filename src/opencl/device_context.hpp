@@ -65,7 +65,11 @@ class DeviceContext {
 
   // Buffers outlive a backend: a backend returns its buffers here and the next backend
   // on this device takes them back (presets create one backend each).
-  MemHandle take_buffer(const std::string& role, std::size_t min_bytes, std::size_t* bytes);
+  struct Taken {
+    MemHandle mem;
+    std::size_t bytes = 0;  // at least the bytes asked for
+  };
+  Taken take_buffer(const std::string& role, std::size_t min_bytes);
   void return_buffer(const std::string& role, MemHandle buffer, std::size_t bytes);
 
  private:

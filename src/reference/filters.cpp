@@ -108,13 +108,16 @@ double neighbourhood_radius(const NeighborTable& table, std::size_t i) {
   return double(table.radius[i]);
 }
 
-// The vertical projection pi_j(i) of p onto jet j (§8), in world coordinates.
-// Also returns the local (x, y) through `local`.
-Vec3 vertical_projection(const Jet& j, const Vec3& p, Vec3* local = nullptr) {
+// The vertical projection pi_j(i) of p onto jet j (§8), in world coordinates, and p's
+// local coordinates in the jet's frame.
+struct Projection {
+  Vec3 point;
+  Vec3 local;
+};
+Projection vertical_projection(const Jet& j, const Vec3& p) {
   const Vec3 u = j.frame.transpose() * (p - j.origin);
   const double h = 0.5 * j.k1 * u.x() * u.x() + 0.5 * j.k2 * u.y() * u.y();
-  if (local) *local = u;
-  return j.origin + j.frame * Vec3(u.x(), u.y(), h);
+  return {j.origin + j.frame * Vec3(u.x(), u.y(), h), u};
 }
 
 // The normal of jet j's quadric at the local (x, y) of p: normalize(-k1 x, -k2 y, 1).
@@ -191,9 +194,9 @@ Vec3 normal_from_jets_at(std::size_t i, const Points& points, const NeighborTabl
   double wsum = 0;
   for (int m = 0; m < table.k; ++m) {
     const Jet jj = jets[std::size_t(row[m])].aligned_to(ni);
-    Vec3 local;
-    const Vec3 proj = vertical_projection(jj, pi, &local);
-    Vec3 pred = predicted_normal(jj, local);
+    const Projection projection = vertical_projection(jj, pi);
+    const Vec3& proj = projection.point;
+    Vec3 pred = predicted_normal(jj, projection.local);
     if (pred.dot(ni) < 0) pred = -pred;  // §8: predictors point like n_i
     const double e = w.spatial((pi - jj.origin).squaredNorm(), ri) +
                      range.exponent(ni, pred, (pi - proj).norm()) + w.shock(jj);
@@ -264,7 +267,7 @@ Vec3 drifting_point_at(std::size_t i, const Points& points, const NeighborTable&
   double wsum = 0;
   for (int m = 0; m < table.k; ++m) {
     const Jet& jj = jets[std::size_t(row[m])];
-    const Vec3 proj = vertical_projection(jj, pi);
+    const Vec3 proj = vertical_projection(jj, pi).point;
     const Vec3 nj = jj.normal().dot(ni) < 0 ? Vec3(-jj.normal()) : jj.normal();
     const double e = w.spatial((pi - jj.origin).squaredNorm(), ri) +
                      range.exponent(ni, nj, (pi - proj).norm()) + w.shock(jj);

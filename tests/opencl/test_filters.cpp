@@ -43,16 +43,19 @@ FilterParams params_for(Profile p) {
   return f;
 }
 
-double fraction_normals_close(const Points& ref, const Points& got, double deg,
-                              double* p999 = nullptr) {
+// The fraction of normals within `deg` of the reference's, and the 99.9th percentile.
+struct NormalsClose {
+  double fraction = 0;
+  double p999_deg = 0;
+};
+NormalsClose normals_close(const Points& ref, const Points& got, double deg) {
   std::vector<double> a(ref.size());
   std::size_t ok = 0;
   for (std::size_t i = 0; i < ref.size(); ++i) {
     a[i] = angle_deg(ref[i], got[i]);
     ok += a[i] <= deg;
   }
-  if (p999) *p999 = quantile(a, 0.999);
-  return double(ok) / ref.size();
+  return {double(ok) / ref.size(), quantile(a, 0.999)};
 }
 
 }  // namespace
@@ -93,8 +96,8 @@ TEST(OpenCLFilters, NormalFiltersMatchReference) {
       auto& b = loaded(in, in.jets);
       const StageReport rep = b.filter_normals(fp, in.scales, v);
       const Points got = b.read_filtered_normals();
-      double p999 = 0;
-      const double ok = fraction_normals_close(ref, got, 0.01, &p999);
+      const NormalsClose close = normals_close(ref, got, 0.01);
+      const double ok = close.fraction, p999 = close.p999_deg;
       const std::string what = std::string("normal filter ") + to_string(p) +
                                (v == NormalFilter::Noisy ? " noisy" : " less-noisy");
       report(what + ": normals within 0.01 deg (fraction)", ok);
@@ -125,7 +128,7 @@ TEST(OpenCLFilters, FeatureAwareRoundsMatchReference) {
     auto& b = loaded(in, in.jets);
     b.filter_normals(fp, in.scales, NormalFilter::LessNoisy);
     const Points got = b.read_filtered_normals();
-    const double ok = fraction_normals_close(ref, got, 0.01);
+    const double ok = normals_close(ref, got, 0.01).fraction;
     report(std::string("feature-aware rounds (") + r.name + "): normals within 0.01 deg (fraction)",
            ok);
     EXPECT_GE(ok, 0.999) << r.name;

@@ -9,7 +9,12 @@ using namespace pjtest;
 
 namespace {
 
-JetAgreement run_both(const Case& c, Profile profile, JetSet* ocl_out = nullptr) {
+// The agreement of the two paths' jets, and the OpenCL jets.
+struct BothRun {
+  JetAgreement agreement;
+  JetSet ocl;
+};
+BothRun run_both(const Case& c, Profile profile) {
   JetParams params;
   params.profile = profile;
   const double sigma_n = profile == Profile::Robust ? c.sigma_n : 0.0;
@@ -17,12 +22,11 @@ JetAgreement run_both(const Case& c, Profile profile, JetSet* ocl_out = nullptr)
   auto& b = ocl();
   b.set_points(c.points, c.table);
   const StageReport rep = b.estimate_jets(params, c.sd, sigma_n);
-  const JetSet got = b.read_jets();
+  JetSet got = b.read_jets();
   EXPECT_EQ(rep.degenerate, ref.degenerate);
-  if (ocl_out) *ocl_out = got;
   const JetAgreement a = compare_jets(ref, got, c.sd);
   report_agreement(c.name + (profile == Profile::Robust ? " robust" : " paper"), a);
-  return a;
+  return {a, std::move(got)};
 }
 
 }  // namespace
@@ -30,8 +34,9 @@ JetAgreement run_both(const Case& c, Profile profile, JetSet* ocl_out = nullptr)
 TEST(OpenCLJets, SphereMatchesReferenceBothProfiles) {
   const Case c = noisy_shape("sphere", *make_sphere(1.0), 20000, 0.0);
   for (Profile p : {Profile::Paper, Profile::Robust}) {
-    JetSet got;
-    expect_agreement(run_both(c, p, &got));
+    const BothRun run = run_both(c, p);
+    expect_agreement(run.agreement);
+    const JetSet& got = run.ocl;
     // Ground truth too: |k1| = |k2| = 1 on the unit sphere.
     std::vector<double> err;
     for (const Jet& j : got.jets) err.push_back(std::abs(std::abs(j.k1) - 1.0));
@@ -44,12 +49,12 @@ TEST(OpenCLJets, CylinderAndParaboloidMatchReference) {
   const Case cyl = noisy_shape("cylinder", *make_cylinder(1.0, 2.0), 20000, 0.0);
   const Case par = noisy_shape("paraboloid", *make_paraboloid(0.5, -0.25, 1.0), 20000, 0.0);
   for (const Case* c : {&cyl, &par})
-    for (Profile p : {Profile::Paper, Profile::Robust}) expect_agreement(run_both(*c, p));
+    for (Profile p : {Profile::Paper, Profile::Robust}) expect_agreement(run_both(*c, p).agreement);
 }
 
 TEST(OpenCLJets, NoisyTorusMatchesReference) {
   const Case c = noisy_shape("torus noise 0.5 sd", *make_torus(1.0, 0.35), 30000, 0.5);
-  for (Profile p : {Profile::Paper, Profile::Robust}) expect_agreement(run_both(c, p));
+  for (Profile p : {Profile::Paper, Profile::Robust}) expect_agreement(run_both(c, p).agreement);
 }
 
 TEST(OpenCLJets, NoiseSamplesMatchReference) {

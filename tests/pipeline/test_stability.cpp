@@ -58,20 +58,24 @@ TEST_P(PresetsOn, EnhanceSharpensARoundedBoxAndKeepsItsFacesFlat) {
   const double radius = 3 * sd0;
   NoisyShape s(make_rounded_box(Vec3(1, 1, 1), radius), n, 0.1);
   auto sharp = make_box(Vec3(1, 1, 1));
-  auto measure = [&](double* face_rms) {
+  // The mean distance to the sharp box, and the faces' RMS distance to their planes.
+  struct Measure {
+    double mean, face_rms;
+  };
+  auto measure = [&] {
     std::vector<double> all, face;
     for (const Vec3& p : s.cloud.positions) {
       all.push_back(sharp->distance(p));
       if (pjtest::distance_to_box_edge(p, Vec3(0.5, 0.5, 0.5)) > radius + 2 * s.sd)
         face.push_back((Vec3(0.5, 0.5, 0.5) - p.cwiseAbs()).cwiseAbs().minCoeff());
     }
-    *face_rms = pjtest::rms(face);
-    return pjtest::mean(all);
+    return Measure{pjtest::mean(all), pjtest::rms(face)};
   };
-  double face_before = 0, face_after = 0;
-  const double before = measure(&face_before);
+  const Measure m_before = measure();
   const Report r = enhance(s.cloud, EnhanceParams{}, *backend);
-  const double after = measure(&face_after);
+  const Measure m_after = measure();
+  const double before = m_before.mean, after = m_after.mean;
+  const double face_before = m_before.face_rms, face_after = m_after.face_rms;
   const std::string b = pjtest::backend_name(GetParam());
   pjtest::report(b + " rounded box (r = 3 s_d): mean distance to the sharp box, after / before",
                  after / before);
