@@ -72,7 +72,8 @@ const Input& input(std::size_t n) {
   in.scales.sigma_n =
       std::max(noise_level(jet_noise_samples(in.points, in.table, {})), 0.01 * in.scales.sd);
   in.jets = estimate_jets(in.points, in.table, {}, in.scales.sd, in.scales.sigma_n);
-  in.normals = filter_normals(in.points, in.table, in.jets, {}, in.scales, NormalFilter::Noisy);
+  in.normals =
+      filter_normals(in.points, in.table, in.jets, {}, in.scales, NormalFilter::Noisy).value;
   in.updated = update_jets(in.jets, in.normals);
   return in;
 }
@@ -226,7 +227,7 @@ void report_build_times() {
   try {
     const detail::DeviceInfo info = detail::select_device("");
     auto dev = detail::DeviceContext::get(info);
-    const std::string options = detail::kernel_options(25, detail::jet_lanes(info));
+    const std::string options = detail::kernel_options(25, detail::jet_lanes(info, 0));
     for (const char* family : {"jets.cl", "filters.cl"}) {
       double seconds[2];
       for (double& s : seconds) {

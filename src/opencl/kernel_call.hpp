@@ -48,10 +48,12 @@ class KernelCall {
   // (1888 work-items, PoCL's own choice, overflowed its worker's stack), so a group holds
   // 64 lanes in all: at k = 1000 with 8 lanes, 16 work-items overflowed PoCL's 8 MB stack
   // in pj_noise_samples. A GPU wants full warps.
-  void enqueue_lanes(cl_command_queue queue, std::size_t rows, const DeviceInfo& device) {
-    const std::size_t lanes = std::size_t(jet_lanes(device));
+  void enqueue_lanes(cl_command_queue queue, std::size_t rows, int lanes_per_item,
+                     const DeviceInfo& device) {
+    const std::size_t lanes = std::size_t(lanes_per_item);
     const std::size_t cpu_group = std::max<std::size_t>(1, 64 / lanes);
-    enqueue(queue, (rows + lanes - 1) / lanes, (device.type & CL_DEVICE_TYPE_CPU) ? cpu_group : 64);
+    enqueue(queue, (rows + lanes - 1) / lanes,
+            (device.type & CL_DEVICE_TYPE_CPU) ? cpu_group : 64);
   }
 
  private:
