@@ -11,6 +11,7 @@
 #include <pointjet/pipeline.hpp>
 
 #include <chrono>
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <memory>
@@ -74,6 +75,11 @@ void add_common_options(CLI::App* sub, FilterOptions<Params>& o) {
   sub->add_option("-k,--neighbors", o.params.neighbors.k,
                   "Neighbourhood size, the point itself included")
       ->check(CLI::Range(3, 1000))
+      ->group("Jets");
+  sub->add_option("--sheet-separation", o.params.neighbors.sheet_separation,
+                  "Keep each neighbourhood on its point's own sheet where the candidates split "
+                  "into two groups this many standard deviations apart (robust; 0: off)")
+      ->check(CLI::NonNegativeNumber)
       ->group("Jets");
   sub->add_option("--frame-iterations", o.params.jets.frame_iterations,
                   "Jet fit + frame refinement rounds")
@@ -155,6 +161,10 @@ void print_summary(const char* command, const FilterOptions<Params>& o, const Cl
               o.params.jets.profile == Profile::Robust ? ", in the tangent plane" : "");
   if (r.sd > 0 && r.sigma_n > 0)
     std::printf("  sigma_n / s_d  %.3g (noise level of the input)\n", r.sigma_n / r.sd);
+  if (r.separated > 0)
+    std::printf(
+        "  sheets         %zu points (%.1f%%) kept their neighbourhood on their own sheet\n",
+        r.separated, 100.0 * double(r.separated) / double(std::max<std::size_t>(1, r.points)));
   std::printf("  degenerate     %zu neighbourhoods (fell back to a plane, q = 0)\n", r.degenerate);
   std::printf("  underflowed    %zu points (weights underflowed: kept their input)\n",
               r.underflowed);

@@ -14,6 +14,12 @@ Profile profile_from_string(const char* s);  // "paper" | "robust"; throws Input
 // Neighbourhoods (§1).
 struct NeighborParams {
   int k = 25;  // neighbourhood size, the point itself included; k >= 3
+  // Robust profile: each neighbourhood keeps to its point's own sheet (§1, "Sheets"). Where
+  // the offsets of a point's 2k nearest candidates from their local plane split into two
+  // groups at least this many pooled standard deviations apart (a thin wall, the far face
+  // of a crease), the k nearest of its own group form the neighbourhood. <= 0: the plain
+  // k nearest (the paper profile always uses those).
+  double sheet_separation = 3.0;
 };
 
 // Jet estimation (§3, §4).

@@ -71,6 +71,8 @@ struct Report {
   double sigma_n = 0;      // first pass noise estimate (robust), world units
   double noise_ratio = 0;  // sigma_n / sd of the first pass: how noisy the scan is (§2)
   std::size_t degenerate = 0, underflowed = 0, missed_rays = 0;  // summed over passes
+  // Points of the first pass whose neighbourhood left a second sheet out (§1, "Sheets").
+  std::size_t separated = 0;
   std::vector<StageTime> timings;
 };
 

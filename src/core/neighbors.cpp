@@ -4,14 +4,17 @@
 #include <pointjet/neighbors.hpp>
 
 #include "core/parallel.hpp"
+#include "core/sheet_neighbors.hpp"
 #include "core/spatial_order.hpp"
 
 #include <nanoflann.hpp>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <memory>
 #include <numeric>
 #include <utility>
 
@@ -125,8 +128,14 @@ float world_radius(double d2, double unit) {
 
 }  // namespace
 
-NeighborTable build_neighbors(const Points& points, int k, int threads,
-                              const ProgressCallback& progress, bool spatially_ordered) {
+namespace {
+
+// The k-NN behind build_neighbors and build_sheet_neighbors: each query asks for the
+// `candidates` nearest (candidates >= k); without a sheet separation (min_separation <= 0)
+// the row is their first k.
+NeighborTable build_table(const Points& points, int k, int candidates, double min_separation,
+                          int threads, const ProgressCallback& progress, bool spatially_ordered,
+                          std::size_t* separated) {
   validate_points(points, k);
   const std::size_t n = points.size();
   if (n > std::size_t(INT32_MAX)) throw InputError("more than 2^31 - 1 points");
@@ -136,7 +145,12 @@ NeighborTable build_neighbors(const Points& points, int k, int threads,
   table.k = k;
   table.index.resize(n * std::size_t(k));
   table.radius.resize(n);
-  const std::size_t need = std::size_t(k) - 1;  // others besides the point itself
+  const bool select = min_separation > 0 && candidates > k;
+  if (!select) candidates = k;
+  candidates = int(std::min<std::size_t>(std::size_t(candidates), n));
+  // Others besides the point itself that a query must deliver (all candidates).
+  const std::size_t need = std::size_t(candidates) - 1;
+  std::atomic<std::size_t> separated_rows{0};
   // Per row (docs/method.md section 0): the mean distance to the 6 nearest others (all k - 1 when k
   // < 7), summed over rows in index order below (a scalar, not n x k distances, is kept).
   const int spacing_others = std::min(6, k - 1);
@@ -146,22 +160,50 @@ NeighborTable build_neighbors(const Points& points, int k, int threads,
 
   // Writes the row of `self` from candidates sorted by (d2, index) that hold at least
   // `need` others (self among them or not).
-  auto write_row = [&](Index self, const std::vector<Candidate>& sorted_candidates) {
-    Index* row = table.index.data() + std::size_t(self) * std::size_t(k);
-    row[0] = self;  // the point itself first, even among exact duplicates
-    std::size_t filled = 0;
-    double s = 0, last_d2 = 0;
+  // Writes the row of `self` from candidates sorted by (d2, index) that hold at least
+  // `need` others (self among them or not). With a selector, the row is the k of the
+  // candidates that it picks (the point itself first, as always).
+  struct RowScratch {
+    std::vector<Index> index;
+    std::vector<double> d2;
+    std::vector<int> chosen;
+  };
+  auto write_row = [&](Index self, const std::vector<Candidate>& sorted_candidates,
+                       detail::SheetSelector* selector, RowScratch& scratch) {
+    scratch.index.assign(1, self);
+    scratch.d2.assign(1, 0.0);
+    double s = 0;
     for (const Candidate& c : sorted_candidates) {
-      if (filled == need) break;
+      if (scratch.index.size() == need + 1) break;
       if (c.index == self) continue;
-      row[++filled] = c.index;
-      last_d2 = c.d2;
+      scratch.index.push_back(c.index);
+      scratch.d2.push_back(c.d2);
       // Distances as float, as the table stores them (in the scaled frame: exact).
-      if (int(filled) <= spacing_others) s += double(float(std::sqrt(c.d2))) * unit;
+      if (int(scratch.index.size()) - 1 <= spacing_others)
+        s += double(float(std::sqrt(c.d2))) * unit;
     }
-    if (filled != need) throw InputError("the points are too far apart for a neighbour search");
+    if (scratch.index.size() != need + 1)
+      throw InputError("the points are too far apart for a neighbour search");
+    Index* row = table.index.data() + std::size_t(self) * std::size_t(k);
+    double last_d2 = 0;
+    if (selector) {
+      scratch.chosen.resize(std::size_t(k));
+      if (selector->select(points, scratch.index.data(), scratch.chosen.data())) ++separated_rows;
+      for (int m = 0; m < k; ++m) {
+        const std::size_t c = std::size_t(scratch.chosen[std::size_t(m)]);
+        row[m] = scratch.index[c];
+        last_d2 = std::max(last_d2, scratch.d2[c]);
+      }
+    } else {
+      for (int m = 0; m < k; ++m) row[m] = scratch.index[std::size_t(m)];
+      last_d2 = scratch.d2[std::size_t(k) - 1];
+    }
     table.radius[std::size_t(self)] = world_radius(last_d2, unit);
     row_spacing[std::size_t(self)] = s / spacing_others;
+  };
+  auto make_selector = [&]() -> std::unique_ptr<detail::SheetSelector> {
+    if (!select) return nullptr;
+    return std::make_unique<detail::SheetSelector>(candidates, k, min_separation);
   };
 
   {
@@ -198,30 +240,33 @@ NeighborTable build_neighbors(const Points& points, int k, int threads,
           [&](std::size_t begin, std::size_t end) {
             std::vector<std::uint32_t> found;
             std::vector<double> found_d2;
-            std::vector<Candidate> candidates;
+            std::vector<Candidate> found_candidates;
+            const auto selector = make_selector();
+            RowScratch scratch;
             for (std::size_t u = begin; u < end; ++u) {
-              std::size_t want = std::min(nu, std::size_t(k) + kTieMargin);
+              std::size_t want = std::min(nu, std::size_t(candidates) + kTieMargin);
               for (;;) {
                 found.resize(want);
                 found_d2.resize(want);
                 const std::size_t got =
                     tree.knnSearch(groups.unique[u].data(), want, found.data(), found_d2.data());
-                candidates.clear();
+                found_candidates.clear();
                 double farthest = 0;
                 for (std::size_t j = 0; j < got; ++j) {
                   farthest = std::max(farthest, found_d2[j]);
                   const std::size_t v = found[j];
                   const std::size_t m = std::min(keep, groups.first[v + 1] - groups.first[v]);
                   for (std::size_t t = 0; t < m; ++t)
-                    candidates.push_back({found_d2[j], groups.member[groups.first[v] + t]});
+                    found_candidates.push_back({found_d2[j], groups.member[groups.first[v] + t]});
                 }
-                std::sort(candidates.begin(), candidates.end());
-                if (want == nu || (candidates.size() >= keep && candidates[keep - 1].d2 < farthest))
+                std::sort(found_candidates.begin(), found_candidates.end());
+                if (want == nu ||
+                    (found_candidates.size() >= keep && found_candidates[keep - 1].d2 < farthest))
                   break;
                 want = std::min(nu, 2 * want);
               }
               for (std::size_t t = groups.first[u]; t < groups.first[u + 1]; ++t)
-                write_row(groups.member[t], candidates);
+                write_row(groups.member[t], found_candidates, selector.get(), scratch);
             }
           },
           progress, "knn");
@@ -234,9 +279,11 @@ NeighborTable build_neighbors(const Points& points, int k, int threads,
             std::vector<std::uint32_t> found;
             std::vector<double> found_d2;
             std::vector<Candidate> others;
+            const auto selector = make_selector();
+            RowScratch scratch;
             for (std::size_t r = begin; r < end; ++r) {
               const Index self = order[r];
-              std::size_t want = std::min(n, std::size_t(k) + kTieMargin);
+              std::size_t want = std::min(n, std::size_t(candidates) + kTieMargin);
               for (;;) {
                 found.resize(want);
                 found_d2.resize(want);
@@ -256,7 +303,7 @@ NeighborTable build_neighbors(const Points& points, int k, int threads,
                 if (want == n || (others.size() >= need && others[need - 1].d2 < farthest)) break;
                 want = std::min(n, 2 * want);
               }
-              write_row(self, others);
+              write_row(self, others, selector.get(), scratch);
             }
           },
           progress, "knn");
@@ -265,8 +312,29 @@ NeighborTable build_neighbors(const Points& points, int k, int threads,
   double total = 0;
   for (std::size_t i = 0; i < n; ++i) total += row_spacing[i];
   table.spacing = total / double(n);
+  if (separated) *separated = separated_rows.load();
   return table;
 }
+
+}  // namespace
+
+NeighborTable build_neighbors(const Points& points, int k, int threads,
+                              const ProgressCallback& progress, bool spatially_ordered) {
+  return build_table(points, k, k, 0.0, threads, progress, spatially_ordered, nullptr);
+}
+
+namespace detail {
+
+SheetNeighbors build_sheet_neighbors(const Points& points, int k, double min_separation,
+                                     int threads, const ProgressCallback& progress,
+                                     bool spatially_ordered) {
+  SheetNeighbors out;
+  out.table = build_table(points, k, kSheetCandidateFactor * k, min_separation, threads, progress,
+                          spatially_ordered, &out.separated);
+  return out;
+}
+
+}  // namespace detail
 
 double sampling_distance(const NeighborTable& table) {
   if (table.n == 0 || table.k < 2)

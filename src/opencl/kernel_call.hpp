@@ -52,8 +52,7 @@ class KernelCall {
                      const DeviceInfo& device) {
     const std::size_t lanes = std::size_t(lanes_per_item);
     const std::size_t cpu_group = std::max<std::size_t>(1, 64 / lanes);
-    enqueue(queue, (rows + lanes - 1) / lanes,
-            (device.type & CL_DEVICE_TYPE_CPU) ? cpu_group : 64);
+    enqueue(queue, (rows + lanes - 1) / lanes, (device.type & CL_DEVICE_TYPE_CPU) ? cpu_group : 64);
   }
 
  private:

@@ -33,6 +33,8 @@ class PassRunner {
  private:
   void add_time(const char* stage, std::chrono::steady_clock::time_point since);
   bool robust_scales() const;
+  // The neighbour table of the current points: sheet-aware in the robust profile (§1).
+  NeighborTable neighbors(int k);
 
   const PresetParams& params_;
   Backend& backend_;

@@ -2,6 +2,8 @@
 // scales (s_d, sigma_n), then the backend's stages. Written once for every backend.
 #include "pipeline/pass_runner.hpp"
 
+#include "core/sheet_neighbors.hpp"
+
 #include <pointjet/errors.hpp>
 #include <pointjet/neighbors.hpp>
 
@@ -33,6 +35,9 @@ int adapt_neighbors_to_noise(const PresetParams& params, double scan_noise_ratio
 
 void validate_preset(const Cloud& cloud, const PresetParams& params) {
   validate_points(cloud.positions, params.neighbors.k);
+  if (!(params.neighbors.sheet_separation >= 0) ||
+      !std::isfinite(params.neighbors.sheet_separation))
+    throw InputError("sheet_separation must be a finite number, 0 or more");
   if (params.jets.frame_iterations < 0) throw InputError("frame_iterations must not be negative");
 }
 
@@ -90,6 +95,15 @@ void PassRunner::add_time(const char* stage, std::chrono::steady_clock::time_poi
     if (t.stage == stage) t.seconds += s;
 }
 
+NeighborTable PassRunner::neighbors(int k) {
+  const double separation = params_.neighbors.sheet_separation;
+  if (params_.filters.profile != Profile::Robust || !(separation > 0))
+    return build_neighbors(work_, k, run_.threads, run_.progress, true);
+  SheetNeighbors s = build_sheet_neighbors(work_, k, separation, run_.threads, run_.progress, true);
+  if (report_.passes == 0) report_.separated = s.separated;
+  return std::move(s.table);
+}
+
 void PassRunner::run(const PassPlan& plan) {
   using clock = std::chrono::steady_clock;
   const bool first = report_.passes == 0;
@@ -101,7 +115,7 @@ void PassRunner::run(const PassPlan& plan) {
 
   // Step 1: neighbours and spacing of the current points.
   auto t = clock::now();
-  NeighborTable table = build_neighbors(work_, k_, run_.threads, run_.progress, true);
+  NeighborTable table = neighbors(k_);
   add_time("knn", t);
 
   // §2 (jets.hpp): sigma_n from the plain jets' residual energy, the unit of §3 and §4;
@@ -138,7 +152,7 @@ void PassRunner::run(const PassPlan& plan) {
       k_ = k;
       backend_.release(Backend::Keep::Nothing);
       t = clock::now();
-      table = build_neighbors(work_, k_, run_.threads, run_.progress, true);
+      table = neighbors(k_);
       add_time("knn", t);
       measure();
     }

@@ -1,0 +1,53 @@
+// Internal: neighbourhoods that stay on one sheet of the surface (docs/method.md §1).
+#pragma once
+#include <pointjet/neighbors.hpp>
+#include <pointjet/progress.hpp>
+#include <pointjet/types.hpp>
+
+#include <cstddef>
+#include <vector>
+
+namespace pointjet::detail {
+
+// Candidates per neighbourhood that the sheet selection chooses from: kSheetCandidateFactor x k.
+constexpr int kSheetCandidateFactor = 2;
+
+struct SheetNeighbors {
+  NeighborTable table;
+  std::size_t separated = 0;  // rows where a second sheet was left out
+};
+
+// build_neighbors whose rows are the k nearest points on each point's own sheet, chosen
+// by a SheetSelector among its kSheetCandidateFactor x k nearest. Same row layout and
+// determinism as build_neighbors; min_separation <= 0 gives build_neighbors' table.
+SheetNeighbors build_sheet_neighbors(const Points& points, int k, double min_separation,
+                                     int threads = 0, const ProgressCallback& progress = {},
+                                     bool spatially_ordered = false);
+
+// Chooses, for one point, the k of its K candidates (the point itself first, then by
+// distance) that lie on the point's own sheet, and writes their positions in the
+// candidate list to `out`, in candidate order (so out[0] = 0, the point itself). Returns
+// true when a second sheet was found and left out.
+//
+// Two sheets closer than the neighbourhood (a thin wall, the far face of a crease) show
+// as two groups of candidates along the normal of the local plane: the offsets from the
+// plane split into two groups whose means lie at least `min_separation` pooled standard
+// deviations apart (the best split of the sorted offsets, as in Otsu's method), and both
+// groups reach as far out along the plane as each other. A single curved sheet splits its
+// offsets too, but its high group is the outer ring of the neighbourhood: that split is
+// not taken. Without a second sheet, `out` is the k nearest candidates.
+class SheetSelector {
+ public:
+  SheetSelector(int candidates, int k, double min_separation);
+  bool select(const Points& points, const Index* candidates, int* out);
+
+ private:
+  int K_, k_, plane_support_, min_group_;
+  double min_separation_;
+  std::vector<Vec3> u_;
+  std::vector<double> z_, sorted_, prefix_, prefix2_;
+  std::vector<char> own_;
+  std::vector<double> ones_;  // unit weights of the plane's PCA
+};
+
+}  // namespace pointjet::detail

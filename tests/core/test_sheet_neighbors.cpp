@@ -1,0 +1,132 @@
+// Sheet-aware neighbourhoods (docs/method.md §1) against constructed ground truth: two
+// parallel noisy sheets closer than the neighbourhood, and single sheets (a noisy plane,
+// a sphere) where the selection must leave the k nearest neighbours alone.
+#include <pointjet/neighbors.hpp>
+
+#include "core/sheet_neighbors.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+using namespace pointjet;
+
+namespace {
+
+constexpr int kK = 25;
+constexpr int kCandidates = 2 * kK;
+constexpr double kSeparation = 3.0;  // the pipeline's default (NeighborParams)
+
+// n points on each of the planes z = 0 and z = gap over [0, 1]^2 with Gaussian noise.
+Points two_sheets(std::size_t n, double gap, double sigma, unsigned seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(0, 1);
+  std::normal_distribution<double> g(0, sigma);
+  Points p;
+  for (std::size_t i = 0; i < 2 * n; ++i)
+    p.emplace_back(u(rng), u(rng), (i < n ? 0.0 : gap) + g(rng));
+  return p;
+}
+
+// n points uniform on the unit sphere.
+Points sphere(std::size_t n, unsigned seed) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> g(0, 1);
+  Points p;
+  while (p.size() < n) {
+    const Vec3 v(g(rng), g(rng), g(rng));
+    if (v.norm() > 1e-6) p.push_back(v.normalized());
+  }
+  return p;
+}
+
+bool on_lower(std::size_t i, std::size_t n) { return i < n; }
+
+struct Counts {
+  double own_share = 0;        // of the selected entries, those on the row's own sheet
+  double separated_share = 0;  // rows where a second sheet was left out
+  double unchanged_share = 0;  // rows equal to the k nearest
+};
+
+Counts select_all(const Points& p, std::size_t n_lower) {
+  const NeighborTable wide = build_neighbors(p, kCandidates);
+  detail::SheetSelector selector(kCandidates, kK, kSeparation);
+  std::vector<int> chosen(kK);
+  std::size_t own = 0, total = 0, separated = 0, unchanged = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const Index* cand = wide.row(i);
+    separated += selector.select(p, cand, chosen.data()) ? 1 : 0;
+    EXPECT_EQ(chosen[0], 0);  // the point itself stays first
+    bool same = true;
+    for (int m = 0; m < kK; ++m) {
+      const int c = chosen[std::size_t(m)];
+      same = same && c == m;
+      own += on_lower(std::size_t(cand[c]), n_lower) == on_lower(i, n_lower);
+      ++total;
+    }
+    unchanged += same;
+  }
+  return {double(own) / double(total), double(separated) / double(p.size()),
+          double(unchanged) / double(p.size())};
+}
+
+TEST(SheetNeighbors, TwoSheetsCloserThanTheNeighbourhoodAreSeparated) {
+  // Spacing ~0.01 per sheet; the plain 25-NN radius (~0.02) reaches the other sheet at
+  // gap 0.012, and its rows then hold about a third of the other sheet.
+  const std::size_t n = 10000;
+  const double gap = 0.012, sigma = 0.0015;  // gap / sigma = 8
+  const Points p = two_sheets(n, gap, sigma, 3);
+  const NeighborTable plain = build_neighbors(p, kK);
+  std::size_t own_plain = 0;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    for (int m = 0; m < kK; ++m)
+      own_plain += on_lower(std::size_t(plain.row(i)[m]), n) == on_lower(i, n);
+  const double plain_share = double(own_plain) / double(p.size() * kK);
+  ASSERT_LT(plain_share, 0.9) << "the test case must mix the sheets without selection";
+  const Counts c = select_all(p, n);
+  EXPECT_GT(c.own_share, 0.99);
+  EXPECT_GT(c.separated_share, 0.95);
+}
+
+TEST(SheetNeighbors, ASingleNoisyPlaneKeepsItsNearestNeighbours) {
+  const Points p = two_sheets(20000, 0.0, 0.003, 5);  // one plane (both halves at z = 0)
+  const Counts c = select_all(p, p.size());
+  // A false split is a chance event of the noise; it must stay rare.
+  EXPECT_GT(c.unchanged_share, 0.9);
+}
+
+TEST(SheetNeighbors, ACleanSphereKeepsItsNearestNeighbours) {
+  // Curvature splits the offsets of a single sheet by distance, not by side: not a sheet.
+  const Points p = sphere(20000, 7);
+  const Counts c = select_all(p, p.size());
+  EXPECT_GT(c.unchanged_share, 0.99);
+}
+
+TEST(SheetNeighbors, TheTableKeepsTheRowLayoutAndMatchesThePlainOneWithoutSelection) {
+  const Points p = two_sheets(5000, 0.012, 0.0015, 11);
+  const NeighborTable plain = build_neighbors(p, kK);
+  const detail::SheetNeighbors off = detail::build_sheet_neighbors(p, kK, 0.0);
+  EXPECT_EQ(off.table.index, plain.index);
+  EXPECT_EQ(off.table.radius, plain.radius);
+  EXPECT_EQ(off.separated, 0u);
+  const detail::SheetNeighbors on = detail::build_sheet_neighbors(p, kK, kSeparation, 2);
+  EXPECT_GT(on.separated, p.size() / 2);
+  EXPECT_DOUBLE_EQ(on.table.spacing, plain.spacing);  // s_d: the nearest others, any sheet
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const Index* row = on.table.row(i);
+    EXPECT_EQ(row[0], Index(i));
+    double far = 0;
+    for (int m = 1; m < kK; ++m) {
+      EXPECT_NE(row[m], row[m - 1]);
+      far = std::max(far, (p[std::size_t(row[m])] - p[i]).norm());
+    }
+    EXPECT_NEAR(on.table.radius[i], far, 1e-6 * far);
+    if (HasFailure()) break;
+  }
+  // The same table for any thread count.
+  EXPECT_EQ(detail::build_sheet_neighbors(p, kK, kSeparation, 1).table.index, on.table.index);
+}
+
+}  // namespace
