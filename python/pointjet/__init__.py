@@ -175,6 +175,8 @@ class Result:
     quality: np.ndarray
     report: Report
     extras: Dict[str, np.ndarray] = field(default_factory=dict)
+    # Addresses of the input and of the library's buffers (the zero-copy tests read them).
+    _addresses: Dict[str, int] = field(default_factory=dict, repr=False, compare=False)
 
     def to_cloud(self) -> Cloud:
         """A Cloud of the results (sharing these arrays), for :func:`write`."""
@@ -263,7 +265,8 @@ def _run(preset: str, points: Any, kwargs: Dict[str, Any], progress: Progress) -
             bar.close()
     return Result(points=out["points"], normals=out["normals"], k1=out["k1"], k2=out["k2"],
                   d1=out["d1"], d2=out["d2"], quality=out["quality"],
-                  report=Report._from_dict(out["report"]), extras=dict(extras))
+                  report=Report._from_dict(out["report"]), extras=dict(extras),
+                  _addresses=dict(out["addresses"]))
 
 
 # ---- the presets -----------------------------------------------------------------------

@@ -24,6 +24,7 @@
 #include <nanobind/stl/string_view.h>
 
 #include <atomic>
+#include <cstdint>
 #include <chrono>
 #include <condition_variable>
 #include <cstring>
@@ -202,6 +203,13 @@ nb::dict filter(const std::string& preset_name, const Input<T>& points, const nb
       },
       progress);
   nb::dict out;
+  // Where the library's buffers and the input lie, for the zero-copy tests.
+  nb::dict addresses;
+  addresses["input"] = reinterpret_cast<std::uintptr_t>(points.data());
+  addresses["points"] = reinterpret_cast<std::uintptr_t>(cloud.positions.data());
+  addresses["normals"] = reinterpret_cast<std::uintptr_t>(cloud.normals.data());
+  addresses["quality"] = reinterpret_cast<std::uintptr_t>(cloud.quality.data());
+  out["addresses"] = addresses;
   out["points"] = owning(std::move(cloud.positions));
   out["normals"] = owning(std::move(cloud.normals));
   out["k1"] = owning(std::move(cloud.k1));
@@ -337,6 +345,7 @@ void translate(const std::exception_ptr& p, void*) {
 }  // namespace pointjet::python
 
 NB_MODULE(_pointjet, m) {
+  using namespace pointjet;
   using namespace pointjet::python;
   m.doc() = "pointjet's compiled core; use the functions of the pointjet package.";
   nb::register_exception_translator(translate);
@@ -349,6 +358,13 @@ NB_MODULE(_pointjet, m) {
   m.def(
       "defaults", [](const std::string& preset) { return default_kwargs(preset_from_string(preset)); },
       "preset"_a, "The keywords of a preset with the library's defaults.");
+  // For the tests of the exception translation (an OpenCL build log cannot be provoked).
+  m.def("_raise", [](const std::string& what, const std::string& message, const std::string& log) {
+    if (what == "opencl") throw OpenCLError("clBuildProgram", -11, message, log);
+    if (what == "input") throw InputError(message);
+    if (what == "cancelled") throw Cancelled();
+    throw Error(message);
+  });
   m.def("read", &read_file, "path"_a, "format"_a = "auto");
   m.def("write", &write_file, "path"_a, "positions"_a.noconvert(), "normals"_a.noconvert().none(),
         "k1"_a.noconvert().none(), "k2"_a.noconvert().none(), "d1"_a.noconvert().none(),
