@@ -11,8 +11,8 @@ set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 cd "$root"
 python=${PYTHON:-python3}
-venv=build/python-venv
-dist=build/python-dist
+venv="$root/build/python-venv"
+dist="$root/build/python-dist"
 
 rm -rf "$venv" "$dist" build/python-wheel
 "$python" -m venv "$venv"

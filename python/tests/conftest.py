@@ -67,8 +67,3 @@ def cli():
 def pytest_report_header(config):
     return [f"pointjet from {pj.__file__}", f"CLI: {cli_path()}", f"OpenCL: {OPENCL}"]
 
-
-def test_package_is_the_installed_one():
-    """scripts/test-python.sh tests the installed wheel, never the source tree."""
-    if os.environ.get("POINTJET_REQUIRE_CLI"):
-        assert "site-packages" in pj.__file__, pj.__file__

@@ -1,5 +1,6 @@
 """Results against ground truth, defaults, reports, threads and the GIL."""
 import inspect
+import os
 import threading
 import time
 from concurrent.futures import ThreadPoolExecutor
@@ -131,3 +132,9 @@ def test_tqdm_bar_works():
     text = out.getvalue()
     assert "points" in text and "100%" in text
     pj.jets(noisy_sphere(500), backend="cpu", progress=True)  # a bar of its own
+
+
+def test_package_is_the_installed_one():
+    """scripts/test-python.sh tests the installed wheel, never the source tree."""
+    if os.environ.get("POINTJET_REQUIRE_CLI"):
+        assert "site-packages" in pj.__file__, pj.__file__
