@@ -18,3 +18,11 @@ target_link_libraries(_pointjet PRIVATE pointjet_pipeline pointjet_io)
 target_compile_options(_pointjet PRIVATE ${PJ_WARNINGS})
 
 install(TARGETS _pointjet LIBRARY DESTINATION pointjet COMPONENT python)
+
+# ctest -L python: the wheel's own test (scripts/test-python.sh builds the wheel in a fresh
+# virtual environment and runs pytest against the installed package, with this CLI).
+if(POINTJET_BUILD_TESTS AND NOT SKBUILD AND TARGET pointjet_cli)
+  add_test(NAME python_package COMMAND ${PROJECT_SOURCE_DIR}/scripts/test-python.sh)
+  set_tests_properties(python_package PROPERTIES LABELS python TIMEOUT 1800
+    ENVIRONMENT "POINTJET_CLI=$<TARGET_FILE:pointjet_cli>")
+endif()

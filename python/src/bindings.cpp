@@ -24,9 +24,9 @@
 #include <nanobind/stl/string_view.h>
 
 #include <atomic>
-#include <cstdint>
 #include <chrono>
 #include <condition_variable>
+#include <cstdint>
 #include <cstring>
 #include <exception>
 #include <memory>
@@ -267,11 +267,12 @@ std::vector<double> values_or_empty(const std::optional<Column1>& a) {
   return std::vector<double>(a->data(), a->data() + a->shape(0));
 }
 
-void write_file(const std::string& path, const Column3& positions, const std::optional<Column3>& normals,
-           const std::optional<Column1>& k1, const std::optional<Column1>& k2,
-           const std::optional<Column3>& d1, const std::optional<Column1>& quality,
-           const nb::list& extras, const std::string& format, bool ascii,
-           const std::string& precision, bool directions) {
+void write_file(const std::string& path, const Column3& positions,
+                const std::optional<Column3>& normals, const std::optional<Column1>& k1,
+                const std::optional<Column1>& k2, const std::optional<Column3>& d1,
+                const std::optional<Column1>& quality, const nb::list& extras,
+                const std::string& format, bool ascii, const std::string& precision,
+                bool directions) {
   Cloud c;
   c.positions = points_or_empty(positions);
   c.normals = points_or_empty(normals);
@@ -318,9 +319,7 @@ ErrorTypes& error_types() {
   return *t;
 }
 
-void raise(const nb::object& type, const char* message) {
-  PyErr_SetString(type.ptr(), message);
-}
+void raise(const nb::object& type, const char* message) { PyErr_SetString(type.ptr(), message); }
 
 void translate(const std::exception_ptr& p, void*) {
   ErrorTypes& t = error_types();
@@ -356,7 +355,8 @@ NB_MODULE(_pointjet, m) {
   m.def("filter", &filter<float>, "preset"_a, "points"_a.noconvert(), "kwargs"_a,
         "progress"_a.none(), "The same for float32 input.");
   m.def(
-      "defaults", [](const std::string& preset) { return default_kwargs(preset_from_string(preset)); },
+      "defaults",
+      [](const std::string& preset) { return default_kwargs(preset_from_string(preset)); },
       "preset"_a, "The keywords of a preset with the library's defaults.");
   // For the tests of the exception translation (an OpenCL build log cannot be provoked).
   m.def("_raise", [](const std::string& what, const std::string& message, const std::string& log) {

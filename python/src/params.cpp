@@ -33,13 +33,12 @@ Keyword field(const char* name, std::vector<Preset> presets, Field ref) {
                    // and a switch from becoming a number.
                    const bool is_bool = PyBool_Check(v.ptr());
                    if constexpr (std::is_same_v<T, bool>) {
-                     if (!is_bool)
-                       throw InputError(std::string(name) + " must be True or False");
+                     if (!is_bool) throw InputError(std::string(name) + " must be True or False");
                    } else if constexpr (std::is_integral_v<T>) {
-                     if (is_bool || !PyLong_Check(v.ptr()))
+                     if (is_bool || !PyIndex_Check(v.ptr()))
                        throw InputError(std::string(name) + " must be an integer");
                    } else if constexpr (std::is_floating_point_v<T>) {
-                     if (is_bool || !(PyFloat_Check(v.ptr()) || PyLong_Check(v.ptr())))
+                     if (is_bool || !PyNumber_Check(v.ptr()))
                        throw InputError(std::string(name) + " must be a number");
                    }
                    T value;
@@ -79,15 +78,15 @@ const std::vector<Keyword>& keywords() {
     t.push_back(PJ_FIELD(double, "s0_max", {Preset::Enhance}, s.params.s0_max));
     t.push_back(PJ_FIELD(bool, "filter_jets", {Preset::Jets}, s.params.filter_jets));
     // How to run.
-    t.push_back(Keyword{
-        "backend", kAll,
-        [](const Settings& s) { return nb::cast(std::string(to_string(s.backend.kind))); },
-        [](Settings& s, nb::handle v) {
-          std::string name;
-          if (!nb::try_cast<std::string>(v, name))
-            throw InputError("backend must be \"auto\", \"opencl\" or \"cpu\"");
-          s.backend.kind = backend_from_string(name.c_str());
-        }});
+    t.push_back(
+        Keyword{"backend", kAll,
+                [](const Settings& s) { return nb::cast(std::string(to_string(s.backend.kind))); },
+                [](Settings& s, nb::handle v) {
+                  std::string name;
+                  if (!nb::try_cast<std::string>(v, name))
+                    throw InputError("backend must be \"auto\", \"opencl\" or \"cpu\"");
+                  s.backend.kind = backend_from_string(name.c_str());
+                }});
     t.push_back(PJ_FIELD(std::string, "device", kAll, s.backend.opencl_device));
     t.push_back(PJ_FIELD(int, "threads", kAll, s.backend.threads));
     return t;

@@ -138,3 +138,10 @@ def test_package_is_the_installed_one():
     """scripts/test-python.sh tests the installed wheel, never the source tree."""
     if os.environ.get("POINTJET_REQUIRE_CLI"):
         assert "site-packages" in pj.__file__, pj.__file__
+
+
+def test_numpy_scalars_are_accepted_as_keywords():
+    pts = noisy_sphere(800)
+    a = pj.jets(pts, backend="cpu", k=np.int64(20), sigma_f=np.float32(1.0))
+    b = pj.jets(pts, backend="cpu", k=20, sigma_f=1.0)
+    np.testing.assert_array_equal(a.normals, b.normals)
