@@ -186,7 +186,7 @@ template <class T>
 nb::dict filter(const std::string& preset_name, const Input<T>& points, const nb::dict& kwargs,
                 nb::object progress) {
   const Preset preset = preset_from_string(preset_name);
-  const Settings settings = settings_from_kwargs(preset, kwargs);
+  const SettingsPtr settings = settings_from_kwargs(preset, kwargs);
   Cloud cloud;
   Report report;
   Points d2;
@@ -195,7 +195,7 @@ nb::dict filter(const std::string& preset_name, const Input<T>& points, const nb
       [&](const ProgressCallback& callback) {
         cloud.positions = to_points(points);
         const auto t = std::chrono::steady_clock::now();
-        report = run_preset(preset, cloud, settings, callback);
+        report = run_preset(*settings, cloud, callback);
         library_seconds = seconds_since(t);
         // d2 completes the right-handed frame (d1, d2, normal).
         d2.resize(cloud.size());

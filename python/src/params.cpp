@@ -1,46 +1,129 @@
 // Python keyword <-> library field, one table. When the parameter structs change, this
 // file is the only one of the module to update.
+//
+// Two layouts of the structs are mapped: the per-preset structs (DenoiseParams,
+// SmoothParams, EnhanceParams, JetsParams; widths nested by profile; threads and progress
+// in BackendOptions::run) and the single PresetParams with flat widths. The accessors
+// below are the only lines that differ; the layout is told apart by the header that comes
+// with the per-preset structs. Once one layout is gone, its branch can be deleted.
 #include "params.hpp"
 
 #include <pointjet/errors.hpp>
 
 #include <nanobind/stl/string.h>
 
+#include <cstdlib>
 #include <functional>
 #include <vector>
+
+#if __has_include(<pointjet/jet.hpp>)
+#define POINTJET_PER_PRESET_PARAMS 1
+#else
+#define POINTJET_PER_PRESET_PARAMS 0
+#endif
 
 namespace nb = nanobind;
 
 namespace pointjet::python {
+
+#if !POINTJET_PER_PRESET_PARAMS
+using DenoiseParams = PresetParams;
+using SmoothParams = PresetParams;
+using EnhanceParams = PresetParams;
+using JetsParams = PresetParams;
+#endif
+
+struct Settings {
+  Preset preset = Preset::Denoise;
+  DenoiseParams denoise;
+  SmoothParams smooth;
+  EnhanceParams enhance;
+  JetsParams jets;
+  BackendOptions backend;
+
+  // The fields every preset has, in this preset's struct.
+  PresetParams& common() {
+    switch (preset) {
+      case Preset::Smooth:
+        return smooth;
+      case Preset::Enhance:
+        return enhance;
+      case Preset::Jets:
+        return jets;
+      case Preset::Denoise:
+        break;
+    }
+    return denoise;
+  }
+};
+
+void SettingsDeleter::operator()(Settings* s) const { delete s; }
+
 namespace {
+
+// ---- where each keyword lives ----------------------------------------------------------
+#if POINTJET_PER_PRESET_PARAMS
+double& sigma_theta(PresetParams& p) { return p.filters.robust.theta_deg; }
+double& sigma_position(PresetParams& p) { return p.filters.robust.position; }
+double& sigma_curvature(PresetParams& p) { return p.filters.robust.curvature; }
+int& normal_iterations(PresetParams& p) { return p.filters.rounds.iterations; }
+bool& filter_jets(Settings& s) { return s.jets.filter; }
+std::string& device(Settings& s) { return s.backend.opencl.device; }
+int& threads(Settings& s) { return s.backend.run.threads; }
+void set_progress(BackendOptions& b, const ProgressCallback& p) { b.run.progress = p; }
+// The library reads no environment variable; the CLI's defaults come from these two, and
+// so do the module's, so that both run the same device with the same lanes.
+void apply_environment(BackendOptions& b) {
+  if (b.opencl.device.empty())
+    if (const char* d = std::getenv("POINTJET_OPENCL_DEVICE")) b.opencl.device = d;
+  if (b.opencl.lanes == 0)
+    if (const char* l = std::getenv("POINTJET_OPENCL_LANES")) b.opencl.lanes = std::atoi(l);
+}
+#else
+double& sigma_theta(PresetParams& p) { return p.filters.sigma_theta_deg; }
+double& sigma_position(PresetParams& p) { return p.filters.sigma_position; }
+double& sigma_curvature(PresetParams& p) { return p.filters.sigma_curvature; }
+int& normal_iterations(PresetParams& p) { return p.filters.normal_iterations; }
+bool& filter_jets(Settings& s) { return s.jets.filter_jets; }
+std::string& device(Settings& s) { return s.backend.opencl_device; }
+int& threads(Settings& s) { return s.backend.threads; }
+void set_progress(BackendOptions& b, const ProgressCallback& p) { b.progress = p; }
+void apply_environment(BackendOptions&) {}  // the library reads POINTJET_OPENCL_DEVICE
+#endif
+
+// ---- the table --------------------------------------------------------------------------
 
 // One keyword: its name, the presets that take it, and how to read and write it.
 struct Keyword {
   const char* name;
   std::vector<Preset> presets;  // empty: every preset
-  std::function<nb::object(const Settings&)> get;
+  std::function<nb::object(Settings&)> get;
   std::function<void(Settings&, nb::handle)> set;
 };
 
 const std::vector<Preset> kAll{};
 
-template <class T, class Field>
-Keyword field(const char* name, std::vector<Preset> presets, Field ref) {
-  return Keyword{name, std::move(presets),
-                 [ref](const Settings& s) { return nb::cast(ref(const_cast<Settings&>(s))); },
+// Checks the Python type before the cast: bool is an int in Python, and a number must not
+// silently become a switch, nor a switch a number.
+template <class T>
+void check_type(const char* name, nb::handle v) {
+  const bool is_bool = PyBool_Check(v.ptr());
+  if constexpr (std::is_same_v<T, bool>) {
+    if (!is_bool) throw InputError(std::string(name) + " must be True or False");
+  } else if constexpr (std::is_integral_v<T>) {
+    if (is_bool || !PyIndex_Check(v.ptr()))
+      throw InputError(std::string(name) + " must be an integer");
+  } else if constexpr (std::is_floating_point_v<T>) {
+    if (is_bool || !PyNumber_Check(v.ptr()))
+      throw InputError(std::string(name) + " must be a number");
+  }
+}
+
+template <class T, class Ref>
+Keyword field(const char* name, std::vector<Preset> presets, Ref ref) {
+  return Keyword{name, std::move(presets), [ref](Settings& s) { return nb::cast(ref(s)); },
                  [ref, name](Settings& s, nb::handle v) {
-                   // bool is an int in Python: keep a number from silently becoming a switch
-                   // and a switch from becoming a number.
-                   const bool is_bool = PyBool_Check(v.ptr());
-                   if constexpr (std::is_same_v<T, bool>) {
-                     if (!is_bool) throw InputError(std::string(name) + " must be True or False");
-                   } else if constexpr (std::is_integral_v<T>) {
-                     if (is_bool || !PyIndex_Check(v.ptr()))
-                       throw InputError(std::string(name) + " must be an integer");
-                   } else if constexpr (std::is_floating_point_v<T>) {
-                     if (is_bool || !PyNumber_Check(v.ptr()))
-                       throw InputError(std::string(name) + " must be a number");
-                   }
+                   check_type<T>(name, v);
                    T value;
                    if (!nb::try_cast<T>(v, value))
                      throw InputError(std::string(name) + " has the wrong type");
@@ -48,6 +131,12 @@ Keyword field(const char* name, std::vector<Preset> presets, Field ref) {
                  }};
 }
 
+// A field of the part every preset shares.
+#define PJ_COMMON(T, NAME, EXPR)               \
+  field<T>(NAME, kAll, [](Settings& s) -> T& { \
+    PresetParams& p = s.common();              \
+    return EXPR;                               \
+  })
 #define PJ_FIELD(T, NAME, PRESETS, EXPR) \
   field<T>(NAME, PRESETS, [](Settings& s) -> T& { return EXPR; })
 
@@ -57,42 +146,45 @@ const std::vector<Keyword>& keywords() {
     // Profile: one name for the jets and the filters (as the CLI's --profile).
     t.push_back(Keyword{
         "profile", kAll,
-        [](const Settings& s) { return nb::cast(std::string(to_string(s.params.jets.profile))); },
+        [](Settings& s) { return nb::cast(std::string(to_string(s.common().jets.profile))); },
         [](Settings& s, nb::handle v) {
           std::string name;
           if (!nb::try_cast<std::string>(v, name))
             throw InputError("profile must be \"robust\" or \"paper\"");
           const Profile p = profile_from_string(name.c_str());
-          s.params.jets.profile = p;
-          s.params.filters.profile = p;
+          s.common().jets.profile = p;
+          s.common().filters.profile = p;
         }});
-    t.push_back(PJ_FIELD(int, "k", kAll, s.params.neighbors.k));
-    t.push_back(PJ_FIELD(double, "sigma_f", kAll, s.params.filters.sigma_f));
-    t.push_back(PJ_FIELD(double, "sigma_theta", kAll, s.params.filters.sigma_theta_deg));
-    t.push_back(PJ_FIELD(double, "sigma_position", kAll, s.params.filters.sigma_position));
-    t.push_back(PJ_FIELD(double, "sigma_curvature", kAll, s.params.filters.sigma_curvature));
-    t.push_back(PJ_FIELD(int, "normal_iterations", kAll, s.params.filters.normal_iterations));
-    t.push_back(PJ_FIELD(bool, "adaptive", kAll, s.params.filters.adaptive));
-    t.push_back(PJ_FIELD(int, "passes", {Preset::Smooth}, s.params.passes));
-    t.push_back(PJ_FIELD(int, "iterations", {Preset::Enhance}, s.params.iterations));
-    t.push_back(PJ_FIELD(double, "s0_max", {Preset::Enhance}, s.params.s0_max));
-    t.push_back(PJ_FIELD(bool, "filter_jets", {Preset::Jets}, s.params.filter_jets));
+    t.push_back(PJ_COMMON(int, "k", p.neighbors.k));
+    t.push_back(PJ_COMMON(double, "sigma_f", p.filters.sigma_f));
+    t.push_back(PJ_COMMON(double, "sigma_theta", sigma_theta(p)));
+    t.push_back(PJ_COMMON(double, "sigma_position", sigma_position(p)));
+    t.push_back(PJ_COMMON(double, "sigma_curvature", sigma_curvature(p)));
+    t.push_back(PJ_COMMON(int, "normal_iterations", normal_iterations(p)));
+    t.push_back(PJ_COMMON(bool, "adaptive", p.filters.adaptive));
+    t.push_back(PJ_FIELD(int, "passes", {Preset::Smooth}, s.smooth.passes));
+    t.push_back(PJ_FIELD(int, "iterations", {Preset::Enhance}, s.enhance.iterations));
+    t.push_back(PJ_FIELD(double, "s0_max", {Preset::Enhance}, s.enhance.s0_max));
+    t.push_back(PJ_FIELD(bool, "filter_jets", {Preset::Jets}, filter_jets(s)));
     // How to run.
     t.push_back(
         Keyword{"backend", kAll,
-                [](const Settings& s) { return nb::cast(std::string(to_string(s.backend.kind))); },
+                [](Settings& s) { return nb::cast(std::string(to_string(s.backend.kind))); },
                 [](Settings& s, nb::handle v) {
                   std::string name;
                   if (!nb::try_cast<std::string>(v, name))
                     throw InputError("backend must be \"auto\", \"opencl\" or \"cpu\"");
                   s.backend.kind = backend_from_string(name.c_str());
                 }});
-    t.push_back(PJ_FIELD(std::string, "device", kAll, s.backend.opencl_device));
-    t.push_back(PJ_FIELD(int, "threads", kAll, s.backend.threads));
+    t.push_back(PJ_FIELD(std::string, "device", kAll, device(s)));
+    t.push_back(PJ_FIELD(int, "threads", kAll, threads(s)));
     return t;
   }();
   return table;
 }
+
+#undef PJ_COMMON
+#undef PJ_FIELD
 
 bool takes(const Keyword& k, Preset p) {
   if (k.presets.empty()) return true;
@@ -111,41 +203,43 @@ Preset preset_from_string(const std::string& name) {
   throw InputError("unknown preset '" + name + "'");
 }
 
-Settings settings_from_kwargs(Preset preset, const nb::dict& kwargs) {
-  Settings s;
+SettingsPtr settings_from_kwargs(Preset preset, const nb::dict& kwargs) {
+  SettingsPtr s(new Settings);
+  s->preset = preset;
   for (auto [key, value] : kwargs) {
     const std::string name = nb::cast<std::string>(key);
     const Keyword* found = nullptr;
     for (const Keyword& k : keywords())
       if (name == k.name && takes(k, preset)) found = &k;
     if (!found) throw InputError("unexpected keyword argument '" + name + "'");
-    found->set(s, value);
+    found->set(*s, value);
   }
-  if (s.backend.threads < 0) throw InputError("threads must not be negative (0 = all cores)");
+  if (threads(*s) < 0) throw InputError("threads must not be negative (0 = all cores)");
+  apply_environment(s->backend);
   return s;
 }
 
 nb::dict default_kwargs(Preset preset) {
-  const Settings s;
+  Settings s;
+  s.preset = preset;
   nb::dict d;
   for (const Keyword& k : keywords())
     if (takes(k, preset)) d[k.name] = k.get(s);
   return d;
 }
 
-Report run_preset(Preset preset, Cloud& cloud, const Settings& settings,
-                  const ProgressCallback& progress) {
-  Settings s = settings;
-  s.backend.progress = progress;
-  switch (preset) {
+Report run_preset(const Settings& settings, Cloud& cloud, const ProgressCallback& progress) {
+  BackendOptions backend = settings.backend;
+  set_progress(backend, progress);
+  switch (settings.preset) {
     case Preset::Denoise:
-      return denoise(cloud, s.params, s.backend);
+      return denoise(cloud, settings.denoise, backend);
     case Preset::Smooth:
-      return smooth(cloud, s.params, s.backend);
+      return smooth(cloud, settings.smooth, backend);
     case Preset::Enhance:
-      return enhance(cloud, s.params, s.backend);
+      return enhance(cloud, settings.enhance, backend);
     case Preset::Jets:
-      return compute_jets(cloud, s.params, s.backend);
+      return compute_jets(cloud, settings.jets, backend);
   }
   throw InputError("unknown preset");
 }

@@ -5,30 +5,31 @@
 
 #include <nanobind/nanobind.h>
 
+#include <memory>
 #include <string>
 
 namespace pointjet::python {
-
-// Everything one preset call needs from its keywords.
-struct Settings {
-  PresetParams params;
-  BackendOptions backend;
-};
 
 // The presets, by the name the Python functions use.
 enum class Preset { Denoise, Smooth, Enhance, Jets };
 Preset preset_from_string(const std::string& name);
 
+// Everything one preset call needs from its keywords (defined in params.cpp).
+struct Settings;
+struct SettingsDeleter {
+  void operator()(Settings* s) const;
+};
+using SettingsPtr = std::unique_ptr<Settings, SettingsDeleter>;
+
 // Sets every keyword of `kwargs` (a dict name -> value) on a default Settings; a keyword
 // this preset does not take, or a value of the wrong type, throws InputError naming it.
-Settings settings_from_kwargs(Preset preset, const nanobind::dict& kwargs);
+SettingsPtr settings_from_kwargs(Preset preset, const nanobind::dict& kwargs);
 
 // The keywords of `preset` with the library's defaults (a default-constructed Settings).
 nanobind::dict default_kwargs(Preset preset);
 
 // Runs the preset on `cloud` (the library's one-call entry point) with `progress` as its
 // progress callback.
-Report run_preset(Preset preset, Cloud& cloud, const Settings& settings,
-                  const ProgressCallback& progress);
+Report run_preset(const Settings& settings, Cloud& cloud, const ProgressCallback& progress);
 
 }  // namespace pointjet::python

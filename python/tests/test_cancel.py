@@ -30,18 +30,22 @@ def test_ctrl_c_raises_keyboard_interrupt_promptly(big):
     np.testing.assert_array_equal(big, before)
 
 
-def test_progress_false_cancels(big):
+def test_progress_false_cancels_promptly(big):
     before = big.copy()
     calls = []
+    stopped = {}
 
-    def stop_at_jets(stage, fraction):
+    def stop_after_half_a_second(stage, fraction):
         calls.append(stage)
-        return stage != "jets"
+        if time.monotonic() - start > 0.5:
+            stopped.setdefault("at", time.monotonic())
+            return False
+        return None
 
     start = time.monotonic()
     with pytest.raises(pj.Cancelled):
-        pj.denoise(big, backend="cpu", progress=stop_at_jets)
-    assert time.monotonic() - start < 5.0
+        pj.denoise(big, backend="cpu", progress=stop_after_half_a_second)
+    assert time.monotonic() - stopped["at"] < 1.0
     assert "points" not in calls
     np.testing.assert_array_equal(big, before)
 
