@@ -246,7 +246,8 @@ def _progress_callable(progress: Progress) -> tuple:
             from tqdm.auto import tqdm
         except ImportError as e:  # pragma: no cover - depends on the environment
             raise InputError("progress=True needs tqdm (pip install tqdm)") from e
-        bar = tqdm(total=100, unit="%", leave=False)
+        bar = tqdm(total=100, leave=False,
+                   bar_format="{desc}: {percentage:3.0f}%|{bar}| {elapsed}")
         return _TqdmProgress(bar), bar
     if hasattr(progress, "update") and hasattr(progress, "reset") and not callable(progress):
         return _TqdmProgress(progress), None
