@@ -18,6 +18,7 @@ option(POINTJET_BUILD_FUZZERS "Build libFuzzer targets (needs clang)" OFF)
 option(POINTJET_WERROR "Treat compiler warnings in pointjet's own code as errors" OFF)
 set(POINTJET_SANITIZE "" CACHE STRING
   "Sanitizers for every target, as -fsanitize takes them: address,undefined or thread")
+option(POINTJET_BUILD_PYTHON "Build the Python module (python/; pip install . turns it on)" OFF)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(OpenCL REQUIRED)
@@ -88,6 +89,9 @@ if(POINTJET_BUILD_BENCH)
 endif()
 if(POINTJET_BUILD_FUZZERS)
   add_subdirectory(fuzz)
+endif()
+if(POINTJET_BUILD_PYTHON)
+  add_subdirectory(python)
 endif()
 
 # Install + find_package(pointjet)
