@@ -1,6 +1,7 @@
-# The CGAL / PCL peer comparison (issue 6): optional. Without CGAL it is skipped with a
-# message; PCL MLS rows are added when its libraries are found. Install both with
-# scripts/install-peers.sh.
+# The peer comparison (CGAL, PCL, Open3D): optional. Without CGAL it is skipped with a
+# message; PCL MLS rows are added when its libraries are found, Open3D rows when the
+# Python that runs open3d_peers.py imports open3d (checked at run time). Install them
+# with scripts/install-peers.sh.
 find_package(CGAL QUIET)
 if(NOT CGAL_FOUND)
   message(STATUS "bench/peers: CGAL not found: the peer comparison is skipped (scripts/install-peers.sh)")
@@ -14,18 +15,19 @@ if(NOT TARGET CGAL::Eigen3_support)
   return()
 endif()
 
-add_executable(peers peers.cpp cgal_peers.cpp pcl_peers.cpp)
+add_executable(peers peers.cpp cgal_peers.cpp pcl_peers.cpp open3d_peers.cpp)
 target_link_libraries(peers PRIVATE pointjet CGAL::CGAL CGAL::Eigen3_support)
 if(TARGET CGAL::TBB_support)
   target_link_libraries(peers PRIVATE CGAL::TBB_support)
 else()
   message(STATUS "bench/peers: TBB not found: CGAL runs sequentially")
 endif()
-target_compile_definitions(peers PRIVATE PJ_SHARED_DATA_DIR="${PJ_SHARED_DATA}")
+target_compile_definitions(peers PRIVATE PJ_SHARED_DATA_DIR="${PJ_SHARED_DATA}"
+                                         PJ_OPEN3D_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/open3d_peers.py")
 target_include_directories(peers PRIVATE ${PROJECT_SOURCE_DIR}/src)
 # CGAL's headers are not clean under -Wpedantic; our own files are, so warnings stay on
 # for them only.
-set_source_files_properties(peers.cpp PROPERTIES COMPILE_OPTIONS "${PJ_WARNINGS}")
+set_source_files_properties(peers.cpp open3d_peers.cpp PROPERTIES COMPILE_OPTIONS "${PJ_WARNINGS}")
 
 # PCL: its PCLConfig.cmake fails on Debian 12 (VTK wants MPI::MPI_C), so link the few
 # libraries MovingLeastSquares needs by hand.

@@ -4,6 +4,7 @@
 #include <pointjet/types.hpp>
 
 #include <string>
+#include <vector>
 
 namespace peers {
 
@@ -28,5 +29,20 @@ bool have_pcl();
 // PCL MovingLeastSquares, polynomial order 2, normals computed, all cores, in float. It
 // drops points with fewer than 3 neighbours in the radius (counted in the note).
 PeerResult pcl_mls(const pointjet::Points& input, double radius);
+
+// Open3D's PointCloud.smooth_mls and smooth_bilateral, through bench/peers/open3d_peers.py
+// run by `python` (a command name or path) in a child process: the input goes to it as a
+// binary PLY, each setting's output (with normals from estimate_normals, KNN 25) comes
+// back as one. Seconds are the Open3D call alone, as the script times it. `sd` and
+// `sigma` are the case's sampling distance and noise, the units of the settings.
+struct NamedResult {
+  std::string name;
+  PeerResult result;
+};
+// Empty when `python` can import open3d; otherwise why not, for the skip message.
+std::string open3d_unavailable(const std::string& python);
+// On a failure of the script: one result named "o3d" with no points and the reason.
+std::vector<NamedResult> open3d_smooth(const pointjet::Points& input, double sd, double sigma,
+                                       const std::string& python);
 
 }  // namespace peers
