@@ -4,11 +4,13 @@
 //
 //   peers [--points N] [--noise 0.2,0.5,1.0] [--meshes fandisk,armadillo,...] [--vertex]
 //         [--no-thin] [--methods prefix,prefix,...] [--headline METHOD] [--data DIR]
-//         [--python PYTHON] [--scale]
+//         [--python PYTHON] [--summary FILE] [--scale]
 //
 // Cases: N points sampled uniformly from each mesh, Gaussian noise alpha * s_d (s_d of
-// the clean samples), seed 1 + 100 * m + 10 * noise index, where m is the mesh's place in
-// the development set below (so a case is the same whichever meshes run). --meshes
+// the clean samples), seed 1 + 100 * m + 10 * l, where m is the mesh's place in the
+// development set below and l the level's place in 0.2, 0.5, 1.0 (so a case is the same
+// whichever meshes and levels run). They run level by level; --summary FILE rewrites the
+// summary of the finished cases after each one. --meshes
 // defaults to every development mesh found in the data folder. Held out of the means and
 // reported apart: a thin slab (half of its surface within 3 h of the other side, h the
 // sample spacing; --no-thin drops it), the vertex protocol (--vertex: vertices + 0.2 x
@@ -76,6 +78,7 @@ struct Options {
   std::vector<std::string> methods;  // prefixes; empty = all
   std::string headline = "pointjet-robust-opencl";
   std::string python = "python3";
+  std::string summary;  // rewritten after every case when set
   bool vertex = false;
   bool thin = true;
   bool scale = false;
@@ -111,6 +114,8 @@ Options parse(int argc, char** argv) {
       o.headline = value();
     else if (a == "--python")
       o.python = value();
+    else if (a == "--summary")
+      o.summary = value();
     else if (a == "--data")
       o.data = value();
     else if (a == "--vertex")
@@ -305,13 +310,14 @@ std::string fixed(double v, int digits) {
 
 // One Markdown table: per case the input's RMS, the best peer by RMS and by normal p95,
 // the headline row's figures and its ratios to them.
-void print_class_table(const std::vector<CaseRecord>& cases, const std::string& cls,
+void print_class_table(std::FILE* out, const std::vector<CaseRecord>& cases, const std::string& cls,
                        const std::string& headline) {
-  std::printf(
+  std::fprintf(
+      out,
       "\n| case | input RMS | best peer (RMS) | its RMS | %s RMS | RMS ratio | best peer (p95) | "
       "its p95 | %s p95 | p95 ratio | %s RMS / input RMS |\n",
       headline.c_str(), headline.c_str(), headline.c_str());
-  std::printf("|---|---:|---|---:|---:|---:|---|---:|---:|---:|---:|\n");
+  std::fprintf(out, "|---|---:|---|---:|---:|---:|---|---:|---:|---:|---:|\n");
   for (const auto& c : cases) {
     if (c.cls != cls) continue;
     const RowRecord* in = c.find("input");
@@ -320,19 +326,21 @@ void print_class_table(const std::vector<CaseRecord>& cases, const std::string& 
     const RowRecord* bn = c.best_peer(true);
     const double pj_rms = pj ? pj->rms : NAN, pj_p95 = pj ? pj->p95 : NAN;
     const double in_rms = in ? in->rms : NAN;
-    std::printf("| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s%s |\n", c.name.c_str(),
-                fixed(in_rms, 4).c_str(), br ? br->name.c_str() : "",
-                fixed(br ? br->rms : NAN, 4).c_str(), fixed(pj_rms, 4).c_str(),
-                fixed(br ? pj_rms / br->rms : NAN, 3).c_str(), bn ? bn->name.c_str() : "",
-                fixed(bn ? bn->p95 : NAN, 2).c_str(), fixed(pj_p95, 2).c_str(),
-                fixed(bn ? pj_p95 / bn->p95 : NAN, 3).c_str(), fixed(pj_rms / in_rms, 3).c_str(),
-                pj_rms > in_rms ? " **further than the input**" : "");
+    std::fprintf(out, "| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s%s |\n",
+                 c.name.c_str(), fixed(in_rms, 4).c_str(), br ? br->name.c_str() : "",
+                 fixed(br ? br->rms : NAN, 4).c_str(), fixed(pj_rms, 4).c_str(),
+                 fixed(br ? pj_rms / br->rms : NAN, 3).c_str(), bn ? bn->name.c_str() : "",
+                 fixed(bn ? bn->p95 : NAN, 2).c_str(), fixed(pj_p95, 2).c_str(),
+                 fixed(bn ? pj_p95 / bn->p95 : NAN, 3).c_str(), fixed(pj_rms / in_rms, 3).c_str(),
+                 pj_rms > in_rms ? " **further than the input**" : "");
   }
 }
 
-void print_summary(const std::vector<CaseRecord>& cases, const std::string& headline) {
-  std::printf("\n## Summary: %s against the best peer per case\n", headline.c_str());
-  std::printf(
+void print_summary(std::FILE* out, const std::vector<CaseRecord>& cases,
+                   const std::string& headline) {
+  std::fprintf(out, "\n## Summary: %s against the best peer per case\n", headline.c_str());
+  std::fprintf(
+      out,
       "\nBest peer: the least RMS (or the least normal p95) over every peer row and setting of "
       "the case. A ratio below 1 is pointjet ahead.\n");
   std::vector<std::string> classes(std::begin(kClasses), std::end(kClasses));
@@ -342,17 +350,18 @@ void print_summary(const std::vector<CaseRecord>& cases, const std::string& head
   for (const auto& cls : classes) {
     if (std::none_of(cases.begin(), cases.end(), [&](const auto& c) { return c.cls == cls; }))
       continue;
-    std::printf("\n### %s\n", cls.c_str());
-    print_class_table(cases, cls, headline);
+    std::fprintf(out, "\n### %s\n", cls.c_str());
+    print_class_table(out, cases, cls, headline);
   }
 
   // Geometric means over the development cases, all and per class.
-  auto means_header = [](const char* title) {
-    std::printf("\n### %s\n\n", title);
-    std::printf(
+  auto means_header = [out](const char* title) {
+    std::fprintf(out, "\n### %s\n\n", title);
+    std::fprintf(
+        out,
         "| cases | n | RMS ratio (geometric mean) | normal p95 ratio (geometric mean) | worst RMS "
         "ratio | worst p95 ratio |\n");
-    std::printf("|---|---:|---:|---:|---|---|\n");
+    std::fprintf(out, "|---|---:|---:|---:|---|---|\n");
   };
   means_header("Geometric means of the ratios (development cases)");
   auto means = [&](const std::string& label, const std::function<bool(const CaseRecord&)>& in) {
@@ -375,24 +384,24 @@ void print_summary(const std::vector<CaseRecord>& cases, const std::string& head
       }
     }
     if (rms.empty() && p95.empty()) return;
-    std::printf("| %s | %zu | %s | %s | %s %s | %s %s |\n", label.c_str(), rms.size(),
-                fixed(geometric_mean(rms), 3).c_str(), fixed(geometric_mean(p95), 3).c_str(),
-                worst_rms.c_str(), fixed(wr, 3).c_str(), worst_p95.c_str(), fixed(wp, 3).c_str());
+    std::fprintf(out, "| %s | %zu | %s | %s | %s %s | %s %s |\n", label.c_str(), rms.size(),
+                 fixed(geometric_mean(rms), 3).c_str(), fixed(geometric_mean(p95), 3).c_str(),
+                 worst_rms.c_str(), fixed(wr, 3).c_str(), worst_p95.c_str(), fixed(wp, 3).c_str());
   };
   means("all development cases", [](const CaseRecord& c) { return c.cls != kHeldOut; });
   for (const auto& cls : classes) means(cls, [&](const CaseRecord& c) { return c.cls == cls; });
 
   if (std::any_of(cases.begin(), cases.end(), [](const auto& c) { return c.cls == kHeldOut; })) {
-    std::printf("\n### Held out (not in the means)\n");
-    print_class_table(cases, kHeldOut, headline);
+    std::fprintf(out, "\n### Held out (not in the means)\n");
+    print_class_table(out, cases, kHeldOut, headline);
     means_header("Geometric means of the held-out ratios");
     means("held out", [](const CaseRecord& c) { return c.cls == kHeldOut; });
   }
 
   // Time per row, over the development cases.
-  std::printf("\n### Time per row (development cases)\n\n");
-  std::printf("| row | cases | mean time (s) | max time (s) | mean us/point |\n");
-  std::printf("|---|---:|---:|---:|---:|\n");
+  std::fprintf(out, "\n### Time per row (development cases)\n\n");
+  std::fprintf(out, "| row | cases | mean time (s) | max time (s) | mean us/point |\n");
+  std::fprintf(out, "|---|---:|---:|---:|---:|\n");
   std::vector<std::string> order;
   std::map<std::string, std::vector<std::pair<double, std::size_t>>> times;
   for (const auto& c : cases) {
@@ -411,8 +420,8 @@ void print_summary(const std::vector<CaseRecord>& cases, const std::string& head
       us += s * 1e6 / double(std::max<std::size_t>(n, 1));
     }
     const double n = double(times[name].size());
-    std::printf("| %s | %zu | %.3f | %.3f | %.2f |\n", name.c_str(), times[name].size(), sum / n,
-                mx, us / n);
+    std::fprintf(out, "| %s | %zu | %.3f | %.3f | %.2f |\n", name.c_str(), times[name].size(),
+                 sum / n, mx, us / n);
   }
 }
 
@@ -502,6 +511,16 @@ int main(int argc, char** argv) try {
                  headline.c_str(), fixed(pj ? pj->rms : NAN, 4).c_str(),
                  fixed(pj ? pj->p95 : NAN, 2).c_str());
     records.push_back(std::move(rec));
+    if (!o.summary.empty() && !headline.empty()) {
+      // The summary of the cases so far, so that a run stopped early still has one.
+      const std::string tmp = o.summary + ".tmp";
+      if (std::FILE* f = std::fopen(tmp.c_str(), "w")) {
+        std::fprintf(f, "(%zu cases finished)\n", records.size());
+        print_summary(f, records, headline);
+        std::fclose(f);
+        std::rename(tmp.c_str(), o.summary.c_str());
+      }
+    }
   };
 
   auto class_of = [](const std::string& mesh) -> std::pair<std::string, int> {
@@ -509,40 +528,56 @@ int main(int argc, char** argv) try {
       if (mesh == kDevSet[i].name) return {kDevSet[i].cls, int(i)};
     return {"other", -1};
   };
+  // Noise-major, so that a run stopped early has every mesh at the first levels. A case's
+  // seed depends on its mesh and noise level only, not on the order they run in.
+  constexpr double kNoiseLevels[] = {0.2, 0.5, 1.0};
+  auto noise_index = [&](std::size_t ni) -> std::uint64_t {
+    for (std::size_t i = 0; i < std::size(kNoiseLevels); ++i)
+      if (o.noise[ni] == kNoiseLevels[i]) return i;
+    return std::size(kNoiseLevels) + ni;
+  };
+  std::vector<Mesh> meshes;
+  std::vector<std::unique_ptr<Shape>> surfaces;
+  std::vector<std::pair<std::string, std::uint64_t>> mesh_class;
   for (std::size_t mi = 0; mi < o.meshes.size(); ++mi) {
+    meshes.push_back(read_mesh(o.data + "/" + o.meshes[mi] + ".off"));
+    surfaces.push_back(make_mesh_surface(meshes.back()));
     const auto [cls, dev_index] = class_of(o.meshes[mi]);
     // Meshes outside the development set take seeds after it.
-    const std::uint64_t m = dev_index >= 0 ? std::uint64_t(dev_index) : std::size(kDevSet) + mi;
-    const std::string path = o.data + "/" + o.meshes[mi] + ".off";
-    const Mesh mesh = read_mesh(path);
-    const auto surface = make_mesh_surface(mesh);
-    for (std::size_t ni = 0; ni < o.noise.size(); ++ni) {
+    mesh_class.push_back(
+        {cls, dev_index >= 0 ? std::uint64_t(dev_index) : std::size(kDevSet) + mi});
+  }
+  // Thickness 1.5 h, h = sqrt(area / points) the sample spacing: within 3 h (and within
+  // 3 s_d) of the other side, so a k = 25 neighbourhood (radius about 2.8 h) crosses.
+  const double slab_area = 12.0;  // to first order in the thickness
+  const double slab_thickness = 1.5 * std::sqrt(slab_area / double(o.points));
+  const auto slab = make_mesh_surface(stepped_slab(slab_thickness));
+  for (std::size_t ni = 0; ni < o.noise.size(); ++ni) {
+    const std::uint64_t n = noise_index(ni);
+    for (std::size_t mi = 0; mi < o.meshes.size(); ++mi) {
       char name[96];
       std::snprintf(name, sizeof name, "%s %.1f s_d", o.meshes[mi].c_str(), o.noise[ni]);
-      run_case({name, cls,
-                make_sampled_case(*surface, o.points, o.noise[ni], 1 + 100 * m + 10 * ni),
-                surface.get()});
+      const std::uint64_t m = mesh_class[mi].second;
+      run_case({name, mesh_class[mi].first,
+                make_sampled_case(*surfaces[mi], o.points, o.noise[ni], 1 + 100 * m + 10 * n),
+                surfaces[mi].get()});
     }
-    if (o.vertex)
-      run_case({o.meshes[mi] + " vertices", kHeldOut, make_vertex_case(mesh, 0.2, 1 + 100 * m + 9),
-                surface.get()});
-    if (o.scale && o.meshes[mi] == "armadillo")
-      run_case({"armadillo 1M 0.5 s_d", kHeldOut, make_sampled_case(*surface, 1000000, 0.5, 7),
-                surface.get()});
-  }
-  if (o.thin) {
-    // Thickness 1.5 h, h = sqrt(area / points) the sample spacing: within 3 h (and within
-    // 3 s_d) of the other side, so a k = 25 neighbourhood (radius about 2.8 h) crosses.
-    const double area = 12.0;  // to first order in the thickness
-    const double thin = 1.5 * std::sqrt(area / double(o.points));
-    const auto surface = make_mesh_surface(stepped_slab(thin));
-    for (std::size_t ni = 0; ni < o.noise.size(); ++ni) {
-      NoisyCase input = make_sampled_case(*surface, o.points, o.noise[ni], 5001 + 10 * ni);
+    if (o.thin) {
+      NoisyCase input = make_sampled_case(*slab, o.points, o.noise[ni], 5001 + 10 * n);
       char name[96];
-      std::snprintf(name, sizeof name, "thin slab (%.1f s_d thick) %.1f s_d", thin / input.sd,
-                    o.noise[ni]);
-      run_case({name, kHeldOut, std::move(input), surface.get()});
+      std::snprintf(name, sizeof name, "thin slab (%.1f s_d thick) %.1f s_d",
+                    slab_thickness / input.sd, o.noise[ni]);
+      run_case({name, kHeldOut, std::move(input), slab.get()});
     }
+  }
+  for (std::size_t mi = 0; mi < o.meshes.size(); ++mi) {
+    const std::uint64_t m = mesh_class[mi].second;
+    if (o.vertex)
+      run_case({o.meshes[mi] + " vertices", kHeldOut,
+                make_vertex_case(meshes[mi], 0.2, 1 + 100 * m + 9), surfaces[mi].get()});
+    if (o.scale && o.meshes[mi] == "armadillo")
+      run_case({"armadillo 1M 0.5 s_d", kHeldOut, make_sampled_case(*surfaces[mi], 1000000, 0.5, 7),
+                surfaces[mi].get()});
   }
 
   // RMS of each pointjet row over the best peer's (aim: below 0.7 on every case).
@@ -564,7 +599,7 @@ int main(int argc, char** argv) try {
       std::printf("\n");
     }
   }
-  if (!headline.empty()) print_summary(records, headline);
+  if (!headline.empty()) print_summary(stdout, records, headline);
   return 0;
 } catch (const std::exception& e) {
   std::fprintf(stderr, "peers: %s\n", e.what());
