@@ -16,22 +16,9 @@
 #include <functional>
 #include <vector>
 
-#if __has_include(<pointjet/jet.hpp>)
-#define POINTJET_PER_PRESET_PARAMS 1
-#else
-#define POINTJET_PER_PRESET_PARAMS 0
-#endif
-
 namespace nb = nanobind;
 
 namespace pointjet::python {
-
-#if !POINTJET_PER_PRESET_PARAMS
-using DenoiseParams = PresetParams;
-using SmoothParams = PresetParams;
-using EnhanceParams = PresetParams;
-using JetsParams = PresetParams;
-#endif
 
 struct Settings {
   Preset preset = Preset::Denoise;
@@ -62,7 +49,6 @@ void SettingsDeleter::operator()(Settings* s) const { delete s; }
 namespace {
 
 // ---- where each keyword lives ----------------------------------------------------------
-#if POINTJET_PER_PRESET_PARAMS
 double& sigma_theta(PresetParams& p) { return p.filters.robust.theta_deg; }
 double& sigma_position(PresetParams& p) { return p.filters.robust.position; }
 double& sigma_curvature(PresetParams& p) { return p.filters.robust.curvature; }
@@ -79,17 +65,6 @@ void apply_environment(BackendOptions& b) {
   if (b.opencl.lanes == 0)
     if (const char* l = std::getenv("POINTJET_OPENCL_LANES")) b.opencl.lanes = std::atoi(l);
 }
-#else
-double& sigma_theta(PresetParams& p) { return p.filters.sigma_theta_deg; }
-double& sigma_position(PresetParams& p) { return p.filters.sigma_position; }
-double& sigma_curvature(PresetParams& p) { return p.filters.sigma_curvature; }
-int& normal_iterations(PresetParams& p) { return p.filters.normal_iterations; }
-bool& filter_jets(Settings& s) { return s.jets.filter_jets; }
-std::string& device(Settings& s) { return s.backend.opencl_device; }
-int& threads(Settings& s) { return s.backend.threads; }
-void set_progress(BackendOptions& b, const ProgressCallback& p) { b.progress = p; }
-void apply_environment(BackendOptions&) {}  // the library reads POINTJET_OPENCL_DEVICE
-#endif
 
 // ---- the table --------------------------------------------------------------------------
 

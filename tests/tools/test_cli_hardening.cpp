@@ -328,7 +328,9 @@ TEST(CliHardening, EveryCaseOfTheTable) {
     const std::string& text = c.code == 0 ? r.out : r.err;
     EXPECT_NE(text.find(c.message), std::string::npos) << text;
     if (c.code != 0) {
-      if (*c.output) EXPECT_FALSE(std::filesystem::exists(dir / c.output));
+      if (*c.output) {
+        EXPECT_FALSE(std::filesystem::exists(dir / c.output));
+      }
     } else if (*c.output) {
       expect_all_finite(dir / c.output);
     }
