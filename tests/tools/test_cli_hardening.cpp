@@ -15,6 +15,7 @@
 #include <csignal>
 #include <cstdio>
 #include <fstream>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -406,12 +407,13 @@ TEST(CliHardening, ResultsFollowTheScaleAndTheOrigin) {
                                      {1e20, zero, "opencl"},
                                      {1e155, zero, "cpu"},
                                      {1.0, far, "opencl"}};
+  std::map<std::string, double> sd_of;  // the s_d each backend's unit-scale run reports
   for (const char* backend : {"cpu", "opencl"}) {
-    ASSERT_EQ(run_cli({"denoise", dir / "unit.ply", "-o", dir / (std::string(backend) + ".ply"),
-                       "--backend", backend, "-q"},
-                      dir)
-                  .code,
-              0);
+    const CliResult u = run_cli({"denoise", dir / "unit.ply", "-o",
+                                 dir / (std::string(backend) + ".ply"), "--backend", backend},
+                                dir);
+    ASSERT_EQ(u.code, 0) << u.err;
+    sd_of[backend] = pjtest::number_after(u.out, "s_d ");
   }
   for (const Frame& f : frames) {
     SCOPED_TRACE(std::to_string(f.scale) + " " + f.backend + " offset " +
@@ -429,10 +431,12 @@ TEST(CliHardening, ResultsFollowTheScaleAndTheOrigin) {
       worst = std::max(worst, ((out.positions[i] - f.offset) / f.scale - ref.positions[i]).norm());
     // s_d is about 0.1 here: 1e-3 s_d is far below any filtering effect.
     EXPECT_LT(worst, 1e-4);
+    // The reported s_d follows the scale (the same pipeline at unit scale: its table is
+    // sheet-aware, so it is compared with denoise's own figure, not with info's).
     const double sd = pjtest::number_after(r.out, "s_d ");
+    EXPECT_NEAR(sd / f.scale, sd_of[f.backend], 1e-3 * sd_of[f.backend]);
     const double sd_unit =
         pjtest::number_after(run_cli({"info", dir / "unit.ply", "-q"}, dir).out, "s_d tangent");
-    EXPECT_NEAR(sd / f.scale, sd_unit, 1e-3 * sd_unit);
     // info (and jets, which crashed at 1e155) at that scale.
     const CliResult info = run_cli({"info", dir / "in.ply", "-q"}, dir);
     EXPECT_EQ(info.code, 0) << info.err;
