@@ -1,4 +1,4 @@
-// Crease edges of a mesh and the distance to them: the "near an edge" split of SPEC 12.
+// Crease edges of a mesh and the distance to them: the "near an edge" split of docs/peers.md.
 #include <pointjet/errors.hpp>
 #include <pointjet/eval.hpp>
 

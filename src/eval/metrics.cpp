@@ -1,4 +1,4 @@
-// evaluate(): distances and normal errors against a reference surface (SPEC 9).
+// evaluate(): distances and normal errors against a reference surface (docs/peers.md, "Protocol").
 #include <pointjet/errors.hpp>
 #include <pointjet/eval.hpp>
 #include <pointjet/neighbors.hpp>

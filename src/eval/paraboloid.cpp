@@ -1,5 +1,5 @@
 // The paraboloid patch z = a x^2 + b y^2 over |x|, |y| <= half_width (a, b of any sign:
-// bowls, saddles, cylinders). Its curvatures at the apex are 2a and 2b (SPEC 8).
+// bowls, saddles, cylinders). Its curvatures at the apex are 2a and 2b (docs/method.md §3).
 #include <pointjet/errors.hpp>
 #include <pointjet/shapes.hpp>
 

@@ -1,4 +1,5 @@
-// The SPEC 9 input protocols: sampled + noise in units of s_d, and noisy mesh vertices.
+// The benchmark's input protocols (docs/peers.md, "Protocol"): sampled + noise in units of s_d, and
+// noisy mesh vertices.
 #include <pointjet/errors.hpp>
 #include <pointjet/eval.hpp>
 #include <pointjet/neighbors.hpp>
@@ -12,7 +13,7 @@
 namespace pointjet {
 namespace {
 
-// SPEC 0's s_d needs the 6 nearest others of each point.
+// The 3D s_d (docs/method.md §2) needs the 6 nearest others of each point.
 constexpr int kSpacingK = 7;
 
 // splitmix64: a noise seed that differs from the sampling seed in every bit pattern, so

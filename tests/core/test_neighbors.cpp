@@ -1,4 +1,4 @@
-// k-NN table (SPEC 0): against brute force, ties and duplicates, thread-count
+// k-NN table (docs/method.md §1): against brute force, ties and duplicates, thread-count
 // determinism, sampling distances with known answers, validation errors, spatial order.
 #include <pointjet/errors.hpp>
 #include <pointjet/neighbors.hpp>
@@ -27,7 +27,7 @@ Points random_points(std::size_t n, unsigned seed) {
   return p;
 }
 
-// The row SPEC 0 asks for, by brute force: i first, then the others by (distance, index).
+// The row docs/method.md §1 defines, by brute force: i first, then the others by (distance, index).
 std::vector<Index> brute_row(const Points& p, std::size_t i, int k) {
   std::vector<std::pair<double, Index>> d;
   for (std::size_t j = 0; j < p.size(); ++j)
@@ -49,7 +49,8 @@ void expect_matches_brute_force(const Points& p, int k) {
     EXPECT_NEAR(t.radius[i], (p[std::size_t(t.row(i)[k - 1])] - p[i]).norm(), 1e-6);
   }
   EXPECT_EQ(mismatches, 0u);
-  // SPEC 0's s_d from the same rows by hand: the mean of each row's 6 nearest others.
+  // The 3D s_d (docs/method.md §2) from the same rows by hand: the mean of each row's 6 nearest
+  // others.
   double total = 0;
   const int others = std::min(6, k - 1);
   for (std::size_t i = 0; i < p.size(); ++i) {

@@ -1,5 +1,5 @@
-// The SPEC 9 protocols and evaluate(): s_d, noise level, distances and normal errors
-// against values that follow from the definitions.
+// The benchmark protocols (docs/peers.md) and evaluate(): s_d, noise level, distances and normal
+// errors against values that follow from the definitions.
 #include <pointjet/errors.hpp>
 #include <pointjet/eval.hpp>
 #include <pointjet/io.hpp>
@@ -19,7 +19,8 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 
 // Mean distance to the k-th nearest neighbour of a Poisson process of density rho in the
-// plane: Gamma(k + 1/2) / (Gamma(k) sqrt(pi rho)). SPEC 0's s_d averages k = 1..6.
+// plane: Gamma(k + 1/2) / (Gamma(k) sqrt(pi rho)). The 3D s_d (docs/method.md §2) averages k
+// = 1..6.
 double expected_planar_sd(double rho) {
   double s = 0;
   for (int k = 1; k <= 6; ++k) s += std::tgamma(k + 0.5) / std::tgamma(double(k));
@@ -175,7 +176,7 @@ TEST(Evaluate, FandiskInputAtHalfSd) {
   EXPECT_LT(clean.normal_p95_deg, 1e-6);
   // At the noisy points the closest face is often a neighbour of the sample's face, and
   // fandisk's curved parts are tessellated: a few degrees between neighbouring faces.
-  // This is the floor of SPEC 9's normal error on fandisk at this noise, for any method.
+  // This is the floor of the protocol's normal error on fandisk at this noise, for any method.
   EXPECT_GT(m.normal_mean_deg, 0.5);
   EXPECT_LT(m.normal_mean_deg, 4.0);
   EXPECT_LT(m.normal_p95_deg, 8.0);

@@ -139,7 +139,8 @@ TEST(CliFiles, InfoReportsCountsBoundingBoxAndSpacing) {
   const double h = 0.01;
   const std::string in = dir / "grid.xyz";
   write_grid(in, n, h);
-  // SPEC 0 s_d by brute force: per point, the mean distance to its 6 nearest others.
+  // The 3D s_d (docs/method.md §2) by brute force: per point, the mean distance to its 6 nearest
+  // others.
   std::vector<double> xs, ys;
   for (int i = 0; i < n; ++i)
     for (int j = 0; j < n; ++j) xs.push_back(i * h), ys.push_back(j * h);
