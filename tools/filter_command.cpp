@@ -10,8 +10,8 @@
 #include <pointjet/io.hpp>
 #include <pointjet/pipeline.hpp>
 
-#include <chrono>
 #include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <memory>
