@@ -16,7 +16,17 @@ def big():
     return noisy_sphere(60000, noise=0.01)
 
 
-def test_ctrl_c_raises_keyboard_interrupt_promptly(big):
+@pytest.fixture
+def python_sigint():
+    # Ctrl-C at a terminal always reaches Python's handler, but a process that a
+    # non-interactive shell starts in the background inherits SIGINT ignored, and Python
+    # then installs no handler: give it the default one for the test.
+    old = signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    signal.signal(signal.SIGINT, old)
+
+
+def test_ctrl_c_raises_keyboard_interrupt_promptly(big, python_sigint):
     before = big.copy()
     timer = threading.Timer(0.5, os.kill, (os.getpid(), signal.SIGINT))
     start = time.monotonic()
