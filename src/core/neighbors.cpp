@@ -1,4 +1,4 @@
-// k nearest neighbours with nanoflann (docs/method.md section 0). Written against nanoflann 1.4.3
+// k nearest neighbours with nanoflann (docs/method.md §1). Written against nanoflann 1.4.3
 // using only knnSearch and the adaptor concept, so that newer versions compile too (NOTES.md).
 #include <pointjet/errors.hpp>
 #include <pointjet/neighbors.hpp>
@@ -151,15 +151,13 @@ NeighborTable build_table(const Points& points, int k, int candidates, double mi
   // Others besides the point itself that a query must deliver (all candidates).
   const std::size_t need = std::size_t(candidates) - 1;
   std::atomic<std::size_t> separated_rows{0};
-  // Per row (docs/method.md section 0): the mean distance to the 6 nearest others (all k - 1 when k
+  // Per row (docs/method.md §1): the mean distance to the 6 nearest others (all k - 1 when k
   // < 7), summed over rows in index order below (a scalar, not n x k distances, is kept).
   const int spacing_others = std::min(6, k - 1);
   std::vector<double> row_spacing(n);
   const int exponent = range_exponent(points);
   const double unit = std::ldexp(1.0, exponent);
 
-  // Writes the row of `self` from candidates sorted by (d2, index) that hold at least
-  // `need` others (self among them or not).
   // Writes the row of `self` from candidates sorted by (d2, index) that hold at least
   // `need` others (self among them or not). With a selector, the row is the k of the
   // candidates that it picks (the point itself first, as always).

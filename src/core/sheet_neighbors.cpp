@@ -75,9 +75,7 @@ bool SheetSelector::select(const Points& points, const Index* cand, int* out) {
       double rho_own = 0, rho_other = 0;
       int n_own = 0, n_other = 0;
       for (std::size_t m = 0; m < K; ++m) {
-        const Vec3 d = u_[m] - pca.centroid;
-        const double zz = n.dot(d);
-        const double rho2 = d.squaredNorm() - zz * zz;
+        const double rho2 = (u_[m] - pca.centroid).squaredNorm() - z_[m] * z_[m];
         own_[m] = (z_[m] > cut) == upper;
         if (own_[m]) {
           rho_own += rho2;
@@ -91,26 +89,21 @@ bool SheetSelector::select(const Points& points, const Index* cand, int* out) {
     }
   }
 
-  // The k nearest of the own group; too few there, the nearest of the others fill up.
-  int filled = 0;
-  if (split) {
-    for (std::size_t m = 0; m < K && filled < k_; ++m)
-      if (own_[m]) ++filled;
-    if (filled < k_) {
-      int missing = k_ - filled;
-      for (std::size_t m = 0; m < K && missing > 0; ++m)
-        if (!own_[m]) {
-          own_[m] = 1;
-          --missing;
-        }
-    }
-    filled = 0;
-    for (std::size_t m = 0; m < K && filled < k_; ++m)
-      if (own_[m]) out[filled++] = int(m);
-  } else {
+  if (!split) {
     for (int m = 0; m < k_; ++m) out[m] = m;
+    return false;
   }
-  return split;
+  // The k nearest of the own group; too few there, the nearest of the others fill up.
+  int missing = k_ - int(std::count(own_.begin(), own_.end(), char(1)));
+  for (std::size_t m = 0; m < K && missing > 0; ++m)
+    if (!own_[m]) {
+      own_[m] = 1;
+      --missing;
+    }
+  int filled = 0;
+  for (std::size_t m = 0; m < K && filled < k_; ++m)
+    if (own_[m]) out[filled++] = int(m);
+  return true;
 }
 
 }  // namespace pointjet::detail

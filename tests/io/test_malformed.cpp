@@ -277,25 +277,12 @@ std::vector<Case> cases() {
   };
 }
 
-const char* extension(FileFormat f) {
-  switch (f) {
-    case FileFormat::Ply:
-      return "ply";
-    case FileFormat::Xyz:
-      return "xyz";
-    case FileFormat::Off:
-      return "off";
-    default:
-      return "pcd";
-  }
-}
-
 }  // namespace
 
 TEST(Malformed, EveryClassIsRejectedWithFileLocationAndReason) {
   for (const auto& c : cases()) {
     SCOPED_TRACE(c.label);
-    const std::string name = std::string("bad.") + extension(c.format);
+    const std::string name = std::string("bad.") + to_string(c.format);
     const std::string msg = iotest::input_error([&] {
       if (c.mesh)
         read_mesh_from_buffer(c.data, c.format, name);

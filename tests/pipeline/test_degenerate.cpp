@@ -200,12 +200,7 @@ TEST_P(Degenerate, BadParametersAreInputErrors) {
   EXPECT_THROW(b.filter_points(f, scales, PointFilter::Drifting), InputError);
 }
 
-INSTANTIATE_TEST_SUITE_P(Backends, Degenerate,
-                         ::testing::Combine(pjtest::every_backend(),
-                                            ::testing::Values(Profile::Paper, Profile::Robust)),
-                         [](const auto& info) {
-                           return std::string(pjtest::backend_name(std::get<0>(info.param))) + "_" +
-                                  to_string(std::get<1>(info.param));
-                         });
+INSTANTIATE_TEST_SUITE_P(Backends, Degenerate, pjtest::every_backend_and_profile(),
+                         pjtest::BackendProfileParamName());
 
 }  // namespace

@@ -162,12 +162,7 @@ TEST_P(GroundTruth, SmoothCleanSurfacesHaveHighQuality) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Backends, GroundTruth,
-                         ::testing::Combine(pjtest::every_backend(),
-                                            ::testing::Values(Profile::Paper, Profile::Robust)),
-                         [](const auto& info) {
-                           return std::string(pjtest::backend_name(std::get<0>(info.param))) + "_" +
-                                  to_string(std::get<1>(info.param));
-                         });
+INSTANTIATE_TEST_SUITE_P(Backends, GroundTruth, pjtest::every_backend_and_profile(),
+                         pjtest::BackendProfileParamName());
 
 }  // namespace

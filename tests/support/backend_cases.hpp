@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <memory>
 #include <string>
+#include <tuple>
 
 namespace pjtest {
 
@@ -55,6 +56,20 @@ struct BackendParamName {
   template <class Info>
   std::string operator()(const Info& info) const {
     return backend_name(info.param);
+  }
+};
+
+// The suites that run on every backend under both profiles: parameters and names
+// ("reference_paper", ...).
+inline auto every_backend_and_profile() {
+  return ::testing::Combine(every_backend(),
+                            ::testing::Values(pointjet::Profile::Paper, pointjet::Profile::Robust));
+}
+struct BackendProfileParamName {
+  template <class Info>
+  std::string operator()(const Info& info) const {
+    return std::string(backend_name(std::get<0>(info.param))) + "_" +
+           pointjet::to_string(std::get<1>(info.param));
   }
 };
 

@@ -21,6 +21,17 @@
 
 namespace pjtest {
 
+// In a forked child: replaces it with the CLI run on `args` (exit 127 if that fails).
+[[noreturn]] inline void exec_cli(const std::vector<std::string>& args) {
+  std::vector<std::string> copy = args;
+  std::string exe = PJ_CLI_PATH;
+  std::vector<char*> argv{exe.data()};
+  for (auto& a : copy) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  ::execv(exe.c_str(), argv.data());
+  ::_exit(127);
+}
+
 struct CliResult {
   int code = -1;  // exit status, or 128 + signal
   std::string out, err;
@@ -81,14 +92,7 @@ class CliProcess {
       const int err = ::open(err_path_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
       ::dup2(out, 1);
       ::dup2(err, 2);
-      std::vector<char*> argv;
-      std::string exe = PJ_CLI_PATH;
-      argv.push_back(exe.data());
-      std::vector<std::string> copy = args;
-      for (auto& a : copy) argv.push_back(a.data());
-      argv.push_back(nullptr);
-      ::execv(exe.c_str(), argv.data());
-      ::_exit(127);
+      exec_cli(args);
     }
   }
   pid_t pid() const { return pid_; }

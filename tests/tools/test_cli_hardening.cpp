@@ -524,14 +524,7 @@ int run_limited(const std::vector<std::string>& args, bool fsize_limit, bool clo
     }
     const int null = ::open("/dev/null", O_WRONLY);
     ::dup2(null, 2);
-    std::vector<char*> argv;
-    std::string exe = PJ_CLI_PATH;
-    argv.push_back(exe.data());
-    std::vector<std::string> copy = args;
-    for (auto& a : copy) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    ::execv(exe.c_str(), argv.data());
-    ::_exit(127);
+    pjtest::exec_cli(args);
   }
   if (closed_pipe) {
     ::close(fds[0]);  // the reader goes away before the CLI prints its summary
