@@ -12,7 +12,10 @@
 #error "build with -DPJ_K=<neighbourhood size>"
 #endif
 
+// Per-point flags of a pass (the bits of pointjet::PointFlag, include/pointjet/backend.hpp).
 #define PJ_FLAG_DEGENERATE 1
+#define PJ_FLAG_KEPT_INPUT 2
+#define PJ_FLAG_MISSED_RAY 4
 
 // ---- lanes: PJ_W points per work-item ----
 // PoCL runs the work-items of a work-group as a loop and vectorises that loop only when

@@ -4,10 +4,10 @@
 //
 // Weights, §7 and 6: W_ij = q_j exp(-(spatial + range + shock)). The exponents are
 // summed, ln q_j (what the device stores) joins them, and the smallest exponent of the
-// neighbourhood is taken out before the one exp: the normalised result is unchanged, and float
-// (whose exp underflows at 87, where double's does at 745) keeps every digit under shock formation
-// control. A sum counts as underflowed where double's would: when every W_ij is below double's
-// smallest denormal, exp(-744.44).
+// neighbourhood is taken out before the one exp, as the reference path does: the
+// normalised result is unchanged and never underflows, however far every predictor lies.
+// A sum is empty (the point keeps its input, §13) only when no exponent is finite: every
+// quality 0 or every ray missed.
 //
 // Shared weight arguments (WEIGHT_ARGS):
 //   spatial_scale, spatial_by_ri: spatial exponent d^2 * spatial_scale, divided by r_i^2
@@ -17,17 +17,11 @@
 // Range terms are coef * raw^2 (paper: delta = raw * scale, delta^2 / sigma_g; robust
 // §7: (raw / width)^2 / 2): the host folds each into one coefficient.
 
-#define PJ_DOUBLE_UNDERFLOW 744.44f
+// No finite exponent in the lane: nothing to average.
+inline vi pj_empty_sum_v(vf emin) { return ~(emin < INFINITY); }
 
-// The normal filters normalise sum_j W_ij m_j; the reference takes its length as the
-// square root of the squared norm, which underflows in double once the length falls
-// below sqrt(4.94e-324): the sum then counts as underflowed (the point keeps n_i). With
-// the smallest exponent emin taken out, that length is exp(-emin) len.
-#define PJ_DOUBLE_UNDERFLOW_SQUARED 372.22f
-inline vi pj_normal_sum_underflows_v(vf emin, vf len) {
-  return ~(emin <= PJ_DOUBLE_UNDERFLOW) | ~(len > 0.0f) |
-         (emin - log(len) > PJ_DOUBLE_UNDERFLOW_SQUARED);
-}
+// The normal filters' sum is empty also when its length vanishes (opposite predictors).
+inline vi pj_normal_sum_empty_v(vf emin, vf len) { return pj_empty_sum_v(emin) | ~(len > 0.0f); }
 
 #define WEIGHT_ARGS float spatial_scale, int spatial_by_ri, float shock_scale, int use_quality
 
@@ -70,6 +64,14 @@ inline int pj_count_lanes(vi m, int lanes) {
   return n;
 }
 
+// Sets `bit` in the flags of the real lanes where m is set.
+inline void pj_flag_lanes(__global int* flags, const int* pts, int lanes, vi m, int bit) {
+  int f[PJ_W];
+  pj_vstore(m, 0, f);
+  for (int l = 0; l < lanes; ++l)
+    if (f[l]) flags[pts[l]] |= bit;
+}
+
 // Stores the lanes' 3-vectors as (xyz, w[l]) at their points.
 inline void pj_store3(__global float4* out, const int* pts, int lanes, v3 v, const float* w) {
   float x[PJ_W], y[PJ_W], z[PJ_W];
@@ -86,7 +88,7 @@ __kernel void pj_filter_curvature(__global const float4* pos, __global const int
                                   int table_row0, int n_rows, __global const float4* origin,
                                   __global const float4* normal, __global const float8* gamma,
                                   WEIGHT_ARGS, float range_coef, __global float8* gamma_out,
-                                  __global int* counters) {
+                                  __global int* counters, __global int* flags) {
   if ((int)get_global_id(0) * PJ_W >= n_rows) return;
   int pts[PJ_W], idx[PJ_W];
   __global const int* rows[PJ_W];
@@ -114,7 +116,7 @@ __kernel void pj_filter_curvature(__global const float4* pos, __global const int
            pj_jet_exponent_v(pj_gather_w(normal, idx), vsym_norm2(gj), shock_scale, use_quality);
   }
   const vf emin = pj_min_exponent_v(e);
-  const vi under = ~(emin <= PJ_DOUBLE_UNDERFLOW);
+  const vi under = pj_empty_sum_v(emin);
   vsym sum = vsym_zero();
   vf wsum = 0.0f;
   for (int m = 0; m < PJ_K; ++m) {
@@ -139,6 +141,7 @@ __kernel void pj_filter_curvature(__global const float4* pos, __global const int
     gamma_out[pts[l]] = (float8)(o[0][l], o[1][l], o[2][l], o[3][l], o[4][l], o[5][l], 0.0f, 0.0f);
   const int n_under = pj_count_lanes(under, lanes);
   if (n_under) atomic_add(&counters[1], n_under);
+  pj_flag_lanes(flags, pts, lanes, under, PJ_FLAG_KEPT_INPUT);
 }
 
 // ---- §8, normal filter, first round: predictors from the neighbours' jets ----
@@ -180,12 +183,12 @@ __kernel void pj_normals_from_jets(__global const float4* pos, __global const in
            pj_jet_exponent_v(pj_gather_w(normal, idx), vsym_norm2(gj), shock_scale, use_quality);
   }
   const vf emin = pj_min_exponent_v(e);
-  const vi summed = emin <= PJ_DOUBLE_UNDERFLOW;
+  const vi summed = ~pj_empty_sum_v(emin);
   v3 sum = v3_splat(0.0f, 0.0f, 0.0f);
   for (int m = 0; m < PJ_K; ++m)
     sum = v3_add(sum, v3_scale(pred[m], select((vf)(0.0f), exp(emin - e[m]), summed)));
   const vf len = sqrt(v3_dot(sum, sum));
-  const vi under = pj_normal_sum_underflows_v(emin, len);
+  const vi under = pj_normal_sum_empty_v(emin, len);
   const float zero[PJ_W] = {0.0f};
   pj_store3(normal_out, pts, lanes, v3_select(v3_scale(sum, 1.0f / len), ni, under), zero);
   int u[PJ_W];
@@ -282,14 +285,13 @@ __kernel void pj_normals_from_normals(__global const float4* pos, __global const
            position_coef * dist * dist +
            pj_jet_exponent_at(normal, gamma, idx, shock_scale, use_quality);
   }
-  vf emin = INFINITY;
-  for (int m = 0; m < PJ_K; ++m) emin = fmin(emin, e[m]);
-  const vi summed = emin <= PJ_DOUBLE_UNDERFLOW;
+  const vf emin = pj_min_exponent_v(e);
+  const vi summed = ~pj_empty_sum_v(emin);
   v3 sum = v3_splat(0.0f, 0.0f, 0.0f);
   for (int m = 0; m < PJ_K; ++m)
     sum = v3_add(sum, v3_scale(pred[m], select((vf)(0.0f), exp(emin - e[m]), summed)));
   const vf len = sqrt(v3_dot(sum, sum));
-  const vi under = pj_normal_sum_underflows_v(emin, len);
+  const vi under = pj_normal_sum_empty_v(emin, len);
   const v3 out = v3_select(v3_scale(sum, 1.0f / len), ni, under);
   float ox[PJ_W], oy[PJ_W], oz[PJ_W];
   int ou[PJ_W];
@@ -304,10 +306,13 @@ __kernel void pj_normals_from_normals(__global const float4* pos, __global const
 }
 
 // Counts the non-zero marks (underflowed points of the normal stage).
-__kernel void pj_count_marks(__global const int* marks, int n, __global int* counters) {
+__kernel void pj_count_marks(__global const int* marks, int n, __global int* counters,
+                             __global int* flags) {
   const int i = get_global_id(0);
   if (i >= n) return;
-  if (marks[i]) atomic_inc(&counters[1]);
+  if (!marks[i]) return;
+  atomic_inc(&counters[1]);
+  flags[i] |= PJ_FLAG_KEPT_INPUT;
 }
 
 // ---- §10, the jet update ----
@@ -354,7 +359,8 @@ __kernel void pj_points_drifting(__global const float4* pos, __global const int*
                                  int table_row0, int n_rows, __global const float4* origin,
                                  __global const float4* normal, __global const float8* gamma,
                                  WEIGHT_ARGS, float position_coef, float angle_coef,
-                                 __global float4* pos_out, __global int* counters) {
+                                 __global float4* pos_out, __global int* counters,
+                                 __global int* flags) {
   if ((int)get_global_id(0) * PJ_W >= n_rows) return;
   int pts[PJ_W], idx[PJ_W];
   __global const int* rows[PJ_W];
@@ -377,7 +383,7 @@ __kernel void pj_points_drifting(__global const float4* pos, __global const int*
            pj_jet_exponent_v(pj_gather_w(normal, idx), vsym_norm2(gj), shock_scale, use_quality);
   }
   const vf emin = pj_min_exponent_v(e);
-  const vi under = ~(emin <= PJ_DOUBLE_UNDERFLOW);
+  const vi under = pj_empty_sum_v(emin);
   v3 sum = v3_splat(0.0f, 0.0f, 0.0f);
   vf wsum = 0.0f;
   for (int m = 0; m < PJ_K; ++m) {
@@ -391,6 +397,7 @@ __kernel void pj_points_drifting(__global const float4* pos, __global const int*
   pj_store3(pos_out, pts, lanes, moved, w);
   const int n_under = pj_count_lanes(under, lanes);
   if (n_under) atomic_add(&counters[1], n_under);
+  pj_flag_lanes(flags, pts, lanes, under, PJ_FLAG_KEPT_INPUT);
 }
 
 // ---- §8, non-drifting point filter: along n_i only ----
@@ -403,7 +410,7 @@ __kernel void pj_points_non_drifting(__global const float4* pos, __global const 
                                      __global const float4* origin, __global const float4* normal,
                                      __global const float8* gamma, WEIGHT_ARGS, float position_coef,
                                      float angle_coef, __global float4* pos_out,
-                                     __global int* counters) {
+                                     __global int* counters, __global int* flags) {
   if ((int)get_global_id(0) * PJ_W >= n_rows) return;
   int pts[PJ_W], idx[PJ_W];
   __global const int* rows[PJ_W];
@@ -411,7 +418,7 @@ __kernel void pj_points_non_drifting(__global const float4* pos, __global const 
   const v3 pi = pj_gather3(pos, pts), ni = pj_gather3(normal, pts);
   const vf ri = pj_gather_w(pos, pts);
   vf e[PJ_K], tj[PJ_K];
-  int missed = 0;
+  vi any_miss = 0;
   for (int m = 0; m < PJ_K; ++m) {
     pj_lane_column(rows, m, idx);
     const v3 nj = pj_gather3(normal, idx);
@@ -423,7 +430,7 @@ __kernel void pj_points_non_drifting(__global const float4* pos, __global const 
     const vf C = v3_dot(d, vsym_mul(gj, d)) - v3_dot(nj, d);
     vf t;
     const vi hit = pj_smallest_root_v(A, B, C, &t);
-    missed += lanes - pj_count_lanes(hit, lanes);
+    any_miss |= ~hit;
     tj[m] = select((vf)(0.0f), t, hit);
     e[m] = select(
         (vf)(INFINITY),
@@ -432,9 +439,11 @@ __kernel void pj_points_non_drifting(__global const float4* pos, __global const 
             pj_jet_exponent_v(pj_gather_w(normal, idx), vsym_norm2(gj), shock_scale, use_quality),
         hit);
   }
-  if (missed) atomic_add(&counters[2], missed);
+  const int n_missed = pj_count_lanes(any_miss, lanes);
+  if (n_missed) atomic_add(&counters[2], n_missed);
+  pj_flag_lanes(flags, pts, lanes, any_miss, PJ_FLAG_MISSED_RAY);
   const vf emin = pj_min_exponent_v(e);
-  const vi under = ~(emin <= PJ_DOUBLE_UNDERFLOW);
+  const vi under = pj_empty_sum_v(emin);
   vf sum = 0.0f, wsum = 0.0f;
   for (int m = 0; m < PJ_K; ++m) {
     const vf w = select(exp(emin - e[m]), (vf)(1.0f), under);
@@ -447,6 +456,7 @@ __kernel void pj_points_non_drifting(__global const float4* pos, __global const 
   pj_store3(pos_out, pts, lanes, v3_add(pi, v3_scale(ni, step)), w);
   const int n_under = pj_count_lanes(under, lanes);
   if (n_under) atomic_add(&counters[1], n_under);
+  pj_flag_lanes(flags, pts, lanes, under, PJ_FLAG_KEPT_INPUT);
 }
 
 // §7: the ||Gamma_j' - Gamma_i||_F of the sampled rows (every stride-th row, all m >= 1),

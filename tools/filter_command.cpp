@@ -161,14 +161,16 @@ void print_summary(const char* command, const FilterOptions<Params>& o, const Cl
               o.params.jets.profile == Profile::Robust ? ", in the tangent plane" : "");
   if (r.sd > 0 && r.sigma_n > 0)
     std::printf("  sigma_n / s_d  %.3g (noise level of the input)\n", r.sigma_n / r.sd);
-  if (r.separated > 0)
-    std::printf(
-        "  sheets         %zu points (%.1f%%) kept their neighbourhood on their own sheet\n",
-        r.separated, 100.0 * double(r.separated) / double(std::max<std::size_t>(1, r.points)));
-  std::printf("  degenerate     %zu neighbourhoods (fell back to a plane, q = 0)\n", r.degenerate);
-  std::printf("  underflowed    %zu points (weights underflowed: kept their input)\n",
-              r.underflowed);
-  std::printf("  missed rays    %zu (non-drifting rays that missed a jet)\n", r.missed_rays);
+  // Each count is of distinct points (docs/method.md §13), with its share of the cloud.
+  const double all = double(std::max<std::size_t>(1, r.points));
+  auto line = [&](const char* label, std::size_t count, const char* what) {
+    std::printf("  %-14s %zu points (%.2f%%) %s\n", label, count, 100.0 * double(count) / all,
+                what);
+  };
+  if (r.separated > 0) line("sheets", r.separated, "kept their neighbourhood on their own sheet");
+  line("degenerate", r.degenerate, "whose neighbourhood fell back to a plane (q = 0)");
+  line("kept input", r.underflowed, "that no neighbour's jet had a say on (input value kept)");
+  line("missed rays", r.missed_rays, "with a non-drifting ray that missed a jet");
   std::printf("  time           %s\n", stage_times(r, read_s, write_s, total_s).c_str());
 }
 

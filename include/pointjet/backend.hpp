@@ -5,6 +5,7 @@
 #include <pointjet/neighbors.hpp>
 #include <pointjet/params.hpp>
 
+#include <cstdint>
 #include <functional>
 #include <memory>
 #include <string>
@@ -12,11 +13,11 @@
 
 namespace pointjet {
 
-// Counts of §13 that a stage reports.
+// Counts of §13 that a stage reports, each a number of points of the stage.
 struct StageReport {
   std::size_t degenerate = 0;   // jets that fell back
-  std::size_t underflowed = 0;  // points whose weight sum underflowed (kept their input)
-  std::size_t missed_rays = 0;  // non-drifting rays that missed a jet
+  std::size_t underflowed = 0;  // points that kept their input: no neighbour's jet had a say
+  std::size_t missed_rays = 0;  // points with a non-drifting ray that missed a jet
 };
 
 // A backend owns the per-point state of a pass (points, neighbour table, jets, filtered
@@ -60,6 +61,9 @@ class Backend {
   virtual StageReport filter_points(const FilterParams& params, const PassScales& scales,
                                     PointFilter variant) = 0;
 
+  // The PointFlag bits of every point of the pass so far, in set_points' order (valid
+  // until the next set_points, also after release(Keep::Results)).
+  virtual std::vector<std::uint8_t> read_point_flags() = 0;
   // Results, converted to double on the host.
   virtual JetSet read_jets() = 0;
   virtual Points read_points() = 0;

@@ -11,6 +11,7 @@
 #include <pointjet/params.hpp>
 
 #include <cstddef>
+#include <cstdint>
 
 namespace pointjet {
 
@@ -79,10 +80,18 @@ struct PassScales {
   double s0 = 0;       // shock formation control (§11), 0 = off
 };
 
+// Per-point flags of a pass (§13), OR-ed over its stages; the kernels use the same bits.
+enum PointFlag : std::uint8_t {
+  kFlagDegenerate = 1,  // the point's jet fell back (§5)
+  kFlagKeptInput = 2,   // a filter stage left the point's input value (§7)
+  kFlagMissedRay = 4,   // one of its non-drifting rays missed a jet (§8)
+};
+
 // Counts of §13 produced by a filter stage.
 struct FilterCounts {
-  std::size_t underflowed = 0;  // points whose weight sum underflowed (kept their input)
-  std::size_t missed_rays = 0;  // non-drifting rays that missed a jet
+  std::size_t underflowed = 0;      // points that kept their input: no neighbour's jet had a say
+  std::size_t missed_rays = 0;      // points with a non-drifting ray that missed a jet
+  std::vector<std::uint8_t> flags;  // per point: kFlagKeptInput | kFlagMissedRay
 };
 
 // A filter stage's output and its counts.

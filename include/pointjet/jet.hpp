@@ -3,6 +3,8 @@
 #pragma once
 #include <pointjet/types.hpp>
 
+#include <cmath>
+#include <limits>
 #include <optional>
 
 namespace pointjet {
@@ -13,9 +15,22 @@ struct Jet {
   Vec3 origin = Vec3::Zero();
   Mat3 frame = Mat3::Identity();  // columns e_x, e_y, e_z; right-handed
   double k1 = 0, k2 = 0;
-  double quality = 0;       // §4, in [0, 1]
+  double quality = 0;  // §4, in [0, 1]
+  // ln quality, what the filters weigh by (§7): robust qualities fall below double's range
+  // (exp(-745)) at creases and on rough real scans, where only their ratios matter. Every
+  // producer sets both (set_quality / set_log_quality).
+  double log_quality = -std::numeric_limits<double>::infinity();
   double offset = 0;        // c: origin = p_i + c e_z (§3, Monge form)
   bool degenerate = false;  // a fallback fit was used (§5)
+
+  void set_quality(double q) {
+    quality = q;
+    log_quality = q > 0 ? std::log(q) : -std::numeric_limits<double>::infinity();
+  }
+  void set_log_quality(double lq) {
+    log_quality = lq;
+    quality = std::exp(lq);
+  }
 
   Vec3 ex() const { return frame.col(0); }
   Vec3 ey() const { return frame.col(1); }

@@ -70,7 +70,9 @@ struct Report {
   double sd = 0;           // sampling distance of the first pass (world units)
   double sigma_n = 0;      // first pass noise estimate (robust), world units
   double noise_ratio = 0;  // sigma_n / sd of the first pass: how noisy the scan is (§2)
-  std::size_t degenerate = 0, underflowed = 0, missed_rays = 0;  // summed over passes
+  // Distinct points over all passes and stages (§13): whose jet fell back; that kept an
+  // input value because no neighbour's jet had a say; with a non-drifting ray that missed.
+  std::size_t degenerate = 0, underflowed = 0, missed_rays = 0;
   // Points of the first pass whose neighbourhood left a second sheet out (§1, "Sheets").
   std::size_t separated = 0;
   std::vector<StageTime> timings;

@@ -79,6 +79,7 @@ Jet reorient_jet(const Jet& jet, const Vec3& normal) {
   out.origin = src.origin;
   out.offset = src.offset;
   out.quality = src.quality;
+  out.log_quality = src.log_quality;
   out.degenerate = src.degenerate;
   return out;
 }

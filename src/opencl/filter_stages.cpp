@@ -98,6 +98,7 @@ StageReport OpenCLBackend::filter_curvature(const FilterParams& params, const Pa
         .arg(coef)
         .arg(gamma_[dst])
         .arg(counters_)
+        .arg(flags_)
         .enqueue_lanes(device_->queue(), std::size_t(rows), lanes_, device_->info());
   });
   gamma_cur_ = dst;       // origin and normal are unchanged
@@ -244,6 +245,7 @@ StageReport OpenCLBackend::filter_normals(const FilterParams& params, const Pass
       .arg(marks_)
       .arg(int(n_))
       .arg(counters_)
+      .arg(flags_)
       .enqueue(device_->queue(), n_);
   have_normals_ = true;
   StageReport r;
@@ -294,8 +296,13 @@ StageReport OpenCLBackend::filter_points(const FilterParams& params, const PassS
         .arg(origin_[jet_cur_])
         .arg(normal_[jet_cur_])
         .arg(gamma_[gamma_cur_]);
-    add_weights(call, w).arg(position).arg(angle).arg(pos_[dst]).arg(counters_).enqueue_lanes(
-        device_->queue(), std::size_t(rows), lanes_, device_->info());
+    add_weights(call, w)
+        .arg(position)
+        .arg(angle)
+        .arg(pos_[dst])
+        .arg(counters_)
+        .arg(flags_)
+        .enqueue_lanes(device_->queue(), std::size_t(rows), lanes_, device_->info());
   });
   pos_cur_ = dst;
   pos_[src].release();  // the input points: stale now (for_rows drained the queue)

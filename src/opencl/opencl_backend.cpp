@@ -227,6 +227,13 @@ Points OpenCLBackend::read_points() {
   return out;
 }
 
+std::vector<std::uint8_t> OpenCLBackend::read_point_flags() {
+  require_jets("read_point_flags");
+  std::vector<cl_int> flags(n_);
+  flags_.read(flags.data(), n_ * sizeof(cl_int));  // blocking: after the stages' kernels
+  return std::vector<std::uint8_t>(flags.begin(), flags.end());
+}
+
 JetSet OpenCLBackend::read_jets() {
   require_jets("read_jets");
   JetSet out;
@@ -280,7 +287,7 @@ void OpenCLBackend::visit_jets(const JetVisitor& visit) {
       j.frame.col(2) = ez;
       j.k1 = frames[2 * i].s[0];
       j.k2 = frames[2 * i].s[1];
-      j.quality = std::exp(double(normal[i].s[3]));  // the device keeps ln q
+      j.set_log_quality(double(normal[i].s[3]));  // the device keeps ln q
       j.degenerate = (flags[i] & 1) != 0;
     }
     visit(b, jets);
@@ -301,8 +308,7 @@ void OpenCLBackend::set_jets(const JetSet& jets) {
     const Vec3 n = j.normal();
     const Mat3 g = j.gamma();
     origin[i] = {{float(o.x()), float(o.y()), float(o.z()), float(j.offset)}};
-    normal[i] = {
-        {float(n.x()), float(n.y()), float(n.z()), float(std::log(std::max(0.0, j.quality)))}};
+    normal[i] = {{float(n.x()), float(n.y()), float(n.z()), float(j.log_quality)}};
     gamma[i] = {{float(g(0, 0)), float(g(0, 1)), float(g(0, 2)), float(g(1, 1)), float(g(1, 2)),
                  float(g(2, 2)), 0.0f, 0.0f}};
     flags[i] = j.degenerate ? 1 : 0;

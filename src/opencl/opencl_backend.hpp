@@ -30,6 +30,7 @@ class OpenCLBackend final : public Backend {
   void update_jets() override;
   StageReport filter_points(const FilterParams& params, const PassScales& scales,
                             PointFilter variant) override;
+  std::vector<std::uint8_t> read_point_flags() override;
   JetSet read_jets() override;
   Points read_points() override;
   void visit_jets(const JetVisitor& visit) override;

@@ -44,6 +44,7 @@ class PassRunner {
   bool moved_ = false;
   int k_ = 0;  // the passes' neighbourhood size (§12: set by the first pass)
   Report report_;
+  std::vector<std::uint8_t> flags_;  // PointFlag bits OR-ed over the passes, work_'s order
 };
 
 void validate_preset(const Cloud& cloud, const PresetParams& params);

@@ -174,26 +174,21 @@ void PassRunner::run(const PassPlan& plan) {
 
   // Step 2: jets (§3, §4 in units of sigma_n).
   t = clock::now();
-  StageReport r = backend_.estimate_jets(
-      params_.jets, sd, robust_scales() ? std::max(sigma_n, kMinNoiseRatio * sd) : 0.0);
-  report_.degenerate += r.degenerate;
+  backend_.estimate_jets(params_.jets, sd,
+                         robust_scales() ? std::max(sigma_n, kMinNoiseRatio * sd) : 0.0);
   add_time("jets", t);
 
   const FilterParams fp =
       adapt_filters_to_noise(params_.filters, sigma_n / sd, report_.noise_ratio);
-  auto add = [&](const StageReport& s) {
-    report_.underflowed += s.underflowed;
-    report_.missed_rays += s.missed_rays;
-  };
   if (plan.filter) {
     // Steps 3-5: curvature, normals, jet update.
     if (fp.filter_curvature) {
       t = clock::now();
-      add(backend_.filter_curvature(fp, scales));
+      backend_.filter_curvature(fp, scales);
       add_time("curvature", t);
     }
     t = clock::now();
-    add(backend_.filter_normals(fp, scales, plan.normals));
+    backend_.filter_normals(fp, scales, plan.normals);
     add_time("normals", t);
     t = clock::now();
     backend_.update_jets();
@@ -202,13 +197,17 @@ void PassRunner::run(const PassPlan& plan) {
   if (plan.move_points) {
     // Step 6: the point filter; the next pass starts from its output.
     t = clock::now();
-    add(backend_.filter_points(fp, scales, plan.points));
+    backend_.filter_points(fp, scales, plan.points);
     // The pass is done: only its results (jets, points) are still needed.
     backend_.release(Backend::Keep::Results);
     work_ = backend_.read_points();
     moved_ = true;
     add_time("points", t);
   }
+  // §13: a point counts once, whichever stages and passes flagged it.
+  const std::vector<std::uint8_t> flags = backend_.read_point_flags();
+  if (flags_.size() != flags.size()) flags_.assign(flags.size(), 0);
+  for (std::size_t i = 0; i < flags.size(); ++i) flags_[i] |= flags[i];
   ++report_.passes;
 }
 
@@ -240,6 +239,11 @@ Report PassRunner::finish(Cloud& cloud) {
   });
   if (seen != n) throw InputError("no pass ran: nothing to report");
   Report report = report_;
+  for (const std::uint8_t f : flags_) {
+    report.degenerate += (f & kFlagDegenerate) != 0;
+    report.underflowed += (f & kFlagKeptInput) != 0;
+    report.missed_rays += (f & kFlagMissedRay) != 0;
+  }
   report.sd *= frame.scale;
   report.sigma_n *= frame.scale;
   if (moved_ && cloud.positions.size() != n) cloud.positions.resize(n);

@@ -13,8 +13,8 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
-#include <atomic>
 #include <cmath>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -52,11 +52,44 @@ struct WeightModel {
     if (s0 == 0) return 0;
     return s0 * 0.25 * (j.k1 * j.k1 + j.k2 * j.k2) * sd * sd;
   }
-  // The one exp of §7; q_j multiplies (a zero quality is a zero weight).
-  double weight(const Jet& j, double exponent) const {
-    const double q = use_quality ? j.quality : 1.0;
-    return q > 0 ? q * std::exp(-exponent) : 0.0;
+  // The whole exponent of W_ij = q_j exp(-exponent): -ln q_j joins it (+inf for a zero
+  // quality: no say).
+  double total_exponent(const Jet& j, double exponent) const {
+    return use_quality ? exponent - j.log_quality : exponent;
   }
+};
+
+// sum_j W_ij X_j and sum_j W_ij with every W_ij divided by the largest one seen so far
+// (the smallest exponent), rescaled when a smaller exponent comes: the normalised sums of
+// §7 are unchanged, and they never underflow, however far every predictor lies (the
+// weights of a real scan's rough parts and creases fall far below exp(-745)). Only a
+// neighbourhood with no finite exponent (every quality 0, every ray missed) stays empty.
+template <class T>
+struct WeightedSum {
+  explicit WeightedSum(const T& zero) : sum(zero) {}
+  T sum;
+  double wsum = 0;
+  double shift = std::numeric_limits<double>::infinity();  // the smallest exponent
+
+  void add(double exponent, const T& value) {
+    if (!(exponent < shift)) {
+      if (exponent < std::numeric_limits<double>::infinity()) {
+        const double w = std::exp(shift - exponent);
+        sum += w * value;
+        wsum += w;
+      }
+      return;
+    }
+    if (wsum > 0) {
+      const double r = std::exp(exponent - shift);
+      sum *= r;
+      wsum *= r;
+    }
+    shift = exponent;
+    sum += value;
+    wsum += 1.0;
+  }
+  bool empty() const { return !(wsum > 0); }
 };
 
 // A range (influence) term. `raw` is the influence distance in its natural unit;
@@ -147,8 +180,7 @@ CurvatureResult curvature_at(std::size_t i, const Points& points, const Neighbor
   const double ri = neighbourhood_radius(table, i);
   const Index* row = table.row(i);
   const Mat3 Gi = ji.gamma();
-  Mat3 sum = Mat3::Zero();
-  double wsum = 0;
+  WeightedSum<Mat3> acc(Mat3::Zero());
   for (int m = 0; m < table.k; ++m) {
     const std::size_t j = std::size_t(row[m]);
     const Jet& jj = jets[j];
@@ -156,28 +188,26 @@ CurvatureResult curvature_at(std::size_t i, const Points& points, const Neighbor
     const Mat3 Gj = sign * jj.gamma();
     const double e = w.spatial((pi - jj.origin).squaredNorm(), ri) +
                      range.exponent((Gj - Gi).norm()) + w.shock(jj);
-    const double W = w.weight(jj, e);
-    sum += W * Gj;
-    wsum += W;
+    acc.add(w.total_exponent(jj, e), Gj);
   }
-  if (!(wsum > 0)) {
+  if (acc.empty()) {
     *underflow = true;
     return {ji.ex(), ji.ey(), ji.k1, ji.k2};
   }
   // reproject_gamma's frame is (e_x, e_y, n_i): the normal stays.
-  const Jet out = reproject_gamma(sum / wsum, ni, ji.ex(), ji.ey());
+  const Jet out = reproject_gamma(acc.sum / acc.wsum, ni, ji.ex(), ji.ey());
   return {out.ex(), out.ey(), out.k1, out.k2};
 }
 
 // The normal filters' output: the normalised weighted sum, or the input normal (counted as
 // underflowed) when the weights underflowed or the predictions cancelled out.
-Vec3 normalized_or_input(const Vec3& sum, double wsum, const Vec3& ni, bool* underflow) {
-  const double len = sum.norm();
-  if (!(wsum > 0) || !(len > 0)) {
+Vec3 normalized_or_input(const WeightedSum<Vec3>& acc, const Vec3& ni, bool* underflow) {
+  const double len = acc.sum.norm();
+  if (acc.empty() || !(len > 0)) {
     *underflow = true;
     return ni;
   }
-  return sum / len;
+  return acc.sum / len;
 }
 
 // §8, normal filter at i, first round: n_i (the point's own jet normal) anchors the
@@ -190,8 +220,7 @@ Vec3 normal_from_jets_at(std::size_t i, const Points& points, const NeighborTabl
   const Vec3& pi = points[i];
   const double ri = neighbourhood_radius(table, i);
   const Index* row = table.row(i);
-  Vec3 sum = Vec3::Zero();
-  double wsum = 0;
+  WeightedSum<Vec3> acc(Vec3::Zero());
   for (int m = 0; m < table.k; ++m) {
     const Jet jj = jets[std::size_t(row[m])].aligned_to(ni);
     const Projection projection = vertical_projection(jj, pi);
@@ -200,11 +229,9 @@ Vec3 normal_from_jets_at(std::size_t i, const Points& points, const NeighborTabl
     if (pred.dot(ni) < 0) pred = -pred;  // §8: predictors point like n_i
     const double e = w.spatial((pi - jj.origin).squaredNorm(), ri) +
                      range.exponent(ni, pred, (pi - proj).norm()) + w.shock(jj);
-    const double W = w.weight(jj, e);
-    sum += W * pred;
-    wsum += W;
+    acc.add(w.total_exponent(jj, e), pred);
   }
-  return normalized_or_input(sum, wsum, ni, underflow);
+  return normalized_or_input(acc, ni, underflow);
 }
 
 // §9 crease indicator at i: the spatially weighted RMS angle between i's first-round
@@ -238,8 +265,7 @@ Vec3 normal_from_normals_at(std::size_t i, const Points& points, const NeighborT
   const Vec3& pi = points[i];
   const double ri = neighbourhood_radius(table, i);
   const Index* row = table.row(i);
-  Vec3 sum = Vec3::Zero();
-  double wsum = 0;
+  WeightedSum<Vec3> acc(Vec3::Zero());
   for (int m = 0; m < table.k; ++m) {
     const std::size_t j = std::size_t(row[m]);
     const Jet& jj = jets[j];
@@ -247,11 +273,9 @@ Vec3 normal_from_normals_at(std::size_t i, const Points& points, const NeighborT
     if (pred.dot(ni) < 0) pred = -pred;
     const double e = w.spatial((pi - jj.origin).squaredNorm(), ri) +
                      range.exponent(ni, pred, std::abs(pred.dot(pi - points[j]))) + w.shock(jj);
-    const double W = w.weight(jj, e);
-    sum += W * pred;
-    wsum += W;
+    acc.add(w.total_exponent(jj, e), pred);
   }
-  return normalized_or_input(sum, wsum, ni, underflow);
+  return normalized_or_input(acc, ni, underflow);
 }
 
 // §8, drifting point filter at i: the weighted mean of the vertical projections
@@ -263,23 +287,20 @@ Vec3 drifting_point_at(std::size_t i, const Points& points, const NeighborTable&
   const Vec3 ni = jets[i].normal();
   const double ri = neighbourhood_radius(table, i);
   const Index* row = table.row(i);
-  Vec3 sum = Vec3::Zero();
-  double wsum = 0;
+  WeightedSum<Vec3> acc(Vec3::Zero());
   for (int m = 0; m < table.k; ++m) {
     const Jet& jj = jets[std::size_t(row[m])];
     const Vec3 proj = vertical_projection(jj, pi).point;
     const Vec3 nj = jj.normal().dot(ni) < 0 ? Vec3(-jj.normal()) : jj.normal();
     const double e = w.spatial((pi - jj.origin).squaredNorm(), ri) +
                      range.exponent(ni, nj, (pi - proj).norm()) + w.shock(jj);
-    const double W = w.weight(jj, e);
-    sum += W * proj;
-    wsum += W;
+    acc.add(w.total_exponent(jj, e), proj);
   }
-  if (!(wsum > 0)) {
+  if (acc.empty()) {
     *underflow = true;
     return pi;
   }
-  return sum / wsum;
+  return acc.sum / acc.wsum;
 }
 
 // §8, non-drifting point filter at i: the ray p_i + t n_i (n_i = i's filtered normal)
@@ -292,7 +313,7 @@ Vec3 non_drifting_point_at(std::size_t i, const Points& points, const NeighborTa
   const Vec3 ni = jets[i].normal();
   const double ri = neighbourhood_radius(table, i);
   const Index* row = table.row(i);
-  double sum = 0, wsum = 0;
+  WeightedSum<double> acc(0.0);
   for (int m = 0; m < table.k; ++m) {
     const Jet& jj = jets[std::size_t(row[m])];
     const std::optional<double> hit = intersect_ray_jet(jj, pi, ni);
@@ -304,15 +325,13 @@ Vec3 non_drifting_point_at(std::size_t i, const Points& points, const NeighborTa
     const Vec3 nj = jj.normal().dot(ni) < 0 ? Vec3(-jj.normal()) : jj.normal();
     const double e = w.spatial((pi - jj.origin).squaredNorm(), ri) +
                      range.exponent(ni, nj, std::abs(t)) + w.shock(jj);
-    const double W = w.weight(jj, e);
-    sum += W * t;
-    wsum += W;
+    acc.add(w.total_exponent(jj, e), t);
   }
-  if (!(wsum > 0)) {
+  if (acc.empty()) {
     *underflow = true;
     return pi;
   }
-  return pi + (sum / wsum) * ni;
+  return pi + (acc.sum / acc.wsum) * ni;
 }
 
 // ---- Stage plumbing ------------------------------------------------------------------
@@ -326,28 +345,34 @@ void check_sizes(const Points& points, const NeighborTable& table, const JetSet&
                      std::to_string(jets.jets.size()) + ") disagree");
 }
 
+// The counts of §13 from per-point flags.
+FilterCounts counts_of(std::vector<std::uint8_t> flags) {
+  FilterCounts c;
+  for (const std::uint8_t f : flags) {
+    c.underflowed += (f & kFlagKeptInput) != 0;
+    c.missed_rays += (f & kFlagMissedRay) != 0;
+  }
+  c.flags = std::move(flags);
+  return c;
+}
+
 // Runs per_point(i, &underflow, &missed) over the cloud and returns the counts.
 template <class PerPoint>
 FilterCounts for_each_point(std::size_t n, const RunOptions& run, const char* stage,
                             PerPoint per_point) {
-  std::atomic<std::size_t> underflowed{0}, missed{0};
+  std::vector<std::uint8_t> flags(n, 0);
   detail::parallel_for(
       n, run.threads,
       [&](std::size_t b, std::size_t e) {
-        std::size_t u = 0, mr = 0;
         for (std::size_t i = b; i < e; ++i) {
           bool under = false;
-          per_point(i, &under, &mr);
-          u += under ? 1 : 0;
+          std::size_t missed = 0;
+          per_point(i, &under, &missed);
+          flags[i] = std::uint8_t((under ? kFlagKeptInput : 0) | (missed ? kFlagMissedRay : 0));
         }
-        underflowed += u;
-        missed += mr;
       },
       run.progress, stage);
-  FilterCounts counts;
-  counts.underflowed = underflowed.load();
-  counts.missed_rays = missed.load();
-  return counts;
+  return counts_of(std::move(flags));
 }
 
 // The median over the cloud of ||Gamma_j - Gamma_i||_F (j != i, aligned), over the
@@ -462,7 +487,8 @@ Filtered<Points> filter_normals(const Points& points, const NeighborTable& table
     current.swap(next);
   }
   Filtered<Points> out{std::move(current), {}};
-  out.counts.underflowed = std::size_t(std::count(underflowed.begin(), underflowed.end(), 1));
+  for (char& u : underflowed) u = u ? char(kFlagKeptInput) : 0;
+  out.counts = counts_of(std::vector<std::uint8_t>(underflowed.begin(), underflowed.end()));
   return out;
 }
 

@@ -144,7 +144,7 @@ class NeighborhoodFitter {
     const double c = g[0] * r, d = g[1] / r, e = g[2] / r, f = g[3] / r;
 
     // Step 7 (before step 6 moves the origin): quality from the final fit's residuals.
-    if (s.quality) jet.quality = quality(g, s);
+    if (s.quality) jet.set_log_quality(log_quality(g, s));
     // §2: the point's noise samples, in the final frame.
     if (s.noise_sample) {
       Mat6 A, B;
@@ -168,7 +168,7 @@ class NeighborhoodFitter {
     jet.origin = p + c * ez;
     jet.degenerate = false;
     if (!(jet.frame.allFinite() && jet.origin.allFinite() && std::isfinite(jet.k1) &&
-          std::isfinite(jet.k2) && std::isfinite(jet.quality)))
+          std::isfinite(jet.k2) && std::isfinite(jet.quality) && !std::isnan(jet.log_quality)))
       return plane_fallback(out, plane);
     return out;
   }
@@ -289,7 +289,8 @@ class NeighborhoodFitter {
     return (monge_row(loc_[m].x(), loc_[m].y()).dot(g) - loc_[m].z()) * r_;
   }
 
-  double quality(const Vec4& g, const FitSettings& s) const {
+  // ln q (the jet keeps both, Jet::log_quality).
+  double log_quality(const Vec4& g, const FitSettings& s) const {
     if (!s.robust_quality) {
       // Step 7 (paper): cost = sum w exp(-s_d^2 / n^2), q = exp(-cost).
       double cost = 0;
@@ -297,7 +298,7 @@ class NeighborhoodFitter {
         const double n = residual(g, m);
         if (n != 0) cost += w_[m] * std::exp(-(s.sd * s.sd) / (n * n));
       }
-      return std::exp(-cost);
+      return -cost;
     }
     // §4: the residual energy of the (robust) fit in units of what noise sigma_n alone
     // would leave, E = sum w n^2 / (sigma_n^2 (sum w - tr(A^-1 B))) (residual_energy()), so
@@ -307,9 +308,10 @@ class NeighborhoodFitter {
     Mat6 A, B;
     plain_moments(A, B);
     const ResidualEnergy re = residual_energy(g, Eigen::LDLT<Mat6>(A).solve(B));
-    if (!(re.dof > 0) || !(s.noise_sigma > 0)) return re.energy == 0 ? 1.0 : 0.0;
+    if (!(re.dof > 0) || !(s.noise_sigma > 0))
+      return re.energy == 0 ? 0.0 : -std::numeric_limits<double>::infinity();
     const double e = re.energy / (s.noise_sigma * s.noise_sigma * re.dof);
-    return std::exp(-std::max(0.0, e - 1.0) / kQualityTau);
+    return -std::max(0.0, e - 1.0) / kQualityTau;
   }
 
   // §2 and §4: the Gaussian-weighted residual energy of the final fit g, sum w n^2, and
@@ -397,7 +399,7 @@ class NeighborhoodFitter {
   // zero curvature, q = 0.
   static PointFit& degenerate(PointFit& out) {
     out.jet.k1 = out.jet.k2 = 0;
-    out.jet.quality = 0;
+    out.jet.set_quality(0);
     out.jet.offset = 0;
     out.jet.degenerate = true;
     out.noise_sample = out.offset_sample = -1;

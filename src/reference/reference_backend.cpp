@@ -29,6 +29,7 @@ class ReferenceBackend final : public Backend {
       throw InputError("set_points: neighbour table has " + std::to_string(table.n) + " rows for " +
                        std::to_string(points.size()) + " points");
     // The previous pass's state goes first, so that it and the new one never coexist.
+    flags_.assign(points.size(), 0);
     jets_ = JetSet{};
     normals_ = Points{};
     points_ = points;
@@ -51,6 +52,9 @@ class ReferenceBackend final : public Backend {
   StageReport estimate_jets(const JetParams& params, double sd, double sigma_n) override {
     jets_ = pointjet::estimate_jets(points_, table_, params, sd, sigma_n, run_);
     normals_.clear();
+    flags_.assign(jets_.jets.size(), 0);
+    for (std::size_t i = 0; i < jets_.jets.size(); ++i)
+      if (jets_.jets[i].degenerate) flags_[i] = kFlagDegenerate;
     StageReport r;
     r.degenerate = jets_.degenerate;
     return r;
@@ -87,6 +91,7 @@ class ReferenceBackend final : public Backend {
     return to_report(f.counts);
   }
 
+  std::vector<std::uint8_t> read_point_flags() override { return flags_; }
   JetSet read_jets() override { return jets_; }
   void visit_jets(const JetVisitor& visit) override { visit(0, jets_.jets); }  // no copy
   Points read_points() override { return points_; }
@@ -96,7 +101,9 @@ class ReferenceBackend final : public Backend {
     if (jets_.jets.size() != points_.size() || points_.empty())
       throw InputError(std::string(stage) + ": estimate_jets must run first");
   }
-  static StageReport to_report(const FilterCounts& c) {
+  StageReport to_report(const FilterCounts& c) {
+    if (c.flags.size() == flags_.size())
+      for (std::size_t i = 0; i < flags_.size(); ++i) flags_[i] |= c.flags[i];
     StageReport r;
     r.underflowed = c.underflowed;
     r.missed_rays = c.missed_rays;
@@ -108,6 +115,7 @@ class ReferenceBackend final : public Backend {
   NeighborTable table_;
   JetSet jets_;
   Points normals_;
+  std::vector<std::uint8_t> flags_;  // PointFlag bits of the pass
 };
 
 }  // namespace

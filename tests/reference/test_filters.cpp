@@ -33,7 +33,7 @@ Jet make_jet(const Vec3& origin, const Vec3& normal, double k1, double k2,
   j.frame.col(2) = n;
   j.k1 = k1;
   j.k2 = k2;
-  j.quality = 1;
+  j.set_quality(1);
   return j;
 }
 
@@ -188,7 +188,7 @@ TEST(Filters, CurvatureFilterTightensSphereCurvatures) {
 TEST(Filters, UnderflowKeepsTheInput) {
   // Every jet of quality 0: every weight is 0, every point keeps its input and is counted.
   SpherePass s(4000);
-  for (Jet& j : s.jets.jets) j.quality = 0;
+  for (Jet& j : s.jets.jets) j.set_quality(0);
   const Filtered<Points> normals =
       filter_normals(s.points, s.table, s.jets, s.fp, s.scales, NormalFilter::Noisy);
   EXPECT_EQ(normals.counts.underflowed, s.points.size());

@@ -19,7 +19,7 @@ Jet example_jet() {
   j.k1 = 1.5;
   j.k2 = -0.4;
   j.offset = 0.25;
-  j.quality = 0.8;
+  j.set_quality(0.8);
   return j;
 }
 

@@ -50,7 +50,7 @@ TEST(CliFilter, DenoiseReducesTheErrorAndReportsTheTrueScales) {
   EXPECT_NE(r.out.find("backend        cpu"), std::string::npos) << r.out;
   EXPECT_NEAR(number_after(r.out, "\n  s_d"), sd, 0.03 * sd) << r.out;
   EXPECT_NEAR(number_after(r.out, "sigma_n / s_d"), 0.5, 0.05) << r.out;
-  for (const char* line : {"degenerate", "underflowed", "missed rays", "jets", "normals", "total"})
+  for (const char* line : {"degenerate", "kept input", "missed rays", "jets", "normals", "total"})
     EXPECT_NE(r.out.find(line), std::string::npos) << line << "\n" << r.out;
 
   const std::string before = eval_json(dir, "noisy.ply", "sphere");
