@@ -17,6 +17,10 @@ struct PassPlan {
   NormalFilter normals = NormalFilter::LessNoisy;
   PointFilter points = PointFilter::NonDrifting;
   double s0 = 0;  // shock formation control (§11)
+  // §10 output jets: after the point filter, fit the jets again on the filtered points
+  // (their noise measured again), so that the normals, curvatures and quality returned
+  // describe the points returned.
+  bool refit_outputs = false;
 };
 
 // Holds the working copy of the points in spatial (Hilbert) order, runs passes on the
@@ -32,6 +36,8 @@ class PassRunner {
 
  private:
   void add_time(const char* stage, std::chrono::steady_clock::time_point since);
+  void read_flags();
+  void refit_jets(double sd);
   bool robust_scales() const;
   // The neighbour table of the current points: sheet-aware in the robust profile (§1).
   NeighborTable neighbors(int k);

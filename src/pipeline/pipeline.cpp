@@ -198,17 +198,43 @@ void PassRunner::run(const PassPlan& plan) {
     // Step 6: the point filter; the next pass starts from its output.
     t = clock::now();
     backend_.filter_points(fp, scales, plan.points);
+    add_time("points", t);
+    if (plan.refit_outputs) {
+      read_flags();
+      refit_jets(sd);
+    }
+    t = clock::now();
     // The pass is done: only its results (jets, points) are still needed.
     backend_.release(Backend::Keep::Results);
     work_ = backend_.read_points();
     moved_ = true;
     add_time("points", t);
   }
+  read_flags();
+  ++report_.passes;
+}
+
+void PassRunner::read_flags() {
   // §13: a point counts once, whichever stages and passes flagged it.
   const std::vector<std::uint8_t> flags = backend_.read_point_flags();
   if (flags_.size() != flags.size()) flags_.assign(flags.size(), 0);
   for (std::size_t i = 0; i < flags.size(); ++i) flags_[i] |= flags[i];
-  ++report_.passes;
+}
+
+void PassRunner::refit_jets(double sd) {
+  // §10, output jets: the filtered points on the pass's neighbour table (each point moved
+  // a fraction of s_d), with sigma_n measured on them. On organic detail the filtered
+  // normals of the rounds are flatter than what a jet of the denoised points sees
+  // (docs/sweep.md, "Output jets").
+  const auto t = std::chrono::steady_clock::now();
+  double sigma_n = 0;
+  if (robust_scales()) {
+    sigma_n = noise_level(backend_.jet_noise_samples(params_.jets).residual);
+    if (!std::isfinite(sigma_n)) sigma_n = 0;
+  }
+  backend_.estimate_jets(params_.jets, sd,
+                         robust_scales() ? std::max(sigma_n, kMinNoiseRatio * sd) : 0.0);
+  add_time("jets", t);
 }
 
 Report PassRunner::finish(Cloud& cloud) {

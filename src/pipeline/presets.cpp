@@ -60,13 +60,20 @@ PassPlan non_drifting_pass(double s0 = 0) {
   return p;
 }
 
+// The last pass of denoise and smooth: its jets are fitted again on its output (§10).
+// Enhance keeps the filtered jets: its creases are made by them (§11).
+PassPlan output_pass(PassPlan p) {
+  p.refit_outputs = true;
+  return p;
+}
+
 }  // namespace
 
 Report denoise(Cloud& cloud, const DenoiseParams& params, Backend& backend, const RunOptions& run) {
   detail::validate_preset(cloud, params);
   PassRunner runner(cloud, params, backend, run);
   runner.run(drifting_pass());
-  runner.run(non_drifting_pass());
+  runner.run(output_pass(non_drifting_pass()));
   return runner.finish(cloud);
 }
 
@@ -74,7 +81,8 @@ Report smooth(Cloud& cloud, const SmoothParams& params, Backend& backend, const 
   detail::validate_preset(cloud, params);
   if (params.passes < 1) throw InputError("passes must be at least 1");
   PassRunner runner(cloud, params, backend, run);
-  for (int i = 0; i < params.passes; ++i) runner.run(non_drifting_pass());
+  for (int i = 0; i < params.passes; ++i)
+    runner.run(i + 1 < params.passes ? non_drifting_pass() : output_pass(non_drifting_pass()));
   return runner.finish(cloud);
 }
 
