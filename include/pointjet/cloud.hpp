@@ -1,7 +1,9 @@
 // A point cloud: positions plus optional per-point attributes.
 #pragma once
+#include <pointjet/las.hpp>
 #include <pointjet/types.hpp>
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -25,6 +27,8 @@ struct Cloud {
   Points d1;                    // principal direction of k1
   std::vector<double> quality;  // jet quality in [0, 1]
   std::vector<ExtraProperty> extras;
+  // The header of the LAS file the cloud was read from; none for other sources.
+  std::optional<LasHeader> las;
 
   std::size_t size() const { return positions.size(); }
   bool empty() const { return positions.empty(); }

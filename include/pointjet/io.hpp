@@ -1,4 +1,4 @@
-// Reading and writing point clouds and meshes: PLY, XYZ, OFF, PCD; Stanford scan merging.
+// Reading and writing point clouds and meshes: PLY, XYZ, OFF, PCD, LAS; Stanford scan merging.
 //
 // Every reader throws pointjet::InputError on malformed input with a message that names
 // the file, the line (text) or byte offset (binary) and what was wrong. Readers accept
@@ -19,17 +19,19 @@
 
 namespace pointjet {
 
-enum class FileFormat { Auto, Ply, Xyz, Off, Pcd };
+enum class FileFormat { Auto, Ply, Xyz, Off, Pcd, Las };
 
-// "ply", "xyz", "off", "pcd" (and "auto"); throws InputError on anything else.
+// "ply", "xyz", "off", "pcd", "las" (and "auto"); throws InputError on anything else
+// ("laz" with a message that LAZ is the Python package's).
 FileFormat file_format_from_string(std::string_view s);
 const char* to_string(FileFormat f);
 
-// By extension (.ply .xyz .off .pcd, case-insensitive); throws InputError naming the path
-// when the extension is unknown.
+// By extension (.ply .xyz .off .pcd .las, case-insensitive); throws InputError naming the
+// path when the extension is unknown, or is .laz: compressed LAS is read and written by the
+// Python package (laspy + lazrs), not by the library.
 FileFormat file_format_from_path(const std::string& path);
 
-// By content: "ply" magic, "OFF"/"NOFF"/"COFF" magic, a PCD header; XYZ otherwise when
+// By content: "ply" magic, "OFF"/"NOFF"/"COFF" magic, "LASF", a PCD header; XYZ otherwise when
 // the first line holds numbers; Auto when nothing fits.
 FileFormat detect_file_format(std::string_view head);
 
@@ -41,6 +43,14 @@ FileFormat detect_file_format(std::string_view head);
 // are elements other than `vertex` (and `face` for meshes). ASCII PLY holds one record per
 // line, as every writer does; a record split over lines is reported as malformed.
 // The format is detected from the content (then the extension) unless given.
+// LAS (1.0-1.4, point formats 0-10): x y z = the stored integers x scale + offset, in
+// double; every standard dimension becomes an extra named as laspy names it (intensity,
+// return_number, number_of_returns, classification, synthetic, key_point, withheld,
+// overlap, scanner_channel, scan_direction_flag, edge_of_flight_line, scan_angle_rank or
+// scan_angle, user_data, point_source_id, gps_time, red green blue, nir, wavepacket_index
+// wavepacket_offset wavepacket_size return_point_wave_location x_t y_t z_t), every
+// extra-bytes dimension an extra of its own name (NormalX/Y/Z the normals; scaled ones as
+// double), and the header with its VLRs goes to Cloud::las. LAZ is an InputError.
 Cloud read_cloud(const std::string& path, FileFormat format = FileFormat::Auto);
 // From memory or a stream (fuzzers, pipes); `name` is used in error messages.
 Cloud read_cloud_from_buffer(std::string_view data, FileFormat format,
@@ -75,6 +85,12 @@ struct WriteOptions {
 // PLY/PCD write every field the cloud has (nx ny nz, k1 k2, quality, d1 on request) and
 // every extra property with its own type; a field replaces an extra of the same name.
 // XYZ writes x y z, plus nx ny nz when the cloud has normals. OFF writes the vertices.
+// LAS writes the extras named as a LAS reader names them into the point record and the
+// rest as extra bytes: normals as NormalX NormalY NormalZ, with curvatures Curvature =
+// (k1 + k2) / 2, k1, k2, then quality (float unless precision says double). The version,
+// point format, scale, offset and VLRs are the cloud's LAS header's where it has one
+// (a format that lacks a dimension present is widened); otherwise LAS 1.4, the smallest
+// of formats 6-10 that holds the dimensions, and a grid chosen from the bounds (docs/cli.md).
 void write_cloud(const Cloud& cloud, const std::string& path, const WriteOptions& options = {});
 // To a stream; options.format must not be Auto.
 void write_cloud(const Cloud& cloud, std::ostream& out, const WriteOptions& options);

@@ -80,7 +80,10 @@ FileFormat file_format_from_string(std::string_view s) {
   if (l == "xyz") return FileFormat::Xyz;
   if (l == "off") return FileFormat::Off;
   if (l == "pcd") return FileFormat::Pcd;
-  throw InputError("unknown file format " + quote_token(s) + " (expected ply, xyz, off or pcd)");
+  if (l == "las") return FileFormat::Las;
+  if (l == "laz") fail_laz("format \"laz\"");
+  throw InputError("unknown file format " + quote_token(s) +
+                   " (expected ply, xyz, off, pcd or las)");
 }
 
 const char* to_string(FileFormat f) {
@@ -95,6 +98,8 @@ const char* to_string(FileFormat f) {
       return "off";
     case FileFormat::Pcd:
       return "pcd";
+    case FileFormat::Las:
+      return "las";
   }
   return "?";
 }
@@ -105,11 +110,14 @@ FileFormat file_format_from_path(const std::string& path) {
   if (ext == ".xyz") return FileFormat::Xyz;
   if (ext == ".off") return FileFormat::Off;
   if (ext == ".pcd") return FileFormat::Pcd;
+  if (ext == ".las") return FileFormat::Las;
+  if (ext == ".laz") fail_laz(path);
   throw InputError(path + ": unknown file format (extension " + quote_token(ext) +
-                   "; expected .ply, .xyz, .off or .pcd)");
+                   "; expected .ply, .xyz, .off, .pcd or .las)");
 }
 
 FileFormat detect_file_format(std::string_view head) {
+  if (head.substr(0, 4) == "LASF") return FileFormat::Las;
   LineCursor lines(head);
   std::string_view line;
   if (!lines.next(line)) return FileFormat::Auto;
@@ -170,10 +178,12 @@ Cloud read_cloud_any(std::string_view data, FileFormat format, const std::string
     }
     case FileFormat::Pcd:
       return read_pcd(data, name);
+    case FileFormat::Las:
+      return read_las(data, name);
     case FileFormat::Auto: {
       FileFormat d = detect_file_format(data.substr(0, 4096));
       if (d == FileFormat::Auto)
-        throw InputError(name + ": unknown file format (not PLY, OFF, PCD or XYZ)");
+        throw InputError(name + ": unknown file format (not PLY, OFF, PCD, LAS or XYZ)");
       return read_cloud_from_buffer(data, d, name);
     }
   }
@@ -226,6 +236,8 @@ void write_cloud(const Cloud& cloud, std::ostream& out, const WriteOptions& opti
       return write_off(cloud.positions, {}, out, options);
     case FileFormat::Pcd:
       return write_pcd(cloud, out, options);
+    case FileFormat::Las:
+      return write_las(cloud, out, options);
     case FileFormat::Auto:
       break;
   }

@@ -31,6 +31,12 @@ void write_off(const Points& vertices, const std::vector<std::array<Index, 3>>& 
 Cloud read_pcd(std::string_view data, const std::string& file);
 void write_pcd(const Cloud& cloud, std::ostream& out, const WriteOptions& options);
 
+// LAS 1.0-1.4, point formats 0-10 (las_read.cpp, las_write.cpp).
+Cloud read_las(std::string_view data, const std::string& file);
+void write_las(const Cloud& cloud, std::ostream& out, const WriteOptions& options);
+// The InputError for LAZ: compressed LAS is the Python package's (laspy + lazrs).
+[[noreturn]] void fail_laz(const std::string& file);
+
 // Throws InputError naming `file` when a face index is outside [0, vertex_count).
 void check_face_indices(const std::vector<std::array<Index, 3>>& faces, std::size_t vertex_count,
                         const std::string& file);
