@@ -36,6 +36,8 @@ std::string clean_name(std::string name, std::size_t index) {
   for (char& c : name)
     if (static_cast<unsigned char>(c) <= ' ' || static_cast<unsigned char>(c) >= 0x7f) c = '_';
   if (name.empty()) name = "extra_" + std::to_string(index);
+  // An extra named like a standard dimension would become that dimension when written.
+  if (is_las_dimension(name) || name == "x" || name == "y" || name == "z") return name + "_extra";
   if (name == "NormalX") return "nx";
   if (name == "NormalY") return "ny";
   if (name == "NormalZ") return "nz";
@@ -231,17 +233,23 @@ class Reader {
                         std::to_string(record_ - base_) + " bytes the records hold beyond format " +
                         std::to_string(h_.point_format) + "'s " + std::to_string(base_));
       const std::string name = clean_name(e.name, i);
+      // Components of arrays (deprecated types) and of undescribed bytes: name[k], within
+      // the 32 bytes a writer may use.
+      auto component = [&](std::size_t count, std::size_t k) {
+        if (count == 1) return name;
+        const std::string suffix = "[" + std::to_string(k) + "]";
+        return name.substr(0, 32 - suffix.size()) + suffix;
+      };
       if (!e.typed) {
         for (std::size_t k = 0; k < e.bytes; ++k)
-          add(e.bytes == 1 ? name : name + "[" + std::to_string(k) + "]", ScalarType::UInt8,
-              {LasType::U8, at + k});
+          add(component(e.bytes, k), ScalarType::UInt8, {LasType::U8, at + k});
       } else {
         for (int c = 0; c < e.count; ++c) {
           Source s{e.type, at + las_size(e.type) * static_cast<std::size_t>(c)};
           s.scaled = (e.options & 0x18) != 0;
           if (e.options & 8) s.scale = e.scale[c];
           if (e.options & 16) s.offset = e.offset[c];
-          add(e.count == 1 ? name : name + "[" + std::to_string(c) + "]",
+          add(component(static_cast<std::size_t>(e.count), static_cast<std::size_t>(c)),
               s.scaled ? ScalarType::Float64 : las_scalar_type(e.type), s);
         }
       }

@@ -67,11 +67,11 @@ void choose_grid(const Cloud& cloud, Vec3& scale, Vec3& offset) {
   const double half =
       std::max((hi - offset).cwiseAbs().maxCoeff(), (lo - offset).cwiseAbs().maxCoeff());
   if (half > 0) k = std::max(k, static_cast<int>(std::ceil(std::log10(half / kIntMax))));
-  for (;; ++k) {
+  for (; k <= 308; ++k) {
     scale = Vec3::Constant(power_of_ten(k));
     if (grid_fits(pts, scale, offset)) return;
-    if (k > 300) throw InputError("the coordinates are too large for LAS's 32-bit grid");
   }
+  throw InputError("the coordinates are too large for LAS's 32-bit grid");
 }
 
 // A column of values to write, and where it comes from.
@@ -257,6 +257,13 @@ class Writer {
           break;
         }
     record_ = las_record_size(format_);
+    for (Dim& d : extras_) {
+      // A field the file held as double stays double unless a precision was asked for.
+      auto it = origin.find(d.name);
+      if (options_.precision == Precision::Auto && *description_of(d.name) && it != origin.end() &&
+          it->second.type == LasType::F64 && !(it->second.options & 0x18))
+        d.type = ScalarType::Float64;
+    }
     for (const Dim& d : extras_) {
       if (d.name.size() > 32)
         throw InputError("the extra property " + d.name +
