@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The Python package's test, as CI runs it: builds the wheel (pip wheel .) in a fresh
-# virtual environment under build/, installs it there with pytest and tqdm, builds the CLI
-# (the tests compare the two bit for bit) and runs python/tests against the installed
+# virtual environment under build/, installs it there with pytest, tqdm, laspy and lazrs,
+# builds the CLI (the tests compare the two bit for bit) and runs python/tests against the installed
 # package, from outside the source tree. Extra arguments go to pytest.
 #
 #   scripts/test-python.sh                 # everything
@@ -25,7 +25,8 @@ export CMAKE_BUILD_PARALLEL_LEVEL=${CMAKE_BUILD_PARALLEL_LEVEL:-$(nproc)}
 
 # A fresh build folder: the wheel is built the way a user's `pip wheel .` builds it.
 "$venv/bin/python" -m pip wheel --no-deps -w "$dist" -Cbuild-dir=build/python-wheel .
-"$venv/bin/python" -m pip install -q "$dist"/pointjet-*.whl pytest tqdm
+# laspy + lazrs: the LAS/LAZ tests compare with laspy, and LAZ goes through them.
+"$venv/bin/python" -m pip install -q "$dist"/pointjet-*.whl pytest tqdm laspy lazrs
 
 if [[ -z "${POINTJET_CLI:-}" ]]; then
   if [[ ! -f build/CMakeCache.txt ]]; then

@@ -24,7 +24,7 @@ from typing import Any, Callable, Dict, Optional, Union
 import numpy as np
 
 from ._errors import Cancelled, Error, InputError, OpenCLError
-from . import _pointjet
+from . import _laz, _pointjet
 
 __all__ = [
     "Cloud",
@@ -438,18 +438,31 @@ def defaults(preset: str) -> Dict[str, Any]:
 # ---- files -----------------------------------------------------------------------------
 
 
+def _is_laz(path: str, format: str, writing: bool) -> bool:
+    if format.lower() == "laz":
+        return True
+    if format.lower() != "auto":
+        return False
+    return path.lower().endswith(".laz") or (not writing and _laz.is_laz_file(path))
+
+
 def read(path: Union[str, os.PathLike], format: str = "auto") -> Cloud:
     """Read a point cloud: PLY (ascii, binary either endian, any scalar type), XYZ (3 or 6
-    columns), OFF, PCD (ascii, binary), or a Stanford ``.conf`` (its scans posed and
+    columns), OFF, PCD (ascii, binary), LAS (1.0-1.4, point formats 0-10), LAZ (with the
+    optional packages laspy and lazrs), or a Stanford ``.conf`` (its scans posed and
     merged). The format is detected from the content unless ``format`` ("ply", "xyz",
-    "off", "pcd") says it.
+    "off", "pcd", "las", "laz") says it.
 
     Known properties fill the Cloud's fields (float64, owning the library's buffers);
     every other per-point property comes back in ``cloud.extras`` by name, as an array of
-    its file's scalar type. Raises InputError naming the file, and the line or byte offset,
-    on a malformed or missing file.
+    its file's scalar type (LAS: intensity, classification, gps_time, red... as laspy
+    names them, and the extra bytes). Raises InputError naming the file, and the line or
+    byte offset, on a malformed or missing file.
     """
-    d = _pointjet.read(os.fspath(path), format)
+    path = os.fspath(path)
+    if _is_laz(path, format, writing=False):
+        return _laz.read_laz(path, lambda plain: read(plain, "las"))
+    d = _pointjet.read(path, format)
     extras = {}
     for name, type_name, values in d["extras"]:
         dtype = _PLY_DTYPES.get(_PLY_ALIASES.get(type_name, type_name), np.float64)
@@ -480,13 +493,20 @@ def write(
 ) -> None:
     """Write a Cloud, a Result (with the extras of its input) or an (n, 3) array.
 
-    The format follows the extension (.ply .xyz .off .pcd) unless ``format`` says it. PLY
-    and PCD hold every field present plus every extra, with its own type; XYZ holds x y z
-    (and nx ny nz); OFF the vertices. ``ascii``: PLY/PCD as text (default binary little
-    endian). ``precision``: the scalar type of the fields, "auto" (PLY double, PCD float),
-    "float" or "double". ``directions``: also write d1x d1y d1z. The file is written
-    atomically (a temporary file renamed over it): a failure leaves no partial file.
+    The format follows the extension (.ply .xyz .off .pcd .las .laz) unless ``format``
+    says it. PLY and PCD hold every field present plus every extra, with its own type; XYZ
+    holds x y z (and nx ny nz); OFF the vertices; LAS and LAZ (laspy + lazrs) the extras
+    named as LAS dimensions in the point record, the fields (NormalX NormalY NormalZ,
+    Curvature, k1 k2, quality) and other extras as extra bytes, positions on a grid chosen
+    from the bounds (docs/cli.md). ``ascii``: PLY/PCD as text (default binary little
+    endian). ``precision``: the scalar type of the fields, "auto" (PLY double, PCD and LAS
+    float), "float" or "double". ``directions``: also write d1x d1y d1z. The file is
+    written atomically (a temporary file renamed over it): a failure leaves no partial file.
     """
+    path = os.fspath(path)
+    if _is_laz(path, format, writing=True):
+        return _laz.write_laz(path, lambda plain: write(
+            plain, cloud, format="las", precision=precision, directions=directions))
     if isinstance(cloud, Result):
         cloud = cloud.to_cloud()
     elif not isinstance(cloud, Cloud):
@@ -502,12 +522,15 @@ def write(
         if values.shape != (n,):
             raise InputError(f"extra property '{name}' must have shape ({n},), not {values.shape}")
         type_name = _DTYPE_PLY.get(values.dtype)
+        if values.dtype.kind in "iu" and values.dtype.itemsize == 8 and (
+                values.size == 0 or np.abs(values.astype(np.float64)).max() <= 2.0**53):
+            type_name = "double"  # 64-bit integers (LAS wavepacket_offset): exact as double
         if type_name is None:
             raise InputError(
                 f"extra property '{name}' has dtype {values.dtype}; use an integer type of "
                 "8-32 bits, float32 or float64")
         extras.append((name, type_name, np.ascontiguousarray(values, dtype=np.float64)))
-    _pointjet.write(os.fspath(path), positions, _column("normals", cloud.normals, n, 3),
+    _pointjet.write(path, positions, _column("normals", cloud.normals, n, 3),
                     _column("k1", cloud.k1, n, 1), _column("k2", cloud.k2, n, 1),
                     _column("d1", cloud.d1, n, 3), _column("quality", cloud.quality, n, 1),
                     extras, format, ascii, precision, directions)
