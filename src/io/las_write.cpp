@@ -427,7 +427,8 @@ class Writer {
       for (const Slot& s : slots_) {
         const double v = standard_value(s, i);
         if (s.field.bits > 0)
-          rec[s.field.byte] |= static_cast<unsigned char>(static_cast<unsigned>(v) << s.field.bit);
+          rec[s.field.byte] |=
+              static_cast<unsigned char>(static_cast<unsigned>(std::nearbyint(v)) << s.field.bit);
         else
           las_store(v, s.field.type, rec + s.field.byte);
       }
