@@ -261,24 +261,29 @@ def defaults(preset: str) -> Dict[str, Any]:
 def read(path: Union[str, os.PathLike], format: str = 'auto') -> Cloud:
     """
     Read a point cloud: PLY (ascii, binary either endian, any scalar type), XYZ (3 or 6
-    columns), OFF, PCD (ascii, binary), or a Stanford ``.conf`` (its scans posed and
+    columns), OFF, PCD (ascii, binary), LAS (1.0-1.4, point formats 0-10), LAZ (with the
+    optional packages laspy and lazrs), or a Stanford ``.conf`` (its scans posed and
     merged). The format is detected from the content unless ``format`` ("ply", "xyz",
-    "off", "pcd") says it.
+    "off", "pcd", "las", "laz") says it.
 
     Known properties fill the Cloud's fields (float64, owning the library's buffers);
     every other per-point property comes back in ``cloud.extras`` by name, as an array of
-    its file's scalar type. Raises InputError naming the file, and the line or byte offset,
-    on a malformed or missing file.
+    its file's scalar type (LAS: intensity, classification, gps_time, red... as laspy
+    names them, and the extra bytes). Raises InputError naming the file, and the line or
+    byte offset, on a malformed or missing file.
     """
 
 def write(path: Union[str, os.PathLike], cloud: Union[Cloud, Result, np.ndarray], *, format: str = 'auto', ascii: bool = False, precision: str = 'auto', directions: bool = False) -> None:
     """
     Write a Cloud, a Result (with the extras of its input) or an (n, 3) array.
 
-    The format follows the extension (.ply .xyz .off .pcd) unless ``format`` says it. PLY
-    and PCD hold every field present plus every extra, with its own type; XYZ holds x y z
-    (and nx ny nz); OFF the vertices. ``ascii``: PLY/PCD as text (default binary little
-    endian). ``precision``: the scalar type of the fields, "auto" (PLY double, PCD float),
-    "float" or "double". ``directions``: also write d1x d1y d1z. The file is written
-    atomically (a temporary file renamed over it): a failure leaves no partial file.
+    The format follows the extension (.ply .xyz .off .pcd .las .laz) unless ``format``
+    says it. PLY and PCD hold every field present plus every extra, with its own type; XYZ
+    holds x y z (and nx ny nz); OFF the vertices; LAS and LAZ (laspy + lazrs) the extras
+    named as LAS dimensions in the point record, the fields (NormalX NormalY NormalZ,
+    Curvature, k1 k2, quality) and other extras as extra bytes, positions on a grid chosen
+    from the bounds (docs/cli.md). ``ascii``: PLY/PCD as text (default binary little
+    endian). ``precision``: the scalar type of the fields, "auto" (PLY double, PCD and LAS
+    float), "float" or "double". ``directions``: also write d1x d1y d1z. The file is
+    written atomically (a temporary file renamed over it): a failure leaves no partial file.
     """

@@ -18,8 +18,9 @@ B9 = REPO.parent / "shared" / "data" / "lidar" / "b9_training.ply"
 COORDS = ("X", "Y", "Z")
 
 
-def laspy_file(path, version, fmt, n=300, seed=0, extra=True, compress=False):
-    """A laspy-written file with random values in every dimension's range."""
+def laspy_file(path, version, fmt, n=300, seed=0, extra=True, compress=False, span=2**31):
+    """A laspy-written file with random values in every dimension's range, the stored
+    coordinates in [-span, span)."""
     rng = np.random.default_rng(seed)
     header = laspy.LasHeader(point_format=fmt, version=version)
     header.scales = np.array([0.001, 0.001, 0.0001])
@@ -32,9 +33,9 @@ def laspy_file(path, version, fmt, n=300, seed=0, extra=True, compress=False):
             name="amplitude", type="i2", scales=np.array([0.01]), offsets=np.array([5.0])))
         header.add_extra_dim(laspy.ExtraBytesParams(name="segment", type="u4"))
     las = laspy.LasData(header)
-    las.X = rng.integers(-2**31, 2**31 - 1, n)
-    las.Y = rng.integers(-2**31, 2**31 - 1, n)
-    las.Z = rng.integers(-2**31, 2**31 - 1, n)
+    las.X = rng.integers(-span, span - 1, n)
+    las.Y = rng.integers(-span, span - 1, n)
+    las.Z = rng.integers(-span, span - 1, n)
     for d in las.point_format.standard_dimensions:
         if d.name in COORDS:
             continue
@@ -64,7 +65,7 @@ def standard_names(las):
 
 # Dimensions a format 6-10 file has that a cloud from a legacy file may lack: written as 0
 # (the scan angle converted from whole degrees).
-WIDENED = {"overlap", "scanner_channel", "gps_time", "scan_angle"}
+WIDENED = {"overlap", "scanner_channel", "gps_time", "scan_angle", "nir"}
 
 
 def assert_same_as_laspy(cloud, las, exact=True):
@@ -113,7 +114,8 @@ def test_pointjet_reads_what_laspy_writes(tmp_path, version, fmt):
 
 @pytest.mark.parametrize("version,fmt", CASES)
 def test_laspy_reads_what_pointjet_writes(tmp_path, version, fmt):
-    las = laspy_file(tmp_path / "in.las", version, fmt, seed=10 + fmt)
+    # A 200 km tile at 1 mm: 32 bits hold it at 0.1 mm, the scale pointjet picks.
+    las = laspy_file(tmp_path / "in.las", version, fmt, seed=10 + fmt, span=10**8)
     cloud = pj.read(tmp_path / "in.las")
     pj.write(tmp_path / "out.las", cloud)
     back = laspy.read(str(tmp_path / "out.las"))
@@ -122,8 +124,7 @@ def test_laspy_reads_what_pointjet_writes(tmp_path, version, fmt):
     assert back.header.point_format.id == {0: 6, 1: 6, 3: 7, 5: 10}.get(fmt, fmt)
     assert back.header.point_count == len(las.points)
     assert_same_as_laspy(cloud, back, exact=False)
-    scales = back.header.scales
-    assert (scales <= 1e-4).all()
+    np.testing.assert_array_equal(back.header.scales, 1e-4)
 
 
 def test_a_cloud_from_numpy_writes_every_field_as_extra_bytes(tmp_path):

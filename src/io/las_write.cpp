@@ -294,7 +294,9 @@ class Writer {
       const double want = kept(d.at(i), d.type);
       double raw = scaled ? (want - o) / s : want;
       if (!las_fits(raw, e.type)) return false;
-      raw = kept(raw, las_scalar_type(e.type));
+      raw = e.type == LasType::F32   ? double(float(raw))
+            : e.type == LasType::F64 ? raw
+                                     : std::nearbyint(raw);  // every integer type, 64-bit too
       const double got = scaled ? raw * s + o : raw;
       if (!(got == want || (std::isnan(got) && std::isnan(want)))) return false;
     }

@@ -352,11 +352,15 @@ TEST(Las, ScaledAndSixtyFourBitExtraBytesKeepTheirDescriptors) {
   EXPECT_TRUE(r.las->vlrs[2].extended);
   EXPECT_EQ(r.las->vlrs[2].data, std::string(300, 'e'));
   // A value the descriptor cannot hold (not on its 0.01 grid): written as double instead.
+  // A value an integer descriptor cannot hold (a fraction for int64): double too.
   Cloud moved = r;
-  for (auto& e : moved.extras)
+  for (auto& e : moved.extras) {
     if (e.name == "amplitude") e.values[0] += 0.001;
+    if (e.name == "tick") e.values[1] = 2.5;
+  }
   const Cloud r2 = read_las_bytes(las_bytes(moved));
   EXPECT_EQ(extra(r2, "amplitude")->values, extra(moved, "amplitude")->values);
+  EXPECT_EQ(extra(r2, "tick")->values, extra(moved, "tick")->values);
   EXPECT_EQ(u_at(las_bytes(moved), 105, 2), 30u + 8 + 8);
 }
 
