@@ -94,7 +94,7 @@ TEST(AtomicWrite, KeepsTheModeOfAReplacedFileAndRejectsBadTargets) {
             }).find("cannot create a temporary file"),
             std::string::npos);
   EXPECT_NE(iotest::input_error([&] {
-              write_cloud(iotest::full_cloud(4), dir.file("x.las"));
+              write_cloud(iotest::full_cloud(4), dir.file("x.e57"));
             }).find("unknown file format"),
             std::string::npos);
   EXPECT_EQ(dir.entries(), (std::vector<std::string>{"m.xyz"}));

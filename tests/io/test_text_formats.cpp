@@ -175,7 +175,7 @@ TEST(Formats, DetectionByContentAndByExtension) {
   EXPECT_EQ(detect_file_format("hello world\n"), FileFormat::Auto);
   EXPECT_EQ(file_format_from_path("a/b.PLY"), FileFormat::Ply);
   EXPECT_EQ(file_format_from_path("x.pcd"), FileFormat::Pcd);
-  EXPECT_NE(iotest::input_error([] { file_format_from_path("points.las"); }).find("points.las"),
+  EXPECT_NE(iotest::input_error([] { file_format_from_path("points.e57"); }).find("points.e57"),
             std::string::npos);
   EXPECT_EQ(file_format_from_string("OFF"), FileFormat::Off);
   EXPECT_FALSE(iotest::input_error([] { file_format_from_string("obj"); }).empty());
