@@ -187,12 +187,21 @@ def test_the_cli_says_laz_needs_the_python_package(tmp_path):
     if not cli:
         pytest.skip("no pointjet CLI")
     laspy_file(tmp_path / "in.laz", "1.4", 6, n=20, compress=True)
+    laspy_file(tmp_path / "in.las", "1.4", 6, n=200, span=10**6)
     for args in (["info", str(tmp_path / "in.laz")],
                  ["jets", str(tmp_path / "in.laz"), "-o", str(tmp_path / "out.las")],
-                 ["jets", str(tmp_path / "in.laz"), "-o", str(tmp_path / "out.laz")]):
+                 ["jets", str(tmp_path / "in.las"), "-o", str(tmp_path / "out.laz")]):
         run = subprocess.run([cli, *args], capture_output=True, text=True)
-        assert run.returncode != 0
+        assert run.returncode == 1, run.stderr
         assert "Python package" in run.stderr and "laspy" in run.stderr, run.stderr
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["in.las", "in.laz"]
+    # A .las works, and keeps the input's grid.
+    run = subprocess.run([cli, "jets", str(tmp_path / "in.las"), "-o", str(tmp_path / "out.las")],
+                         capture_output=True, text=True)
+    assert run.returncode == 0, run.stderr
+    out = laspy.read(str(tmp_path / "out.las"))
+    np.testing.assert_array_equal(out.header.scales, [0.001, 0.001, 0.0001])
+    np.testing.assert_array_equal(out.X, laspy.read(str(tmp_path / "in.las")).X)
 
 
 @pytest.mark.skipif(not B9.exists(), reason="no lidar data")
