@@ -85,7 +85,7 @@ struct WriteOptions {
 // PLY/PCD write every field the cloud has (nx ny nz, k1 k2, quality, d1 on request) and
 // every extra property with its own type; a field replaces an extra of the same name.
 // XYZ writes x y z, plus nx ny nz when the cloud has normals. OFF writes the vertices.
-// LAS writes the extras named as a LAS reader names them into the point record and the
+// LAS writes the extras named as the LAS reader names them into the point record and the
 // rest as extra bytes: normals as NormalX NormalY NormalZ, with curvatures Curvature =
 // (k1 + k2) / 2, k1, k2, then quality (float unless precision says double). The version,
 // point format, scale, offset and VLRs are the cloud's LAS header's where it has one
