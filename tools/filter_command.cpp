@@ -43,7 +43,7 @@ CLI::Option* add_bool(CLI::App* sub, const std::string& name, bool& value,
 
 template <class Params>
 void add_common_options(CLI::App* sub, FilterOptions<Params>& o) {
-  sub->add_option("input", o.input, "Input point cloud (.ply, .xyz, .off, .pcd)")->required();
+  sub->add_option("input", o.input, "Input point cloud (.ply, .xyz, .off, .pcd, .las)")->required();
   sub->add_option("-o,--output", o.output, "Output point cloud; the format follows the extension")
       ->required();
 
