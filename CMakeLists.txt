@@ -23,6 +23,7 @@ option(POINTJET_BUILD_PYTHON "Build the Python module (python/; pip install . tu
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(OpenCL REQUIRED)
 find_package(Threads REQUIRED)
+find_package(PNG REQUIRED)  # render: pictures (libpng-dev)
 find_path(NANOFLANN_INCLUDE_DIR nanoflann.hpp REQUIRED)
 
 include(GNUInstallDirs)
@@ -40,7 +41,8 @@ endif()
 
 # The library is built from one static component per folder of src/, so that a
 # component and its tests build without the others; pointjet::pointjet is all of them.
-# Dependencies form a DAG: core <- {reference, opencl, io, eval} <- pipeline.
+# Dependencies form a DAG: core <- {reference, opencl, io, eval} <- pipeline, and
+# {core, io, eval} <- render.
 function(pointjet_component name)
   cmake_parse_arguments(C "" "" "DEPS;EXTRA_SOURCES" ${ARGN})
   file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/${name}/*.cpp)
@@ -70,6 +72,7 @@ pointjet_component(opencl DEPS pointjet_core OpenCL::OpenCL EXTRA_SOURCES ${POIN
 pointjet_component(io DEPS pointjet_core)
 pointjet_component(eval DEPS pointjet_core)
 pointjet_component(pipeline DEPS pointjet_core pointjet_reference pointjet_opencl)
+pointjet_component(render DEPS pointjet_core pointjet_io pointjet_eval PNG::PNG)
 
 # The one target users link.
 add_library(pointjet INTERFACE)

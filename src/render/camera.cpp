@@ -1,0 +1,131 @@
+// The fixed views, the eye/at pair, and the framing: orthographic fits the cloud's extent
+// across the view; perspective backs off until the bounding sphere fits the field of view.
+#include "render/camera.hpp"
+
+#include <pointjet/errors.hpp>
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+
+namespace pointjet::detail {
+namespace {
+
+constexpr double kMargin = 0.04;  // of the smaller side, on every side of the cloud
+
+struct Direction {
+  Vec3 to_eye;  // from the target to the eye
+  Vec3 up;
+};
+
+Direction view_direction(View view) {
+  switch (view) {
+    case View::Front:
+      return {Vec3(0, 0, 1), Vec3(0, 1, 0)};
+    case View::Back:
+      return {Vec3(0, 0, -1), Vec3(0, 1, 0)};
+    case View::Left:
+      return {Vec3(-1, 0, 0), Vec3(0, 1, 0)};
+    case View::Right:
+      return {Vec3(1, 0, 0), Vec3(0, 1, 0)};
+    case View::Top:
+      return {Vec3(0, 1, 0), Vec3(0, 0, -1)};
+    case View::Bottom:
+      return {Vec3(0, -1, 0), Vec3(0, 0, 1)};
+    case View::Iso:
+      return {Vec3(1, 1, 1).normalized(), Vec3(0, 1, 0)};
+  }
+  return {Vec3(0, 0, 1), Vec3(0, 1, 0)};
+}
+
+Mat3 look_axes(const Vec3& forward, const Vec3& up) {
+  const Vec3 right = forward.cross(up);
+  if (!(right.norm() > 1e-9 * up.norm()))
+    throw InputError("render: the up direction is parallel to the viewing direction");
+  const Vec3 r = right.normalized();
+  Mat3 axes;
+  axes.row(0) = r.transpose();
+  axes.row(1) = r.cross(forward).normalized().transpose();  // the picture's up
+  axes.row(2) = forward.transpose();
+  return axes;
+}
+
+}  // namespace
+
+Camera::Camera(const Points& points, const RenderParams& params, double radius, int width,
+               int height) {
+  Eigen::AlignedBox3d box;
+  for (const Vec3& p : points) box.extend(p);
+  const Vec3 centre = box.center();
+  cx_ = 0.5 * width;
+  cy_ = 0.5 * height;
+  const double margin = kMargin * std::min(width, height);
+
+  Vec3 target = centre, forward, up = params.up;
+  if (params.eye && params.at) {
+    const Vec3 d = *params.at - *params.eye;
+    if (!(d.norm() > 0)) throw InputError("render: --eye and --at are the same point");
+    forward = d.normalized();
+    target = *params.at;
+  } else {
+    const Direction v = view_direction(params.view);
+    forward = -v.to_eye;
+    up = v.up;
+  }
+  axes_ = look_axes(forward, up);
+  perspective_ = params.projection == Projection::Perspective;
+
+  if (!perspective_) {
+    // Fit the extent across the view, discs included, in the plot less its margins.
+    Eigen::AlignedBox2d extent;
+    for (const Vec3& p : points) extent.extend((axes_ * (p - centre)).head<2>());
+    const Eigen::Vector2d size = extent.sizes().array() + 2 * radius;
+    const double sx = (width - 2 * margin) / std::max(size.x(), 1e-300);
+    const double sy = (height - 2 * margin) / std::max(size.y(), 1e-300);
+    pixels_per_unit_ = std::min(sx, sy);
+    const Eigen::Vector2d mid = extent.center();
+    origin_ = centre + axes_.row(0).transpose() * mid.x() + axes_.row(1).transpose() * mid.y();
+    return;
+  }
+
+  const double half = 0.5 * params.fov_deg * M_PI / 180.0;
+  focal_ = 0.5 * (std::min(width, height) - 2 * margin) / std::tan(half);
+  if (params.eye && params.at) {
+    origin_ = *params.eye;
+  } else {
+    double r = 0;
+    for (const Vec3& p : points) r = std::max(r, (p - centre).norm());
+    r = std::max(r + radius, 1e-300);
+    origin_ = centre - forward * (r / std::sin(half));
+  }
+  pixels_per_unit_ = focal_ / std::max((target - origin_).norm(), 1e-300);
+}
+
+Projected Camera::project(const Vec3& p) const {
+  const Vec3 c = axes_ * (p - origin_);
+  Projected out;
+  if (!perspective_) {
+    out.x = cx_ + pixels_per_unit_ * c.x();
+    out.y = cy_ - pixels_per_unit_ * c.y();
+    out.depth = c.z();
+    out.pixels_per_unit = pixels_per_unit_;
+    out.visible = true;
+    return out;
+  }
+  out.visible = c.z() > 0;
+  if (!out.visible) return out;
+  out.pixels_per_unit = focal_ / c.z();
+  out.x = cx_ + out.pixels_per_unit * c.x();
+  out.y = cy_ - out.pixels_per_unit * c.y();
+  out.depth = c.z();
+  return out;
+}
+
+Vec3 Camera::toward_eye(const Vec3& p) const {
+  if (!perspective_) return -axes_.row(2).transpose();
+  const Vec3 d = origin_ - p;
+  const double n = d.norm();
+  return n > 0 ? Vec3(d / n) : Vec3(-axes_.row(2).transpose());
+}
+
+}  // namespace pointjet::detail
