@@ -85,6 +85,7 @@ int main(int argc, char** argv) {
   register_sample_command(app, registry, global);
   register_eval_command(app, registry, global);
   register_info_command(app, registry, global);
+  register_render_command(app, registry, global);
 
   require_finite_floats(app);
 

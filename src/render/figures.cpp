@@ -12,8 +12,8 @@ namespace {
 
 [[noreturn]] void missing(ColorMode mode, const char* what) {
   throw InputError(std::string("render: --color ") + to_string(mode) + " needs " + what +
-                   ", which this cloud does not have; `pointjet jets` computes them (and "
-                   "`pointjet denoise`, `smooth` and `enhance` write them too)");
+                   ", which this cloud does not have: `pointjet jets` estimates it (and "
+                   "`pointjet denoise`, `smooth` and `enhance` write it too)");
 }
 
 // Nearest-rank percentile of the finite values; NaN when there are none.
@@ -28,21 +28,30 @@ double percentile(std::vector<double> v, double p) {
 
 }  // namespace
 
+void check_figure_inputs(const Cloud& cloud, ColorMode mode, const Shape* reference) {
+  const std::size_t n = cloud.size();
+  if (mode == ColorMode::Quality && cloud.quality.size() != n)
+    missing(mode, "per-point jet quality");
+  if ((mode == ColorMode::MeanCurvature || mode == ColorMode::K1 || mode == ColorMode::K2) &&
+      (cloud.k1.size() != n || cloud.k2.size() != n))
+    missing(mode, "the principal curvatures k1, k2");
+  if (mode == ColorMode::Error && !reference)
+    throw InputError("render: --color error needs a reference surface (--reference MESH)");
+}
+
 Figure point_figure(const Cloud& cloud, ColorMode mode, const std::vector<char>& faces_viewer,
                     const Shape* reference, double sd, int threads) {
+  check_figure_inputs(cloud, mode, reference);
   const std::size_t n = cloud.size();
   Figure f;
   switch (mode) {
     case ColorMode::Quality:
-      if (cloud.quality.size() != n) missing(mode, "per-point jet quality");
       f.values = cloud.quality;
       f.title = "JET QUALITY (0 TO 1)";
       return f;
     case ColorMode::MeanCurvature:
     case ColorMode::K1:
     case ColorMode::K2: {
-      if (cloud.k1.size() != n || cloud.k2.size() != n)
-        missing(mode, "principal curvatures (k1, k2)");
       f.is_signed = true;
       f.values.resize(n);
       for (std::size_t i = 0; i < n; ++i) {
@@ -58,8 +67,6 @@ Figure point_figure(const Cloud& cloud, ColorMode mode, const std::vector<char>&
       return f;
     }
     case ColorMode::Error: {
-      if (!reference)
-        throw InputError("render: --color error needs a reference surface (--reference MESH)");
       f.values = point_distances(cloud.positions, *reference, threads);
       for (double& v : f.values) v /= sd;
       char title[96];

@@ -19,6 +19,9 @@ struct Figure {
 Figure point_figure(const Cloud& cloud, ColorMode mode, const std::vector<char>& faces_viewer,
                     const Shape* reference, double sd, int threads);
 
+// Throws InputError when the cloud lacks what `mode` needs (before any work is done).
+void check_figure_inputs(const Cloud& cloud, ColorMode mode, const Shape* reference);
+
 struct Range {
   double lo = 0, hi = 1;
 };

@@ -77,6 +77,7 @@ Rgb scale(const Rgb& c, double f) {
 
 Render render_cloud(const Cloud& cloud, const RenderParams& params, const Shape* reference) {
   validate(cloud, params);
+  detail::check_figure_inputs(cloud, params.color, reference);
   const Points& points = cloud.positions;
   const std::size_t n = points.size();
   Render out;
