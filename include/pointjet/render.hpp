@@ -64,10 +64,10 @@ struct RenderParams {
   double fov_deg = 40;  // perspective: field of view across the smaller side, (0, 170)
 
   // Disc radius = radius_scale x s_d, with s_d the §2 tangent-plane sampling distance of
-  // the cloud (its k = `neighbors` nearest points). Uniform random samples leave about
-  // exp(-3.3 radius_scale^2) of a surface uncovered (a Poisson process; 12% at 0.8); 1.5
-  // covers all of a sampled sphere (tests/render, "SphereHasNoHoles") and widens its
-  // silhouette by 0.4%. `radius` > 0 gives it in world units instead.
+  // the cloud (its k = `neighbors` nearest points). On a uniformly sampled sphere 0.8
+  // leaves 2.3% of the surface uncovered and 1.5 none, while the silhouette grows by
+  // 0.3 px at a radius of 210 px (tests/render, "SphereHasNoHoles", "...Silhouette...").
+  // `radius` > 0 gives it in world units instead.
   double radius_scale = 1.5;
   double radius = 0;
   int neighbors = 16;  // for s_d, and the PCA normals of a cloud that has none (3..100)

@@ -121,6 +121,23 @@ Projected Camera::project(const Vec3& p) const {
   return out;
 }
 
+void Camera::ray(double x, double y, Vec3& origin, Vec3& direction) const {
+  if (!perspective_) {
+    origin = Vec3((x - cx_) / pixels_per_unit_, -(y - cy_) / pixels_per_unit_, 0);
+    direction = Vec3(0, 0, 1);
+    return;
+  }
+  origin = Vec3::Zero();
+  direction = Vec3((x - cx_) / focal_, -(y - cy_) / focal_, 1);
+}
+
+double Camera::reach(const Projected& p, double radius) const {
+  if (!perspective_) return radius * pixels_per_unit_;
+  // The disc's nearest part may be up to `radius` nearer the eye than its centre.
+  const double z = p.depth - radius;
+  return z > 0 ? radius * focal_ / z : INFINITY;
+}
+
 Vec3 Camera::toward_eye(const Vec3& p) const {
   if (!perspective_) return -axes_.row(2).transpose();
   const Vec3 d = origin_ - p;

@@ -18,6 +18,14 @@ class Camera {
   Camera(const Points& points, const RenderParams& params, double radius, int width, int height);
 
   Projected project(const Vec3& p) const;
+  // Camera coordinates (right, up, forward) of p, from the eye (perspective) or the
+  // frame's centre (orthographic): depth is the third.
+  Vec3 to_camera(const Vec3& p) const { return axes_ * (p - origin_); }
+  // The ray through the picture point (x, y) in camera coordinates: origin + t direction,
+  // with direction.z() = 1 (so t is the depth of the point it reaches).
+  void ray(double x, double y, Vec3& origin, Vec3& direction) const;
+  // The farthest a disc of `radius` at p reaches on the picture from p's projection.
+  double reach(const Projected& p, double radius) const;
   // Unit vector from p toward the eye (the headlight's direction at p).
   Vec3 toward_eye(const Vec3& p) const;
   // World -> camera axes: rows are right, up and forward.

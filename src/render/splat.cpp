@@ -1,8 +1,7 @@
-// A disc is drawn through the affine map of the picture at its centre: the pixel offset
-// (dx, dy) is the world offset (a, b) across the view, which meets the disc's plane at the
-// depth offset dz = -(n_x a + n_y b) / n_z. The pixel is covered when a^2 + b^2 + dz^2 <=
-// r^2, and its depth is the disc's there, so that overlapping discs of one surface blend
-// along their intersection instead of stacking by centre.
+// Each pixel's ray is intersected with the disc's plane; the pixel is covered when the hit
+// lies within the radius of the disc's centre, at the hit's depth. Exact for both
+// projections, so overlapping discs of one surface meet along their intersection instead
+// of stacking by centre, and a disc seen edge-on covers nothing past its centre's pixel.
 #include "render/splat.hpp"
 
 #include <algorithm>
@@ -10,13 +9,6 @@
 #include <limits>
 
 namespace pointjet::detail {
-namespace {
-
-// A disc seen within ~3 degrees of edge-on is drawn as if at that angle: its depth offsets
-// stay bounded by the disc itself, and it still covers a sliver.
-constexpr double kMinFacing = 0.05;
-
-}  // namespace
 
 std::vector<Index> splat_discs(const Camera& camera, const Points& positions, const Points& normals,
                                double radius, int width, int height) {
@@ -36,10 +28,9 @@ std::vector<Index> splat_discs(const Camera& camera, const Points& positions, co
   for (std::size_t i = 0; i < positions.size(); ++i) {
     const Projected p = camera.project(positions[i]);
     if (!p.visible) continue;
+    const Vec3 c = camera.to_camera(positions[i]);
     const Vec3 n = camera.axes() * normals[i];
-    double nz = n.z();
-    if (std::abs(nz) < kMinFacing) nz = nz < 0 ? -kMinFacing : kMinFacing;
-    const double extent = radius * p.pixels_per_unit;  // the disc's largest reach, pixels
+    const double extent = std::min(camera.reach(p, radius), double(width + height));
     // Off the picture (this also keeps the casts below in range).
     if (!(p.x + extent >= 0 && p.y + extent >= 0 && p.x - extent < width && p.y - extent < height))
       continue;
@@ -47,12 +38,14 @@ std::vector<Index> splat_discs(const Camera& camera, const Points& positions, co
     const int x1 = std::min(width - 1, int(std::floor(p.x + extent)));
     const int y0 = std::max(0, int(std::floor(p.y - extent)));
     const int y1 = std::min(height - 1, int(std::floor(p.y + extent)));
+    Vec3 origin, direction;
     for (int y = y0; y <= y1; ++y)
       for (int x = x0; x <= x1; ++x) {
-        const double a = (x + 0.5 - p.x) / p.pixels_per_unit;
-        const double b = -(y + 0.5 - p.y) / p.pixels_per_unit;
-        const double dz = -(n.x() * a + n.y() * b) / nz;
-        if (a * a + b * b + dz * dz <= r2) cover(x, y, p.depth + dz, Index(i));
+        camera.ray(x + 0.5, y + 0.5, origin, direction);
+        const double facing = n.dot(direction);
+        if (std::abs(facing) < 1e-12) continue;  // the ray runs in the disc's plane
+        const double t = n.dot(c - origin) / facing;
+        if ((origin + t * direction - c).squaredNorm() <= r2) cover(x, y, t, Index(i));
       }
     if (p.x >= 0 && p.y >= 0 && p.x < width && p.y < height)
       cover(int(p.x), int(p.y), p.depth, Index(i));
