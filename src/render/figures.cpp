@@ -10,10 +10,11 @@
 namespace pointjet::detail {
 namespace {
 
-[[noreturn]] void missing(ColorMode mode, const char* what) {
+[[noreturn]] void missing(ColorMode mode, const char* what, bool plural) {
+  const std::string it = plural ? "them" : "it";
   throw InputError(std::string("render: --color ") + to_string(mode) + " needs " + what +
-                   ", which this cloud does not have: `pointjet jets` estimates it (and "
-                   "`pointjet denoise`, `smooth` and `enhance` write it too)");
+                   ", which this cloud does not have: `pointjet jets` estimates " + it +
+                   " (and `pointjet denoise`, `smooth` and `enhance` write " + it + " too)");
 }
 
 // Nearest-rank percentile of the finite values; NaN when there are none.
@@ -31,10 +32,10 @@ double percentile(std::vector<double> v, double p) {
 void check_figure_inputs(const Cloud& cloud, ColorMode mode, const Shape* reference) {
   const std::size_t n = cloud.size();
   if (mode == ColorMode::Quality && cloud.quality.size() != n)
-    missing(mode, "per-point jet quality");
+    missing(mode, "per-point jet quality", false);
   if ((mode == ColorMode::MeanCurvature || mode == ColorMode::K1 || mode == ColorMode::K2) &&
       (cloud.k1.size() != n || cloud.k2.size() != n))
-    missing(mode, "the principal curvatures k1, k2");
+    missing(mode, "the principal curvatures k1, k2", true);
   if (mode == ColorMode::Error && !reference)
     throw InputError("render: --color error needs a reference surface (--reference MESH)");
 }
