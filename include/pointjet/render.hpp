@@ -33,7 +33,7 @@ const char* to_string(ColorMode mode);
 enum class Projection { Orthographic, Perspective };
 
 // The fixed viewpoints, for clouds whose up is +y (the Stanford scans): the eye looks at
-// the cloud's bounding-box centre from +z (front), -z (back), -x (left), +x (right),
+// the centre of the cloud's framed box (below) from +z (front), -z (back), -x (left), +x (right),
 // +y (top, up = -z), -y (bottom, up = +z), or along (1, 1, 1) (iso, up = +y).
 enum class View { Front, Back, Left, Right, Top, Bottom, Iso };
 // "front", "back", "left", "right", "top", "bottom", "iso"; InputError (listing them) else.
@@ -56,10 +56,12 @@ struct RenderParams {
   // picture's up direction (any vector not parallel to at - eye).
   std::optional<Vec3> eye, at;
   Vec3 up = Vec3(0, 1, 0);
-  // Orthographic (default): the picture is framed to the whole cloud along the viewing
+  // Orthographic (default): the picture is framed to the cloud across the viewing
   // direction, so only the direction from eye to at matters, and one pixel is the same
   // length everywhere (areas and silhouettes can be measured). Perspective: a pinhole at
   // `eye` (or, for a fixed view, far enough that the cloud's bounding sphere fits).
+  // Framing spans each coordinate's 0.1% to 99.9% percentiles widened by 5% (never past
+  // its extremes): a scan's few far outliers fall off the picture, the object fills it.
   Projection projection = Projection::Orthographic;
   double fov_deg = 40;  // perspective: field of view across the smaller side, (0, 170)
 

@@ -7,6 +7,8 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <utility>
+#include <vector>
 
 namespace pointjet::detail {
 namespace {
@@ -38,6 +40,21 @@ Direction view_direction(View view) {
   return {Vec3(0, 0, 1), Vec3(0, 1, 0)};
 }
 
+// The span of `v` that the framing fits: its 0.1% and 99.9% percentiles, widened by 5%
+// of their distance on each side but never past the extremes. A scan's few far outliers
+// then fall off the picture instead of shrinking the object; a compact cloud keeps its
+// full extent (the widening reaches its extremes).
+std::pair<double, double> framed_span(std::vector<double> v) {
+  const auto at = [&](double q) {
+    const std::size_t i = std::size_t(q * double(v.size() - 1) + 0.5);
+    std::nth_element(v.begin(), v.begin() + std::ptrdiff_t(i), v.end());
+    return v[i];
+  };
+  const double lo = at(0.001), hi = at(0.999), pad = 0.05 * (hi - lo);
+  const auto [min, max] = std::minmax_element(v.begin(), v.end());
+  return {std::max(*min, lo - pad), std::min(*max, hi + pad)};
+}
+
 Mat3 look_axes(const Vec3& forward, const Vec3& up) {
   const Vec3 right = forward.cross(up);
   if (!(right.norm() > 1e-9 * up.norm()))
@@ -54,8 +71,15 @@ Mat3 look_axes(const Vec3& forward, const Vec3& up) {
 
 Camera::Camera(const Points& points, const RenderParams& params, double radius, int width,
                int height) {
+  // The framed box of the cloud along the world axes: the views look at its centre.
   Eigen::AlignedBox3d box;
-  for (const Vec3& p : points) box.extend(p);
+  std::vector<double> coordinate(points.size());
+  for (int axis = 0; axis < 3; ++axis) {
+    for (std::size_t i = 0; i < points.size(); ++i) coordinate[i] = points[i][axis];
+    const auto [lo, hi] = framed_span(coordinate);
+    box.min()[axis] = lo;
+    box.max()[axis] = hi;
+  }
   const Vec3 centre = box.center();
   cx_ = 0.5 * width;
   cy_ = 0.5 * height;
@@ -76,9 +100,15 @@ Camera::Camera(const Points& points, const RenderParams& params, double radius, 
   perspective_ = params.projection == Projection::Perspective;
 
   if (!perspective_) {
-    // Fit the extent across the view, discs included, in the plot less its margins.
+    // Fit the framed extent across the view, discs included, in the plot less its margins.
     Eigen::AlignedBox2d extent;
-    for (const Vec3& p : points) extent.extend((axes_ * (p - centre)).head<2>());
+    for (int axis = 0; axis < 2; ++axis) {
+      for (std::size_t i = 0; i < points.size(); ++i)
+        coordinate[i] = axes_.row(axis).dot(points[i] - centre);
+      const auto [lo, hi] = framed_span(coordinate);
+      extent.min()[axis] = lo;
+      extent.max()[axis] = hi;
+    }
     const Eigen::Vector2d size = extent.sizes().array() + 2 * radius;
     const double sx = (width - 2 * margin) / std::max(size.x(), 1e-300);
     const double sy = (height - 2 * margin) / std::max(size.y(), 1e-300);
@@ -94,7 +124,8 @@ Camera::Camera(const Points& points, const RenderParams& params, double radius, 
     origin_ = *params.eye;
   } else {
     double r = 0;
-    for (const Vec3& p : points) r = std::max(r, (p - centre).norm());
+    for (const Vec3& p : points)
+      if (box.contains(p)) r = std::max(r, (p - centre).norm());
     r = std::max(r + radius, 1e-300);
     origin_ = centre - forward * (r / std::sin(half));
   }
