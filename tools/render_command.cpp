@@ -22,8 +22,9 @@ namespace pointjet::cli {
 namespace {
 struct RenderOptions {
   std::string input, output, reference;
-  std::string color = "quality", view = "front";
-  std::string eye, at, up = "0,1,0", size = "640x480", range;
+  // Shown as --help's defaults: set from a default RenderParams in register_render_command.
+  std::string color, view, up, size;
+  std::string eye, at, range;
   bool perspective = false, no_bar = false;
   RenderParams params;
 };
@@ -148,6 +149,10 @@ int run_render(RenderOptions& o, const GlobalOptions& global) {
 void register_render_command(CLI::App& app, CommandRegistry& registry, GlobalOptions& global) {
   auto o = std::make_shared<RenderOptions>();
   RenderParams& p = o->params;
+  o->color = to_string(p.color);
+  o->view = to_string(p.view);
+  o->up = format("%g,%g,%g", p.up.x(), p.up.y(), p.up.z());
+  o->size = format("%dx%d", p.width, p.height);
   CLI::App* sub = app.add_subcommand(
       "render",
       "Draw a cloud to a PNG picture (software splatting, no display or GPU): coloured by "
@@ -161,7 +166,7 @@ void register_render_command(CLI::App& app, CommandRegistry& registry, GlobalOpt
                   std::string("For --color error: ") + surface_source_help());
   sub->add_option("--view", o->view,
                   "front (+z), back (-z), left (-x), right (+x), top (+y), bottom (-y), iso "
-                  "(1,1,1): the side the eye looks from, at the bounding-box centre");
+                  "(1,1,1): the side the eye looks from, at the cloud's centre");
   sub->add_option("--eye", o->eye, "Eye position x,y,z (with --at; replaces --view)");
   sub->add_option("--at", o->at, "Point looked at x,y,z (with --eye)");
   sub->add_option("--up", o->up, "Up direction x,y,z of the picture, with --eye/--at");
