@@ -27,6 +27,8 @@ struct RenderOptions {
   std::string eye, at, range;
   bool perspective = false, no_bar = false;
   RenderParams params;
+  CLI::Option* view_option = nullptr;  // to tell a given --view or --up from the default
+  CLI::Option* up_option = nullptr;
 };
 
 // "a<sep>b<sep>c" -> numbers, exactly `count` of them, each finite.
@@ -70,6 +72,10 @@ void resolve(RenderOptions& o) {
   if (p.color != ColorMode::Error && !o.reference.empty())
     throw UsageError("--reference is used only with --color error");
   if (o.eye.empty() != o.at.empty()) throw UsageError("--eye and --at go together");
+  if (!o.eye.empty() && o.view_option->count() > 0)
+    throw UsageError("--view and --eye/--at are alternatives: give one of them");
+  if (o.eye.empty() && o.up_option->count() > 0)
+    throw UsageError("--up goes with --eye/--at (each --view has its own up)");
   if (!o.eye.empty()) {
     p.eye = parse_vec3("--eye", o.eye);
     p.at = parse_vec3("--at", o.at);
@@ -164,12 +170,14 @@ void register_render_command(CLI::App& app, CommandRegistry& registry, GlobalOpt
                   "--reference, in s_d), normal (RGB from the normal)");
   sub->add_option("--reference", o->reference,
                   std::string("For --color error: ") + surface_source_help());
-  sub->add_option("--view", o->view,
-                  "front (+z), back (-z), left (-x), right (+x), top (+y), bottom (-y), iso "
-                  "(1,1,1): the side the eye looks from, at the cloud's centre");
+  o->view_option =
+      sub->add_option("--view", o->view,
+                      "front (+z), back (-z), left (-x), right (+x), top (+y), bottom (-y), iso "
+                      "(1,1,1): the side the eye looks from, at the cloud's centre");
   sub->add_option("--eye", o->eye, "Eye position x,y,z (with --at; replaces --view)");
   sub->add_option("--at", o->at, "Point looked at x,y,z (with --eye)");
-  sub->add_option("--up", o->up, "Up direction x,y,z of the picture, with --eye/--at");
+  o->up_option =
+      sub->add_option("--up", o->up, "Up direction x,y,z of the picture, with --eye/--at");
   sub->add_option("--size", o->size, "Picture size WxH in pixels, colour bar included");
   sub->add_flag("--perspective", o->perspective,
                 "Perspective projection (default: orthographic, framed to the cloud, one pixel "

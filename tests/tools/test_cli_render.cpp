@@ -78,6 +78,8 @@ TEST(CliRender, MistakesAreExplainedAndWriteNothing) {
       {{"--reference", "box"}, 2, "--reference is used only with --color error"},
       {{"--color", "error", "--reference", "nothere.off"}, 1, "nothere.off: no such file"},
       {{"--eye", "1,2,3"}, 2, "--eye and --at go together"},
+      {{"--eye", "0,0,3", "--at", "0,0,0", "--view", "top"}, 2, "alternatives"},
+      {{"--up", "0,0,1"}, 2, "--up goes with --eye/--at"},
       {{"--eye", "1,2", "--at", "0,0,0"}, 2, "expected 3 numbers"},
       {{"--size", "640"}, 2, "expected 2 numbers"},
       {{"--size", "8x8"}, 2, "16..8192"},
