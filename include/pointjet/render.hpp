@@ -66,9 +66,10 @@ struct RenderParams {
   double fov_deg = 40;  // perspective: field of view across the smaller side, (0, 170)
 
   // Disc radius = radius_scale x s_d, with s_d the §2 tangent-plane sampling distance of
-  // the cloud (its k = `neighbors` nearest points). On a uniformly sampled sphere 0.8
-  // leaves 2.3% of the surface uncovered and 1.5 none, while the silhouette grows by
-  // 0.3 px at a radius of 210 px (tests/render, "SphereHasNoHoles", "...Silhouette...").
+  // the cloud (its k = `neighbors` nearest points). On a uniformly sampled sphere
+  // (480 x 360) 0.8 leaves 2.3% of the pixels inside its outline uncovered and 1.5 two in
+  // 10^5, while the silhouette grows by 0.4 px at a radius of 160 px (tests/render,
+  // "SphereHasNoHoles", "OrthographicSilhouetteIsPiRSquared").
   // `radius` > 0 gives it in world units instead.
   double radius_scale = 1.5;
   double radius = 0;

@@ -83,6 +83,8 @@ TEST(ColorBar, RenderedPictureHasTheBarWithLabels) {
   for (pointjet::ColorMode mode : {pointjet::ColorMode::Quality, pointjet::ColorMode::K1}) {
     pointjet::RenderParams p;
     p.color = mode;
+    p.width = 480;  // the smallest picture with the doubled font
+    p.height = 360;
     const pointjet::Render r = pointjet::render_cloud(pjtest::sphere_cloud(4000), p);
     const bool signed_map = mode == pointjet::ColorMode::K1;
     const Rgb first = signed_map ? pointjet::diverging(0) : pointjet::viridis(0);
@@ -110,6 +112,8 @@ TEST(ColorBar, RenderedPictureHasTheBarWithLabels) {
     EXPECT_NE(r.bar_title.find(signed_map ? "1/UNIT" : "QUALITY"), std::string::npos);
   }
   pointjet::RenderParams p;
+  p.width = 200;
+  p.height = 150;
   p.color_bar = false;
   EXPECT_EQ(pointjet::render_cloud(pjtest::sphere_cloud(4000), p).plot_height, p.height);
 }
