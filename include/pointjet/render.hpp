@@ -107,7 +107,7 @@ struct Render {
   // Orthographic: pixels per world unit. Perspective: the same at the distance of `at`.
   double pixels_per_unit = 0;
   double range_min = 0, range_max = 0;  // what the colours span (in the bar's units)
-  std::string bar_title;                // e.g. "ERROR (S_D, 1 S_D = 0.0123)"; empty: no bar
+  std::string bar_title;                // e.g. "ERROR (S_D, 1 S_D = 0.0123 UNIT)"; empty: no bar
   std::size_t covered_pixels = 0;       // pixels of the plot that show a point
 };
 
