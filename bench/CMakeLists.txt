@@ -14,4 +14,5 @@ endforeach()
 # The CGAL / PCL peer comparison, built only when they are found.
 if(POINTJET_BUILD_PEERS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/peers/CMakeLists.txt)
   add_subdirectory(peers)
+  add_subdirectory(outliers)
 endif()

@@ -31,5 +31,6 @@ void register_merge_command(CLI::App& app, CommandRegistry& registry, GlobalOpti
 void register_sample_command(CLI::App& app, CommandRegistry& registry, GlobalOptions& global);
 void register_eval_command(CLI::App& app, CommandRegistry& registry, GlobalOptions& global);
 void register_info_command(CLI::App& app, CommandRegistry& registry, GlobalOptions& global);
+void register_outliers_command(CLI::App& app, CommandRegistry& registry, GlobalOptions& global);
 
 }  // namespace pointjet::cli

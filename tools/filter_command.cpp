@@ -2,6 +2,7 @@
 // pipeline.hpp. Every option is bound to a field of a default-constructed parameter
 // struct of its preset (DenoiseParams, SmoothParams, ...) / BackendOptions, so --help
 // shows the library's own defaults and no number is repeated.
+#include "cleanup_options.hpp"
 #include "cli_support.hpp"
 #include "cloud_files.hpp"
 #include "commands.hpp"
@@ -33,6 +34,8 @@ struct FilterOptions {
   Params params;
   BackendOptions backend_options = backend_from_environment();
   OutputOptions write;
+  OutlierOptions outliers;
+  OrientOptions orient;
 };
 
 // A true/false option (not a flag: its default can be true); --help shows true/false.
@@ -152,8 +155,10 @@ std::string stage_times(const Report& report, double read_s, double write_s, dou
 
 template <class Params>
 void print_summary(const char* command, const FilterOptions<Params>& o, const Cloud& cloud,
-                   const Report& r, double read_s, double write_s, double total_s) {
+                   const Report& r, double read_s, double write_s, double total_s,
+                   const std::string& outliers, const std::string& orientation) {
   std::printf("%s: %zu points -> %s\n", command, cloud.size(), o.output.c_str());
+  if (!outliers.empty()) std::printf("  outliers       %s\n", outliers.c_str());
   std::printf("  backend        %s\n", r.backend.c_str());
   std::printf("  profile        %s, k = %d, passes %d\n", o.profile.c_str(), o.params.neighbors.k,
               r.passes);
@@ -169,6 +174,7 @@ void print_summary(const char* command, const FilterOptions<Params>& o, const Cl
   std::printf("  underflowed    %zu points (weights underflowed: kept their input)\n",
               r.underflowed);
   std::printf("  missed rays    %zu (non-drifting rays that missed a jet)\n", r.missed_rays);
+  if (!orientation.empty()) std::printf("  orientation    %s\n", orientation.c_str());
   std::printf("  time           %s\n", stage_times(r, read_s, write_s, total_s).c_str());
 }
 
@@ -192,8 +198,13 @@ int run_filter(const char* command, Preset<Params> preset, FilterOptions<Params>
 
   o.backend_options.run.progress = progress.callback();
   Report report;
+  std::string outliers, orientation;
   try {
+    // The outliers of the input go (or are flagged) before the filter sees them; the
+    // orientation is chosen on the filter's normals.
+    outliers = apply_outliers(cloud, o.outliers, o.backend_options.run);
     report = preset(cloud, o.params, o.backend_options);
+    orientation = apply_orientation(cloud, o.orient, o.backend_options.run);
   } catch (const InputError& e) {
     throw InputError(o.input + ": " + e.what());  // the library does not know the file's name
   }
@@ -204,7 +215,8 @@ int run_filter(const char* command, Preset<Params> preset, FilterOptions<Params>
   save_cloud(cloud, o.output, o.write, {o.input});
   const double write_s = seconds_since(t0);
   progress.finish();
-  print_summary(command, o, cloud, report, read_s, write_s, seconds_since(start));
+  print_summary(command, o, cloud, report, read_s, write_s, seconds_since(start), outliers,
+                orientation);
   return kExitOk;
 }
 
@@ -218,6 +230,8 @@ void register_one(CLI::App& app, CommandRegistry& registry, GlobalOptions& globa
   add_common_options(sub, *options);
   add_filter_options(sub, options->params.filters, filter_group);
   add_extra(sub, options->params);
+  add_outlier_options(sub, options->outliers, "--outliers", "keep");
+  add_orient_options(sub, options->orient);
   add_output_options(sub, options->write);
   add_quiet_flag(sub, global);
   registry.add(

@@ -82,6 +82,7 @@ int main(int argc, char** argv) {
   CommandRegistry registry;
   register_filter_commands(app, registry, global);
   register_merge_command(app, registry, global);
+  register_outliers_command(app, registry, global);
   register_sample_command(app, registry, global);
   register_eval_command(app, registry, global);
   register_info_command(app, registry, global);
