@@ -25,12 +25,12 @@ struct OrientReport {
 
 // Orients every normal by a minimum spanning tree of the symmetric k-NN graph (Prim's
 // algorithm, a heap, no recursion): each tree edge gives the child the sign that agrees
-// with its parent. Each connected component starts at its point farthest from the
-// component's centroid, whose normal is turned outwards (away from the centroid; +z when
-// the normal is nearly tangent to that direction). A flip also turns the curvatures and
-// the principal direction with the normal (docs/method.md §5). Throws InputError when
-// the cloud has no normals, fewer than k points or a non-finite coordinate, or k < 2.
-// Deterministic for any thread count.
+// with its parent. Each connected component is oriented on its own: the tree grows from
+// its point farthest from its centroid, then the whole component is turned outwards by
+// the vote of its points, sum n . (p - centroid) (+z for a flat component). A flip also
+// turns the curvatures and the principal direction with the normal (docs/method.md §5).
+// Throws InputError when the cloud has no normals, fewer than k points or a non-finite
+// coordinate, or k < 2. Deterministic for any thread count.
 OrientReport orient_normals_mst(Cloud& cloud, const OrientParams& params = {},
                                 const RunOptions& run = {});
 

@@ -64,13 +64,24 @@ Graph symmetric_graph(const NeighborTable& table) {
   return g;
 }
 
-// The seed's sign: outwards from the component's centroid, or +z (then +y, +x) when the
-// normal is nearly tangent to that direction (a flat component has no outside).
-bool seed_needs_flip(const Vec3& n, const Vec3& outward) {
-  const double len = outward.norm();
-  if (len > 0 && std::abs(n.dot(outward)) > 0.25 * len) return n.dot(outward) < 0;
+// Whether a consistently oriented component points inwards: by the vote of all its
+// points, sum n . (p - centroid), which a closed or star-shaped surface wins outwards by a
+// wide margin where a single seed (the farthest point, a noisy or thin tip) can be wrong.
+// A component without an outside (flat: the vote is below 5% of sum |p - centroid|)
+// votes for +z instead, then +y, +x.
+bool component_points_inwards(const Cloud& cloud, const std::vector<Index>& component,
+                              const Vec3& centroid) {
+  double vote = 0, scale = 0;
+  Vec3 axes = Vec3::Zero();
+  for (Index i : component) {
+    const Vec3 d = cloud.positions[i] - centroid;
+    vote += cloud.normals[i].dot(d);
+    scale += d.norm();
+    axes += cloud.normals[i];
+  }
+  if (std::abs(vote) > 0.05 * scale) return vote < 0;
   for (int axis : {2, 1, 0})
-    if (std::abs(n[axis]) > 0.25) return n[axis] < 0;
+    if (std::abs(axes[axis]) > 0.05 * double(component.size())) return axes[axis] < 0;
   return false;
 }
 
@@ -144,6 +155,7 @@ OrientReport orient_normals_mst(Cloud& cloud, const OrientParams& params, const 
            params.curvature_weight * std::max(kappa[i], kappa[j]) * (p[i] - p[j]).norm();
   };
 
+  const Points before = cloud.normals;
   OrientReport r;
   std::vector<std::uint8_t> seen(n, 0), done(n, 0);
   std::vector<Index> component, stack;
@@ -179,26 +191,23 @@ OrientReport orient_normals_mst(Cloud& cloud, const OrientParams& params, const 
       const double d = (p[i] - centroid).squaredNorm();
       if (d > far || (d == far && i < seed)) far = d, seed = i;
     }
-    if (seed_needs_flip(cloud.normals[seed], p[seed] - centroid)) {
-      flip_normal(cloud, std::size_t(seed));
-      ++r.flipped;
-    }
     heap.push({0.0, seed, seed});
     while (!heap.empty()) {
       const auto [w, child, parent] = heap.top();
       heap.pop();
       if (done[child]) continue;
       done[child] = 1;
-      if (child != parent && cloud.normals[child].dot(cloud.normals[parent]) < 0) {
+      if (child != parent && cloud.normals[child].dot(cloud.normals[parent]) < 0)
         flip_normal(cloud, std::size_t(child));
-        ++r.flipped;
-      }
       for (std::size_t e = g.offsets[child]; e < g.offsets[child + 1]; ++e) {
         const Index j = g.adjacency[e];
         if (!done[j]) heap.push({weight(std::size_t(child), std::size_t(j)), j, child});
       }
     }
+    if (component_points_inwards(cloud, component, centroid))
+      for (Index i : component) flip_normal(cloud, std::size_t(i));
   }
+  for (std::size_t i = 0; i < n; ++i) r.flipped += cloud.normals[i].dot(before[i]) < 0;
   return r;
 }
 
