@@ -222,6 +222,7 @@ int main(int argc, char** argv) {
   const std::size_t n = argc > 2 ? std::size_t(std::atol(argv[2])) : 100000;
   std::vector<std::string> meshes = kDevelopment;
   meshes.insert(meshes.end(), kHeldOut.begin(), kHeldOut.end());
+  if (argc > 3) meshes.assign(argv + 3, argv + argc);  // a subset, by name
   if (mode == "outliers") {
     std::printf(
         "| case | method | setting | removed | outliers caught | good lost | max left "
@@ -234,7 +235,7 @@ int main(int argc, char** argv) {
     for (const auto& m : meshes) orient_rows(mesh_case(m, n, 0.0));
     orient_rows(bunny_case(3.0));
   } else {
-    std::fprintf(stderr, "usage: outliers_bench outliers|orient [N]\n");
+    std::fprintf(stderr, "usage: outliers_bench outliers|orient [N [MESH...]]\n");
     return 2;
   }
   return 0;

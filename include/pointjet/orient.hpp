@@ -14,8 +14,9 @@ struct OrientParams {
   int k = 25;  // neighbours per point in the graph (made symmetric), the point included
   // Edge weight 1 - |n_i . n_j| + curvature_weight x max(kappa_i, kappa_j) x |p_i - p_j|,
   // kappa = max(|k1|, |k2|) of the point's jet (when the cloud has curvatures): the tree
-  // prefers to cross a crease, where the normal's sign is ambiguous, last.
-  double curvature_weight = 1.0;
+  // prefers to cross a crease, where the normal's sign is ambiguous, last. Off by default:
+  // on the development meshes it lost 0.02-2.3 points of outward share (docs/outliers.md).
+  double curvature_weight = 0.0;
 };
 
 struct OrientReport {
