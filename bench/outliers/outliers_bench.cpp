@@ -158,12 +158,13 @@ void outlier_rows(const Case& c) {
   auto t0 = std::chrono::steady_clock::now();
   const OutlierResult r = detect_outliers(c.points);
   print_row(c, "pointjet", "defaults", r.mask, seconds_since(t0));
+  // The mask first, then the time: the arguments of one call have no order.
   t0 = std::chrono::steady_clock::now();
-  print_row(c, "CGAL", "k 24, 10%", peers::cgal_remove_outliers(c.points, 24, 10.0, 0.0),
-            seconds_since(t0));
+  Mask m = peers::cgal_remove_outliers(c.points, 24, 10.0, 0.0);
+  print_row(c, "CGAL", "k 24, 10%", m, seconds_since(t0));
   t0 = std::chrono::steady_clock::now();
-  print_row(c, "PCL SOR", "k 50, 1 sd", peers::pcl_statistical_outliers(c.points, 50, 1.0),
-            seconds_since(t0));
+  m = peers::pcl_statistical_outliers(c.points, 50, 1.0);
+  print_row(c, "PCL SOR", "k 50, 1 sd", m, seconds_since(t0));
   std::vector<std::pair<std::string, std::function<Mask()>>> cgal, pcl;
   for (int k : {12, 24, 48}) {
     const double spacing = peers::cgal_average_spacing(c.points, k);
