@@ -94,10 +94,15 @@ Vec3 parse_viewpoint(const std::string& s) {
 
 }  // namespace
 
+void check_orient_options(const OrientOptions& o) {
+  if (!o.viewpoint.empty() && o.mode != "viewpoint" && o.mode != "auto")
+    throw UsageError("--viewpoint goes with --orient viewpoint or auto, not " + o.mode);
+  if (!o.viewpoint.empty()) parse_viewpoint(o.viewpoint);
+}
+
 std::string apply_orientation(Cloud& cloud, const OrientOptions& o, const RunOptions& run) {
-  std::string mode = o.mode;
-  if (!o.viewpoint.empty() && mode != "viewpoint" && mode != "auto")
-    throw UsageError("--viewpoint goes with --orient viewpoint or auto, not " + mode);
+  check_orient_options(o);
+  const std::string& mode = o.mode;
   if (mode == "none") return {};
   if (!cloud.has_normals()) {
     if (mode == "auto") return {};

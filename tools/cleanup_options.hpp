@@ -29,6 +29,9 @@ struct OrientOptions {
   OrientParams params;
 };
 void add_orient_options(CLI::App* sub, OrientOptions& o);
+// Throws UsageError for a malformed --viewpoint or one given with --orient none / mst:
+// called before any work, so that a typo costs nothing.
+void check_orient_options(const OrientOptions& o);
 // Orients cloud's normals as the options say. auto: towards --viewpoint, else towards the
 // scanner positions the cloud carries (merge), else nothing. Returns the summary line
 // ("" when nothing ran).

@@ -183,6 +183,7 @@ int run_filter(const char* command, Preset<Params> preset, FilterOptions<Params>
                const GlobalOptions& global) {
   refuse_overwrite(o.input, o.output);
   check_output_path(o.output);
+  check_orient_options(o.orient);
   const Profile profile = profile_from_string(o.profile.c_str());
   o.params.jets.profile = profile;
   o.params.filters.profile = profile;

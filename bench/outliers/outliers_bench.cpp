@@ -1,5 +1,6 @@
 // Outlier detection and normal orientation: pointjet against CGAL and PCL (docs/outliers.md).
 //   outliers_bench outliers [N]   sampled meshes with 1% / 5% uniform outliers, and the bunny
+//   outliers_bench sweep [N]      the outlier thresholds over a grid (development meshes)
 //   outliers_bench orient [N]     share of normals oriented like the mesh's outward normal
 // Data: PJ_SHARED_DATA_DIR (meshes/, stanford-bunny/). Deterministic (fixed seeds).
 #include "peers_cleanup.hpp"
@@ -182,6 +183,22 @@ void outlier_rows(const Case& c) {
   best_of(c, "PCL SOR", pcl);
 }
 
+// The thresholds over a grid, from one detection per case (score = the larger ratio):
+// how the defaults were chosen on the development meshes.
+void sweep_rows(const Case& c) {
+  const OutlierResult r = detect_outliers(c.points);
+  for (double td : {3.0, 4.0, 5.0, 6.0, 8.0})
+    for (double ts : {2.5, 3.0, 4.0, 6.0}) {
+      Mask m(r.mask.size());
+      for (std::size_t i = 0; i < m.size(); ++i)
+        m[i] = std::max(r.distance[i] / td, r.spacing[i] / ts) > 1.0;
+      print_row(c, "pointjet",
+                "distance " + std::to_string(td).substr(0, 3) + ", spacing " +
+                    std::to_string(ts).substr(0, 3),
+                m, 0.0);
+    }
+}
+
 double share_outward(const Points& normals, const Points& truth) {
   std::size_t good = 0;
   for (std::size_t i = 0; i < normals.size(); ++i) good += normals[i].dot(truth[i]) > 0;
@@ -231,12 +248,19 @@ int main(int argc, char** argv) {
     for (const auto& m : meshes)
       for (double f : {0.01, 0.05}) outlier_rows(mesh_case(m, n, f));
     outlier_rows(bunny_case(3.0));
+  } else if (mode == "sweep") {
+    std::printf(
+        "| case | method | setting | removed | outliers caught | good lost | max left "
+        "(s_d) | F1 | s |\n|---|---|---|---|---|---|---|---|---|\n");
+    for (const auto& m : (argc > 3 ? meshes : kDevelopment))
+      for (double f : {0.01, 0.05}) sweep_rows(mesh_case(m, n, f));
+    if (argc <= 3) sweep_rows(bunny_case(3.0));
   } else if (mode == "orient") {
     std::printf("| case | method | outward | components | s |\n|---|---|---|---|---|\n");
     for (const auto& m : meshes) orient_rows(mesh_case(m, n, 0.0));
     orient_rows(bunny_case(3.0));
   } else {
-    std::fprintf(stderr, "usage: outliers_bench outliers|orient [N [MESH...]]\n");
+    std::fprintf(stderr, "usage: outliers_bench outliers|sweep|orient [N [MESH...]]\n");
     return 2;
   }
   return 0;

@@ -13,14 +13,17 @@
 
 namespace pointjet {
 
+// The thresholds: the best mean F1 on the development meshes (1% / 5% uniform outliers,
+// noise 0.5 s_d) within 0.001, and of those the one that removes the fewest points of the
+// merged bunny scans, whose noise has heavier tails than a Gaussian (docs/outliers.md).
 struct OutlierParams {
   int k = 25;  // neighbourhood size, the point itself included (§1); k >= 7
   // A point whose median distance to its neighbours' jets exceeds this many noise levels
   // is an outlier. The distance unit is max(sigma_n, noise_floor x s_d).
-  double distance_threshold = 6.0;
+  double distance_threshold = 8.0;
   // A point whose mean distance to its 6 nearest others exceeds this many s_d is an
   // outlier (isolated points, far from any surface).
-  double spacing_threshold = 4.0;
+  double spacing_threshold = 2.5;
   // The smallest distance unit, in s_d: on clean data sigma_n is only the jets' misfit.
   double noise_floor = 0.1;
   // The jets that measure the surface: robust (§3), with JetParams' strict Welsch
