@@ -215,12 +215,12 @@ void orient_rows(const Case& c) {
   auto t0 = std::chrono::steady_clock::now();
   const OrientReport r = orient_normals_mst(cloud);
   const double s = seconds_since(t0);
-  std::printf("| %s | pointjet mst (k 25) | %.2f%% | %zu | %.2f |\n", c.name.c_str(),
+  std::printf("| %s | pointjet mst (k 25, defaults) | %.2f%% | %zu | %.2f |\n", c.name.c_str(),
               share_outward(cloud.normals, c.normals), r.components, s);
-  OrientParams no_curvature;
-  no_curvature.curvature_weight = 0;
-  orient_normals_mst(flat, no_curvature);
-  std::printf("| %s | pointjet mst, no curvature term | %.2f%% | | |\n", c.name.c_str(),
+  OrientParams curvature;
+  curvature.curvature_weight = 1;
+  orient_normals_mst(flat, curvature);
+  std::printf("| %s | pointjet mst, curvature weight 1 | %.2f%% | | |\n", c.name.c_str(),
               share_outward(flat.normals, c.normals));
   Mask unoriented;
   t0 = std::chrono::steady_clock::now();
