@@ -49,6 +49,7 @@ struct Case {
   Mask truth;                // 1 = a true outlier
   std::vector<double> dist;  // distance to the reference surface, in s_d
   Points normals;            // outward normals of the reference (orientation cases)
+  Points scanners;           // bunny: each point's scanner position, as `merge` writes it
 };
 
 // A mesh sampled with noise 0.5 s_d, `fraction` of the points moved uniformly into the
@@ -96,6 +97,12 @@ Case bunny_case(double far) {
   const double sd = sampling_distance(build_neighbors(sample_mesh(mesh, n, 1).points, 25, 0));
   const MeshDistance md(std::move(mesh));
   c.points = cloud.positions;
+  // As tools/merge_command.cpp: each scan's own (0, 0, 1), posed.
+  const std::string conf = kData + "/stanford-bunny/scans/bun.conf";
+  for (const StanfordScan& scan : read_stanford_conf(conf)) {
+    const std::size_t count = read_cloud(kData + "/stanford-bunny/scans/" + scan.file).size();
+    c.scanners.insert(c.scanners.end(), count, apply_pose(scan, Vec3(0, 0, 1)));
+  }
   c.truth.resize(n);
   c.dist.resize(n);
   c.normals.resize(n);
@@ -222,6 +229,12 @@ void orient_rows(const Case& c) {
   orient_normals_mst(flat, curvature);
   std::printf("| %s | pointjet mst, curvature weight 1 | %.2f%% | | |\n", c.name.c_str(),
               share_outward(flat.normals, c.normals));
+  if (c.scanners.size() == c.points.size()) {
+    Cloud towards = cloud;
+    orient_normals_towards(towards, c.scanners);
+    std::printf("| %s | pointjet towards each scanner (merge) | %.2f%% | | |\n", c.name.c_str(),
+                share_outward(towards.normals, c.normals));
+  }
   Mask unoriented;
   t0 = std::chrono::steady_clock::now();
   const Points cg = peers::cgal_mst_normals(c.points, 25, unoriented);
