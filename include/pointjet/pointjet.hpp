@@ -8,9 +8,9 @@
 #include <pointjet/jet.hpp>
 #include <pointjet/jets.hpp>
 #include <pointjet/neighbors.hpp>
-#include <pointjet/params.hpp>
 #include <pointjet/orient.hpp>
 #include <pointjet/outliers.hpp>
+#include <pointjet/params.hpp>
 #include <pointjet/pipeline.hpp>
 #include <pointjet/progress.hpp>
 #include <pointjet/shapes.hpp>
