@@ -149,18 +149,8 @@ OrientReport orient_normals_mst(Cloud& cloud, const OrientParams& params, const 
       const double v = std::max(std::abs(cloud.k1[i]), std::abs(cloud.k2[i]));
       kappa[i] = std::isfinite(v) ? v : 0.0;
     }
-  // n_i mirrored at the plane half-way between p_i and p_j (orthogonal to the edge): on a
-  // sphere this maps n_i exactly onto n_j, on a plane it leaves n_i as it is, and across a
-  // crease of either sign it turns one face's normal onto the other's, where n_i itself is
-  // at 90 degrees from n_j and says nothing about the sign (Koenig and Gumhold, 2009).
-  const auto carried = [&](std::size_t i, std::size_t j) -> Vec3 {
-    const Vec3 e = p[j] - p[i];
-    const double len2 = e.squaredNorm();
-    const Vec3& ni = cloud.normals[i];
-    return len2 > 0 ? Vec3(ni - (2 * ni.dot(e) / len2) * e) : ni;
-  };
   const auto weight = [&](std::size_t i, std::size_t j) {
-    const double dot = std::min(1.0, std::abs(carried(i, j).dot(cloud.normals[j])));
+    const double dot = std::min(1.0, std::abs(cloud.normals[i].dot(cloud.normals[j])));
     return 1.0 - dot +
            params.curvature_weight * std::max(kappa[i], kappa[j]) * (p[i] - p[j]).norm();
   };
@@ -207,8 +197,7 @@ OrientReport orient_normals_mst(Cloud& cloud, const OrientParams& params, const 
       heap.pop();
       if (done[child]) continue;
       done[child] = 1;
-      if (child != parent &&
-          cloud.normals[child].dot(carried(std::size_t(parent), std::size_t(child))) < 0)
+      if (child != parent && cloud.normals[child].dot(cloud.normals[parent]) < 0)
         flip_normal(cloud, std::size_t(child));
       for (std::size_t e = g.offsets[child]; e < g.offsets[child + 1]; ++e) {
         const Index j = g.adjacency[e];
