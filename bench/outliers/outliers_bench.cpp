@@ -229,6 +229,15 @@ void orient_rows(const Case& c) {
   orient_normals_mst(flat, curvature);
   std::printf("| %s | pointjet mst, curvature weight 1 | %.2f%% | | |\n", c.name.c_str(),
               share_outward(flat.normals, c.normals));
+  // The same tree on blended normals (robust weights off: the PCA-started plain jets).
+  Cloud plain;
+  plain.positions = c.points;
+  JetsParams plain_params;
+  plain_params.jets.robust_c = 1e6;
+  compute_jets(plain, plain_params, cpu);
+  orient_normals_mst(plain);
+  std::printf("| %s | pointjet mst on plain jets (robust_c 1e6) | %.2f%% | | |\n", c.name.c_str(),
+              share_outward(plain.normals, c.normals));
   if (c.scanners.size() == c.points.size()) {
     Cloud towards = cloud;
     orient_normals_towards(towards, c.scanners);
@@ -253,25 +262,35 @@ int main(int argc, char** argv) {
   const std::size_t n = argc > 2 ? std::size_t(std::atol(argv[2])) : 100000;
   std::vector<std::string> meshes = kDevelopment;
   meshes.insert(meshes.end(), kHeldOut.begin(), kHeldOut.end());
-  if (argc > 3) meshes.assign(argv + 3, argv + argc);  // a subset, by name
+  bool bunny = true;
+  if (argc > 3) {  // a subset, by name ("bunny" for the merged scans)
+    meshes.clear();
+    bunny = false;
+    for (int a = 3; a < argc; ++a) {
+      if (std::string(argv[a]) == "bunny")
+        bunny = true;
+      else
+        meshes.push_back(argv[a]);
+    }
+  }
   if (mode == "outliers") {
     std::printf(
         "| case | method | setting | removed | outliers caught | good lost | max left "
         "(s_d) | F1 | s |\n|---|---|---|---|---|---|---|---|---|\n");
     for (const auto& m : meshes)
       for (double f : {0.01, 0.05}) outlier_rows(mesh_case(m, n, f));
-    outlier_rows(bunny_case(3.0));
+    if (bunny) outlier_rows(bunny_case(3.0));
   } else if (mode == "sweep") {
     std::printf(
         "| case | method | setting | removed | outliers caught | good lost | max left "
         "(s_d) | F1 | s |\n|---|---|---|---|---|---|---|---|---|\n");
     for (const auto& m : (argc > 3 ? meshes : kDevelopment))
       for (double f : {0.01, 0.05}) sweep_rows(mesh_case(m, n, f));
-    if (argc <= 3) sweep_rows(bunny_case(3.0));
+    if (bunny) sweep_rows(bunny_case(3.0));
   } else if (mode == "orient") {
     std::printf("| case | method | outward | components | s |\n|---|---|---|---|---|\n");
     for (const auto& m : meshes) orient_rows(mesh_case(m, n, 0.0));
-    orient_rows(bunny_case(3.0));
+    if (bunny) orient_rows(bunny_case(3.0));
   } else {
     std::fprintf(stderr, "usage: outliers_bench outliers|sweep|orient [N [MESH...]]\n");
     return 2;
