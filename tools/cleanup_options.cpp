@@ -73,6 +73,11 @@ void add_orient_options(CLI::App* sub, OrientOptions& o) {
   sub->add_option("--orient-k", o.params.k, "Neighbours per point in the orientation tree")
       ->check(CLI::Range(2, 1000))
       ->group(group);
+  sub->add_option("--orient-offset", o.params.offset_weight,
+                  "Weight of an edge's offset from the tangent planes in the orientation tree "
+                  "(crossing thin walls late)")
+      ->check(non_negative())
+      ->group(group);
   sub->add_option("--orient-curvature", o.params.curvature_weight,
                   "Weight of the jets' curvature in the tree's edges (crossing creases late)")
       ->check(non_negative())

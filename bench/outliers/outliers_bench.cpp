@@ -219,6 +219,7 @@ void orient_rows(const Case& c) {
   cpu.kind = BackendKind::Reference;
   compute_jets(cloud, JetsParams{}, cpu);
   Cloud flat = cloud;
+  const Cloud unoriented_cloud = cloud;
   auto t0 = std::chrono::steady_clock::now();
   const OrientReport r = orient_normals_mst(cloud);
   const double s = seconds_since(t0);
@@ -229,15 +230,14 @@ void orient_rows(const Case& c) {
   orient_normals_mst(flat, curvature);
   std::printf("| %s | pointjet mst, curvature weight 1 | %.2f%% | | |\n", c.name.c_str(),
               share_outward(flat.normals, c.normals));
-  // The same tree on blended normals (robust weights off: the PCA-started plain jets).
-  Cloud plain;
-  plain.positions = c.points;
-  JetsParams plain_params;
-  plain_params.jets.robust_c = 1e6;
-  compute_jets(plain, plain_params, cpu);
-  orient_normals_mst(plain);
-  std::printf("| %s | pointjet mst on plain jets (robust_c 1e6) | %.2f%% | | |\n", c.name.c_str(),
-              share_outward(plain.normals, c.normals));
+  {
+    Cloud plain = unoriented_cloud;
+    OrientParams no_offset;
+    no_offset.offset_weight = 0.5;
+    orient_normals_mst(plain, no_offset);
+    std::printf("| %s | pointjet mst, offset weight 0.5 | %.2f%% | | |\n", c.name.c_str(),
+                share_outward(plain.normals, c.normals));
+  }
   if (c.scanners.size() == c.points.size()) {
     Cloud towards = cloud;
     orient_normals_towards(towards, c.scanners);

@@ -17,6 +17,9 @@ struct OrientParams {
   // prefers to cross a crease, where the normal's sign is ambiguous, last. Off by default:
   // on the development meshes it lost 0.02-2.3 points of outward share (docs/outliers.md).
   double curvature_weight = 0.0;
+  // + offset_weight x (|n_i . e| + |n_j . e|) / (2 |e|), e = p_j - p_i: how far the edge
+  // leaves the tangent planes, which an edge across a thin wall does.
+  double offset_weight = 1.0;
 };
 
 struct OrientReport {

@@ -138,6 +138,8 @@ OrientReport orient_normals_mst(Cloud& cloud, const OrientParams& params, const 
   if (params.k < 2) throw InputError("orient: k must be at least 2");
   if (!(params.curvature_weight >= 0) || !std::isfinite(params.curvature_weight))
     throw InputError("orient: curvature_weight must be a finite number, 0 or more");
+  if (!(params.offset_weight >= 0) || !std::isfinite(params.offset_weight))
+    throw InputError("orient: offset_weight must be a finite number, 0 or more");
   validate_points(cloud.positions, params.k);
   const std::size_t n = cloud.size();
   const Points& p = cloud.positions;
@@ -151,8 +153,17 @@ OrientReport orient_normals_mst(Cloud& cloud, const OrientParams& params, const 
     }
   const auto weight = [&](std::size_t i, std::size_t j) {
     const double dot = std::min(1.0, std::abs(cloud.normals[i].dot(cloud.normals[j])));
-    return 1.0 - dot +
-           params.curvature_weight * std::max(kappa[i], kappa[j]) * (p[i] - p[j]).norm();
+    const Vec3 e = p[j] - p[i];
+    const double len = e.norm();
+    // An edge along the normals leaves the tangent plane: it jumps to another sheet (the
+    // far side of a thin wall, whose normal is antiparallel and so looks like a perfect
+    // match to the first term).
+    const double off =
+        len > 0
+            ? (std::abs(cloud.normals[i].dot(e)) + std::abs(cloud.normals[j].dot(e))) / (2 * len)
+            : 0.0;
+    return 1.0 - dot + params.offset_weight * off +
+           params.curvature_weight * std::max(kappa[i], kappa[j]) * len;
   };
 
   const Points before = cloud.normals;
