@@ -232,10 +232,10 @@ void orient_rows(const Case& c) {
               share_outward(flat.normals, c.normals));
   {
     Cloud plain = unoriented_cloud;
-    OrientParams no_offset;
-    no_offset.offset_weight = 0.5;
-    orient_normals_mst(plain, no_offset);
-    std::printf("| %s | pointjet mst, offset weight 0.5 | %.2f%% | | |\n", c.name.c_str(),
+    OrientParams offset;
+    offset.offset_weight = 1;
+    orient_normals_mst(plain, offset);
+    std::printf("| %s | pointjet mst, offset weight 1 | %.2f%% | | |\n", c.name.c_str(),
                 share_outward(plain.normals, c.normals));
   }
   if (c.scanners.size() == c.points.size()) {

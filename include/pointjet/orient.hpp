@@ -18,8 +18,11 @@ struct OrientParams {
   // on the development meshes it lost 0.02-2.3 points of outward share (docs/outliers.md).
   double curvature_weight = 0.0;
   // + offset_weight x (|n_i . e| + |n_j . e|) / (2 |e|), e = p_j - p_i: how far the edge
-  // leaves the tangent planes, which an edge across a thin wall does.
-  double offset_weight = 1.0;
+  // leaves the tangent planes, which an edge across a thin wall does. Off by default, as
+  // the development meshes chose (fandisk lost 2.3 points of outward share with it, bull
+  // and armadillo were level); on the held-out couplingdown, thin-walled, it took the
+  // share from 82.5% to 99.7% (docs/outliers.md).
+  double offset_weight = 0.0;
 };
 
 struct OrientReport {
