@@ -149,6 +149,9 @@ TEST(OrientErrors, BadInputIsAnInputError) {
   p = OrientParams{};
   p.curvature_weight = -1;
   EXPECT_THROW(orient_normals_mst(c, p), InputError);
+  p = OrientParams{};
+  p.offset_weight = NAN;
+  EXPECT_THROW(orient_normals_mst(c, p), InputError);
   EXPECT_THROW(orient_normals_towards(c, Points(3)), InputError);
   c.positions[5].x() = NAN;
   EXPECT_THROW(orient_normals_mst(c), InputError);
