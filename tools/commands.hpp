@@ -32,5 +32,6 @@ void register_sample_command(CLI::App& app, CommandRegistry& registry, GlobalOpt
 void register_eval_command(CLI::App& app, CommandRegistry& registry, GlobalOptions& global);
 void register_info_command(CLI::App& app, CommandRegistry& registry, GlobalOptions& global);
 void register_render_command(CLI::App& app, CommandRegistry& registry, GlobalOptions& global);
+void register_outliers_command(CLI::App& app, CommandRegistry& registry, GlobalOptions& global);
 
 }  // namespace pointjet::cli
