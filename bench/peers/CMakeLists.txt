@@ -29,6 +29,14 @@ target_include_directories(peers PRIVATE ${PROJECT_SOURCE_DIR}/src)
 # for them only.
 set_source_files_properties(peers.cpp open3d_peers.cpp PROPERTIES COMPILE_OPTIONS "${PJ_WARNINGS}")
 
+# pointjet against CGAL in one process, with the ratios of the speed aim (docs/benchmarks.md).
+add_executable(bench_vs_cgal bench_vs_cgal.cpp)
+target_link_libraries(bench_vs_cgal PRIVATE pointjet CGAL::CGAL CGAL::Eigen3_support)
+if(TARGET CGAL::TBB_support)
+  target_link_libraries(bench_vs_cgal PRIVATE CGAL::TBB_support)
+endif()
+target_include_directories(bench_vs_cgal PRIVATE ${PROJECT_SOURCE_DIR}/src)
+
 # PCL: its PCLConfig.cmake fails on Debian 12 (VTK wants MPI::MPI_C), so link the few
 # libraries MovingLeastSquares needs by hand.
 find_path(PJ_PCL_INCLUDE_DIR pcl/surface/mls.h PATH_SUFFIXES pcl-1.13 pcl-1.14 pcl-1.12)
