@@ -227,7 +227,8 @@ void report_build_times() {
   try {
     const detail::DeviceInfo info = detail::select_device("");
     auto dev = detail::DeviceContext::get(info);
-    const std::string options = detail::kernel_options(25, detail::jet_lanes(info, 0));
+    const std::string options =
+        detail::kernel_options(detail::kernel_k_max(25), detail::jet_lanes(info, 0));
     for (const char* family : {"jets.cl", "filters.cl"}) {
       double seconds[2];
       for (double& s : seconds) {

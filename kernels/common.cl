@@ -8,8 +8,12 @@
 //   gamma  : float8 (Gamma of §6, symmetric: g00 g01 g02 g11 g12 g22, 0, 0)
 // Gamma carries k1, k2, e_x and e_y: every filter works on it directly, since
 // h_j(x, y) = t^T Gamma t and grad h = 2 Gamma t for t the tangential part of p - o.
-#ifndef PJ_K
-#error "build with -DPJ_K=<neighbourhood size>"
+// The neighbourhood size k is a kernel argument (every table row holds k entries, the
+// point first); PJ_KMAX, a build option, bounds it and sizes the private arrays. The host
+// builds one program for every k up to a bucket (kernel_k_max), so a new k compiles
+// nothing.
+#ifndef PJ_KMAX
+#error "build with -DPJ_KMAX=<largest neighbourhood size>"
 #endif
 
 #define PJ_FLAG_DEGENERATE 1
@@ -113,12 +117,12 @@ inline vsym vsym_add_pair(vsym g, v3 a, v3 b, vf s) {
 inline int pj_lane_point(int first, int last, int lane) { return min(first + lane, last); }
 
 // The lanes of a work-item: their points and table rows; returns how many are real.
-inline int pj_lanes(__global const int* table, int row0, int table_row0, int n_rows, int* pts,
-                    __global const int** rows) {
+inline int pj_lanes(__global const int* table, int k, int row0, int table_row0, int n_rows,
+                    int* pts, __global const int** rows) {
   const int first = (int)get_global_id(0) * PJ_W;
   for (int l = 0; l < PJ_W; ++l) {
     pts[l] = row0 + pj_lane_point(first, n_rows - 1, l);
-    rows[l] = table + (size_t)(pts[l] - table_row0) * PJ_K;
+    rows[l] = table + (size_t)(pts[l] - table_row0) * k;
   }
   return min(PJ_W, n_rows - first);
 }

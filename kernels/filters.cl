@@ -50,9 +50,9 @@ inline vf pj_jet_exponent_at(__global const float4* normal, __global const float
 }
 
 // The smallest exponent of the neighbourhood, per lane.
-inline vf pj_min_exponent_v(const vf* e) {
+inline vf pj_min_exponent_v(const vf* e, int k) {
   vf m = INFINITY;
-  for (int t = 0; t < PJ_K; ++t) m = fmin(m, e[t]);
+  for (int t = 0; t < k; ++t) m = fmin(m, e[t]);
   return m;
 }
 
@@ -82,21 +82,21 @@ inline void pj_store3(__global float4* out, const int* pts, int lanes, v3 v, con
 // ---- §8, curvature filter (§7: robust range in the median ||dGamma||) ----
 // Every jet gets the weighted mean of its neighbours' aligned tensors, re-projected on
 // its own normal. range_coef multiplies ||Gamma_j' - Gamma_i||_F^2.
-__kernel void pj_filter_curvature(__global const float4* pos, __global const int* table, int row0,
-                                  int table_row0, int n_rows, __global const float4* origin,
-                                  __global const float4* normal, __global const float8* gamma,
-                                  WEIGHT_ARGS, float range_coef, __global float8* gamma_out,
-                                  __global int* counters) {
+__kernel void pj_filter_curvature(__global const float4* pos, __global const int* table, int k,
+                                  int row0, int table_row0, int n_rows,
+                                  __global const float4* origin, __global const float4* normal,
+                                  __global const float8* gamma, WEIGHT_ARGS, float range_coef,
+                                  __global float8* gamma_out, __global int* counters) {
   if ((int)get_global_id(0) * PJ_W >= n_rows) return;
   int pts[PJ_W], idx[PJ_W];
   __global const int* rows[PJ_W];
-  const int lanes = pj_lanes(table, row0, table_row0, n_rows, pts, rows);
+  const int lanes = pj_lanes(table, k, row0, table_row0, n_rows, pts, rows);
   const v3 pi = pj_gather3(pos, pts), ni = pj_gather3(normal, pts);
   const vf ri = pj_gather_w(pos, pts);
   const vsym gi = pj_gather_sym(gamma, pts);
-  vf e[PJ_K];
-  vsym g[PJ_K];
-  for (int m = 0; m < PJ_K; ++m) {
+  vf e[PJ_KMAX];
+  vsym g[PJ_KMAX];
+  for (int m = 0; m < k; ++m) {
     pj_lane_column(rows, m, idx);
     const vsym gj =
         vsym_scale(pj_gather_sym(gamma, idx), pj_align_sign_v(pj_gather3(normal, idx), ni));
@@ -113,11 +113,11 @@ __kernel void pj_filter_curvature(__global const float4* pos, __global const int
            range_coef * vsym_norm2(dg) +
            pj_jet_exponent_v(pj_gather_w(normal, idx), vsym_norm2(gj), shock_scale, use_quality);
   }
-  const vf emin = pj_min_exponent_v(e);
+  const vf emin = pj_min_exponent_v(e, k);
   const vi under = ~(emin <= PJ_DOUBLE_UNDERFLOW);
   vsym sum = vsym_zero();
   vf wsum = 0.0f;
-  for (int m = 0; m < PJ_K; ++m) {
+  for (int m = 0; m < k; ++m) {
     const vf w = select(exp(emin - e[m]), (vf)(1.0f), under);  // under: any finite mean
     sum.xx += w * g[m].xx;
     sum.xy += w * g[m].xy;
@@ -128,7 +128,7 @@ __kernel void pj_filter_curvature(__global const float4* pos, __global const int
     wsum += w;
   }
   const vsym out = pj_reproject_v(vsym_scale(sum, 1.0f / wsum), ni);
-  float o[6][PJ_W], k[6][PJ_W];
+  float o[6][PJ_W];
   pj_vstore(select(out.xx, gi.xx, under), 0, o[0]);
   pj_vstore(select(out.xy, gi.xy, under), 0, o[1]);
   pj_vstore(select(out.xz, gi.xz, under), 0, o[2]);
@@ -145,22 +145,22 @@ __kernel void pj_filter_curvature(__global const float4* pos, __global const int
 // The aligned jet j's normal at p_i, n_j - 2 Gamma_j t (t = tangential part of p_i - o_j),
 // flipped towards n_i. Range: angle_coef * raw^2 with raw = 1 - |n_i . m| (angle_paper)
 // or the angle (robust); position_coef * |p_i - pi_j(i)|^2 (0 = unused).
-__kernel void pj_normals_from_jets(__global const float4* pos, __global const int* table, int row0,
-                                   int table_row0, int n_rows, __global const float4* origin,
-                                   __global const float4* normal, __global const float8* gamma,
-                                   WEIGHT_ARGS, float angle_coef, int angle_paper,
-                                   float position_coef, __global float4* normal_out,
-                                   __global int* marks) {
+__kernel void pj_normals_from_jets(__global const float4* pos, __global const int* table, int k,
+                                   int row0, int table_row0, int n_rows,
+                                   __global const float4* origin, __global const float4* normal,
+                                   __global const float8* gamma, WEIGHT_ARGS, float angle_coef,
+                                   int angle_paper, float position_coef,
+                                   __global float4* normal_out, __global int* marks) {
   if ((int)get_global_id(0) * PJ_W >= n_rows) return;
   int pts[PJ_W], idx[PJ_W];
   __global const int* rows[PJ_W];
-  const int lanes = pj_lanes(table, row0, table_row0, n_rows, pts, rows);
+  const int lanes = pj_lanes(table, k, row0, table_row0, n_rows, pts, rows);
   const v3 pi = pj_gather3(pos, pts);
   const vf ri = pj_gather_w(pos, pts);
   const v3 ni = pj_gather3(normal, pts);
-  vf e[PJ_K];
-  v3 pred[PJ_K];
-  for (int m = 0; m < PJ_K; ++m) {
+  vf e[PJ_KMAX];
+  v3 pred[PJ_KMAX];
+  for (int m = 0; m < k; ++m) {
     pj_lane_column(rows, m, idx);
     const vf s = pj_align_sign_v(pj_gather3(normal, idx), ni);
     const v3 nj = v3_scale(pj_gather3(normal, idx), s);
@@ -179,10 +179,10 @@ __kernel void pj_normals_from_jets(__global const float4* pos, __global const in
            position_coef * dist * dist +
            pj_jet_exponent_v(pj_gather_w(normal, idx), vsym_norm2(gj), shock_scale, use_quality);
   }
-  const vf emin = pj_min_exponent_v(e);
+  const vf emin = pj_min_exponent_v(e, k);
   const vi summed = emin <= PJ_DOUBLE_UNDERFLOW;
   v3 sum = v3_splat(0.0f, 0.0f, 0.0f);
-  for (int m = 0; m < PJ_K; ++m)
+  for (int m = 0; m < k; ++m)
     sum = v3_add(sum, v3_scale(pred[m], select((vf)(0.0f), exp(emin - e[m]), summed)));
   const vf len = sqrt(v3_dot(sum, sum));
   const vi under = pj_normal_sum_underflows_v(emin, len);
@@ -195,19 +195,20 @@ __kernel void pj_normals_from_jets(__global const float4* pos, __global const in
 
 // §9 crease indicator: the spatially weighted RMS angle (unoriented) between the point's
 // first-round normal and the normals its neighbours' aligned jets predict at p_i.
-__kernel void pj_predictor_spread(__global const float4* pos, __global const int* table, int row0,
-                                  int table_row0, int n_rows, __global const float4* origin,
-                                  __global const float4* normal, __global const float8* gamma,
-                                  float spatial_scale, int spatial_by_ri,
-                                  __global const float4* current, __global float* spread) {
+__kernel void pj_predictor_spread(__global const float4* pos, __global const int* table, int k,
+                                  int row0, int table_row0, int n_rows,
+                                  __global const float4* origin, __global const float4* normal,
+                                  __global const float8* gamma, float spatial_scale,
+                                  int spatial_by_ri, __global const float4* current,
+                                  __global float* spread) {
   if ((int)get_global_id(0) * PJ_W >= n_rows) return;
   int pts[PJ_W], idx[PJ_W];
   __global const int* rows[PJ_W];
-  const int lanes = pj_lanes(table, row0, table_row0, n_rows, pts, rows);
+  const int lanes = pj_lanes(table, k, row0, table_row0, n_rows, pts, rows);
   const v3 pi = pj_gather3(pos, pts), ni = pj_gather3(current, pts);
   const vf ri = pj_gather_w(pos, pts);
   vf sum = 0.0f, wsum = 0.0f;
-  for (int m = 0; m < PJ_K; ++m) {
+  for (int m = 0; m < k; ++m) {
     pj_lane_column(rows, m, idx);
     v3 nj = pj_gather3(normal, idx);
     const vf s = select((vf)(1.0f), (vf)(-1.0f), v3_dot(nj, ni) < 0.0f);
@@ -247,7 +248,7 @@ __kernel void pj_spread_active(int n_points, __global const float* spread, float
 // work-items cover the points list[row0 ..] (§9: the active ones; the others keep their
 // normal in both buffers), else the rows row0 ..; n_rows counts either. marks
 // accumulate the underflows of all rounds.
-__kernel void pj_normals_from_normals(__global const float4* pos, __global const int* table,
+__kernel void pj_normals_from_normals(__global const float4* pos, __global const int* table, int k,
                                       int row0, int table_row0, int n_rows,
                                       __global const float4* origin, __global const float4* normal,
                                       __global const float8* gamma, WEIGHT_ARGS, float angle_coef,
@@ -258,18 +259,18 @@ __kernel void pj_normals_from_normals(__global const float4* pos, __global const
   if ((int)get_global_id(0) * PJ_W >= n_rows) return;
   int pts[PJ_W], idx[PJ_W];
   __global const int* rows[PJ_W];
-  const int lanes = pj_lanes(table, row0, table_row0, n_rows, pts, rows);
+  const int lanes = pj_lanes(table, k, row0, table_row0, n_rows, pts, rows);
   if (use_list) {
     for (int l = 0; l < PJ_W; ++l) {
       pts[l] = list[pts[l]];
-      rows[l] = table + (size_t)(pts[l] - table_row0) * PJ_K;
+      rows[l] = table + (size_t)(pts[l] - table_row0) * k;
     }
   }
   const v3 pi = pj_gather3(pos, pts), ni = pj_gather3(current, pts);
   const vf ri = pj_gather_w(pos, pts);
-  vf e[PJ_K];
-  v3 pred[PJ_K];
-  for (int m = 0; m < PJ_K; ++m) {
+  vf e[PJ_KMAX];
+  v3 pred[PJ_KMAX];
+  for (int m = 0; m < k; ++m) {
     pj_lane_column(rows, m, idx);
     v3 mj = pj_gather3(current, idx);
     mj = v3_scale(mj, select((vf)(1.0f), (vf)(-1.0f), v3_dot(mj, ni) < 0.0f));
@@ -283,10 +284,10 @@ __kernel void pj_normals_from_normals(__global const float4* pos, __global const
            pj_jet_exponent_at(normal, gamma, idx, shock_scale, use_quality);
   }
   vf emin = INFINITY;
-  for (int m = 0; m < PJ_K; ++m) emin = fmin(emin, e[m]);
+  for (int m = 0; m < k; ++m) emin = fmin(emin, e[m]);
   const vi summed = emin <= PJ_DOUBLE_UNDERFLOW;
   v3 sum = v3_splat(0.0f, 0.0f, 0.0f);
-  for (int m = 0; m < PJ_K; ++m)
+  for (int m = 0; m < k; ++m)
     sum = v3_add(sum, v3_scale(pred[m], select((vf)(0.0f), exp(emin - e[m]), summed)));
   const vf len = sqrt(v3_dot(sum, sum));
   const vi under = pj_normal_sum_underflows_v(emin, len);
@@ -350,20 +351,21 @@ inline vf pj_point_angle_v(v3 ni, v3 nj, float angle_coef) {
 
 // ---- §8, drifting point filter: the mean of the vertical projections pi_j(i) ----
 // position_coef * |p_i - pi_j(i)|^2.
-__kernel void pj_points_drifting(__global const float4* pos, __global const int* table, int row0,
-                                 int table_row0, int n_rows, __global const float4* origin,
-                                 __global const float4* normal, __global const float8* gamma,
-                                 WEIGHT_ARGS, float position_coef, float angle_coef,
-                                 __global float4* pos_out, __global int* counters) {
+__kernel void pj_points_drifting(__global const float4* pos, __global const int* table, int k,
+                                 int row0, int table_row0, int n_rows,
+                                 __global const float4* origin, __global const float4* normal,
+                                 __global const float8* gamma, WEIGHT_ARGS, float position_coef,
+                                 float angle_coef, __global float4* pos_out,
+                                 __global int* counters) {
   if ((int)get_global_id(0) * PJ_W >= n_rows) return;
   int pts[PJ_W], idx[PJ_W];
   __global const int* rows[PJ_W];
-  const int lanes = pj_lanes(table, row0, table_row0, n_rows, pts, rows);
+  const int lanes = pj_lanes(table, k, row0, table_row0, n_rows, pts, rows);
   const v3 pi = pj_gather3(pos, pts), ni = pj_gather3(normal, pts);
   const vf ri = pj_gather_w(pos, pts);
-  vf e[PJ_K];
-  v3 off[PJ_K];
-  for (int m = 0; m < PJ_K; ++m) {
+  vf e[PJ_KMAX];
+  v3 off[PJ_KMAX];
+  for (int m = 0; m < k; ++m) {
     pj_lane_column(rows, m, idx);
     const v3 nj = pj_gather3(normal, idx);
     const vsym gj = pj_gather_sym(gamma, idx);
@@ -376,11 +378,11 @@ __kernel void pj_points_drifting(__global const float4* pos, __global const int*
            position_coef * v3_dot(off[m], off[m]) + pj_point_angle_v(ni, nj, angle_coef) +
            pj_jet_exponent_v(pj_gather_w(normal, idx), vsym_norm2(gj), shock_scale, use_quality);
   }
-  const vf emin = pj_min_exponent_v(e);
+  const vf emin = pj_min_exponent_v(e, k);
   const vi under = ~(emin <= PJ_DOUBLE_UNDERFLOW);
   v3 sum = v3_splat(0.0f, 0.0f, 0.0f);
   vf wsum = 0.0f;
-  for (int m = 0; m < PJ_K; ++m) {
+  for (int m = 0; m < k; ++m) {
     const vf w = select(exp(emin - e[m]), (vf)(1.0f), under);
     sum = v3_add(sum, v3_scale(off[m], w));
     wsum += w;
@@ -398,7 +400,7 @@ __kernel void pj_points_drifting(__global const float4* pos, __global const int*
 // at A t^2 + B t + C = 0 with D = p_i - o_j: A = n_i^T Gamma n_i,
 // B = 2 D^T Gamma n_i - n_j . n_i, C = D^T Gamma D - n_j . D; smallest |t|, stable form.
 // A missed ray has no weight. position_coef * t^2.
-__kernel void pj_points_non_drifting(__global const float4* pos, __global const int* table,
+__kernel void pj_points_non_drifting(__global const float4* pos, __global const int* table, int k,
                                      int row0, int table_row0, int n_rows,
                                      __global const float4* origin, __global const float4* normal,
                                      __global const float8* gamma, WEIGHT_ARGS, float position_coef,
@@ -407,12 +409,12 @@ __kernel void pj_points_non_drifting(__global const float4* pos, __global const 
   if ((int)get_global_id(0) * PJ_W >= n_rows) return;
   int pts[PJ_W], idx[PJ_W];
   __global const int* rows[PJ_W];
-  const int lanes = pj_lanes(table, row0, table_row0, n_rows, pts, rows);
+  const int lanes = pj_lanes(table, k, row0, table_row0, n_rows, pts, rows);
   const v3 pi = pj_gather3(pos, pts), ni = pj_gather3(normal, pts);
   const vf ri = pj_gather_w(pos, pts);
-  vf e[PJ_K], tj[PJ_K];
+  vf e[PJ_KMAX], tj[PJ_KMAX];
   int missed = 0;
-  for (int m = 0; m < PJ_K; ++m) {
+  for (int m = 0; m < k; ++m) {
     pj_lane_column(rows, m, idx);
     const v3 nj = pj_gather3(normal, idx);
     const vsym gj = pj_gather_sym(gamma, idx);
@@ -433,10 +435,10 @@ __kernel void pj_points_non_drifting(__global const float4* pos, __global const 
         hit);
   }
   if (missed) atomic_add(&counters[2], missed);
-  const vf emin = pj_min_exponent_v(e);
+  const vf emin = pj_min_exponent_v(e, k);
   const vi under = ~(emin <= PJ_DOUBLE_UNDERFLOW);
   vf sum = 0.0f, wsum = 0.0f;
-  for (int m = 0; m < PJ_K; ++m) {
+  for (int m = 0; m < k; ++m) {
     const vf w = select(exp(emin - e[m]), (vf)(1.0f), under);
     sum += w * tj[m];
     wsum += w;
@@ -451,20 +453,20 @@ __kernel void pj_points_non_drifting(__global const float4* pos, __global const 
 
 // §7: the ||Gamma_j' - Gamma_i||_F of the sampled rows (every stride-th row, all m >= 1),
 // for the median the robust curvature range is measured in.
-__kernel void pj_gamma_differences(__global const int* table, int row0, int table_row0, int n_rows,
-                                   int stride, __global const float4* normal,
+__kernel void pj_gamma_differences(__global const int* table, int k, int row0, int table_row0,
+                                   int n_rows, int stride, __global const float4* normal,
                                    __global const float8* gamma, __global float* out) {
   const int li = get_global_id(0);
   if (li >= n_rows) return;
   const int i = row0 + li;
   if (i % stride) return;
   const int s = i / stride;  // sample index
-  __global const int* row = table + (size_t)(i - table_row0) * PJ_K;
+  __global const int* row = table + (size_t)(i - table_row0) * k;
   const float3 ni = normal[i].xyz;
   const float8 gi = gamma[i];
-  for (int m = 1; m < PJ_K; ++m) {
+  for (int m = 1; m < k; ++m) {
     const int j = row[m];
     const float8 gj = pj_align_sign(normal[j].xyz, ni) * gamma[j];
-    out[(size_t)s * (PJ_K - 1) + (m - 1)] = sqrt(pj_sym_norm2(gj - gi));
+    out[(size_t)s * (k - 1) + (m - 1)] = sqrt(pj_sym_norm2(gj - gi));
   }
 }

@@ -78,23 +78,23 @@ inline void pj_sym3_eigen(vsym g, vf* ev, v3* v0, v3* v1, v3* v2) {
 
 // Weighted least squares by modified Gram-Schmidt QR of sqrt(W) X: float keeps
 // eps * cond(X) digits instead of the normal equations' eps * cond(X)^2.
-// X is PJ_K x n (column-major, overwritten by Q), b (length PJ_K) the right-hand side.
+// X is k x n (column-major, overwritten by Q), b (length k) the right-hand side.
 // x = argmin |sqrt(W) (X x - b)| and R (n x n, upper, row-major) in the lanes of the
 // returned mask; the other lanes are degenerate.
-inline vi pj_qr_lsq(vf* X, vf* b, int n, vf* R, vf* x) {
+inline vi pj_qr_lsq(vf* X, vf* b, int k, int n, vf* R, vf* x) {
   vf rmax = 0.0f;
   vi ok = PJ_ALL;
   for (int j = 0; j < n; ++j) {
-    vf* aj = X + j * PJ_K;
+    vf* aj = X + j * k;
     for (int i = 0; i < j; ++i) {
-      const vf* qi = X + i * PJ_K;
+      const vf* qi = X + i * k;
       vf r = 0.0f;
-      for (int m = 0; m < PJ_K; ++m) r += qi[m] * aj[m];
+      for (int m = 0; m < k; ++m) r += qi[m] * aj[m];
       R[i * 6 + j] = r;
-      for (int m = 0; m < PJ_K; ++m) aj[m] -= r * qi[m];
+      for (int m = 0; m < k; ++m) aj[m] -= r * qi[m];
     }
     vf nn = 0.0f;
-    for (int m = 0; m < PJ_K; ++m) nn += aj[m] * aj[m];
+    for (int m = 0; m < k; ++m) nn += aj[m] * aj[m];
     vf rjj = sqrt(nn);
     rmax = fmax(rmax, rjj);
     const vi good = rjj > PJ_MIN_RDIAG_RATIO * rmax;
@@ -102,16 +102,16 @@ inline vi pj_qr_lsq(vf* X, vf* b, int n, vf* R, vf* x) {
     rjj = select((vf)(1.0f), rjj, good);
     R[j * 6 + j] = rjj;
     const vf inv = 1.0f / rjj;
-    for (int m = 0; m < PJ_K; ++m) aj[m] *= inv;
+    for (int m = 0; m < k; ++m) aj[m] *= inv;
     // The right-hand side as one more column (MGS): c_j = q_j . b, b -= c_j q_j.
     vf c = 0.0f;
-    for (int m = 0; m < PJ_K; ++m) c += aj[m] * b[m];
-    for (int m = 0; m < PJ_K; ++m) b[m] -= c * aj[m];
+    for (int m = 0; m < k; ++m) c += aj[m] * b[m];
+    for (int m = 0; m < k; ++m) b[m] -= c * aj[m];
     x[j] = c;
   }
   for (int i = n - 1; i >= 0; --i) {  // R x = c
     vf t = x[i];
-    for (int k = i + 1; k < n; ++k) t -= R[i * 6 + k] * x[k];
+    for (int c = i + 1; c < n; ++c) t -= R[i * 6 + c] * x[c];
     x[i] = t / R[i * 6 + i];
     ok &= isfinite(x[i]);
   }
@@ -125,21 +125,21 @@ typedef struct {
 
 // The weighted design sqrt(w) X of §3 (full = 1: 1, x, y, x^2, xy, y^2) or §3
 // (full = 0: 1, x^2, xy, y^2) and the weighted heights sqrt(w) z, in the frame fr.
-inline int pj_design(const v3* u, const vf* w, vframe fr, int full, vf* X, vf* b) {
-  for (int m = 0; m < PJ_K; ++m) {
+inline int pj_design(const v3* u, const vf* w, int k, vframe fr, int full, vf* X, vf* b) {
+  for (int m = 0; m < k; ++m) {
     const vf x = v3_dot(u[m], fr.ex), y = v3_dot(u[m], fr.ey), z = v3_dot(u[m], fr.ez);
     const vf s = sqrt(w[m]);
-    X[0 * PJ_K + m] = s;
+    X[0 * k + m] = s;
     if (full) {
-      X[1 * PJ_K + m] = s * x;
-      X[2 * PJ_K + m] = s * y;
-      X[3 * PJ_K + m] = s * x * x;
-      X[4 * PJ_K + m] = s * x * y;
-      X[5 * PJ_K + m] = s * y * y;
+      X[1 * k + m] = s * x;
+      X[2 * k + m] = s * y;
+      X[3 * k + m] = s * x * x;
+      X[4 * k + m] = s * x * y;
+      X[5 * k + m] = s * y * y;
     } else {
-      X[1 * PJ_K + m] = s * x * x;
-      X[2 * PJ_K + m] = s * x * y;
-      X[3 * PJ_K + m] = s * y * y;
+      X[1 * k + m] = s * x * x;
+      X[2 * k + m] = s * x * y;
+      X[3 * k + m] = s * y * y;
     }
     b[m] = s * z;
   }
@@ -150,10 +150,10 @@ inline int pj_design(const v3* u, const vf* w, vframe fr, int full, vf* X, vf* b
 // or z = c + d x^2 + e x y + f y^2 (full = 0, §3) on the scaled offsets u.
 // coef = (c, a, b, d, e, f) in scaled units (a, b = 0 when !full). Returns the lanes that
 // have a fit.
-inline vi pj_fit(const v3* u, const vf* w, vframe fr, int full, vf* coef) {
-  vf X[6 * PJ_K], b[PJ_K], R[36], x[6];
-  const int n = pj_design(u, w, fr, full, X, b);
-  const vi ok = pj_qr_lsq(X, b, n, R, x);
+inline vi pj_fit(const v3* u, const vf* w, int k, vframe fr, int full, vf* coef) {
+  vf X[6 * PJ_KMAX], b[PJ_KMAX], R[36], x[6];
+  const int n = pj_design(u, w, k, fr, full, X, b);
+  const vi ok = pj_qr_lsq(X, b, k, n, R, x);
   if (full) {
     for (int i = 0; i < 6; ++i) coef[i] = x[i];
   } else {
@@ -181,14 +181,15 @@ inline vf pj_residual(v3 u, vframe fr, const vf* coef) {
 // cloud's extent; noise far below the extent (a scanner's, 1e-4 of the model) needs that
 // for the §4 energy. rows[l] is lane l's row of the table. Returns r_i.
 inline vf pj_load_neighbourhood(__global const float4* pos, __global const float4* pos_lo,
-                                __global const int* const* rows, const int* pts, v3* u, vf* w) {
+                                __global const int* const* rows, const int* pts, int k, v3* u,
+                                vf* w) {
   float3 p[PJ_W], p_lo[PJ_W];
   for (int l = 0; l < PJ_W; ++l) {
     p[l] = pos[pts[l]].xyz;
     p_lo[l] = pos_lo[pts[l]].xyz;
   }
   vf r2 = 0.0f;
-  for (int m = 0; m < PJ_K; ++m) {
+  for (int m = 0; m < k; ++m) {
     float dx[PJ_W], dy[PJ_W], dz[PJ_W];
     for (int l = 0; l < PJ_W; ++l) {
       const int j = rows[l][m];
@@ -203,7 +204,7 @@ inline vf pj_load_neighbourhood(__global const float4* pos, __global const float
   const vf r = sqrt(r2);
   const vi has_r = r > 0.0f;
   const vf inv = select((vf)(0.0f), 1.0f / r, has_r);
-  for (int m = 0; m < PJ_K; ++m) {
+  for (int m = 0; m < k; ++m) {
     u[m] = v3_scale(u[m], inv);
     w[m] = select((vf)(1.0f), exp(-v3_dot(u[m], u[m])), has_r);
   }
@@ -231,11 +232,11 @@ inline PjPlane pj_plane_select(PjPlane a, PjPlane b, vi m) {
   return r;
 }
 
-inline PjPlane pj_pca(const v3* u, const vf* w) {
+inline PjPlane pj_pca(const v3* u, const vf* w, int k) {
   PjPlane pl;
   vf wsum = 0.0f;
   v3 c = v3_splat(0.0f, 0.0f, 0.0f);
-  for (int m = 0; m < PJ_K; ++m) {
+  for (int m = 0; m < k; ++m) {
     wsum += w[m];
     c = v3_add(c, v3_scale(u[m], w[m]));
   }
@@ -243,7 +244,7 @@ inline PjPlane pj_pca(const v3* u, const vf* w) {
   const vf inv = select((vf)(0.0f), 1.0f / wsum, pl.defined);
   c = v3_scale(c, inv);
   vsym cov = vsym_zero();
-  for (int m = 0; m < PJ_K; ++m) cov = vsym_add_outer(cov, v3_sub(u[m], c), w[m]);
+  for (int m = 0; m < k; ++m) cov = vsym_add_outer(cov, v3_sub(u[m], c), w[m]);
   const vf cs = select((vf)(1.0f), inv, pl.defined);
   cov.xx *= cs;
   cov.xy *= cs;
@@ -266,14 +267,14 @@ inline PjPlane pj_pca(const v3* u, const vf* w) {
 inline vf pj_welsch(vf t) { return exp(-t * t); }
 
 // Welsch support sum w exp(-(d / (c_r sigma_n))^2) of the plane (c, n); ros = r_i / (c_r sigma_n).
-inline vf pj_plane_support(const v3* u, const vf* w, v3 c, v3 n, vf ros) {
+inline vf pj_plane_support(const v3* u, const vf* w, int k, v3 c, v3 n, vf ros) {
   vf sum = 0.0f;
-  for (int m = 0; m < PJ_K; ++m) sum += w[m] * pj_welsch(v3_dot(v3_sub(u[m], c), n) * ros);
+  for (int m = 0; m < k; ++m) sum += w[m] * pj_welsch(v3_dot(v3_sub(u[m], c), n) * ros);
   return sum;
 }
 
-inline void pj_plane_rho(const v3* u, v3 c, v3 n, vf ros, vf* rho) {
-  for (int m = 0; m < PJ_K; ++m) rho[m] = pj_welsch(v3_dot(v3_sub(u[m], c), n) * ros);
+inline void pj_plane_rho(const v3* u, int k, v3 c, v3 n, vf ros, vf* rho) {
+  for (int m = 0; m < k; ++m) rho[m] = pj_welsch(v3_dot(v3_sub(u[m], c), n) * ros);
 }
 
 // §3, side selection (the reference's select_side): candidates are the PCA plane and the
@@ -284,19 +285,19 @@ inline void pj_plane_rho(const v3* u, v3 c, v3 n, vf ros, vf* rho) {
 // (plane_rho = 1, the PCA frame). These constants, and PJ_QUALITY_TAU, PJ_NOISE_SELECTION
 // and PJ_NOISE_MAX_UNSEEN below, are build options: the host defines them once
 // (src/core/method_constants.hpp).
-inline vframe pj_select_side(const v3* u, const vf* w, PjPlane pca, vf ros, vf* plane_rho) {
+inline vframe pj_select_side(const v3* u, const vf* w, int k, PjPlane pca, vf ros, vf* plane_rho) {
   PjPlane best = pca;
-  vf best_support = pj_plane_support(u, w, best.c, best.fr.ez, ros);
-  vf v[PJ_K];
+  vf best_support = pj_plane_support(u, w, k, best.c, best.fr.ez, ros);
+  vf v[PJ_KMAX];
   for (int d = 0; d < PJ_SPLIT_DIRECTIONS; ++d) {
     const float angle = M_PI_F * (float)d / (float)PJ_SPLIT_DIRECTIONS;
     const v3 cut =
         v3_add(v3_scale(pca.fr.ex, (vf)(cos(angle))), v3_scale(pca.fr.ey, (vf)(sin(angle))));
     for (int side = -1; side <= 1; side += 2) {
-      for (int m = 0; m < PJ_K; ++m)
+      for (int m = 0; m < k; ++m)
         v[m] = select((vf)(0.0f), w[m], (float)side * v3_dot(u[m], cut) >= 0.0f);
-      const PjPlane part = pj_pca(u, v);
-      const vf support = pj_plane_support(u, w, part.c, part.fr.ez, ros);
+      const PjPlane part = pj_pca(u, v, k);
+      const vf support = pj_plane_support(u, w, k, part.c, part.fr.ez, ros);
       const vi better = part.defined & (support > best_support);
       best_support = select(best_support, support, better);
       best = pj_plane_select(best, part, better);
@@ -304,20 +305,20 @@ inline vframe pj_select_side(const v3* u, const vf* w, PjPlane pca, vf ros, vf* 
   }
   vi live = PJ_ALL;  // the polishing of a lane stops at its first undefined plane
   for (int it = 0; it < PJ_PLANE_ITERATIONS; ++it) {
-    pj_plane_rho(u, best.c, best.fr.ez, ros, plane_rho);
-    for (int m = 0; m < PJ_K; ++m) v[m] = w[m] * plane_rho[m];
-    const PjPlane polished = pj_pca(u, v);
+    pj_plane_rho(u, k, best.c, best.fr.ez, ros, plane_rho);
+    for (int m = 0; m < k; ++m) v[m] = w[m] * plane_rho[m];
+    const PjPlane polished = pj_pca(u, v, k);
     live &= polished.defined;
     best = pj_plane_select(best, polished, live);
   }
-  pj_plane_rho(u, best.c, best.fr.ez, ros, plane_rho);
+  pj_plane_rho(u, k, best.c, best.fr.ez, ros, plane_rho);
   vf support = 0.0f, total = 0.0f;
-  for (int m = 0; m < PJ_K; ++m) {
+  for (int m = 0; m < k; ++m) {
     support += w[m] * plane_rho[m];
     total += w[m];
   }
   const vi none = support < PJ_MIN_PLANE_SUPPORT * total;
-  for (int m = 0; m < PJ_K; ++m) plane_rho[m] = select(plane_rho[m], (vf)(1.0f), none);
+  for (int m = 0; m < k; ++m) plane_rho[m] = select(plane_rho[m], (vf)(1.0f), none);
   // Oriented like the PCA frame (and right-handed), as the reference keeps it.
   const vi flip = v3_dot(best.fr.ez, pca.fr.ez) < 0.0f;
   const vf sgn = select((vf)(1.0f), (vf)(-1.0f), flip);
@@ -331,21 +332,22 @@ inline vframe pj_select_side(const v3* u, const vf* w, PjPlane pca, vf ros, vf* 
 }
 
 // The fit weights: Gaussian, times the robust ones (§3) when asked.
-inline void pj_fit_weights(const vf* w, const vf* plane_rho, const vf* fit_rho, int robust, vf* v) {
-  for (int m = 0; m < PJ_K; ++m) v[m] = robust ? w[m] * plane_rho[m] * fit_rho[m] : w[m];
+inline void pj_fit_weights(const vf* w, int k, const vf* plane_rho, const vf* fit_rho, int robust,
+                           vf* v) {
+  for (int m = 0; m < k; ++m) v[m] = robust ? w[m] * plane_rho[m] * fit_rho[m] : w[m];
 }
 
 // One fit with the robust weights; where they leave too few points for the model (§3), the
 // Gaussian weights alone. Returns the lanes with a fit.
-inline vi pj_robust_fit(const v3* u, const vf* w, const vf* plane_rho, const vf* fit_rho,
+inline vi pj_robust_fit(const v3* u, const vf* w, int k, const vf* plane_rho, const vf* fit_rho,
                         int robust, vframe fr, int full, vi alive, vf* coef) {
-  vf v[PJ_K];
-  pj_fit_weights(w, plane_rho, fit_rho, robust, v);
-  vi ok = pj_fit(u, v, fr, full, coef);
+  vf v[PJ_KMAX];
+  pj_fit_weights(w, k, plane_rho, fit_rho, robust, v);
+  vi ok = pj_fit(u, v, k, fr, full, coef);
   const vi retry = alive & ~ok;
   if (robust && any(retry)) {
     vf again[6];
-    const vi ok2 = pj_fit(u, w, fr, full, again);
+    const vi ok2 = pj_fit(u, w, k, fr, full, again);
     for (int a = 0; a < 6; ++a) coef[a] = select(coef[a], again[a], retry);
     ok = select(ok, ok2, retry);
   }
@@ -354,6 +356,7 @@ inline vi pj_robust_fit(const v3* u, const vf* w, const vf* plane_rho, const vf*
 
 // What §3 steps 1-5 leave for the lanes.
 typedef struct {
+  int k;        // neighbourhood size
   vf r;         // r_i
   vframe fr;    // final frame (before the Monge rotation)
   vf coef[6];   // final 4-parameter fit (c, 0, 0, d, e, f), scaled units
@@ -366,12 +369,13 @@ typedef struct {
 // quadric fits each followed by the minimal rotation onto the fit's normal, the final
 // Monge fit. u and w are left with the scaled offsets and Gaussian weights.
 inline PjFit pj_fit_jet(__global const float4* pos, __global const float4* pos_lo,
-                        __global const int* const* rows, const int* pts, int frame_iterations,
-                        float robust_scale, v3* u, vf* w) {
+                        __global const int* const* rows, const int* pts, int k,
+                        int frame_iterations, float robust_scale, v3* u, vf* w) {
   PjFit f;
-  f.r = pj_load_neighbourhood(pos, pos_lo, rows, pts, u, w);
+  f.k = k;
+  f.r = pj_load_neighbourhood(pos, pos_lo, rows, pts, k, u, w);
   const vi has_r = (f.r > 0.0f) & isfinite(f.r);  // else all neighbours coincide
-  f.pca = pj_pca(u, w);
+  f.pca = pj_pca(u, w, k);
   f.planar = has_r & f.pca.defined;  // else collinear
   f.fr.ex = v3_select(v3_splat(1.0f, 0.0f, 0.0f), f.pca.fr.ex, has_r);
   f.fr.ey = v3_select(v3_splat(0.0f, 1.0f, 0.0f), f.pca.fr.ey, has_r);
@@ -381,17 +385,17 @@ inline PjFit pj_fit_jet(__global const float4* pos, __global const float4* pos_l
 
   const int robust = robust_scale > 0.0f;
   const vf ros = robust ? f.r / robust_scale : (vf)(0.0f);
-  vf plane_rho[PJ_K], fit_rho[PJ_K], coef[6];
-  for (int m = 0; m < PJ_K; ++m) {
+  vf plane_rho[PJ_KMAX], fit_rho[PJ_KMAX], coef[6];
+  for (int m = 0; m < k; ++m) {
     plane_rho[m] = 1.0f;
     fit_rho[m] = 1.0f;
   }
-  vframe fr = robust ? pj_select_side(u, w, f.pca, ros, plane_rho) : f.pca.fr;
+  vframe fr = robust ? pj_select_side(u, w, k, f.pca, ros, plane_rho) : f.pca.fr;
   for (int it = 0; it < frame_iterations; ++it) {
     // §3: weights w plane_rho fit_rho, fit_rho from the previous fit's residuals (IRLS).
-    alive &= pj_robust_fit(u, w, plane_rho, fit_rho, robust, fr, 1, alive, coef);
+    alive &= pj_robust_fit(u, w, k, plane_rho, fit_rho, robust, fr, 1, alive, coef);
     if (robust)
-      for (int m = 0; m < PJ_K; ++m) fit_rho[m] = pj_welsch(pj_residual(u[m], fr, coef) * ros);
+      for (int m = 0; m < k; ++m) fit_rho[m] = pj_welsch(pj_residual(u[m], fr, coef) * ros);
     // §3: normal normalize(-a, -b, 1) in the current frame, minimal rotation;
     // a, b are slopes, unchanged by the 1/r scaling.
     const v3 nl = v3_normalize(v3_make(-coef[1], -coef[2], (vf)(1.0f)));
@@ -404,7 +408,7 @@ inline PjFit pj_fit_jet(__global const float4* pos, __global const float4* pos_l
     fr.ey = v3_cross(nz, ex);
   }
   // Step 5 with the same robust weights.
-  alive &= pj_robust_fit(u, w, plane_rho, fit_rho, robust, fr, 0, alive, coef);
+  alive &= pj_robust_fit(u, w, k, plane_rho, fit_rho, robust, fr, 0, alive, coef);
   f.jet = alive;
   f.fr.ex = v3_select(f.fr.ex, fr.ex, alive);
   f.fr.ey = v3_select(f.fr.ey, fr.ey, alive);
@@ -421,8 +425,9 @@ inline vf pj_world_residual(const v3* u, int m, const PjFit* f) {
 // The Gaussian-weighted residual energy sum w n^2 of the final fit (world units), and the
 // weight sum in *total: §4's quality and §2's noise sample both divide it by the fit's dof.
 inline vf pj_residual_energy(const v3* u, const vf* w, const PjFit* f, vf* total) {
+  const int k = f->k;
   vf energy = 0.0f, sum = 0.0f;
-  for (int m = 0; m < PJ_K; ++m) {
+  for (int m = 0; m < k; ++m) {
     const vf n = pj_world_residual(u, m, f);
     energy += w[m] * n * n;
     sum += w[m];
@@ -435,7 +440,7 @@ inline vf pj_residual_energy(const v3* u, const vf* w, const PjFit* f, vf* total
 inline void pj_solve_rt(const vf* R, const vf* v, vf* y) {
   for (int a = 0; a < 6; ++a) {
     vf t = v[a];
-    for (int k = 0; k < a; ++k) t -= R[k * 6 + a] * y[k];
+    for (int c = 0; c < a; ++c) t -= R[c * 6 + a] * y[c];
     y[a] = t / R[a * 6 + a];
   }
 }
@@ -444,9 +449,9 @@ inline void pj_solve_rt(const vf* R, const vf* v, vf* y) {
 // A = X^T W X = R^T R. Only R is used below: MGS's Q loses orthogonality in float by
 // eps cond(X), R does not. Returns the lanes where the design is not degenerate.
 inline vi pj_plain_r(const v3* u, const vf* w, const PjFit* f, vf* R) {
-  vf X[6 * PJ_K], b[PJ_K], x[6];
-  pj_design(u, w, f->fr, 1, X, b);
-  return pj_qr_lsq(X, b, 6, R, x);
+  vf X[6 * PJ_KMAX], b[PJ_KMAX], x[6];
+  pj_design(u, w, f->k, f->fr, 1, X, b);
+  return pj_qr_lsq(X, b, f->k, 6, R, x);
 }
 
 // The row phi_m = (1, x, y, x^2, xy, y^2) of neighbour m in the final frame.
@@ -463,10 +468,11 @@ inline void pj_quadric_row(v3 u, const PjFit* f, vf* phi) {
 // tr(A^-1 B) for A = X^T W X, B = X^T W^2 X of the plain quadric in the final frame (the
 // fit's effective number of parameters) = sum_m w_m^2 |R^-T phi_m|^2. -1: degenerate.
 inline vf pj_effective_parameters(const v3* u, const vf* w, const PjFit* f) {
+  const int k = f->k;
   vf R[36];
   const vi ok = pj_plain_r(u, w, f, R);
   vf tr = 0.0f;
-  for (int m = 0; m < PJ_K; ++m) {
+  for (int m = 0; m < k; ++m) {
     vf phi[6], y[6];
     pj_quadric_row(u[m], f, phi);
     pj_solve_rt(R, phi, y);
@@ -496,8 +502,9 @@ inline vf pj_log_quality(const v3* u, const vf* w, const PjFit* f, float sd, int
     return select(undefined, -fmax(0.0f, e - 1.0f) / PJ_QUALITY_TAU, defined);
   }
   const float sd2 = sd * sd;
+  const int k = f->k;
   vf cost = 0.0f;
-  for (int m = 0; m < PJ_K; ++m) {
+  for (int m = 0; m < k; ++m) {
     const vf n = pj_world_residual(u, m, f);
     cost += select((vf)(0.0f), w[m] * exp(-sd2 / (n * n)), n != 0.0f);
   }
@@ -507,19 +514,19 @@ inline vf pj_log_quality(const v3* u, const vf* w, const PjFit* f, float sd, int
 // §3 for every point. robust_scale = c_r sigma_n (§3; 0 = Gaussian weights only);
 // robust_quality with noise_sigma = max(sigma_n, floor) (§4), else the paper quality.
 __kernel void pj_estimate_jets(__global const float4* pos, __global const float4* pos_lo,
-                               __global const int* table, int row0, int table_row0, int n_rows,
-                               float sd, float robust_scale, int robust_quality, float noise_sigma,
-                               int frame_iterations, __global float4* origin_out,
+                               __global const int* table, int k, int row0, int table_row0,
+                               int n_rows, float sd, float robust_scale, int robust_quality,
+                               float noise_sigma, int frame_iterations, __global float4* origin_out,
                                __global float4* normal_out, __global float8* gamma_out,
                                __global int* flags_out, __global int* counters) {
   if ((int)get_global_id(0) * PJ_W >= n_rows) return;
   int pts[PJ_W];
   __global const int* rows[PJ_W];
-  const int lanes = pj_lanes(table, row0, table_row0, n_rows, pts, rows);
+  const int lanes = pj_lanes(table, k, row0, table_row0, n_rows, pts, rows);
 
-  v3 u[PJ_K];
-  vf w[PJ_K];
-  PjFit f = pj_fit_jet(pos, pos_lo, rows, pts, frame_iterations, robust_scale, u, w);
+  v3 u[PJ_KMAX];
+  vf w[PJ_KMAX];
+  PjFit f = pj_fit_jet(pos, pos_lo, rows, pts, k, frame_iterations, robust_scale, u, w);
 
   // §3: origin moves along the normal by c; Gamma = 1/2 Hessian, world units:
   // d x^2 + e x y + f y^2 = t^T Gamma t with t = x e_x + y e_y.
@@ -579,12 +586,13 @@ __kernel void pj_estimate_jets(__global const float4* pos, __global const float4
 // k-NN selection's 1 - PJ_NOISE_SELECTION (s / r_i)^2 (at least 1 - PJ_NOISE_MAX_UNSEEN);
 // r in world units. -1: none.
 inline vf pj_noise_sample(const v3* u, const vf* w, const PjFit* f, const vf* R) {
+  const int k = f->k;
   vf S[21];
   for (int a = 0; a < 21; ++a) S[a] = 0.0f;
   vf total;
   const vf energy = pj_residual_energy(u, w, f, &total);
   vf w2 = 0.0f, tr = 0.0f, trc = 0.0f;
-  for (int m = 0; m < PJ_K; ++m) {
+  for (int m = 0; m < k; ++m) {
     vf phi[6], y[6];
     pj_quadric_row(u[m], f, phi);
     pj_solve_rt(R, phi, y);
@@ -619,15 +627,15 @@ inline vf pj_noise_sample(const v3* u, const vf* w, const PjFit* f, const vf* R)
 //    Var(r_0) = sigma^2 (1 - 2 [A^-1]_00 + e_0^T A^-1 B A^-1 e_0), the unit of the
 //    filters' range widths.
 __kernel void pj_noise_samples(__global const float4* pos, __global const float4* pos_lo,
-                               __global const int* table, int row0, int table_row0, int n_rows,
-                               int frame_iterations, __global float* out) {
+                               __global const int* table, int k, int row0, int table_row0,
+                               int n_rows, int frame_iterations, __global float* out) {
   if ((int)get_global_id(0) * PJ_W >= n_rows) return;
   int pts[PJ_W];
   __global const int* rows[PJ_W];
-  const int lanes = pj_lanes(table, row0, table_row0, n_rows, pts, rows);
-  v3 u[PJ_K];
-  vf w[PJ_K];
-  PjFit f = pj_fit_jet(pos, pos_lo, rows, pts, frame_iterations, 0.0f, u, w);
+  const int lanes = pj_lanes(table, k, row0, table_row0, n_rows, pts, rows);
+  v3 u[PJ_KMAX];
+  vf w[PJ_KMAX];
+  PjFit f = pj_fit_jet(pos, pos_lo, rows, pts, k, frame_iterations, 0.0f, u, w);
   vf R[36];
   const vi ok = f.jet & pj_plain_r(u, w, &f, R);
   // z = A^-1 e_0 = R^-1 R^-T e_0; [A^-1]_00 = z_0, e_0^T A^-1 B A^-1 e_0 = sum w^2 (phi.z)^2.
@@ -636,11 +644,11 @@ __kernel void pj_noise_samples(__global const float4* pos, __global const float4
   pj_solve_rt(R, e0, y);
   for (int a = 5; a >= 0; --a) {  // R z = y
     vf t = y[a];
-    for (int k = a + 1; k < 6; ++k) t -= R[a * 6 + k] * z[k];
+    for (int c = a + 1; c < 6; ++c) t -= R[a * 6 + c] * z[c];
     z[a] = t / R[a * 6 + a];
   }
   vf zbz = 0.0f;
-  for (int m = 0; m < PJ_K; ++m) {
+  for (int m = 0; m < k; ++m) {
     vf phi[6];
     pj_quadric_row(u[m], &f, phi);
     vf pz = 0.0f;

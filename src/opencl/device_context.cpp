@@ -145,10 +145,17 @@ std::string float_literal(double v) {
 }
 }  // namespace
 
-std::string kernel_options(int k, int lanes) {
-  // k as a build option: uniform trip counts, private arrays of known size. The method's
-  // constants come from the one host definition (core/method_constants.hpp).
-  return "-DPJ_K=" + std::to_string(k) + " -DPJ_W=" + std::to_string(lanes) +
+int kernel_k_max(int k) {
+  // One bucket for the usual sizes: a run whose noise grows k (§12) would otherwise build
+  // a second program. Larger k: powers of two, so that private arrays stay within 2x of k.
+  int k_max = 64;
+  while (k_max < k && k_max < (1 << 30)) k_max *= 2;
+  return k_max;
+}
+
+std::string kernel_options(int k_max, int lanes) {
+  // The method's constants come from the one host definition (core/method_constants.hpp).
+  return "-DPJ_KMAX=" + std::to_string(k_max) + " -DPJ_W=" + std::to_string(lanes) +
          " -DPJ_SPLIT_DIRECTIONS=" + std::to_string(kSplitDirections) +
          " -DPJ_PLANE_ITERATIONS=" + std::to_string(kPlaneIterations) +
          " -DPJ_MIN_PLANE_SUPPORT=" + float_literal(kMinPlaneSupport) +
@@ -267,6 +274,7 @@ ProgramHandle DeviceContext::program(const std::string& family, const std::strin
   const auto t0 = std::chrono::steady_clock::now();
   ProgramHandle p = build_program(context_.get(), info_.device, sources, options);
   build_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  ++builds_;
   programs_.emplace(key, p);
   return p;
 }
@@ -274,6 +282,11 @@ ProgramHandle DeviceContext::program(const std::string& family, const std::strin
 double DeviceContext::build_seconds() const {
   std::lock_guard<std::mutex> lock(mutex_);
   return build_seconds_;
+}
+
+int DeviceContext::builds() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return builds_;
 }
 
 DeviceContext::Taken DeviceContext::take_buffer(const std::string& role, std::size_t min_bytes) {

@@ -25,9 +25,14 @@ struct DeviceInfo {
 // Points per work-item of the kernels (PJ_W) on a device: `requested` (2, 4, 8 or 16;
 // anything else but 0 is an InputError), or the device's choice for 0.
 int jet_lanes(const DeviceInfo& device, int requested);
-// The build options of every kernel family: neighbourhood size k (PJ_K), lanes (PJ_W) and
-// the method's constants (core/method_constants.hpp).
-std::string kernel_options(int k, int lanes);
+// The largest neighbourhood size of the program that runs size k: 64, or the next power
+// of two at or above k. k is a kernel argument and k_max only sizes the kernels' private
+// arrays, so every k up to 64 (the default 25 and what the noise rule grows it to, §12)
+// shares one program: a new k builds nothing.
+int kernel_k_max(int k);
+// The build options of every kernel family: the largest neighbourhood size (PJ_KMAX, from
+// kernel_k_max), lanes (PJ_W) and the method's constants (core/method_constants.hpp).
+std::string kernel_options(int k_max, int lanes);
 
 // Every device of every platform. Throws OpenCLError when there is no platform
 // (clGetPlatformIDs -1001 with an empty vendors directory) or no device at all.
@@ -60,8 +65,10 @@ class DeviceContext {
   // with `options`; built once per (family, options) and then reused. Thread-safe.
   ProgramHandle program(const std::string& family, const std::string& options);
 
-  // Seconds spent in clBuildProgram by this context so far (for the benchmark).
+  // Seconds spent in clBuildProgram by this context so far (for the benchmark), and how
+  // many programs it built (a test checks that a new k builds none).
   double build_seconds() const;
+  int builds() const;
 
   // Buffers outlive a backend: a backend returns its buffers here and the next backend
   // on this device takes them back (presets create one backend each).
@@ -85,6 +92,7 @@ class DeviceContext {
   };
   std::multimap<std::string, Pooled> pool_;
   double build_seconds_ = 0;
+  int builds_ = 0;
 };
 
 // Builds `sources` (concatenated in order) into a program for the context's device.

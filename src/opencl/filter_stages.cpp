@@ -56,6 +56,7 @@ double OpenCLBackend::median_gamma_difference() {
       [&](int row0, int rows, int table_row0) {
         KernelCall(k, "pj_gamma_differences")
             .arg(table_)
+            .arg(k_)
             .arg(row0)
             .arg(table_row0)
             .arg(rows)
@@ -88,6 +89,7 @@ StageReport OpenCLBackend::filter_curvature(const FilterParams& params, const Pa
     KernelCall call(k, "pj_filter_curvature");
     call.arg(pos_[pos_cur_])
         .arg(table_)
+        .arg(k_)
         .arg(row0)
         .arg(table_row0)
         .arg(rows)
@@ -130,6 +132,7 @@ StageReport OpenCLBackend::filter_normals(const FilterParams& params, const Pass
         KernelCall call(first, "pj_normals_from_jets");
         call.arg(pos_[pos_cur_])
             .arg(table_)
+            .arg(k_)
             .arg(row0)
             .arg(table_row0)
             .arg(rows)
@@ -158,6 +161,7 @@ StageReport OpenCLBackend::filter_normals(const FilterParams& params, const Pass
           KernelCall(spread, "pj_predictor_spread")
               .arg(pos_[pos_cur_])
               .arg(table_)
+              .arg(k_)
               .arg(row0)
               .arg(table_row0)
               .arg(rows)
@@ -220,6 +224,7 @@ StageReport OpenCLBackend::filter_normals(const FilterParams& params, const Pass
           KernelCall call(later, "pj_normals_from_normals");
           call.arg(pos_[pos_cur_])
               .arg(table_)
+              .arg(k_)
               .arg(first)
               .arg(table_row0)
               .arg(count)
@@ -288,6 +293,7 @@ StageReport OpenCLBackend::filter_points(const FilterParams& params, const PassS
     KernelCall call(k, name);
     call.arg(pos_[src])
         .arg(table_)
+        .arg(k_)
         .arg(row0)
         .arg(table_row0)
         .arg(rows)

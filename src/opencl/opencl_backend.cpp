@@ -64,11 +64,12 @@ std::string OpenCLBackend::name() const {
 }
 
 KernelHandle OpenCLBackend::kernel(const std::string& family, const char* name) {
-  const int k = k_ > 0 ? k_ : 25;
-  const std::string key = family + "/" + name + "/" + std::to_string(k);
+  // Kernels take k as an argument: one program serves every k of its bucket.
+  const int k_max = kernel_k_max(k_ > 0 ? k_ : 25);
+  const std::string key = family + "/" + name + "/" + std::to_string(k_max);
   auto it = kernels_.find(key);
   if (it != kernels_.end()) return it->second;
-  const std::string options = kernel_options(k, lanes_);
+  const std::string options = kernel_options(k_max, lanes_);
   KernelHandle kh = make_kernel(device_->program(family, options), name);
   kernels_.emplace(key, kh);
   return kh;

@@ -21,7 +21,7 @@ TEST(OpenCLErrors, FailedBuildShowsTheLog) {
       "__kernel void pj_broken(__global float* x) { x[get_global_id(0)] = undeclared_name; }\n";
   try {
     build_program(dev->context(), info.device, {embedded_source("common.cl"), broken},
-                  kernel_options(25, jet_lanes(info, 0)));
+                  kernel_options(kernel_k_max(25), jet_lanes(info, 0)));
     FAIL() << "expected OpenCLError";
   } catch (const OpenCLError& e) {
     EXPECT_EQ(e.call, "clBuildProgram");
@@ -33,14 +33,14 @@ TEST(OpenCLErrors, FailedBuildShowsTheLog) {
 }
 
 TEST(OpenCLErrors, EveryEmbeddedFamilyBuilds) {
-  // The sources that ship: each family with common.cl, for two neighbourhood sizes and
+  // The sources that ship: each family with common.cl, for two neighbourhood buckets and
   // every lane count of the jet kernels (a GPU gets 2: built here on PoCL too).
   auto dev = DeviceContext::get(select_device(""));
   for (const char* family : {"jets.cl", "filters.cl"})
-    for (int k : {8, 25})
+    for (int k_max : {kernel_k_max(25), kernel_k_max(200)})
       for (int lanes : {2, 4, 8, 16})
-        EXPECT_NO_THROW(dev->program(family, kernel_options(k, lanes)))
-            << family << " k=" << k << " lanes=" << lanes;
+        EXPECT_NO_THROW(dev->program(family, kernel_options(k_max, lanes)))
+            << family << " k_max=" << k_max << " lanes=" << lanes;
   EXPECT_THROW(embedded_source("no_such_file.cl"), OpenCLError);
 }
 
