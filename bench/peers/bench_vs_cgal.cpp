@@ -10,7 +10,9 @@
 //   bench_vs_cgal --input CLOUD.ply --cli PATH/TO/pointjet [--threads 2] [--k 25]
 //                 [--repeats 1] [--skip-cgal]
 //
-// Each time is the best of --repeats runs. The CPU is named from /proc/cpuinfo.
+// Each time is the best of --repeats runs, as wall seconds and as CPU seconds (user +
+// system of every thread, children included for the commands): on a machine others share,
+// the CPU seconds still compare the work done. The CPU is named from /proc/cpuinfo.
 #include <pointjet/io.hpp>
 #include <pointjet/pipeline.hpp>
 
@@ -24,6 +26,7 @@
 #include <tbb/global_control.h>
 #endif
 
+#include <sys/resource.h>
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -96,27 +99,50 @@ std::string cpu_name() {
   return "unknown CPU";
 }
 
-double seconds_of(const std::function<void()>& f) {
-  const auto t0 = std::chrono::steady_clock::now();
-  f();
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+struct Time {
+  double wall = 1e300, cpu = 1e300;
+};
+
+double cpu_seconds() {
+  double s = 0;
+  for (int who : {RUSAGE_SELF, RUSAGE_CHILDREN}) {
+    rusage u{};
+    getrusage(who, &u);
+    s += double(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
+         1e-6 * double(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+  }
+  return s;
 }
 
-double best_of(int repeats, const std::function<void()>& f) {
-  double best = 1e300;
-  for (int r = 0; r < repeats; ++r) best = std::min(best, seconds_of(f));
+Time time_of(const std::function<void()>& f) {
+  const double c0 = cpu_seconds();
+  const auto t0 = std::chrono::steady_clock::now();
+  f();
+  Time t;
+  t.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  t.cpu = cpu_seconds() - c0;
+  return t;
+}
+
+Time best_of(int repeats, const std::function<void()>& f) {
+  Time best;
+  for (int r = 0; r < repeats; ++r) {
+    const Time t = time_of(f);
+    best.wall = std::min(best.wall, t.wall);
+    best.cpu = std::min(best.cpu, t.cpu);
+  }
   return best;
 }
 
 std::string quoted(const std::string& s) { return "'" + s + "'"; }
 
 // The whole command as a user runs it, output to a temporary PLY.
-double command_seconds(const Options& o, const char* preset) {
+Time command_time(const Options& o, const char* preset) {
   const std::string out = "/tmp/bench_vs_cgal_" + std::string(preset) + ".ply";
   const std::string cmd = quoted(o.cli) + " " + preset + " " + quoted(o.input) + " -o " +
                           quoted(out) + " -q -k " + std::to_string(o.k) + " --threads " +
                           std::to_string(o.threads);
-  double s = best_of(o.repeats, [&] {
+  const Time s = best_of(o.repeats, [&] {
     if (std::system(cmd.c_str()) != 0) {
       std::fprintf(stderr, "bench_vs_cgal: failed: %s\n", cmd.c_str());
       std::exit(1);
@@ -155,8 +181,8 @@ int main(int argc, char** argv) {
   std::printf("  CPU: %s\n", cpu_name().c_str());
 
   // The whole commands (each its own process: PoCL's disk cache is warm after the first).
-  const double denoise_cmd = command_seconds(o, "denoise");
-  const double jets_cmd = command_seconds(o, "jets");
+  const Time denoise_cmd = command_time(o, "denoise");
+  const Time jets_cmd = command_time(o, "jets");
 
   // The library calls on a backend made once (as a program that filters many clouds).
   pointjet::BackendOptions bo;
@@ -169,11 +195,11 @@ int main(int argc, char** argv) {
   pointjet::JetsParams jp;
   jp.neighbors.k = o.k;
   pointjet::Report denoise_report, jets_report;
-  const double denoise_lib = best_of(o.repeats, [&] {
+  const Time denoise_lib = best_of(o.repeats, [&] {
     pointjet::Cloud c = input;
     denoise_report = pointjet::denoise(c, dp, *backend, run);
   });
-  const double jets_lib = best_of(o.repeats, [&] {
+  const Time jets_lib = best_of(o.repeats, [&] {
     pointjet::Cloud c = input;
     jets_report = pointjet::compute_jets(c, jp, *backend, run);
   });
@@ -185,39 +211,41 @@ int main(int argc, char** argv) {
   print_stages("denoise()", denoise_report);
   print_stages("compute_jets()", jets_report);
 
-  double smooth_cgal = 0, normals_cgal = 0;
+  Time smooth_cgal, normals_cgal;
   if (!o.skip_cgal) {
-    double best_smooth = 1e300, best_normals = 1e300;
     for (int r = 0; r < o.repeats; ++r) {
+      // The conversion to CGAL's points is not timed: only the call.
       std::vector<PointNormal> pts = to_cgal(input.positions);
-      best_smooth = std::min(
-          best_smooth, seconds_of([&] {
-            CGAL::jet_smooth_point_set<Concurrency>(
-                pts, unsigned(k),
-                CGAL::parameters::point_map(CGAL::First_of_pair_property_map<PointNormal>()));
-          }));
+      const Time s = time_of([&] {
+        CGAL::jet_smooth_point_set<Concurrency>(
+            pts, unsigned(k),
+            CGAL::parameters::point_map(CGAL::First_of_pair_property_map<PointNormal>()));
+      });
       std::vector<PointNormal> raw = to_cgal(input.positions);
-      best_normals = std::min(
-          best_normals, seconds_of([&] {
-            CGAL::jet_estimate_normals<Concurrency>(
-                raw, unsigned(k),
-                CGAL::parameters::point_map(CGAL::First_of_pair_property_map<PointNormal>())
-                    .normal_map(CGAL::Second_of_pair_property_map<PointNormal>()));
-          }));
+      const Time n = time_of([&] {
+        CGAL::jet_estimate_normals<Concurrency>(
+            raw, unsigned(k),
+            CGAL::parameters::point_map(CGAL::First_of_pair_property_map<PointNormal>())
+                .normal_map(CGAL::Second_of_pair_property_map<PointNormal>()));
+      });
+      smooth_cgal.wall = std::min(smooth_cgal.wall, s.wall);
+      smooth_cgal.cpu = std::min(smooth_cgal.cpu, s.cpu);
+      normals_cgal.wall = std::min(normals_cgal.wall, n.wall);
+      normals_cgal.cpu = std::min(normals_cgal.cpu, n.cpu);
     }
-    smooth_cgal = best_smooth;
-    normals_cgal = best_normals;
   }
 
   std::printf(
-      "\n| | pointjet command | pointjet library | CGAL (the call) | command / CGAL | "
-      "library / CGAL |\n|---|---:|---:|---:|---:|---:|\n");
-  auto row = [&](const char* name, double cmd, double lib, double cgal) {
-    if (cgal > 0)
-      std::printf("| %s | %.2f s | %.2f s | %.2f s | %.3f | %.3f |\n", name, cmd, lib, cgal,
-                  cmd / cgal, lib / cgal);
+      "\nwall seconds (CPU seconds)\n\n| | pointjet command | pointjet library | CGAL (the call) | "
+      "command / CGAL | library / CGAL |\n|---|---:|---:|---:|---:|---:|\n");
+  auto row = [&](const char* name, Time cmd, Time lib, Time cgal) {
+    std::printf("| %s | %.2f (%.2f) | %.2f (%.2f) |", name, cmd.wall, cmd.cpu, lib.wall, lib.cpu);
+    if (o.skip_cgal)
+      std::printf(" - | - | - |\n");
     else
-      std::printf("| %s | %.2f s | %.2f s | - | - | - |\n", name, cmd, lib);
+      std::printf(" %.2f (%.2f) | %.3f (%.3f) | %.3f (%.3f) |\n", cgal.wall, cgal.cpu,
+                  cmd.wall / cgal.wall, cmd.cpu / cgal.cpu, lib.wall / cgal.wall,
+                  lib.cpu / cgal.cpu);
   };
   row("`denoise` vs `jet_smooth_point_set`", denoise_cmd, denoise_lib, smooth_cgal);
   row("`jets` vs `jet_estimate_normals`", jets_cmd, jets_lib, normals_cgal);
