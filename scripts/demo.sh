@@ -6,6 +6,9 @@
 #      folder given as $1), merge the 10 scans, denoise them, and measure both against
 #      the zipper reconstruction bun_zipper.ply.
 #
+# Every cloud goes through binary PLY (pointjet's default for .ply): text XYZ in and out
+# would cost about 1.5 s per million points of parsing and printing (docs/benchmarks.md).
+#
 # Usage: scripts/demo.sh [BUNNY_DIR]
 # Environment: POINTJET (the CLI; default build/tools/pointjet, built first when missing), DEMO_OUT (output folder;
 # default build/demo), DEMO_POINTS (box sample size; default 50000), and any pointjet
