@@ -145,10 +145,10 @@ std::string float_literal(double v) {
 }
 }  // namespace
 
-int kernel_k_max(int k) {
+int kernel_k_max(int k, bool cpu) {
   // One bucket for the usual sizes: a run whose noise grows k (§12) would otherwise build
   // a second program. Larger k: powers of two, so that private arrays stay within 2x of k.
-  int k_max = 64;
+  int k_max = cpu ? 128 : 64;
   while (k_max < k && k_max < (1 << 30)) k_max *= 2;
   return k_max;
 }

@@ -25,11 +25,13 @@ struct DeviceInfo {
 // Points per work-item of the kernels (PJ_W) on a device: `requested` (2, 4, 8 or 16;
 // anything else but 0 is an InputError), or the device's choice for 0.
 int jet_lanes(const DeviceInfo& device, int requested);
-// The largest neighbourhood size of the program that runs size k: 64, or the next power
-// of two at or above k. k is a kernel argument and k_max only sizes the kernels' private
-// arrays, so every k up to 64 (the default 25 and what the noise rule grows it to, §12)
-// shares one program: a new k builds nothing.
-int kernel_k_max(int k);
+// The largest neighbourhood size of the program that runs size k on a device: 128 on a
+// CPU (64 on a GPU, whose private arrays are scratch memory for every resident thread),
+// or the next power of two at or above k. k is a kernel argument and k_max only sizes the
+// kernels' private arrays, so every k of a bucket shares one program: a new k builds
+// nothing. 128 holds k = 85 grown by the noise rule (§12: 1.5x at 1.0 s_d), and costs no
+// time against 64 (bench_backends, jets and normals at 100k and 1M points, docs/benchmarks.md).
+int kernel_k_max(int k, bool cpu = true);
 // The build options of every kernel family: the largest neighbourhood size (PJ_KMAX, from
 // kernel_k_max), lanes (PJ_W) and the method's constants (core/method_constants.hpp).
 std::string kernel_options(int k_max, int lanes);

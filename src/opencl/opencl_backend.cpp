@@ -65,7 +65,8 @@ std::string OpenCLBackend::name() const {
 
 KernelHandle OpenCLBackend::kernel(const std::string& family, const char* name) {
   // Kernels take k as an argument: one program serves every k of its bucket.
-  const int k_max = kernel_k_max(k_ > 0 ? k_ : 25);
+  const int k_max =
+      kernel_k_max(k_ > 0 ? k_ : 25, (device_->info().type & CL_DEVICE_TYPE_CPU) != 0);
   const std::string key = family + "/" + name + "/" + std::to_string(k_max);
   auto it = kernels_.find(key);
   if (it != kernels_.end()) return it->second;

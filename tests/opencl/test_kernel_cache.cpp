@@ -28,11 +28,13 @@ double sphere_normal_error(OpenCLBackend& backend, const Points& pts, int k) {
 }  // namespace
 
 TEST(OpenCLKernelCache, BucketsOfNeighbourhoodSizes) {
-  EXPECT_EQ(kernel_k_max(3), 64);
-  EXPECT_EQ(kernel_k_max(25), 64);
-  EXPECT_EQ(kernel_k_max(64), 64);
-  EXPECT_EQ(kernel_k_max(65), 128);
+  EXPECT_EQ(kernel_k_max(3), 128);
+  EXPECT_EQ(kernel_k_max(25), 128);
+  EXPECT_EQ(kernel_k_max(128), 128);
+  EXPECT_EQ(kernel_k_max(129), 256);
   EXPECT_EQ(kernel_k_max(1000), 1024);
+  EXPECT_EQ(kernel_k_max(25, false), 64);
+  EXPECT_EQ(kernel_k_max(65, false), 128);
 }
 
 TEST(OpenCLKernelCache, ANewNeighbourhoodSizeBuildsNothing) {
@@ -42,16 +44,17 @@ TEST(OpenCLKernelCache, ANewNeighbourhoodSizeBuildsNothing) {
   // k = 25 builds (or finds) the bucket's programs; every other k of the bucket reuses them.
   EXPECT_LT(sphere_normal_error(backend, pts, 25), 0.5);
   const int builds = context->builds();
-  for (int k : {10, 40, 64}) {
+  const int last = kernel_k_max(25, (select_device("").type & CL_DEVICE_TYPE_CPU) != 0);
+  for (int k : {10, 40, last}) {
     // A clean sphere: every k's normals are within a fraction of a degree of the truth,
     // so the kernels read k entries per row whatever their private arrays hold.
     EXPECT_LT(sphere_normal_error(backend, pts, k), 0.5) << "k = " << k;
     EXPECT_EQ(context->builds(), builds) << "k = " << k << " built a program";
   }
   // The next bucket builds its own program once for the jets.
-  EXPECT_LT(sphere_normal_error(backend, pts, 70), 0.5);
+  EXPECT_LT(sphere_normal_error(backend, pts, last + 1), 0.5);
   const int after = context->builds();
   EXPECT_EQ(after, builds + 1);
-  EXPECT_LT(sphere_normal_error(backend, pts, 100), 0.5);
+  EXPECT_LT(sphere_normal_error(backend, pts, last + 20), 0.5);
   EXPECT_EQ(context->builds(), after);
 }
