@@ -470,26 +470,3 @@ __kernel void pj_gamma_differences(__global const int* table, int k, int row0, i
     out[(size_t)s * (k - 1) + (m - 1)] = sqrt(pj_sym_norm2(gj - gi));
   }
 }
-
-// §9 settling, apart from the filter's weights (NormalSetup::settle). After a later round,
-// w of each point's new normal records whether it turned by `settle` radians or more.
-__kernel void pj_turned(int n_points, __global const float4* before, __global float4* after,
-                        float settle) {
-  const int i = get_global_id(0);
-  if (i >= n_points) return;
-  after[i].w = pj_angle(before[i].xyz, after[i].xyz) >= settle ? 1.0f : 0.0f;
-}
-
-// Before the next round: a point runs it only if some entry of its row (itself included)
-// turned (`normals` w, from pj_turned); the others are marked settled, bit 1 of active
-// (bit 0 is the predictor spread's mark).
-__kernel void pj_wake(__global const int* table, int k, int row0, int table_row0, int n_rows,
-                      __global const float4* normals, __global int* active) {
-  const int li = get_global_id(0);
-  if (li >= n_rows) return;
-  const int i = row0 + li;
-  __global const int* row = table + (size_t)(i - table_row0) * k;
-  int turned = 0;
-  for (int m = 0; m < k; ++m) turned |= normals[row[m]].w != 0.0f;
-  active[i] = (active[i] & 1) | (turned ? 0 : 2);
-}

@@ -48,12 +48,6 @@ struct NormalRounds {
   // normal) exceeds crease_spread x the cloud's median spread runs the further rounds; the
   // others keep their normal. Scale- and noise-free. <= 0: off (every point runs them all).
   double crease_spread = 1.5;
-  // Settling: from the third round on, a round runs only the points of which some
-  // neighbour (or the point itself) turned by settle_deg degrees or more in the round
-  // before; the others keep their normal. A stopping rule, apart from the weights: the
-  // normals stay within 2 x settle_deg of the full rounds' (tests/opencl/test_settle.cpp).
-  // 0: off (every point runs every round it is due).
-  double settle_deg = 0.01;
 };
 
 // Widths and switches of the filters (§7-§9). Defaults: docs/sweep.md.

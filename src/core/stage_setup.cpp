@@ -149,9 +149,6 @@ NormalSetup normal_setup(const FilterParams& params, const PassScales& scales, i
   }
   s.base_rounds = params.rounds.base;
   s.crease_spread = params.rounds.crease_spread;
-  if (!(params.rounds.settle_deg >= 0) || !std::isfinite(params.rounds.settle_deg))
-    throw InputError(std::string(stage) + ": rounds.settle_deg must be a finite number, 0 or more");
-  s.settle = params.rounds.settle_deg * M_PI / 180.0;
   return s;
 }
 

@@ -71,7 +71,6 @@ struct NormalSetup {
   int rounds = 1;       // §9: robust rounds.iterations (at least 1); paper: 1
   int base_rounds = 1;
   double crease_spread = 0;  // > 0: feature-aware rounds after base_rounds
-  double settle = 0;         // radians; > 0: a point whose round turns it less stops
 };
 
 struct PointSetup {

@@ -192,40 +192,17 @@ StageReport OpenCLBackend::filter_normals(const FilterParams& params, const Pass
   // (§9) only the active points run, as a list: a lane kernel over the rows would compute
   // whole groups of PJ_W points for the few active ones among them. The list is
   // ascending, so each table chunk's points are one range of it.
-  // Settling (NormalSetup::settle), as the reference: after each later round pj_turned
-  // marks the points that turned by the tolerance or more; before the next, pj_wake marks
-  // settled (bit 1 of active_) the points of which no row entry turned, and the round
-  // lists the others only.
   KernelHandle later = kernel("filters.cl", "pj_normals_from_normals");
-  const bool settling = setup.settle > 0;
-  if (settling && !use_active) active_.fill_zero(n_ * sizeof(cl_int));
   std::vector<cl_int> listed;
   bool listing = false;
   for (int round = 1; round < rounds; ++round) {
     const int src = nrm_cur_, dst = 1 - nrm_cur_;
-    const bool past_base = use_active && round >= setup.base_rounds;
-    const bool by_list = past_base || (settling && round > 1);
-    if (settling && round > 1)
-      for_rows(
-          stage,
-          [&](int row0, int rows, int table_row0) {
-            KernelCall(kernel("filters.cl", "pj_wake"), "pj_wake")
-                .arg(table_)
-                .arg(k_)
-                .arg(row0)
-                .arg(table_row0)
-                .arg(rows)
-                .arg(filtered_[src])
-                .arg(active_)
-                .enqueue(device_->queue(), std::size_t(rows));
-          },
-          share * round, 0.0);
-    if (by_list && (settling || !listing)) {
+    const bool by_list = use_active && round >= setup.base_rounds;
+    if (by_list && !listing) {
       std::vector<cl_int> on(n_);
       active_.read(on.data(), n_ * sizeof(cl_int));
-      listed.clear();
       for (std::size_t i = 0; i < n_; ++i)
-        if (!(on[i] & 2) && (!past_base || (on[i] & 1))) listed.push_back(cl_int(i));
+        if (on[i]) listed.push_back(cl_int(i));
       scratch_.reserve(std::max<std::size_t>(1, listed.size()) * sizeof(cl_int));
       if (!listed.empty()) scratch_.write(listed.data(), listed.size() * sizeof(cl_int));
       // The points off the list keep their normal: make both buffers hold it.
@@ -267,14 +244,6 @@ StageReport OpenCLBackend::filter_normals(const FilterParams& params, const Pass
         },
         share * round, share);
     nrm_cur_ = dst;
-    if (settling)
-      KernelCall(kernel("filters.cl", "pj_turned"), "pj_turned")
-          .arg(int(n_))
-          .arg(filtered_[src])
-          .arg(filtered_[dst])
-          .arg(float(setup.settle))
-          .enqueue(device_->queue(), n_);
-    if (by_list && listed.empty()) break;  // every point has settled: the rounds left do nothing
   }
   KernelCall(kernel("filters.cl", "pj_count_marks"), "pj_count_marks")
       .arg(marks_)

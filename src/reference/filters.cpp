@@ -449,21 +449,9 @@ Filtered<Points> filter_normals(const Points& points, const NeighborTable& table
 
   // The second buffer only now: the spread array above is gone.
   Points next(rounds > 1 ? n : 0);
-  // Settling (NormalSetup::settle): a round runs only the points of which some neighbour
-  // (or the point itself) turned by the tolerance or more in the round before; the others
-  // keep their normal. turned[i]: i turned that far in the last round.
-  const bool settling = setup.settle > 0 && rounds > 1;
-  std::vector<char> turned(settling ? n : 0, 1), runs(settling ? n : 0, 1);
   for (int round = 1; round < rounds; ++round) {
-    if (settling && round > 1)
-      detail::parallel_for(n, run.threads, [&](std::size_t b, std::size_t e) {
-        for (std::size_t i = b; i < e; ++i) {
-          const Index* row = table.row(i);
-          runs[i] = std::any_of(row, row + table.k, [&](Index j) { return turned[j] != 0; });
-        }
-      });
     for_each_point(n, run, stage, [&](std::size_t i, bool*, std::size_t*) {
-      if ((!active[i] && round >= setup.base_rounds) || (settling && !runs[i])) {
+      if (!active[i] && round >= setup.base_rounds) {
         next[i] = current[i];
         return;
       }
@@ -471,12 +459,6 @@ Filtered<Points> filter_normals(const Points& points, const NeighborTable& table
       next[i] = normal_from_normals_at(i, points, table, jets.jets, current, w, range, &under);
       underflowed[i] |= under;
     });
-    if (settling)
-      detail::parallel_for(n, run.threads, [&](std::size_t b, std::size_t e) {
-        for (std::size_t i = b; i < e; ++i)
-          turned[i] =
-              std::atan2(next[i].cross(current[i]).norm(), next[i].dot(current[i])) >= setup.settle;
-      });
     current.swap(next);
   }
   Filtered<Points> out{std::move(current), {}};
