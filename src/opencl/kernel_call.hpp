@@ -44,7 +44,7 @@ class KernelCall {
   }
 
   // A lane kernel (PJ_W points per work-item, kernels/common.cl) over `rows` points. The
-  // work-group is small on a CPU: each work-item holds private arrays of k x PJ_W values
+  // work-group is small on a CPU: each work-item holds private arrays of PJ_KMAX x PJ_W values
   // (1888 work-items, PoCL's own choice, overflowed its worker's stack), so a group holds
   // 64 lanes in all: at k = 1000 with 8 lanes, 16 work-items overflowed PoCL's 8 MB stack
   // in pj_noise_samples. A GPU wants full warps.
