@@ -17,6 +17,9 @@ struct StageReport {
   std::size_t degenerate = 0;   // jets that fell back
   std::size_t underflowed = 0;  // points whose weight sum underflowed (kept their input)
   std::size_t missed_rays = 0;  // non-drifting rays that missed a jet
+  // The cloud-wide median the stage used (curvature: §8 ||dGamma||; normals: §9 predictor
+  // spread), measured or given in PassScales; -1 when it used none.
+  double median = -1;
 };
 
 // A backend owns the per-point state of a pass (points, neighbour table, jets, filtered

@@ -32,6 +32,34 @@ struct Cloud {
   bool has_curvatures() const { return !k1.empty(); }
 };
 
+// Caller-owned positions, read in place (never copied by the library): n rows of x, y, z
+// as float64 or float32, row i starting at element i * stride. The memory must outlive
+// the call that reads it. A Points converts implicitly.
+class PointsView {
+ public:
+  PointsView() = default;
+  PointsView(const double* xyz, std::size_t n, std::size_t stride = 3)
+      : f64_(xyz), n_(n), stride_(stride) {}
+  PointsView(const float* xyz, std::size_t n, std::size_t stride = 3)
+      : f32_(xyz), n_(n), stride_(stride) {}
+  PointsView(const Points& points)  // NOLINT(google-explicit-constructor): a view of it
+      : f64_(points.empty() ? nullptr : points[0].data()), n_(points.size()) {}
+
+  std::size_t size() const { return n_; }
+  bool empty() const { return n_ == 0; }
+  const void* data() const { return f64_ ? static_cast<const void*>(f64_) : f32_; }
+  Vec3 operator[](std::size_t i) const {
+    const std::size_t o = i * stride_;
+    if (f64_) return Vec3(f64_[o], f64_[o + 1], f64_[o + 2]);
+    return Vec3(double(f32_[o]), double(f32_[o + 1]), double(f32_[o + 2]));
+  }
+
+ private:
+  const double* f64_ = nullptr;
+  const float* f32_ = nullptr;
+  std::size_t n_ = 0, stride_ = 3;
+};
+
 // The adaptor concept (as in nanoflann): any container of any point type works, given a
 // function that returns its coordinates. The library never forces its own point type.
 //   auto pts = pointjet::to_points(my_vector, [](const MyPt& p) { return Vec3(p.x, p.y, p.z); });

@@ -77,12 +77,18 @@ struct PassScales {
                        // (offset_level in jets.hpp; the pipeline floors it at 1e-2 sd),
                        // the noise on a raw scan
   double s0 = 0;       // shock formation control (§11), 0 = off
+  // The cloud-wide medians of §8 (robust curvature range) and §9 (predictor spread): < 0
+  // (default) measured by the stage on its own points; >= 0 given, so that every tile of
+  // a tiled run (tiles.hpp) uses the whole cloud's value.
+  double curvature_median = -1;
+  double spread_median = -1;
 };
 
 // Counts of §13 produced by a filter stage.
 struct FilterCounts {
   std::size_t underflowed = 0;  // points whose weight sum underflowed (kept their input)
   std::size_t missed_rays = 0;  // non-drifting rays that missed a jet
+  double median = -1;           // the cloud-wide median the stage used (§8, §9); -1: none
 };
 
 // A filter stage's output and its counts.

@@ -1,5 +1,6 @@
 // k nearest neighbours on the CPU (nanoflann) and the sampling distance s_d (§1, §2).
 #pragma once
+#include <pointjet/cloud.hpp>
 #include <pointjet/params.hpp>
 #include <pointjet/types.hpp>
 
@@ -29,6 +30,7 @@ struct NeighborTable {
 // Throws InputError for an empty cloud, k < 3, fewer points than k, or a non-finite
 // coordinate (the message names the first bad index).
 void validate_points(const Points& points, int k);
+void validate_points(const PointsView& points, int k);
 
 // Removes points with a NaN or Inf coordinate; returns how many were dropped.
 std::size_t drop_non_finite(Points& points);
@@ -57,5 +59,6 @@ double tangent_sampling_distance(const Points& points, const NeighborTable& tabl
 // A permutation that sorts points along a Hilbert curve: order[r] = original index of
 // the point at rank r. Sorting first makes k-NN and the gather kernels cache-friendly.
 std::vector<Index> spatial_order(const Points& points);
+std::vector<Index> spatial_order(const PointsView& points);
 
 }  // namespace pointjet

@@ -17,6 +17,33 @@ namespace pointjet {
 // filtered normal and position, and a stricter residual weight only makes the fits noisier.
 inline constexpr double kDenoiseRobustC = 8.0;
 
+// ---- Fixed scales (for tiles, tiles.hpp) ----------------------------------------------
+// The working frame of §16: positions run as (p - centre) / scale.
+struct WorkingFrame {
+  Vec3 centre = Vec3::Zero();
+  double scale = 1;
+};
+
+// The cloud-wide numbers one pass measures (§2, §8, §9), in working-frame units. A pass
+// given them measures none: this is how every tile of a tiled run filters with the whole
+// cloud's scales, and gets the in-core result.
+struct PassMeasures {
+  double sd = 0;                 // §2 sampling distance
+  double sigma_n = 0;            // §2 noise level (unfloored)
+  double sigma_c = 0;            // §2 offset level (unfloored)
+  double curvature_median = -1;  // §8 robust curvature range unit (-1: measured)
+  double spread_median = -1;     // §9 predictor spread median (-1: measured)
+};
+
+// What a preset may take as given instead of measuring. Default: nothing (measure all).
+struct FixedScales {
+  bool has_frame = false;  // use `frame` instead of the cloud's own bounding box (§16)
+  WorkingFrame frame;
+  int k = 0;  // > 0: the passes' neighbourhood size (§12 not applied)
+  // passes[i] for pass i; a pass beyond the list measures its own.
+  std::vector<PassMeasures> passes;
+};
+
 // What every preset reads: neighbourhoods, jets and filters. It is denoise's parameter
 // set; the other presets add their own fields. Defaults: docs/sweep.md.
 struct PresetParams {
@@ -27,6 +54,7 @@ struct PresetParams {
     return j;
   }();
   FilterParams filters;
+  FixedScales fixed;  // default: every scale measured (tiles.hpp sets it)
 };
 
 using DenoiseParams = PresetParams;
@@ -74,6 +102,10 @@ struct Report {
   // Points of the first pass whose neighbourhood left a second sheet out (§1, "Sheets").
   std::size_t separated = 0;
   std::vector<StageTime> timings;
+  // What the passes used (measured or fixed), to run tiles with: see FixedScales.
+  WorkingFrame frame;
+  int k = 0;
+  std::vector<PassMeasures> measures;
 };
 
 // Each preset replaces the cloud's positions (except `jets`) and sets normals, k1, k2,
@@ -96,6 +128,27 @@ Report enhance(Cloud& cloud, const EnhanceParams& params, Backend& backend,
                const RunOptions& run = {});
 Report compute_jets(Cloud& cloud, const JetsParams& params, Backend& backend,
                     const RunOptions& run = {});
+
+// The presets on caller-owned positions, read in place (no copy of the input): `out`
+// receives the positions (filtered; for `jets`, a copy), normals, k1, k2, d1 and quality
+// in buffers the library allocates, which the caller may take over (std::move). Whatever
+// `out` held is replaced; on an error it is left untouched.
+Report denoise(const PointsView& points, Cloud& out, const DenoiseParams& params = {},
+               const BackendOptions& backend = {});
+Report smooth(const PointsView& points, Cloud& out, const SmoothParams& params = {},
+              const BackendOptions& backend = {});
+Report enhance(const PointsView& points, Cloud& out, const EnhanceParams& params = {},
+               const BackendOptions& backend = {});
+Report compute_jets(const PointsView& points, Cloud& out, const JetsParams& params = {},
+                    const BackendOptions& backend = {});
+Report denoise(const PointsView& points, Cloud& out, const DenoiseParams& params, Backend& backend,
+               const RunOptions& run = {});
+Report smooth(const PointsView& points, Cloud& out, const SmoothParams& params, Backend& backend,
+              const RunOptions& run = {});
+Report enhance(const PointsView& points, Cloud& out, const EnhanceParams& params, Backend& backend,
+               const RunOptions& run = {});
+Report compute_jets(const PointsView& points, Cloud& out, const JetsParams& params,
+                    Backend& backend, const RunOptions& run = {});
 
 // A preset's default parameters with every stage (jets and filters) set to `profile`.
 template <class Params = PresetParams>

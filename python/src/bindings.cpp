@@ -3,9 +3,9 @@
 // module takes already checked arrays and hands back arrays that own the library's
 // buffers.
 //
-// Memory: an input array is read once, into the buffer that becomes the result's
-// `points` (the library filters a Cloud in place, and the caller's array must stay as it
-// was); every output array then owns the vector the library filled (moved, not copied).
+// Memory: an input array is read in place (a PointsView of the NumPy buffer, float64 or
+// float32: no copy, no conversion); the library writes its outputs into vectors it
+// allocates, and every output array owns one of them (moved, not copied).
 //
 // Threads: the preset runs on a worker thread with the GIL released. The calling thread
 // waits for it, calls the Python progress callable with the latest (stage, fraction),
@@ -63,21 +63,6 @@ template <class T>
 nb::object owning_or_none(std::vector<T>&& v) {
   if (v.empty()) return nb::none();
   return nb::cast(owning(std::move(v)));
-}
-
-// Copies an (n, 3) array into Points (for float32: converts).
-template <class T>
-Points to_points(const Input<T>& a) {
-  const std::size_t n = a.shape(0);
-  Points out(n);
-  if constexpr (std::is_same_v<T, double>) {
-    if (n) std::memcpy(static_cast<void*>(out.data()), a.data(), n * sizeof(Vec3));
-  } else {
-    const T* p = a.data();
-    for (std::size_t i = 0; i < n; ++i)
-      out[i] = Vec3(double(p[3 * i]), double(p[3 * i + 1]), double(p[3 * i + 2]));
-  }
-  return out;
 }
 
 double seconds_since(std::chrono::steady_clock::time_point t) {
@@ -181,7 +166,7 @@ nb::dict report_dict(const Report& r, double library_seconds) {
   return d;
 }
 
-// The preset on a copy of `points`; the dict holds the outputs and the report.
+// The preset on `points`, read in place; the dict holds the outputs and the report.
 template <class T>
 nb::dict filter(const std::string& preset_name, const Input<T>& points, const nb::dict& kwargs,
                 nb::object progress) {
@@ -191,11 +176,13 @@ nb::dict filter(const std::string& preset_name, const Input<T>& points, const nb
   Report report;
   Points d2;
   double library_seconds = 0;
+  const void* viewed = nullptr;
   run_releasing_gil(
       [&](const ProgressCallback& callback) {
-        cloud.positions = to_points(points);
+        const PointsView view(points.data(), points.shape(0));
+        viewed = view.data();
         const auto t = std::chrono::steady_clock::now();
-        report = run_preset(*settings, cloud, callback);
+        report = run_preset(*settings, view, cloud, callback);
         library_seconds = seconds_since(t);
         // d2 completes the right-handed frame (d1, d2, normal).
         d2.resize(cloud.size());
@@ -206,6 +193,7 @@ nb::dict filter(const std::string& preset_name, const Input<T>& points, const nb
   // Where the library's buffers and the input lie, for the zero-copy tests.
   nb::dict addresses;
   addresses["input"] = reinterpret_cast<std::uintptr_t>(points.data());
+  addresses["viewed"] = reinterpret_cast<std::uintptr_t>(viewed);  // what the library read
   addresses["points"] = reinterpret_cast<std::uintptr_t>(cloud.positions.data());
   addresses["normals"] = reinterpret_cast<std::uintptr_t>(cloud.normals.data());
   addresses["quality"] = reinterpret_cast<std::uintptr_t>(cloud.quality.data());
@@ -351,7 +339,7 @@ NB_MODULE(_pointjet, m) {
 
   m.def("filter", &filter<double>, "preset"_a, "points"_a.noconvert(), "kwargs"_a,
         "progress"_a.none(),
-        "Runs a preset on a copy of an (n, 3) float64 array; returns outputs and report.");
+        "Runs a preset on an (n, 3) float64 array, read in place; returns outputs and report.");
   m.def("filter", &filter<float>, "preset"_a, "points"_a.noconvert(), "kwargs"_a,
         "progress"_a.none(), "The same for float32 input.");
   m.def(

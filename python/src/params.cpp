@@ -203,18 +203,19 @@ nb::dict default_kwargs(Preset preset) {
   return d;
 }
 
-Report run_preset(const Settings& settings, Cloud& cloud, const ProgressCallback& progress) {
+Report run_preset(const Settings& settings, const PointsView& points, Cloud& out,
+                  const ProgressCallback& progress) {
   BackendOptions backend = settings.backend;
   set_progress(backend, progress);
   switch (settings.preset) {
     case Preset::Denoise:
-      return denoise(cloud, settings.denoise, backend);
+      return denoise(points, out, settings.denoise, backend);
     case Preset::Smooth:
-      return smooth(cloud, settings.smooth, backend);
+      return smooth(points, out, settings.smooth, backend);
     case Preset::Enhance:
-      return enhance(cloud, settings.enhance, backend);
+      return enhance(points, out, settings.enhance, backend);
     case Preset::Jets:
-      return compute_jets(cloud, settings.jets, backend);
+      return compute_jets(points, out, settings.jets, backend);
   }
   throw InputError("unknown preset");
 }

@@ -28,8 +28,9 @@ SettingsPtr settings_from_kwargs(Preset preset, const nanobind::dict& kwargs);
 // The keywords of `preset` with the library's defaults (a default-constructed Settings).
 nanobind::dict default_kwargs(Preset preset);
 
-// Runs the preset on `cloud` (the library's one-call entry point) with `progress` as its
-// progress callback.
-Report run_preset(const Settings& settings, Cloud& cloud, const ProgressCallback& progress);
+// Runs the preset on `points` (read in place, the library's one-call entry point) into
+// `out`, with `progress` as its progress callback.
+Report run_preset(const Settings& settings, const PointsView& points, Cloud& out,
+                  const ProgressCallback& progress);
 
 }  // namespace pointjet::python

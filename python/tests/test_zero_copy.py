@@ -10,14 +10,34 @@ import pointjet as pj
 from conftest import noisy_sphere
 
 
-def test_input_read_in_place_and_untouched():
-    pts = noisy_sphere(2000)
+@pytest.mark.parametrize("dtype", [np.float64, np.float32])
+def test_input_read_in_place_and_untouched(dtype):
+    pts = noisy_sphere(2000).astype(dtype)
+    pts.flags.writeable = False  # the library only reads it
     before = pts.copy()
     r = pj.denoise(pts, backend="cpu")
-    # The compiled module saw the caller's own buffer (no conversion copy on the way in).
+    # The compiled module saw the caller's own buffer (no conversion copy on the way in),
+    # and the library read the positions from that buffer itself (a view, no copy).
     assert r._addresses["input"] == pts.ctypes.data
+    assert r._addresses["viewed"] == pts.ctypes.data
     assert not np.shares_memory(r.points, pts)
     np.testing.assert_array_equal(pts, before)
+
+
+def test_float32_view_equals_float64_of_the_same_values():
+    pts = noisy_sphere(1500).astype(np.float32)
+    a = pj.denoise(pts, backend="cpu")
+    b = pj.denoise(pts.astype(np.float64), backend="cpu")
+    np.testing.assert_array_equal(a.points, b.points)
+    np.testing.assert_array_equal(a.normals, b.normals)
+
+
+def test_jets_hands_back_a_copy_of_the_positions():
+    pts = noisy_sphere(800)
+    r = pj.jets(pts, backend="cpu")
+    np.testing.assert_array_equal(r.points, pts)
+    assert not np.shares_memory(r.points, pts)
+    assert r.points.ctypes.data == r._addresses["points"]
 
 
 def test_outputs_are_the_library_buffers():

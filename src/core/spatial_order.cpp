@@ -48,12 +48,13 @@ std::uint64_t hilbert_key(std::uint32_t x[3]) {
 
 }  // namespace
 
-std::vector<std::uint64_t> detail::hilbert_keys(const Points& points) {
+std::vector<std::uint64_t> detail::hilbert_keys(const PointsView& points) {
   const std::size_t n = points.size();
   std::vector<std::uint64_t> key(n, 0);
   if (n < 2) return key;
   Vec3 lo = points[0], hi = points[0];
-  for (const Vec3& p : points) {
+  for (std::size_t i = 1; i < n; ++i) {
+    const Vec3 p = points[i];
     lo = lo.cwiseMin(p);
     hi = hi.cwiseMax(p);
   }
@@ -66,8 +67,9 @@ std::vector<std::uint64_t> detail::hilbert_keys(const Points& points) {
   const double scale = span > 0 ? top / span : 0.0;
   for (std::size_t i = 0; i < n; ++i) {
     std::uint32_t x[3];
+    const Vec3 p = points[i];
     for (int a = 0; a < 3; ++a) {
-      const double d = halves ? 0.5 * points[i][a] - 0.5 * lo[a] : points[i][a] - lo[a];
+      const double d = halves ? 0.5 * p[a] - 0.5 * lo[a] : p[a] - lo[a];
       const double v = d * scale;  // non-finite -> 0 below
       x[a] = v > 0 ? std::uint32_t(std::min(v, top)) : 0u;
     }
@@ -76,7 +78,9 @@ std::vector<std::uint64_t> detail::hilbert_keys(const Points& points) {
   return key;
 }
 
-std::vector<Index> spatial_order(const Points& points) {
+std::vector<Index> spatial_order(const Points& points) { return spatial_order(PointsView(points)); }
+
+std::vector<Index> spatial_order(const PointsView& points) {
   const std::size_t n = points.size();
   std::vector<Index> order(n);
   std::iota(order.begin(), order.end(), Index(0));

@@ -1,6 +1,6 @@
 // Internal: the Hilbert keys behind spatial_order (neighbors.hpp).
 #pragma once
-#include <pointjet/types.hpp>
+#include <pointjet/cloud.hpp>
 
 #include <cstdint>
 #include <vector>
@@ -9,6 +9,6 @@ namespace pointjet::detail {
 
 // Per point, its cell's index along a Hilbert curve over the cloud's bounding cube
 // (2^21 cells per axis). Equal points get equal keys; spatial_order sorts by them.
-std::vector<std::uint64_t> hilbert_keys(const Points& points);
+std::vector<std::uint64_t> hilbert_keys(const PointsView& points);
 
 }  // namespace pointjet::detail

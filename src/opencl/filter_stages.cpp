@@ -78,8 +78,10 @@ StageReport OpenCLBackend::filter_curvature(const FilterParams& params, const Pa
   require_jets(stage);
   const CurvatureSetup setup = curvature_setup(params, scales, k_);
   const WeightArgs w = weight_args(setup.weights);
-  const float coef =
-      range_coef(setup.range_for(setup.needs_median ? median_gamma_difference() : 0.0));
+  const double median = !setup.needs_median            ? -1.0
+                        : scales.curvature_median >= 0 ? scales.curvature_median
+                                                       : median_gamma_difference();
+  const float coef = range_coef(setup.range_for(median));
   const int src = gamma_cur_, dst = 1 - gamma_cur_;
   gamma_[dst].reserve(n_ * sizeof(cl_float8));
   counters_.fill_zero(4 * sizeof(cl_int));
@@ -104,6 +106,7 @@ StageReport OpenCLBackend::filter_curvature(const FilterParams& params, const Pa
   gamma_[src].release();  // stale until read_jets or the next curvature filter needs it
   StageReport r;
   r.underflowed = std::size_t(read_counter(1));
+  r.median = median;
   return r;
 }
 
@@ -149,6 +152,7 @@ StageReport OpenCLBackend::filter_normals(const FilterParams& params, const Pass
   // §9: every point runs base_rounds rounds; the further ones only the points whose
   // predictor spread marks them (as the reference).
   const bool use_active = rounds > 1 && setup.crease_spread > 0;
+  double spread_median = -1;
   active_.reserve(n_ * sizeof(cl_int));
   if (use_active) {
     KernelHandle spread = kernel("filters.cl", "pj_predictor_spread");
@@ -171,11 +175,16 @@ StageReport OpenCLBackend::filter_normals(const FilterParams& params, const Pass
               .enqueue_lanes(device_->queue(), std::size_t(rows), lanes_, device_->info());
         },
         share, 0.0);
-    std::vector<float> values(n_);
-    scratch_.read(values.data(), n_ * sizeof(float));
-    auto mid = values.begin() + std::ptrdiff_t(n_ / 2);
-    std::nth_element(values.begin(), mid, values.end());
-    const float limit = float(setup.crease_spread * double(*mid));
+    if (scales.spread_median >= 0) {
+      spread_median = scales.spread_median;
+    } else {
+      std::vector<float> values(n_);
+      scratch_.read(values.data(), n_ * sizeof(float));
+      auto mid = values.begin() + std::ptrdiff_t(n_ / 2);
+      std::nth_element(values.begin(), mid, values.end());
+      spread_median = double(*mid);
+    }
+    const float limit = float(setup.crease_spread * spread_median);
     KernelCall(kernel("filters.cl", "pj_spread_active"), "pj_spread_active")
         .arg(int(n_))
         .arg(scratch_)
@@ -248,7 +257,8 @@ StageReport OpenCLBackend::filter_normals(const FilterParams& params, const Pass
   have_normals_ = true;
   StageReport r;
   r.underflowed = std::size_t(read_counter(1));  // blocking: the queue has drained
-  marks_.release();                              // both only serve this stage
+  r.median = spread_median;
+  marks_.release();  // both only serve this stage
   active_.release();
   return r;
 }

@@ -24,11 +24,14 @@ struct PassPlan {
 // touched by finish(), after all work succeeded.
 class PassRunner {
  public:
-  PassRunner(const Cloud& cloud, const PresetParams& params, Backend& backend,
+  // `points` is read here only (the caller's memory, not copied beyond the working set).
+  PassRunner(const PointsView& points, const PresetParams& params, Backend& backend,
              const RunOptions& run);
   void run(const PassPlan& plan);
-  // Writes positions (if any pass moved them) and normals, k1, k2, d1, quality.
-  Report finish(Cloud& cloud);
+  // Writes positions (the filtered ones, or the input's when no pass moved them) and
+  // normals, k1, k2, d1, quality into `out`. `out` may be the cloud whose positions the
+  // constructor viewed: they are then overwritten in place (or kept, unmoved).
+  Report finish(Cloud& out);
 
  private:
   void add_time(const char* stage, std::chrono::steady_clock::time_point since);
@@ -39,6 +42,8 @@ class PassRunner {
   const PresetParams& params_;
   Backend& backend_;
   RunOptions run_;
+  PointsView input_;
+  WorkingFrame frame_;
   std::vector<Index> order_;  // order_[r] = caller's index of the point at rank r
   Points work_;
   bool moved_ = false;
@@ -46,7 +51,7 @@ class PassRunner {
   Report report_;
 };
 
-void validate_preset(const Cloud& cloud, const PresetParams& params);
+void validate_preset(const PointsView& points, const PresetParams& params);
 
 // §12: the neighbourhood size for a scan whose first pass measured scan_noise_ratio =
 // sigma_n / s_d with params.neighbors.k: k x max(1, ratio / 0.65), at most n - 1 points

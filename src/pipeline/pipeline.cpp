@@ -33,12 +33,23 @@ int adapt_neighbors_to_noise(const PresetParams& params, double scan_noise_ratio
   return std::max(k, int(std::min(grown, cap)));
 }
 
-void validate_preset(const Cloud& cloud, const PresetParams& params) {
-  validate_points(cloud.positions, params.neighbors.k);
+void validate_preset(const PointsView& points, const PresetParams& params) {
+  validate_points(points, params.neighbors.k);
   if (!(params.neighbors.sheet_separation >= 0) ||
       !std::isfinite(params.neighbors.sheet_separation))
     throw InputError("sheet_separation must be a finite number, 0 or more");
   if (params.jets.frame_iterations < 0) throw InputError("frame_iterations must not be negative");
+  const FixedScales& f = params.fixed;
+  if (f.has_frame &&
+      (!(f.frame.scale > 0) || !std::isfinite(f.frame.scale) || !f.frame.centre.allFinite()))
+    throw InputError("fixed scales: the working frame needs a finite centre and a scale > 0");
+  if (f.k < 0 || (f.k > 0 && (f.k < 3 || std::size_t(f.k) > points.size())))
+    throw InputError("fixed scales: k must be 0 (chosen) or between 3 and the number of points");
+  for (const PassMeasures& m : f.passes)
+    if (!(m.sd > 0) || !std::isfinite(m.sd) || !(m.sigma_n >= 0) || !(m.sigma_c >= 0) ||
+        !std::isfinite(m.sigma_n) || !std::isfinite(m.sigma_c) ||
+        !std::isfinite(m.curvature_median) || !std::isfinite(m.spread_median))
+      throw InputError("fixed scales: every pass needs s_d > 0 and finite noise levels");
 }
 
 namespace {
@@ -49,16 +60,12 @@ namespace {
 // origin (coordinates near 1e6 with millimetre spacing), and a cloud in metres gives the
 // result of the same cloud in millimetres up to the scale. Every parameter is relative
 // (k, widths in s_d or sigma_n, s0 dimensionless): only the outputs are mapped back.
-struct Frame {
-  Vec3 centre = Vec3::Zero();
-  double scale = 1;
-};
-
-Frame frame_of(const Points& points) {
-  Frame f;
+WorkingFrame frame_of(const PointsView& points) {
+  WorkingFrame f;
   if (points.empty()) return f;
   Vec3 lo = points[0], hi = points[0];
-  for (const Vec3& p : points) {
+  for (std::size_t i = 1; i < points.size(); ++i) {
+    const Vec3 p = points[i];
     lo = lo.cwiseMin(p);
     hi = hi.cwiseMax(p);
   }
@@ -71,14 +78,17 @@ Frame frame_of(const Points& points) {
 
 }  // namespace
 
-PassRunner::PassRunner(const Cloud& cloud, const PresetParams& params, Backend& backend,
+PassRunner::PassRunner(const PointsView& points, const PresetParams& params, Backend& backend,
                        const RunOptions& run)
-    : params_(params), backend_(backend), run_(run) {
-  order_ = spatial_order(cloud.positions);
-  const Frame frame = frame_of(cloud.positions);
+    : params_(params), backend_(backend), run_(run), input_(points) {
+  order_ = spatial_order(points);
+  // A tile (tiles.hpp) runs in the whole cloud's frame, so that its float arithmetic is
+  // the in-core run's.
+  frame_ = params.fixed.has_frame ? params.fixed.frame : frame_of(points);
   work_.resize(order_.size());
   for (std::size_t r = 0; r < order_.size(); ++r)
-    work_[r] = (cloud.positions[std::size_t(order_[r])] - frame.centre) / frame.scale;
+    work_[r] = (points[std::size_t(order_[r])] - frame_.centre) / frame_.scale;
+  report_.frame = frame_;
   report_.backend = backend.name();
   report_.points = work_.size();
   for (const char* s : {"knn", "scales", "jets", "curvature", "normals", "update", "points"})
@@ -108,7 +118,10 @@ void PassRunner::run(const PassPlan& plan) {
   using clock = std::chrono::steady_clock;
   const bool first = report_.passes == 0;
 
-  if (first) k_ = params_.neighbors.k;
+  if (first) k_ = params_.fixed.k > 0 ? params_.fixed.k : params_.neighbors.k;
+  const std::size_t pass = std::size_t(report_.passes);
+  const PassMeasures* given =
+      pass < params_.fixed.passes.size() ? &params_.fixed.passes[pass] : nullptr;
   // The previous pass's state is dead (work_ holds its points): the backend frees it
   // before the new table is built, so that the two never coexist.
   if (!first) backend_.release(Backend::Keep::Nothing);
@@ -125,6 +138,15 @@ void PassRunner::run(const PassPlan& plan) {
   double sd = 0, sigma_n = 0, sigma_c = 0;
   auto measure = [&] {
     t = clock::now();
+    if (given) {
+      sd = given->sd;
+      sigma_n = given->sigma_n;
+      sigma_c = given->sigma_c;
+      backend_.set_points(work_, std::move(table));
+      table = NeighborTable{};
+      add_time("scales", t);
+      return;
+    }
     sd = params_.filters.profile == Profile::Robust
              ? tangent_sampling_distance(work_, table, run_.threads)
              : sampling_distance(table);
@@ -144,7 +166,7 @@ void PassRunner::run(const PassPlan& plan) {
     add_time("scales", t);
   };
   measure();
-  if (first) {
+  if (first && params_.fixed.k <= 0) {
     // §12: a noisy scan gets larger neighbourhoods for all its passes (docs/sweep.md); the
     // scales are measured again on them.
     const int k = adapt_neighbors_to_noise(params_, sigma_n / sd, work_.size());
@@ -171,6 +193,14 @@ void PassRunner::run(const PassPlan& plan) {
   scales.sd = sd;
   scales.sigma_n = robust_scales() ? std::max(sigma_c, kMinNoiseRatio * sd) : 0.0;
   scales.s0 = plan.s0;
+  PassMeasures used;
+  used.sd = sd;
+  used.sigma_n = sigma_n;
+  used.sigma_c = sigma_c;
+  if (given) {
+    scales.curvature_median = given->curvature_median;
+    scales.spread_median = given->spread_median;
+  }
 
   // Step 2: jets (§3, §4 in units of sigma_n).
   t = clock::now();
@@ -189,11 +219,15 @@ void PassRunner::run(const PassPlan& plan) {
     // Steps 3-5: curvature, normals, jet update.
     if (fp.filter_curvature) {
       t = clock::now();
-      add(backend_.filter_curvature(fp, scales));
+      const StageReport c = backend_.filter_curvature(fp, scales);
+      used.curvature_median = c.median;
+      add(c);
       add_time("curvature", t);
     }
     t = clock::now();
-    add(backend_.filter_normals(fp, scales, plan.normals));
+    const StageReport nr = backend_.filter_normals(fp, scales, plan.normals);
+    used.spread_median = nr.median;
+    add(nr);
     add_time("normals", t);
     t = clock::now();
     backend_.update_jets();
@@ -209,16 +243,17 @@ void PassRunner::run(const PassPlan& plan) {
     moved_ = true;
     add_time("points", t);
   }
+  report_.k = k_;
+  report_.measures.push_back(used);
   ++report_.passes;
 }
 
-Report PassRunner::finish(Cloud& cloud) {
+Report PassRunner::finish(Cloud& out) {
   if (report_.passes == 0) throw InputError("no pass ran: nothing to report");
   // Only the results are needed now: the backend may free its table and scratch state.
   backend_.release(Backend::Keep::Results);
   const std::size_t n = order_.size();
-  // The cloud is the one the constructor saw (untouched until below): the same frame.
-  const Frame frame = frame_of(cloud.positions);
+  const WorkingFrame& frame = frame_;
   // Build every output first, then move them in: nothing below can fail half-way. The
   // jets arrive in chunks, so that they are never all held in double beside the outputs.
   Points normals(n), d1(n);
@@ -242,16 +277,27 @@ Report PassRunner::finish(Cloud& cloud) {
   Report report = report_;
   report.sd *= frame.scale;
   report.sigma_n *= frame.scale;
-  if (moved_ && cloud.positions.size() != n) cloud.positions.resize(n);
-  // The positions go straight into the caller's array (no throw from here on).
-  if (moved_)
-    for (std::size_t r = 0; r < n; ++r)
-      cloud.positions[std::size_t(order_[r])] = work_[r] * frame.scale + frame.centre;
-  cloud.normals = std::move(normals);
-  cloud.d1 = std::move(d1);
-  cloud.k1 = std::move(k1);
-  cloud.k2 = std::move(k2);
-  cloud.quality = std::move(quality);
+  // `out` may hold the viewed input itself (the in-place presets): then unmoved
+  // positions stay as they are, and moved ones overwrite them (the view is not read again).
+  const bool in_place =
+      out.positions.size() == n && n > 0 && out.positions.data()->data() == input_.data();
+  if (moved_ || !in_place) {
+    Points positions;
+    if (!in_place) positions.resize(n);  // before any write: a bad_alloc leaves `out` as it was
+    Points& dst = in_place ? out.positions : positions;
+    // No throw from here on.
+    if (moved_)
+      for (std::size_t r = 0; r < n; ++r)
+        dst[std::size_t(order_[r])] = work_[r] * frame.scale + frame.centre;
+    else
+      for (std::size_t i = 0; i < n; ++i) dst[i] = input_[i];
+    if (!in_place) out.positions = std::move(positions);
+  }
+  out.normals = std::move(normals);
+  out.d1 = std::move(d1);
+  out.k1 = std::move(k1);
+  out.k2 = std::move(k2);
+  out.quality = std::move(quality);
   return report;
 }
 

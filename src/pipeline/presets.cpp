@@ -62,47 +62,65 @@ PassPlan non_drifting_pass(double s0 = 0) {
 
 }  // namespace
 
-Report denoise(Cloud& cloud, const DenoiseParams& params, Backend& backend, const RunOptions& run) {
-  detail::validate_preset(cloud, params);
-  PassRunner runner(cloud, params, backend, run);
+Report denoise(const PointsView& points, Cloud& out, const DenoiseParams& params, Backend& backend,
+               const RunOptions& run) {
+  detail::validate_preset(points, params);
+  PassRunner runner(points, params, backend, run);
   runner.run(drifting_pass());
   runner.run(non_drifting_pass());
-  return runner.finish(cloud);
+  return runner.finish(out);
 }
 
-Report smooth(Cloud& cloud, const SmoothParams& params, Backend& backend, const RunOptions& run) {
-  detail::validate_preset(cloud, params);
+Report smooth(const PointsView& points, Cloud& out, const SmoothParams& params, Backend& backend,
+              const RunOptions& run) {
+  detail::validate_preset(points, params);
   if (params.passes < 1) throw InputError("passes must be at least 1");
-  PassRunner runner(cloud, params, backend, run);
+  PassRunner runner(points, params, backend, run);
   for (int i = 0; i < params.passes; ++i) runner.run(non_drifting_pass());
-  return runner.finish(cloud);
+  return runner.finish(out);
 }
 
-Report enhance(Cloud& cloud, const EnhanceParams& params, Backend& backend, const RunOptions& run) {
-  detail::validate_preset(cloud, params);
+Report enhance(const PointsView& points, Cloud& out, const EnhanceParams& params, Backend& backend,
+               const RunOptions& run) {
+  detail::validate_preset(points, params);
   if (params.iterations < 1) throw InputError("iterations must be at least 1");
   if (!(params.s0_max >= 0) || !std::isfinite(params.s0_max))
     throw InputError("s0_max must be a non-negative number");
   PresetParams p = params;
   if (params.paper_kernels) p.filters.profile = Profile::Paper;
-  PassRunner runner(cloud, p, backend, run);
+  PassRunner runner(points, p, backend, run);
   const int n = params.iterations;
   // §11: s0 ramps linearly from 0 to s0_max over the passes (a single pass uses 0).
   for (int t = 0; t < n; ++t)
     runner.run(non_drifting_pass(n > 1 ? params.s0_max * double(t) / double(n - 1) : 0.0));
-  return runner.finish(cloud);
+  return runner.finish(out);
 }
 
-Report compute_jets(Cloud& cloud, const JetsParams& params, Backend& backend,
-                    const RunOptions& run) {
-  detail::validate_preset(cloud, params);
-  PassRunner runner(cloud, params, backend, run);
+Report compute_jets(const PointsView& points, Cloud& out, const JetsParams& params,
+                    Backend& backend, const RunOptions& run) {
+  detail::validate_preset(points, params);
+  PassRunner runner(points, params, backend, run);
   PassPlan plan;
   plan.filter = params.filter;
   plan.move_points = false;
   plan.normals = NormalFilter::Noisy;  // raw input: the noise-robust variant
   runner.run(plan);
-  return runner.finish(cloud);
+  return runner.finish(out);
+}
+
+// The in-place presets: a view of the cloud's own positions, written back into it.
+Report denoise(Cloud& cloud, const DenoiseParams& params, Backend& backend, const RunOptions& run) {
+  return denoise(PointsView(cloud.positions), cloud, params, backend, run);
+}
+Report smooth(Cloud& cloud, const SmoothParams& params, Backend& backend, const RunOptions& run) {
+  return smooth(PointsView(cloud.positions), cloud, params, backend, run);
+}
+Report enhance(Cloud& cloud, const EnhanceParams& params, Backend& backend, const RunOptions& run) {
+  return enhance(PointsView(cloud.positions), cloud, params, backend, run);
+}
+Report compute_jets(Cloud& cloud, const JetsParams& params, Backend& backend,
+                    const RunOptions& run) {
+  return compute_jets(PointsView(cloud.positions), cloud, params, backend, run);
 }
 
 }  // namespace pointjet

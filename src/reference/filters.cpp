@@ -381,15 +381,18 @@ FilterCounts filter_curvature_in_place(const Points& points, const NeighborTable
   check_sizes(points, table, jets, stage);
   const detail::CurvatureSetup setup = detail::curvature_setup(params, scales, table.k);
   const WeightModel w(setup.weights);
-  const RangeKernel range(
-      setup.range_for(setup.needs_median ? median_gamma_difference(table, jets.jets) : 0.0));
+  const double median = !setup.needs_median            ? -1.0
+                        : scales.curvature_median >= 0 ? scales.curvature_median
+                                                       : median_gamma_difference(table, jets.jets);
+  const RangeKernel range(setup.range_for(median));
 
   // Every point's result from the unchanged jets first (64 bytes per point), then written.
   std::vector<CurvatureResult> out(points.size());
-  const FilterCounts counts =
+  FilterCounts counts =
       for_each_point(points.size(), run, stage, [&](std::size_t i, bool* under, std::size_t*) {
         out[i] = curvature_at(i, points, table, jets.jets, w, range, under);
       });
+  counts.median = median;
   for (std::size_t i = 0; i < out.size(); ++i) {
     Jet& j = jets.jets[i];
     j.frame.col(0) = out[i].ex;
@@ -434,16 +437,22 @@ Filtered<Points> filter_normals(const Points& points, const NeighborTable& table
   // the points whose first-round predictor spread exceeds crease_spread x its median
   // over the cloud (scale- and noise-free); the others keep their normal.
   std::vector<char> active(n, 1);
+  double median = -1;
   if (rounds > 1 && setup.crease_spread > 0) {
     std::vector<double> spread(n);
     detail::parallel_for(n, run.threads, [&](std::size_t b, std::size_t e) {
       for (std::size_t i = b; i < e; ++i)
         spread[i] = predictor_spread_at(i, points, table, jets.jets, current[i], w);
     });
-    std::vector<double> sorted = spread;
-    auto mid = sorted.begin() + std::ptrdiff_t(n / 2);
-    std::nth_element(sorted.begin(), mid, sorted.end());
-    const double limit = setup.crease_spread * *mid;
+    if (scales.spread_median >= 0) {
+      median = scales.spread_median;
+    } else {
+      std::vector<double> sorted = spread;
+      auto mid = sorted.begin() + std::ptrdiff_t(n / 2);
+      std::nth_element(sorted.begin(), mid, sorted.end());
+      median = *mid;
+    }
+    const double limit = setup.crease_spread * median;
     for (std::size_t i = 0; i < n; ++i) active[i] = spread[i] > limit;
   }
 
@@ -463,6 +472,7 @@ Filtered<Points> filter_normals(const Points& points, const NeighborTable& table
   }
   Filtered<Points> out{std::move(current), {}};
   out.counts.underflowed = std::size_t(std::count(underflowed.begin(), underflowed.end(), 1));
+  out.counts.median = median;
   return out;
 }
 

@@ -100,6 +100,7 @@ class ReferenceBackend final : public Backend {
     StageReport r;
     r.underflowed = c.underflowed;
     r.missed_rays = c.missed_rays;
+    r.median = c.median;
     return r;
   }
 
