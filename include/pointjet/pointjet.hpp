@@ -10,6 +10,7 @@
 #include <pointjet/neighbors.hpp>
 #include <pointjet/params.hpp>
 #include <pointjet/pipeline.hpp>
+#include <pointjet/tiles.hpp>
 #include <pointjet/progress.hpp>
 #include <pointjet/shapes.hpp>
 #include <pointjet/types.hpp>
