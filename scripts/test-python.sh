@@ -25,7 +25,7 @@ export CMAKE_BUILD_PARALLEL_LEVEL=${CMAKE_BUILD_PARALLEL_LEVEL:-$(nproc)}
 
 # A fresh build folder: the wheel is built the way a user's `pip wheel .` builds it.
 "$venv/bin/python" -m pip wheel --no-deps -w "$dist" -Cbuild-dir=build/python-wheel .
-"$venv/bin/python" -m pip install -q "$dist"/pointjet-*.whl pytest tqdm
+"$venv/bin/python" -m pip install -q "$dist"/pointjet-*.whl pytest tqdm "dask[distributed]"
 
 if [[ -z "${POINTJET_CLI:-}" ]]; then
   if [[ ! -f build/CMakeCache.txt ]]; then

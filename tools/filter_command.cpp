@@ -9,6 +9,7 @@
 #include <pointjet/errors.hpp>
 #include <pointjet/io.hpp>
 #include <pointjet/pipeline.hpp>
+#include <pointjet/tiles.hpp>
 
 #include <algorithm>
 #include <chrono>
@@ -33,6 +34,8 @@ struct FilterOptions {
   Params params;
   BackendOptions backend_options = backend_from_environment();
   OutputOptions write;
+  std::string tiles;   // "", "auto" or an edge length (tiles.hpp)
+  std::string memory;  // bytes, with an optional K/M/G suffix
 };
 
 // A true/false option (not a flag: its default can be true); --help shows true/false.
@@ -172,6 +175,70 @@ void print_summary(const char* command, const FilterOptions<Params>& o, const Cl
   std::printf("  time           %s\n", stage_times(r, read_s, write_s, total_s).c_str());
 }
 
+// --memory: a byte count with an optional K, M or G suffix (powers of 1024).
+std::size_t parse_memory(const std::string& s) {
+  if (s.empty()) return 0;
+  char* end = nullptr;
+  const double v = std::strtod(s.c_str(), &end);
+  const std::string unit = end ? std::string(end) : "";
+  const double scale = unit == ""                   ? 1.0
+                       : unit == "K" || unit == "k" ? 1024.0
+                       : unit == "M" || unit == "m" ? 1048576.0
+                       : unit == "G" || unit == "g" ? 1073741824.0
+                                                    : -1.0;
+  if (!(v > 0) || scale < 0)
+    throw InputError("--memory must be a size such as 4G, not '" + s + "'");
+  return std::size_t(v * scale);
+}
+
+TiledParams tiled_params(const DenoiseParams& p) { return {TiledPreset::Denoise, p, 1, false}; }
+TiledParams tiled_params(const SmoothParams& p) {
+  return {TiledPreset::Smooth, p, p.passes, false};
+}
+TiledParams tiled_params(const JetsParams& p) { return {TiledPreset::Jets, p, 1, p.filter}; }
+TiledParams tiled_params(const EnhanceParams&) {
+  throw InputError("--tiles: enhance is not tiled (its passes make the halo the whole tile)");
+}
+
+// --tiles (docs/tiles.md): streams the input, filters tile by tile into a binary PLY.
+// Returns false when `auto` finds that the cloud fits the memory (the in-core run follows).
+template <class Params>
+bool run_tiled(const char* command, FilterOptions<Params>& o, const GlobalOptions& global) {
+  TileParams tp;
+  tp.memory = parse_memory(o.memory);
+  if (o.tiles != "auto") {
+    char* end = nullptr;
+    tp.size = std::strtod(o.tiles.c_str(), &end);
+    if (!end || *end || !(tp.size > 0))
+      throw InputError("--tiles must be auto or a tile edge length > 0, not '" + o.tiles + "'");
+  }
+  const auto start = std::chrono::steady_clock::now();
+  std::unique_ptr<PointReader> reader = open_point_reader(o.input);
+  const std::size_t memory = tp.memory > 0 ? tp.memory : default_memory_budget();
+  if (tp.size <= 0 && double(reader->size()) * tp.bytes_per_point <= double(memory)) return false;
+  if (file_format_from_path(o.output) != FileFormat::Ply)
+    throw InputError("--tiles writes binary PLY: name the output .ply");
+  ProgressLine progress(global.quiet);
+  progress.step("planning tiles of " + o.input);
+  std::unique_ptr<PointWriter> writer = ply_point_writer(o.output, reader->size());
+  TileReport r;
+  try {
+    r = filter_tiled(*reader, *writer, tiled_params(o.params), tp, o.backend_options);
+  } catch (const InputError& e) {
+    throw InputError(o.input + ": " + e.what());
+  }
+  progress.finish();
+  std::printf("%s: %zu points -> %s, %zu tiles of %.6g (halo %.6g = %d hops x %.6g)\n", command,
+              r.points, o.output.c_str(), r.tiles, r.tile_size, r.halo, r.hops, r.radius);
+  std::printf("  scales         from %zu sample points: s_d %.6g, sigma_n / s_d %.3g, k = %d\n",
+              r.sample_points, r.scales.sd, r.scales.noise_ratio, r.scales.k);
+  std::printf("  largest tile   %zu points with its halo\n", r.largest_tile);
+  std::printf("  degenerate     %zu, underflowed %zu, missed rays %zu\n", r.degenerate,
+              r.underflowed, r.missed_rays);
+  std::printf("  time           %.3g s\n", seconds_since(start));
+  return true;
+}
+
 template <class Params>
 int run_filter(const char* command, Preset<Params> preset, FilterOptions<Params>& o,
                const GlobalOptions& global) {
@@ -181,6 +248,8 @@ int run_filter(const char* command, Preset<Params> preset, FilterOptions<Params>
   o.params.jets.profile = profile;
   o.params.filters.profile = profile;
   o.backend_options.kind = backend_from_string(o.backend.c_str());
+
+  if (!o.tiles.empty() && run_tiled(command, o, global)) return kExitOk;
 
   ProgressLine progress(global.quiet);
   progress.step("reading " + o.input);
@@ -219,6 +288,13 @@ void register_one(CLI::App& app, CommandRegistry& registry, GlobalOptions& globa
   add_filter_options(sub, options->params.filters, filter_group);
   add_extra(sub, options->params);
   add_output_options(sub, options->write);
+  sub->add_option("--tiles", options->tiles,
+                  "Out of core: auto (tile when the cloud exceeds --memory) or a tile edge "
+                  "length; streams binary PLY / XYZ in, writes binary PLY (docs/tiles.md)")
+      ->group("Tiles");
+  sub->add_option("--memory", options->memory,
+                  "Memory budget of --tiles, e.g. 4G (default: half the machine's memory)")
+      ->group("Tiles");
   add_quiet_flag(sub, global);
   registry.add(
       sub, [name, preset, options, &global] { return run_filter(name, preset, *options, global); });

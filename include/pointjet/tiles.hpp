@@ -51,6 +51,14 @@ class PointWriter {
 // temporary file beside `path`, renamed over it by commit() (atomic, as io.hpp's writers).
 std::unique_ptr<PointWriter> ply_point_writer(const std::string& path, std::size_t n);
 
+// A tile's own points as a part file (for workers on other machines: dask.py): records of
+// the input index (uint64) and the 9 doubles above, little-endian, written atomically on
+// commit(). merge_part hands a part's records to another writer (the final PLY) and
+// returns how many it held.
+std::unique_ptr<PointWriter> part_point_writer(const std::string& path);
+std::size_t merge_part(const std::string& part, PointWriter& to,
+                       std::size_t chunk_points = 1 << 20);
+
 // The presets a tiled run can run. Enhance is left out: its 20 passes make the halo
 // (below) cover most of any tile.
 enum class TiledPreset { Denoise, Smooth, Jets };

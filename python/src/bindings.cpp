@@ -16,12 +16,14 @@
 #include <pointjet/errors.hpp>
 #include <pointjet/io.hpp>
 #include <pointjet/pipeline.hpp>
+#include <pointjet/tiles.hpp>
 
 #include <nanobind/nanobind.h>
 #include <nanobind/ndarray.h>
 #include <nanobind/stl/optional.h>
 #include <nanobind/stl/string.h>
 #include <nanobind/stl/string_view.h>
+#include <nanobind/stl/vector.h>
 
 #include <atomic>
 #include <chrono>
@@ -294,6 +296,115 @@ void write_file(const std::string& path, const Column3& positions,
   write_cloud(c, path, w);
 }
 
+// ---- tiles (python/pointjet/dask.py) -------------------------------------------------
+// A plan travels to the workers as a plain dict (picklable); the keywords travel with it.
+
+nb::dict plan_dict(const TilePlan& plan) {
+  const FixedScales& f = plan.preset.params.fixed;
+  nb::dict d;
+  d["centre"] = nb::make_tuple(f.frame.centre.x(), f.frame.centre.y(), f.frame.centre.z());
+  d["scale"] = f.frame.scale;
+  d["k"] = f.k;
+  nb::list passes;
+  for (const PassMeasures& m : f.passes)
+    passes.append(nb::make_tuple(m.sd, m.sigma_n, m.sigma_c, m.curvature_median, m.spread_median));
+  d["passes"] = passes;
+  d["lo"] = nb::make_tuple(plan.lo.x(), plan.lo.y(), plan.lo.z());
+  d["hi"] = nb::make_tuple(plan.hi.x(), plan.hi.y(), plan.hi.z());
+  d["size"] = plan.size;
+  d["nx"] = plan.nx;
+  d["ny"] = plan.ny;
+  d["halo"] = plan.halo;
+  d["hops"] = plan.report.hops;
+  d["radius"] = plan.report.radius;
+  d["sample_points"] = plan.report.sample_points;
+  d["sd"] = plan.report.scales.sd;
+  d["noise_ratio"] = plan.report.scales.noise_ratio;
+  return d;
+}
+
+Vec3 vec3_of(const nb::handle& t) {
+  auto v = nb::cast<nb::tuple>(t);
+  return Vec3(nb::cast<double>(v[0]), nb::cast<double>(v[1]), nb::cast<double>(v[2]));
+}
+
+TilePlan plan_of(const Settings& settings, const nb::dict& d) {
+  TilePlan plan;
+  plan.preset = tiled_params(settings);
+  FixedScales& f = plan.preset.params.fixed;
+  f.has_frame = true;
+  f.frame.centre = vec3_of(d["centre"]);
+  f.frame.scale = nb::cast<double>(d["scale"]);
+  f.k = nb::cast<int>(d["k"]);
+  for (nb::handle h : nb::cast<nb::list>(d["passes"])) {
+    auto t = nb::cast<nb::tuple>(h);
+    f.passes.push_back({nb::cast<double>(t[0]), nb::cast<double>(t[1]), nb::cast<double>(t[2]),
+                        nb::cast<double>(t[3]), nb::cast<double>(t[4])});
+  }
+  plan.lo = vec3_of(d["lo"]);
+  plan.hi = vec3_of(d["hi"]);
+  plan.size = nb::cast<double>(d["size"]);
+  plan.nx = nb::cast<int>(d["nx"]);
+  plan.ny = nb::cast<int>(d["ny"]);
+  plan.halo = nb::cast<double>(d["halo"]);
+  return plan;
+}
+
+nb::dict plan_tiles_py(const std::string& preset, const std::string& path, const nb::dict& kwargs,
+                       double size, std::size_t memory, std::size_t sample_points) {
+  const SettingsPtr settings = settings_from_kwargs(preset_from_string(preset), kwargs);
+  TileParams tp;
+  tp.size = size;
+  tp.memory = memory;
+  tp.sample_points = sample_points;
+  TilePlan plan;
+  std::size_t n = 0;
+  {
+    nb::gil_scoped_release release;
+    std::unique_ptr<PointReader> reader = open_point_reader(path);
+    n = reader->size();
+    plan = plan_tiles(*reader, tiled_params(*settings), tp, backend_options(*settings));
+  }
+  nb::dict d = plan_dict(plan);
+  d["points"] = n;
+  return d;
+}
+
+nb::dict filter_tile_py(const std::string& preset, const std::string& path, const nb::dict& kwargs,
+                        const nb::dict& plan_d, int ix, int iy, const std::string& part) {
+  const SettingsPtr settings = settings_from_kwargs(preset_from_string(preset), kwargs);
+  const TilePlan plan = plan_of(*settings, plan_d);
+  TileReport r;
+  double seconds = 0;
+  {
+    nb::gil_scoped_release release;
+    const auto t = std::chrono::steady_clock::now();
+    std::unique_ptr<PointReader> reader = open_point_reader(path);
+    std::unique_ptr<PointWriter> writer = part_point_writer(part);
+    r = filter_tile(*reader, *writer, plan, ix, iy, backend_options(*settings));
+    writer->commit();
+    seconds = seconds_since(t);
+  }
+  nb::dict d;
+  d["points"] = r.points;
+  d["loaded"] = r.largest_tile;
+  d["degenerate"] = r.degenerate;
+  d["underflowed"] = r.underflowed;
+  d["missed_rays"] = r.missed_rays;
+  d["seconds"] = seconds;
+  return d;
+}
+
+std::size_t merge_tiles_py(const std::vector<std::string>& parts, const std::string& output,
+                           std::size_t n) {
+  nb::gil_scoped_release release;
+  std::unique_ptr<PointWriter> writer = ply_point_writer(output, n);
+  std::size_t total = 0;
+  for (const std::string& p : parts) total += merge_part(p, *writer);
+  writer->commit();
+  return total;
+}
+
 // The Python exception classes (python/pointjet/_errors.py), looked up once.
 struct ErrorTypes {
   nb::object error, input, opencl, cancelled;
@@ -354,6 +465,12 @@ NB_MODULE(_pointjet, m) {
     throw Error(message);
   });
   m.def("read", &read_file, "path"_a, "format"_a = "auto");
+  m.def("plan_tiles", &plan_tiles_py, "preset"_a, "path"_a, "kwargs"_a, "size"_a, "memory"_a,
+        "sample_points"_a, "Scans a file, measures the scales on a sample, plans the tiles.");
+  m.def("filter_tile", &filter_tile_py, "preset"_a, "path"_a, "kwargs"_a, "plan"_a, "ix"_a, "iy"_a,
+        "part"_a, "Filters one tile of a plan into a part file.");
+  m.def("merge_tiles", &merge_tiles_py, "parts"_a, "output"_a, "points"_a,
+        "Writes the part files into one binary PLY in input order.");
   m.def("write", &write_file, "path"_a, "positions"_a.noconvert(), "normals"_a.noconvert().none(),
         "k1"_a.noconvert().none(), "k2"_a.noconvert().none(), "d1"_a.noconvert().none(),
         "quality"_a.noconvert().none(), "extras"_a, "format"_a, "ascii"_a, "precision"_a,

@@ -220,4 +220,29 @@ Report run_preset(const Settings& settings, const PointsView& points, Cloud& out
   throw InputError("unknown preset");
 }
 
+TiledParams tiled_params(const Settings& settings) {
+  TiledParams t;
+  switch (settings.preset) {
+    case Preset::Denoise:
+      t.preset = TiledPreset::Denoise;
+      t.params = settings.denoise;
+      break;
+    case Preset::Smooth:
+      t.preset = TiledPreset::Smooth;
+      t.params = settings.smooth;
+      t.passes = settings.smooth.passes;
+      break;
+    case Preset::Jets:
+      t.preset = TiledPreset::Jets;
+      t.params = settings.jets;
+      t.filter_jets = settings.jets.filter;
+      break;
+    case Preset::Enhance:
+      throw InputError("enhance is not tiled (its passes make the halo the whole tile)");
+  }
+  return t;
+}
+
+BackendOptions backend_options(const Settings& settings) { return settings.backend; }
+
 }  // namespace pointjet::python

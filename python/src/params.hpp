@@ -2,6 +2,7 @@
 #pragma once
 #include <pointjet/backend.hpp>
 #include <pointjet/pipeline.hpp>
+#include <pointjet/tiles.hpp>
 
 #include <nanobind/nanobind.h>
 
@@ -32,5 +33,10 @@ nanobind::dict default_kwargs(Preset preset);
 // `out`, with `progress` as its progress callback.
 Report run_preset(const Settings& settings, const PointsView& points, Cloud& out,
                   const ProgressCallback& progress);
+
+// The preset of a tiled run (tiles.hpp) and the backend options, from the keywords
+// (denoise, smooth, jets; enhance throws InputError).
+TiledParams tiled_params(const Settings& settings);
+BackendOptions backend_options(const Settings& settings);
 
 }  // namespace pointjet::python

@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cerrno>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -261,7 +262,93 @@ class PlyPointWriter : public PointWriter {
   bool committed_ = false;
 };
 
+// Part files: (index, record) pairs in the order the tile wrote them.
+constexpr std::size_t kPartRecord = sizeof(std::uint64_t) + kRecord;
+
+class PartWriter : public PointWriter {
+ public:
+  explicit PartWriter(const std::string& path) : path_(path) {
+    const std::filesystem::path p(path);
+    temp_ = (p.parent_path() / ("." + p.filename().string() + ".tmp")).string();
+    out_.open(temp_, std::ios::binary | std::ios::trunc);
+    if (!out_) throw InputError(path + ": cannot write");
+  }
+  ~PartWriter() override {
+    if (!committed_) {
+      out_.close();
+      std::remove(temp_.c_str());
+    }
+  }
+  void write(const std::vector<std::uint64_t>& index, const Cloud& c) override {
+    std::vector<unsigned char> buf(index.size() * kPartRecord);
+    for (std::size_t m = 0; m < index.size(); ++m) {
+      double r[kFields];
+      for (int a = 0; a < 3; ++a) {
+        r[a] = c.positions[m][a];
+        r[3 + a] = c.normals[m][a];
+      }
+      r[6] = c.k1[m];
+      r[7] = c.k2[m];
+      r[8] = c.quality[m];
+      std::memcpy(buf.data() + m * kPartRecord, &index[m], sizeof(std::uint64_t));
+      std::memcpy(buf.data() + m * kPartRecord + sizeof(std::uint64_t), r, kRecord);
+    }
+    out_.write(reinterpret_cast<const char*>(buf.data()), std::streamsize(buf.size()));
+    if (!out_) throw InputError(path_ + ": cannot write");
+  }
+  void commit() override {
+    out_.close();
+    if (!out_ || std::rename(temp_.c_str(), path_.c_str()) != 0)
+      throw InputError(path_ + ": cannot write (" + os_error() + ")");
+    committed_ = true;
+  }
+
+ private:
+  std::string path_, temp_;
+  std::ofstream out_;
+  bool committed_ = false;
+};
+
 }  // namespace
+
+std::unique_ptr<PointWriter> part_point_writer(const std::string& path) {
+  return std::make_unique<PartWriter>(path);
+}
+
+std::size_t merge_part(const std::string& part, PointWriter& to, std::size_t chunk_points) {
+  std::ifstream in(part, std::ios::binary);
+  if (!in) throw InputError(part + ": cannot open");
+  std::vector<unsigned char> buf(chunk_points * kPartRecord);
+  std::size_t total = 0;
+  for (;;) {
+    in.read(reinterpret_cast<char*>(buf.data()), std::streamsize(buf.size()));
+    const std::size_t bytes = std::size_t(in.gcount());
+    if (bytes % kPartRecord != 0) throw InputError(part + ": truncated part file");
+    const std::size_t m = bytes / kPartRecord;
+    if (m == 0) break;
+    std::vector<std::uint64_t> index(m);
+    Cloud c;
+    c.positions.resize(m);
+    c.normals.resize(m);
+    c.k1.resize(m);
+    c.k2.resize(m);
+    c.quality.resize(m);
+    for (std::size_t i = 0; i < m; ++i) {
+      const unsigned char* p = buf.data() + i * kPartRecord;
+      double r[kFields];
+      std::memcpy(&index[i], p, sizeof(std::uint64_t));
+      std::memcpy(r, p + sizeof(std::uint64_t), kRecord);
+      c.positions[i] = Vec3(r[0], r[1], r[2]);
+      c.normals[i] = Vec3(r[3], r[4], r[5]);
+      c.k1[i] = r[6];
+      c.k2[i] = r[7];
+      c.quality[i] = r[8];
+    }
+    to.write(index, c);
+    total += m;
+  }
+  return total;
+}
 
 void register_point_reader(const std::string& extension, PointReaderFactory factory) {
   std::lock_guard<std::mutex> lock(registry_mutex());
