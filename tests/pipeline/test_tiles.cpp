@@ -75,8 +75,9 @@ class Tiles : public ::testing::TestWithParam<BackendKind> {
       if (!made.backend) GTEST_SKIP() << "no OpenCL platform or device: " << made.why_not;
     }
     if (GetParam() == BackendKind::OpenCL && float_known)
-      GTEST_SKIP() << "known: on the float path the filtered positions of a tile differ from "
-                      "the in-core run by up to 1.4e-4 s_d (docs/tiles.md, open issue)";
+      GTEST_SKIP() << "known: the OpenCL backend centres its float coordinates on each "
+                      "tile's own box, so a tile's filtered positions differ from the in-core "
+                      "run by up to 1.4e-4 s_d (docs/tiles.md, open issue)";
     TileParams tp;
     tp.sample_points = sample_points;
     tp.radius_margin = 1.0;  // the sample is the cloud's own density
