@@ -39,6 +39,11 @@ class Backend {
   virtual void set_points(const Points& points, NeighborTable&& table) {
     set_points(points, static_cast<const NeighborTable&>(table));
   }
+  // A backend that computes in float relative to a centre takes, by default, the bounding
+  // box centre of each set_points. The pipeline, whose points are already in the working
+  // frame (§16), fixes it at that frame's origin: a tile (tiles.hpp) then computes in the
+  // same floats as the whole cloud. Default: ignored (the reference backend is double).
+  virtual void fix_float_centre(const Vec3& centre) { (void)centre; }
   // What the caller still needs of the state until the next set_points.
   enum class Keep {
     Results,  // read_jets and read_points: the table and every stage's scratch may go

@@ -133,7 +133,7 @@ void OpenCLBackend::load_points(const Points& points, const NeighborTable& table
     lo = lo.cwiseMin(p);
     hi = hi.cwiseMax(p);
   }
-  center_ = 0.5 * (lo + hi);
+  if (!fixed_center_) center_ = 0.5 * (lo + hi);
   pos_cur_ = 0;
   pos_[0].reserve(n_ * sizeof(cl_float4));
   pos_lo_.reserve(n_ * sizeof(cl_float4));

@@ -22,6 +22,10 @@ class OpenCLBackend final : public Backend {
   void set_points(const Points& points, const NeighborTable& table) override;
   void set_points(const Points& points, NeighborTable&& table) override;
   void release(Keep keep) override;
+  void fix_float_centre(const Vec3& centre) override {
+    fixed_center_ = true;
+    center_ = centre;
+  }
   NoiseSamples jet_noise_samples(const JetParams& params) override;
   StageReport estimate_jets(const JetParams& params, double sd, double sigma_n) override;
   StageReport filter_curvature(const FilterParams& params, const PassScales& scales) override;
@@ -69,6 +73,7 @@ class OpenCLBackend final : public Backend {
   std::size_t n_ = 0;
   int k_ = 0;
   Vec3 center_ = Vec3::Zero();  // float coordinates are relative to it
+  bool fixed_center_ = false;   // fix_float_centre: not the bounding box centre
   bool have_jets_ = false, have_normals_ = false;
   double sd_ = 0, sigma_n_ = 0;
 

@@ -89,6 +89,9 @@ PassRunner::PassRunner(const PointsView& points, const PresetParams& params, Bac
   for (std::size_t r = 0; r < order_.size(); ++r)
     work_[r] = (points[std::size_t(order_[r])] - frame_.centre) / frame_.scale;
   report_.frame = frame_;
+  // The frame is centred already; a float backend computes relative to its origin (not
+  // to the box of whichever points it holds), so that a tile computes as the cloud does.
+  backend_.fix_float_centre(Vec3::Zero());
   report_.backend = backend.name();
   report_.points = work_.size();
   for (const char* s : {"knn", "scales", "jets", "curvature", "normals", "update", "points"})

@@ -64,7 +64,7 @@ struct Case {
 
 class Tiles : public ::testing::TestWithParam<BackendKind> {
  protected:
-  void compare(TiledParams t, const Points& pts, std::size_t sample_points, bool float_known) {
+  void compare(TiledParams t, const Points& pts, std::size_t sample_points) {
     // Small neighbourhoods keep the halo, and so the test, small.
     t.params.neighbors.k = 12;
     BackendOptions backend;
@@ -74,10 +74,6 @@ class Tiles : public ::testing::TestWithParam<BackendKind> {
       pjtest::MadeBackend made = pjtest::try_backend(GetParam());
       if (!made.backend) GTEST_SKIP() << "no OpenCL platform or device: " << made.why_not;
     }
-    if (GetParam() == BackendKind::OpenCL && float_known)
-      GTEST_SKIP() << "known: the OpenCL backend centres its float coordinates on each "
-                      "tile's own box, so a tile's filtered positions differ from the in-core "
-                      "run by up to 1.4e-4 s_d (docs/tiles.md, open issue)";
     TileParams tp;
     tp.sample_points = sample_points;
     tp.radius_margin = 1.0;  // the sample is the cloud's own density
@@ -136,20 +132,20 @@ class Tiles : public ::testing::TestWithParam<BackendKind> {
 TEST_P(Tiles, DenoiseEqualsInCore) {
   TiledParams t;
   t.preset = TiledPreset::Denoise;
-  compare(t, terrain(100, 100, 0.15), 1u << 20, true);
+  compare(t, terrain(100, 100, 0.15), 1u << 20);
 }
 
 TEST_P(Tiles, SmoothWithSampledScalesEqualsInCoreWithThem) {
   TiledParams t;
   t.preset = TiledPreset::Smooth;
-  compare(t, terrain(60, 60, 0.1, 9), 1000, true);
+  compare(t, terrain(60, 60, 0.1, 9), 1000);
 }
 
 TEST_P(Tiles, FilteredJetsEqualInCore) {
   TiledParams t;
   t.preset = TiledPreset::Jets;
   t.filter_jets = true;
-  compare(t, terrain(40, 40, 0.1, 11), 1u << 20, false);
+  compare(t, terrain(40, 40, 0.1, 11), 1u << 20);
 }
 
 INSTANTIATE_TEST_SUITE_P(Backends, Tiles, pjtest::every_backend(), pjtest::BackendParamName());
