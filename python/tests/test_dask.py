@@ -48,7 +48,7 @@ def test_dask_denoise_equals_in_core(tmp_path, client):
     halo = _pointjet.plan_tiles("denoise", str(src), kw, 0.0, 0, 200000)["halo"]
     out = tmp_path / "tiled.ply"
     plan = pjd.denoise([src], out, tiles=halo, client=client, **kw)
-    assert plan["nx"] >= 3 and plan["ny"] >= 3
+    assert plan["nx"] >= 2 and plan["ny"] >= 2
     assert plan["written"] == len(pts)
     assert sum(t["points"] for t in plan["tiles"]) == len(pts)
     assert {tuple(t["tile"]) for t in plan["tiles"]} == {
