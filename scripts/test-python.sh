@@ -25,8 +25,9 @@ export CMAKE_BUILD_PARALLEL_LEVEL=${CMAKE_BUILD_PARALLEL_LEVEL:-$(nproc)}
 
 # A fresh build folder: the wheel is built the way a user's `pip wheel .` builds it.
 "$venv/bin/python" -m pip wheel --no-deps -w "$dist" -Cbuild-dir=build/python-wheel .
-# laspy + lazrs: the LAS/LAZ tests compare with laspy, and LAZ goes through them.
-"$venv/bin/python" -m pip install -q "$dist"/pointjet-*.whl pytest tqdm laspy lazrs
+# laspy + lazrs: the LAS/LAZ tests compare with laspy, and LAZ goes through them; dask for
+# the tiled runs on a LocalCluster.
+"$venv/bin/python" -m pip install -q "$dist"/pointjet-*.whl pytest tqdm laspy lazrs "dask[distributed]"
 
 if [[ -z "${POINTJET_CLI:-}" ]]; then
   if [[ ! -f build/CMakeCache.txt ]]; then

@@ -3,9 +3,9 @@
 // module takes already checked arrays and hands back arrays that own the library's
 // buffers.
 //
-// Memory: an input array is read once, into the buffer that becomes the result's
-// `points` (the library filters a Cloud in place, and the caller's array must stay as it
-// was); every output array then owns the vector the library filled (moved, not copied).
+// Memory: an input array is read in place (a PointsView of the NumPy buffer, float64 or
+// float32: no copy, no conversion); the library writes its outputs into vectors it
+// allocates, and every output array owns one of them (moved, not copied).
 //
 // Threads: the preset runs on a worker thread with the GIL released. The calling thread
 // waits for it, calls the Python progress callable with the latest (stage, fraction),
@@ -16,12 +16,14 @@
 #include <pointjet/errors.hpp>
 #include <pointjet/io.hpp>
 #include <pointjet/pipeline.hpp>
+#include <pointjet/tiles.hpp>
 
 #include <nanobind/nanobind.h>
 #include <nanobind/ndarray.h>
 #include <nanobind/stl/optional.h>
 #include <nanobind/stl/string.h>
 #include <nanobind/stl/string_view.h>
+#include <nanobind/stl/vector.h>
 
 #include <atomic>
 #include <chrono>
@@ -63,21 +65,6 @@ template <class T>
 nb::object owning_or_none(std::vector<T>&& v) {
   if (v.empty()) return nb::none();
   return nb::cast(owning(std::move(v)));
-}
-
-// Copies an (n, 3) array into Points (for float32: converts).
-template <class T>
-Points to_points(const Input<T>& a) {
-  const std::size_t n = a.shape(0);
-  Points out(n);
-  if constexpr (std::is_same_v<T, double>) {
-    if (n) std::memcpy(static_cast<void*>(out.data()), a.data(), n * sizeof(Vec3));
-  } else {
-    const T* p = a.data();
-    for (std::size_t i = 0; i < n; ++i)
-      out[i] = Vec3(double(p[3 * i]), double(p[3 * i + 1]), double(p[3 * i + 2]));
-  }
-  return out;
 }
 
 double seconds_since(std::chrono::steady_clock::time_point t) {
@@ -181,7 +168,7 @@ nb::dict report_dict(const Report& r, double library_seconds) {
   return d;
 }
 
-// The preset on a copy of `points`; the dict holds the outputs and the report.
+// The preset on `points`, read in place; the dict holds the outputs and the report.
 template <class T>
 nb::dict filter(const std::string& preset_name, const Input<T>& points, const nb::dict& kwargs,
                 nb::object progress) {
@@ -191,11 +178,13 @@ nb::dict filter(const std::string& preset_name, const Input<T>& points, const nb
   Report report;
   Points d2;
   double library_seconds = 0;
+  const void* viewed = nullptr;
   run_releasing_gil(
       [&](const ProgressCallback& callback) {
-        cloud.positions = to_points(points);
+        const PointsView view(points.data(), points.shape(0));
+        viewed = view.data();
         const auto t = std::chrono::steady_clock::now();
-        report = run_preset(*settings, cloud, callback);
+        report = run_preset(*settings, view, cloud, callback);
         library_seconds = seconds_since(t);
         // d2 completes the right-handed frame (d1, d2, normal).
         d2.resize(cloud.size());
@@ -206,6 +195,7 @@ nb::dict filter(const std::string& preset_name, const Input<T>& points, const nb
   // Where the library's buffers and the input lie, for the zero-copy tests.
   nb::dict addresses;
   addresses["input"] = reinterpret_cast<std::uintptr_t>(points.data());
+  addresses["viewed"] = reinterpret_cast<std::uintptr_t>(viewed);  // what the library read
   addresses["points"] = reinterpret_cast<std::uintptr_t>(cloud.positions.data());
   addresses["normals"] = reinterpret_cast<std::uintptr_t>(cloud.normals.data());
   addresses["quality"] = reinterpret_cast<std::uintptr_t>(cloud.quality.data());
@@ -306,6 +296,115 @@ void write_file(const std::string& path, const Column3& positions,
   write_cloud(c, path, w);
 }
 
+// ---- tiles (python/pointjet/dask.py) -------------------------------------------------
+// A plan travels to the workers as a plain dict (picklable); the keywords travel with it.
+
+nb::dict plan_dict(const TilePlan& plan) {
+  const FixedScales& f = plan.preset.params.fixed;
+  nb::dict d;
+  d["centre"] = nb::make_tuple(f.frame.centre.x(), f.frame.centre.y(), f.frame.centre.z());
+  d["scale"] = f.frame.scale;
+  d["k"] = f.k;
+  nb::list passes;
+  for (const PassMeasures& m : f.passes)
+    passes.append(nb::make_tuple(m.sd, m.sigma_n, m.sigma_c, m.curvature_median, m.spread_median));
+  d["passes"] = passes;
+  d["lo"] = nb::make_tuple(plan.lo.x(), plan.lo.y(), plan.lo.z());
+  d["hi"] = nb::make_tuple(plan.hi.x(), plan.hi.y(), plan.hi.z());
+  d["size"] = plan.size;
+  d["nx"] = plan.nx;
+  d["ny"] = plan.ny;
+  d["halo"] = plan.halo;
+  d["hops"] = plan.report.hops;
+  d["radius"] = plan.report.radius;
+  d["sample_points"] = plan.report.sample_points;
+  d["sd"] = plan.report.scales.sd;
+  d["noise_ratio"] = plan.report.scales.noise_ratio;
+  return d;
+}
+
+Vec3 vec3_of(const nb::handle& t) {
+  auto v = nb::cast<nb::tuple>(t);
+  return Vec3(nb::cast<double>(v[0]), nb::cast<double>(v[1]), nb::cast<double>(v[2]));
+}
+
+TilePlan plan_of(const Settings& settings, const nb::dict& d) {
+  TilePlan plan;
+  plan.preset = tiled_params(settings);
+  FixedScales& f = plan.preset.params.fixed;
+  f.has_frame = true;
+  f.frame.centre = vec3_of(d["centre"]);
+  f.frame.scale = nb::cast<double>(d["scale"]);
+  f.k = nb::cast<int>(d["k"]);
+  for (nb::handle h : nb::cast<nb::list>(d["passes"])) {
+    auto t = nb::cast<nb::tuple>(h);
+    f.passes.push_back({nb::cast<double>(t[0]), nb::cast<double>(t[1]), nb::cast<double>(t[2]),
+                        nb::cast<double>(t[3]), nb::cast<double>(t[4])});
+  }
+  plan.lo = vec3_of(d["lo"]);
+  plan.hi = vec3_of(d["hi"]);
+  plan.size = nb::cast<double>(d["size"]);
+  plan.nx = nb::cast<int>(d["nx"]);
+  plan.ny = nb::cast<int>(d["ny"]);
+  plan.halo = nb::cast<double>(d["halo"]);
+  return plan;
+}
+
+nb::dict plan_tiles_py(const std::string& preset, const std::string& path, const nb::dict& kwargs,
+                       double size, std::size_t memory, std::size_t sample_points) {
+  const SettingsPtr settings = settings_from_kwargs(preset_from_string(preset), kwargs);
+  TileParams tp;
+  tp.size = size;
+  tp.memory = memory;
+  tp.sample_points = sample_points;
+  TilePlan plan;
+  std::size_t n = 0;
+  {
+    nb::gil_scoped_release release;
+    std::unique_ptr<PointReader> reader = open_point_reader(path);
+    n = reader->size();
+    plan = plan_tiles(*reader, tiled_params(*settings), tp, backend_options(*settings));
+  }
+  nb::dict d = plan_dict(plan);
+  d["points"] = n;
+  return d;
+}
+
+nb::dict filter_tile_py(const std::string& preset, const std::string& path, const nb::dict& kwargs,
+                        const nb::dict& plan_d, int ix, int iy, const std::string& part) {
+  const SettingsPtr settings = settings_from_kwargs(preset_from_string(preset), kwargs);
+  const TilePlan plan = plan_of(*settings, plan_d);
+  TileReport r;
+  double seconds = 0;
+  {
+    nb::gil_scoped_release release;
+    const auto t = std::chrono::steady_clock::now();
+    std::unique_ptr<PointReader> reader = open_point_reader(path);
+    std::unique_ptr<PointWriter> writer = part_point_writer(part);
+    r = filter_tile(*reader, *writer, plan, ix, iy, backend_options(*settings));
+    writer->commit();
+    seconds = seconds_since(t);
+  }
+  nb::dict d;
+  d["points"] = r.points;
+  d["loaded"] = r.largest_tile;
+  d["degenerate"] = r.degenerate;
+  d["underflowed"] = r.underflowed;
+  d["missed_rays"] = r.missed_rays;
+  d["seconds"] = seconds;
+  return d;
+}
+
+std::size_t merge_tiles_py(const std::vector<std::string>& parts, const std::string& output,
+                           std::size_t n) {
+  nb::gil_scoped_release release;
+  std::unique_ptr<PointWriter> writer = ply_point_writer(output, n);
+  std::size_t total = 0;
+  for (const std::string& p : parts) total += merge_part(p, *writer);
+  writer->commit();
+  return total;
+}
+
 // The Python exception classes (python/pointjet/_errors.py), looked up once.
 struct ErrorTypes {
   nb::object error, input, opencl, cancelled;
@@ -351,7 +450,7 @@ NB_MODULE(_pointjet, m) {
 
   m.def("filter", &filter<double>, "preset"_a, "points"_a.noconvert(), "kwargs"_a,
         "progress"_a.none(),
-        "Runs a preset on a copy of an (n, 3) float64 array; returns outputs and report.");
+        "Runs a preset on an (n, 3) float64 array, read in place; returns outputs and report.");
   m.def("filter", &filter<float>, "preset"_a, "points"_a.noconvert(), "kwargs"_a,
         "progress"_a.none(), "The same for float32 input.");
   m.def(
@@ -366,6 +465,12 @@ NB_MODULE(_pointjet, m) {
     throw Error(message);
   });
   m.def("read", &read_file, "path"_a, "format"_a = "auto");
+  m.def("plan_tiles", &plan_tiles_py, "preset"_a, "path"_a, "kwargs"_a, "size"_a, "memory"_a,
+        "sample_points"_a, "Scans a file, measures the scales on a sample, plans the tiles.");
+  m.def("filter_tile", &filter_tile_py, "preset"_a, "path"_a, "kwargs"_a, "plan"_a, "ix"_a, "iy"_a,
+        "part"_a, "Filters one tile of a plan into a part file.");
+  m.def("merge_tiles", &merge_tiles_py, "parts"_a, "output"_a, "points"_a,
+        "Writes the part files into one binary PLY in input order.");
   m.def("write", &write_file, "path"_a, "positions"_a.noconvert(), "normals"_a.noconvert().none(),
         "k1"_a.noconvert().none(), "k2"_a.noconvert().none(), "d1"_a.noconvert().none(),
         "quality"_a.noconvert().none(), "extras"_a, "format"_a, "ascii"_a, "precision"_a,

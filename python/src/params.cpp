@@ -203,20 +203,46 @@ nb::dict default_kwargs(Preset preset) {
   return d;
 }
 
-Report run_preset(const Settings& settings, Cloud& cloud, const ProgressCallback& progress) {
+Report run_preset(const Settings& settings, const PointsView& points, Cloud& out,
+                  const ProgressCallback& progress) {
   BackendOptions backend = settings.backend;
   set_progress(backend, progress);
   switch (settings.preset) {
     case Preset::Denoise:
-      return denoise(cloud, settings.denoise, backend);
+      return denoise(points, out, settings.denoise, backend);
     case Preset::Smooth:
-      return smooth(cloud, settings.smooth, backend);
+      return smooth(points, out, settings.smooth, backend);
     case Preset::Enhance:
-      return enhance(cloud, settings.enhance, backend);
+      return enhance(points, out, settings.enhance, backend);
     case Preset::Jets:
-      return compute_jets(cloud, settings.jets, backend);
+      return compute_jets(points, out, settings.jets, backend);
   }
   throw InputError("unknown preset");
 }
+
+TiledParams tiled_params(const Settings& settings) {
+  TiledParams t;
+  switch (settings.preset) {
+    case Preset::Denoise:
+      t.preset = TiledPreset::Denoise;
+      t.params = settings.denoise;
+      break;
+    case Preset::Smooth:
+      t.preset = TiledPreset::Smooth;
+      t.params = settings.smooth;
+      t.passes = settings.smooth.passes;
+      break;
+    case Preset::Jets:
+      t.preset = TiledPreset::Jets;
+      t.params = settings.jets;
+      t.filter_jets = settings.jets.filter;
+      break;
+    case Preset::Enhance:
+      throw InputError("enhance is not tiled (its passes make the halo the whole tile)");
+  }
+  return t;
+}
+
+BackendOptions backend_options(const Settings& settings) { return settings.backend; }
 
 }  // namespace pointjet::python

@@ -2,6 +2,7 @@
 #pragma once
 #include <pointjet/backend.hpp>
 #include <pointjet/pipeline.hpp>
+#include <pointjet/tiles.hpp>
 
 #include <nanobind/nanobind.h>
 
@@ -28,8 +29,14 @@ SettingsPtr settings_from_kwargs(Preset preset, const nanobind::dict& kwargs);
 // The keywords of `preset` with the library's defaults (a default-constructed Settings).
 nanobind::dict default_kwargs(Preset preset);
 
-// Runs the preset on `cloud` (the library's one-call entry point) with `progress` as its
-// progress callback.
-Report run_preset(const Settings& settings, Cloud& cloud, const ProgressCallback& progress);
+// Runs the preset on `points` (read in place, the library's one-call entry point) into
+// `out`, with `progress` as its progress callback.
+Report run_preset(const Settings& settings, const PointsView& points, Cloud& out,
+                  const ProgressCallback& progress);
+
+// The preset of a tiled run (tiles.hpp) and the backend options, from the keywords
+// (denoise, smooth, jets; enhance throws InputError).
+TiledParams tiled_params(const Settings& settings);
+BackendOptions backend_options(const Settings& settings);
 
 }  // namespace pointjet::python
