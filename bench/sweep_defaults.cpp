@@ -138,8 +138,9 @@ double quantile(std::vector<double> v, double q) {
 
 // The first pass of `denoise` alone (drifting: noisy normal filter, drifting points).
 Report drifting_pass(Cloud& cloud, const PresetParams& params, Backend& backend) {
-  detail::validate_preset(cloud, params);
-  detail::PassRunner runner(cloud, params, backend, {});
+  const PointsView points(cloud.positions);  // in place, as the presets' Cloud& calls
+  detail::validate_preset(points, params);
+  detail::PassRunner runner(points, params, backend, {});
   detail::PassPlan plan;
   plan.normals = NormalFilter::Noisy;
   plan.points = PointFilter::Drifting;
