@@ -115,7 +115,8 @@ void register_info_command(CLI::App& app, CommandRegistry& registry, GlobalOptio
   auto o = std::make_shared<InfoOptions>();
   CLI::App* sub = app.add_subcommand(
       "info", "Show what a file holds: point and face counts, properties, bounding box, s_d");
-  sub->add_option("input", o->input, "Point cloud or mesh (.ply, .xyz, .off, .pcd, .las)")->required();
+  sub->add_option("input", o->input, "Point cloud or mesh (.ply, .xyz, .off, .pcd, .las)")
+      ->required();
   sub->add_option("-k,--neighbors", o->neighbors.k, "Neighbourhood size for s_d")
       ->check(CLI::Range(7, 1000));
   sub->add_option("--threads", o->threads, "Threads of the k-NN (0 = all cores)")

@@ -12,7 +12,7 @@
 #include <pointjet/outliers.hpp>
 #include <pointjet/params.hpp>
 #include <pointjet/pipeline.hpp>
-#include <pointjet/tiles.hpp>
 #include <pointjet/progress.hpp>
 #include <pointjet/shapes.hpp>
+#include <pointjet/tiles.hpp>
 #include <pointjet/types.hpp>
