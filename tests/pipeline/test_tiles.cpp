@@ -161,9 +161,10 @@ TEST(TilesPlan, HaloFollowsThePassesAndRounds) {
   EXPECT_EQ(a.report.hops, 1);  // the jets read their row only
   TiledParams denoise;
   const TilePlan b = plan_tiles(*reader, denoise, {}, cpu);
-  // Clean scan (§12): one normal round; per pass table+jets, curvature, normals, points.
-  EXPECT_EQ(b.report.hops, 8);
-  EXPECT_DOUBLE_EQ(b.halo, 8 * b.report.radius);
+  // Clean scan (§12): one normal round; per pass table+jets, curvature, normals, points;
+  // then the output jets of the last pass (§10 step 7).
+  EXPECT_EQ(b.report.hops, 9);
+  EXPECT_DOUBLE_EQ(b.halo, 9 * b.report.radius);
   EXPECT_EQ(b.nx, 1);  // auto: the cloud fits the memory, one tile
 }
 
