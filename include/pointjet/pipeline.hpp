@@ -33,7 +33,6 @@ struct PassMeasures {
   double sigma_c = 0;            // §2 offset level (unfloored)
   double curvature_median = -1;  // §8 robust curvature range unit (-1: measured)
   double spread_median = -1;     // §9 predictor spread median (-1: measured)
-  double output_sigma_n = -1;    // §10 step 7: noise level of the filtered points (-1: measured)
 };
 
 // What a preset may take as given instead of measuring. Default: nothing (measure all).

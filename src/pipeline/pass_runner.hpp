@@ -18,7 +18,7 @@ struct PassPlan {
   PointFilter points = PointFilter::NonDrifting;
   double s0 = 0;  // shock formation control (§11)
   // §10 output jets: after the point filter, fit the jets again on the filtered points
-  // (their noise measured again), so that the normals, curvatures and quality returned
+  // (with the pass's scales), so that the normals, curvatures and quality returned
   // describe the points returned.
   bool refit_outputs = false;
 };
@@ -40,7 +40,7 @@ class PassRunner {
  private:
   void add_time(const char* stage, std::chrono::steady_clock::time_point since);
   void read_flags();
-  void refit_jets(double sd, const PassMeasures* given, PassMeasures& used);
+  void refit_jets(double sd, double sigma_n);
   bool robust_scales() const;
   // The neighbour table of the current points: sheet-aware in the robust profile (§1).
   NeighborTable neighbors(int k);

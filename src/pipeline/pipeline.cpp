@@ -207,8 +207,8 @@ void PassRunner::run(const PassPlan& plan) {
 
   // Step 2: jets (§3, §4 in units of sigma_n).
   t = clock::now();
-  backend_.estimate_jets(params_.jets, sd,
-                         robust_scales() ? std::max(sigma_n, kMinNoiseRatio * sd) : 0.0);
+  const double jet_sigma = robust_scales() ? std::max(sigma_n, kMinNoiseRatio * sd) : 0.0;
+  backend_.estimate_jets(params_.jets, sd, jet_sigma);
   add_time("jets", t);
 
   const FilterParams fp =
@@ -234,7 +234,7 @@ void PassRunner::run(const PassPlan& plan) {
     add_time("points", t);
     if (plan.refit_outputs) {
       read_flags();
-      refit_jets(sd, given, used);
+      refit_jets(sd, jet_sigma);
     }
     t = clock::now();
     // The pass is done: only its results (jets, points) are still needed.
@@ -256,22 +256,13 @@ void PassRunner::read_flags() {
   for (std::size_t i = 0; i < flags.size(); ++i) flags_[i] |= flags[i];
 }
 
-void PassRunner::refit_jets(double sd, const PassMeasures* given, PassMeasures& used) {
+void PassRunner::refit_jets(double sd, double sigma_n) {
   // §10, output jets: the filtered points on the pass's neighbour table (each point moved
-  // a fraction of s_d), with sigma_n measured on them. On organic detail the filtered
-  // normals of the rounds are flatter than what a jet of the denoised points sees
-  // (docs/sweep.md, "Output jets").
+  // a fraction of s_d), with the pass's own scales: the points' remaining error is within
+  // the scan's noise, and a robust scale measured on the filtered points (smaller) made
+  // the jets of a denoised sphere read 9% less curvature (docs/sweep.md, "Output jets").
   const auto t = std::chrono::steady_clock::now();
-  double sigma_n = 0;
-  if (given && given->output_sigma_n >= 0) {
-    sigma_n = given->output_sigma_n;
-  } else if (robust_scales()) {
-    sigma_n = noise_level(backend_.jet_noise_samples(params_.jets).residual);
-    if (!std::isfinite(sigma_n)) sigma_n = 0;
-  }
-  used.output_sigma_n = sigma_n;
-  backend_.estimate_jets(params_.jets, sd,
-                         robust_scales() ? std::max(sigma_n, kMinNoiseRatio * sd) : 0.0);
+  backend_.estimate_jets(params_.jets, sd, sigma_n);
   add_time("jets", t);
 }
 
