@@ -1,4 +1,4 @@
-// Internal: the byte layout of LAS 1.0-1.4 (ASPRS LAS specification 1.4 R15): the header
+// Internal: the byte layout of LAS 1.0-1.4 (ASPRS LAS specification 1.4, revision 15): the header
 // fields, the standard dimensions of point data record formats 0-10, the extra-bytes
 // descriptors (LASF_Spec record 4) and little-endian codecs. Shared by las_read.cpp and
 // las_write.cpp.
