@@ -448,14 +448,14 @@ Filtered<Points> filter_normals(const Points& points, const NeighborTable& table
   const int rounds = setup.rounds;
 
   const std::size_t n = points.size();
-  std::vector<char> underflowed(n, 0);
+  std::vector<std::uint8_t> flags(n, 0);  // kFlagKeptInput where any round kept n_i
   Points current(n);
   for_each_point(n, run, stage, [&](std::size_t i, bool*, std::size_t*) {
     bool under = false;
     const Vec3 ni = jets.jets[i].normal();
     current[i] = normal_from_jets_at(i, points, table, jets.jets, ni, w, range, &under);
     if (under) current[i] = ni;  // §7: the input value stays
-    underflowed[i] = under;
+    flags[i] = under ? kFlagKeptInput : 0;
   });
 
   // §9 feature-aware rounds: every point runs base_rounds rounds; the further ones only
@@ -491,13 +491,12 @@ Filtered<Points> filter_normals(const Points& points, const NeighborTable& table
       }
       bool under = false;
       next[i] = normal_from_normals_at(i, points, table, jets.jets, current, w, range, &under);
-      underflowed[i] |= under;
+      if (under) flags[i] = kFlagKeptInput;
     });
     current.swap(next);
   }
   Filtered<Points> out{std::move(current), {}};
-  for (char& u : underflowed) u = u ? char(kFlagKeptInput) : 0;
-  out.counts = counts_of(std::vector<std::uint8_t>(underflowed.begin(), underflowed.end()));
+  out.counts = counts_of(std::move(flags));
   out.counts.median = median;
   return out;
 }
