@@ -33,7 +33,9 @@ SheetNeighbors build_sheet_neighbors(const Points& points, int k, double min_sep
 // as two groups of candidates along the normal of the local plane: the offsets from the
 // plane split into two groups whose means lie at least `min_separation` pooled standard
 // deviations apart (the best split of the sorted offsets, as in Otsu's method), and both
-// groups reach as far out along the plane as each other. A single curved sheet splits its
+// groups reach as far out along the plane as each other. The local plane is that of the
+// nearest half of the candidates, else (no split there) that of all of them, with a
+// stricter separation. A single curved sheet splits its
 // offsets too, but its high group is the outer ring of the neighbourhood: that split is
 // not taken. Without a second sheet, `out` is the k nearest candidates.
 class SheetSelector {
@@ -42,6 +44,10 @@ class SheetSelector {
   bool select(const Points& points, const Index* candidates, int* out);
 
  private:
+  // Splits the candidates' offsets from the PCA plane of the nearest `support` of them;
+  // true, with the own group in own_, where they show a second sheet at `min_separation`.
+  bool split_offsets(int support, double min_separation);
+
   int K_, k_, plane_support_, min_group_;
   double min_separation_;
   std::vector<Vec3> u_;

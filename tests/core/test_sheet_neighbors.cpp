@@ -94,6 +94,26 @@ TEST(SheetNeighbors, TwoSheetsCloserThanTheNeighbourhoodAreSeparated) {
   EXPECT_GT(c.separated_share, 0.75);
 }
 
+TEST(SheetNeighbors, SheetsSoCloseThatTheNearestHalfMixesThemAreSeparated) {
+  // Gap 1.5 x spacing: the nearest 12 hold about a third of the other sheet, so their
+  // plane tilts towards the sheets' normal and its offsets blur. The plane of all
+  // candidates still lies along the sheets (docs/method.md §1, step 2).
+  const std::size_t n = 10000;
+  const double gap = 0.015, sigma = 0.002;  // spacing ~0.01; gap / sigma 7.5
+  const Points p = two_sheets(n, gap, sigma, 13);
+  const NeighborTable plain = build_neighbors(p, kK);
+  std::size_t own_plain = 0;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    for (int m = 0; m < kK; ++m)
+      own_plain += on_lower(std::size_t(plain.row(i)[m]), n) == on_lower(i, n);
+  ASSERT_LT(double(own_plain) / double(p.size() * kK), 0.7) << "the rows must mix the sheets";
+  // Measured: plain rows hold 66% of their entries on the own sheet; the nearest half's
+  // plane alone splits 54% of the rows (76% own entries), both planes 89% (88%).
+  const Counts c = select_all(p, n);
+  EXPECT_GT(c.separated_share, 0.8);
+  EXPECT_GT(c.own_share, 0.85);
+}
+
 TEST(SheetNeighbors, ASingleNoisyPlaneKeepsItsNearestNeighbours) {
   const Points p = two_sheets(20000, 0.0, 0.003, 5);  // one plane (both halves at z = 0)
   const Counts c = select_all(p, p.size());

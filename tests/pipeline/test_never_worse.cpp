@@ -36,6 +36,9 @@ double rms_ratio(Backend& backend, const Case& c, std::size_t* separated = nullp
 // A 1 x 1 x 0.03 slab at 20,000 points: s_d ~ 0.01, so the faces lie 3 s_d apart and every
 // plain 25-neighbourhood reaches the other face.
 const Case kThinSheet{"thin sheet", Vec3(1.0, 1.0, 0.03), 0.7};
+// Faces 1.5 s_d apart at low noise: the nearest half of a neighbourhood mixes them, and
+// only the plane of all candidates separates them (docs/method.md §1, step 2).
+const Case kThinnerSheet{"thinner sheet", Vec3(1.0, 1.0, 0.015), 0.2};
 const Case kSphere{"sphere", Vec3(0, 0, 0), 1.0};
 const Case kBox{"box", Vec3(1.0, 1.0, 1.0), 1.0};
 
@@ -46,6 +49,12 @@ TEST_P(NeverWorseOn, ThinSheetAtHighNoise) {
   EXPECT_LT(ratio, 1.0) << kThinSheet.name;
   // Most of the slab keeps its neighbourhoods on one face.
   EXPECT_GT(separated, 20000u / 2);
+}
+
+TEST_P(NeverWorseOn, ThinnerSheetAtLowNoise) {
+  PJ_BACKEND_OR_SKIP(backend, GetParam());
+  // Measured 0.79; with the nearest half's plane alone the faces blend, 3.06.
+  EXPECT_LT(rms_ratio(*backend, kThinnerSheet), 1.0) << kThinnerSheet.name;
 }
 
 TEST_P(NeverWorseOn, SphereAndBoxAtHighNoise) {
