@@ -69,6 +69,10 @@ pointjet_embed_kernels(POINTJET_KERNEL_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/kerne
 pointjet_component(core)
 pointjet_component(reference DEPS pointjet_core)
 pointjet_component(opencl DEPS pointjet_core OpenCL::OpenCL EXTRA_SOURCES ${POINTJET_KERNEL_SOURCES})
+# Where the install writes the compiled programs (tools/CMakeLists.txt) and the library
+# looks for them (include/pointjet/kernel_cache.hpp).
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/src/opencl/program_cache.cpp PROPERTIES
+  COMPILE_DEFINITIONS POINTJET_INSTALL_KERNEL_DIR="${CMAKE_INSTALL_FULL_DATADIR}/pointjet/kernels")
 pointjet_component(io DEPS pointjet_core)
 pointjet_component(eval DEPS pointjet_core)
 pointjet_component(pipeline DEPS pointjet_core pointjet_reference pointjet_opencl)

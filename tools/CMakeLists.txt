@@ -8,4 +8,28 @@ if(tool_srcs)
   target_link_libraries(pointjet_cli PRIVATE pointjet)
   target_compile_options(pointjet_cli PRIVATE ${PJ_WARNINGS})
   install(TARGETS pointjet_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  # Programs built at install time (docs/benchmarks.md §6): the installed pointjet builds
+  # every OpenCL program, runs each kernel once and writes the binaries where the library
+  # looks first after the user's own cache, so that a new account's first run compiles
+  # nothing. Without an OpenCL device (a package build) it warns and the install goes on.
+  option(POINTJET_INSTALL_KERNELS "cmake --install runs `pointjet kernels --build`" ON)
+  if(POINTJET_INSTALL_KERNELS)
+    install(CODE "
+      set(pj_dir \"\$ENV{DESTDIR}\${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_DATADIR}/pointjet/kernels\")
+      message(STATUS \"Building the OpenCL programs into \${pj_dir}\")
+      execute_process(
+        COMMAND \"\$ENV{DESTDIR}\${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_BINDIR}/pointjet\"
+                kernels --build --clear -q --dir \"\${pj_dir}\"
+        RESULT_VARIABLE pj_result)
+      if(NOT pj_result EQUAL 0)
+        message(WARNING \"pointjet kernels --build failed (\${pj_result}): the first run on \"
+                        \"each account compiles the kernels instead\")
+      endif()
+      if(NOT \"\${CMAKE_INSTALL_PREFIX}\" STREQUAL \"${CMAKE_INSTALL_PREFIX}\")
+        message(WARNING \"installing to \${CMAKE_INSTALL_PREFIX}, configured for \"
+                        \"${CMAKE_INSTALL_PREFIX}: the library looks for its programs in \"
+                        \"${CMAKE_INSTALL_FULL_DATADIR}/pointjet/kernels\")
+      endif()
+    ")
+  endif()
 endif()

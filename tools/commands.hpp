@@ -20,10 +20,13 @@ struct CommandRegistry {
 // Options every command shares.
 struct GlobalOptions {
   bool quiet = false;
+  bool verbose = false;
 };
-// Adds -q/--quiet to a subcommand, so that `pointjet CMD --help` lists it.
+// Adds -q/--quiet and -v/--verbose to a subcommand, so that `pointjet CMD --help` lists them.
 inline void add_quiet_flag(CLI::App* sub, GlobalOptions& global) {
   sub->add_flag("-q,--quiet", global.quiet, "No progress line on stderr");
+  sub->add_flag("-v,--verbose", global.verbose,
+                "Say on stderr where the OpenCL programs came from (kernel cache or a build)");
 }
 
 void register_filter_commands(CLI::App& app, CommandRegistry& registry, GlobalOptions& global);
@@ -32,6 +35,7 @@ void register_sample_command(CLI::App& app, CommandRegistry& registry, GlobalOpt
 void register_eval_command(CLI::App& app, CommandRegistry& registry, GlobalOptions& global);
 void register_info_command(CLI::App& app, CommandRegistry& registry, GlobalOptions& global);
 void register_render_command(CLI::App& app, CommandRegistry& registry, GlobalOptions& global);
+void register_kernels_command(CLI::App& app, CommandRegistry& registry, GlobalOptions& global);
 void register_outliers_command(CLI::App& app, CommandRegistry& registry, GlobalOptions& global);
 
 }  // namespace pointjet::cli

@@ -3,6 +3,7 @@
 #include "commands.hpp"
 
 #include <pointjet/errors.hpp>
+#include <pointjet/kernel_cache.hpp>
 
 #include <CLI/CLI.hpp>
 
@@ -87,6 +88,7 @@ int main(int argc, char** argv) {
   register_eval_command(app, registry, global);
   register_info_command(app, registry, global);
   register_render_command(app, registry, global);
+  register_kernels_command(app, registry, global);
 
   require_finite_floats(app);
 
@@ -114,6 +116,9 @@ int main(int argc, char** argv) {
     return app.exit(e) == 0 ? kExitOk : kExitUsage;
   }
 
+  if (global.verbose)
+    pointjet::set_kernel_cache_log(
+        [](const std::string& message) { std::fprintf(stderr, "%s\n", message.c_str()); });
   install_interrupt_handler();
   const int code = run_command(registry);
   // The summary goes to stdout: a full disk there is an error. A reader that went away

@@ -1,15 +1,19 @@
 #include "opencl/device_context.hpp"
 
 #include "opencl/kernel_sources.hpp"
+#include "opencl/program_cache.hpp"
 
 #include "core/method_constants.hpp"
 
 #include <pointjet/errors.hpp>
+#include <pointjet/kernel_cache.hpp>
 
+#include <cctype>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <set>
 
 namespace pointjet::detail {
 namespace {
@@ -69,6 +73,9 @@ std::vector<DeviceInfo> list_devices() {
       info.device_index = int(di);
       info.platform_name = pname;
       info.device_name = device_string(devices[di], CL_DEVICE_NAME);
+      info.device_version = device_string(devices[di], CL_DEVICE_VERSION);
+      info.driver_version = device_string(devices[di], CL_DRIVER_VERSION);
+      info.platform_version = platform_string(platforms[pi], CL_PLATFORM_VERSION);
       info.type = device_value<cl_device_type>(devices[di], CL_DEVICE_TYPE);
       info.global_mem = std::size_t(device_value<cl_ulong>(devices[di], CL_DEVICE_GLOBAL_MEM_SIZE));
       info.max_alloc =
@@ -164,6 +171,21 @@ std::string kernel_options(int k_max, int lanes) {
          " -DPJ_NOISE_MAX_UNSEEN=" + float_literal(kMaxUnseen) + " -cl-denorms-are-zero";
 }
 
+namespace {
+std::string build_log(cl_program program, cl_device_id device) {
+  std::string log;
+  std::size_t n = 0;
+  if (clGetProgramBuildInfo(program, device, CL_PROGRAM_BUILD_LOG, 0, nullptr, &n) == CL_SUCCESS &&
+      n > 0) {
+    log.resize(n);
+    clGetProgramBuildInfo(program, device, CL_PROGRAM_BUILD_LOG, n, log.data(), nullptr);
+    while (!log.empty() && (log.back() == '\0' || log.back() == '\n')) log.pop_back();
+  }
+  return log;
+}
+
+}  // namespace
+
 ProgramHandle build_program(cl_context context, cl_device_id device,
                             const std::vector<std::string>& sources, const std::string& options) {
   std::vector<const char*> texts;
@@ -177,19 +199,10 @@ ProgramHandle build_program(cl_context context, cl_device_id device,
                                                   lengths.data(), &err));
   cl_check(err, "clCreateProgramWithSource");
   err = clBuildProgram(program.get(), 1, &device, options.c_str(), nullptr, nullptr);
-  if (err != CL_SUCCESS) {
-    std::string log;
-    std::size_t n = 0;
-    if (clGetProgramBuildInfo(program.get(), device, CL_PROGRAM_BUILD_LOG, 0, nullptr, &n) ==
-            CL_SUCCESS &&
-        n > 0) {
-      log.resize(n);
-      clGetProgramBuildInfo(program.get(), device, CL_PROGRAM_BUILD_LOG, n, log.data(), nullptr);
-      while (!log.empty() && (log.back() == '\0' || log.back() == '\n')) log.pop_back();
-    }
+  if (err != CL_SUCCESS)
     throw OpenCLError("clBuildProgram", int(err),
-                      std::string(cl_error_name(err)) + " (options: " + options + ")", log);
-  }
+                      std::string(cl_error_name(err)) + " (options: " + options + ")",
+                      build_log(program.get(), device));
   return program;
 }
 
@@ -264,19 +277,155 @@ std::size_t DeviceContext::live_contexts() {
   return r.contexts.size();
 }
 
+namespace {
+
+// The names after "__kernel void" in a source: a program from a binary must hold them all.
+std::set<std::string> kernel_names_in(const std::string& source) {
+  std::set<std::string> names;
+  const std::string tag = "__kernel void ";
+  for (std::size_t at = source.find(tag); at != std::string::npos;
+       at = source.find(tag, at + tag.size())) {
+    std::size_t b = at + tag.size(), e = b;
+    while (e < source.size() &&
+           (std::isalnum(static_cast<unsigned char>(source[e])) || source[e] == '_'))
+      ++e;
+    if (e > b) names.insert(source.substr(b, e - b));
+  }
+  return names;
+}
+
+std::set<std::string> kernel_names_of(cl_program program) {
+  std::size_t n = 0;
+  std::set<std::string> names;
+  if (clGetProgramInfo(program, CL_PROGRAM_KERNEL_NAMES, 0, nullptr, &n) != CL_SUCCESS || n == 0)
+    return names;
+  std::string all(n, '\0');
+  if (clGetProgramInfo(program, CL_PROGRAM_KERNEL_NAMES, n, all.data(), nullptr) != CL_SUCCESS)
+    return names;
+  std::size_t b = 0;
+  while (b < all.size()) {
+    std::size_t e = all.find_first_of(";", b);
+    if (e == std::string::npos) e = all.size();
+    std::string name = all.substr(b, e - b);
+    while (!name.empty() && (name.back() == '\0' || name.back() == ' ')) name.pop_back();
+    if (!name.empty()) names.insert(name);
+    b = e + 1;
+  }
+  return names;
+}
+
+}  // namespace
+
+ProgramHandle program_from_binary(cl_context context, cl_device_id device,
+                                  const std::string& binary, const std::string& options,
+                                  std::string* why) {
+  const unsigned char* bytes = reinterpret_cast<const unsigned char*>(binary.data());
+  const std::size_t size = binary.size();
+  cl_int status = CL_SUCCESS, err = CL_SUCCESS;
+  ProgramHandle program(
+      clCreateProgramWithBinary(context, 1, &device, &size, &bytes, &status, &err));
+  if (err != CL_SUCCESS || status != CL_SUCCESS || !program) {
+    *why = std::string("the runtime refused it: clCreateProgramWithBinary ") +
+           cl_error_name(err != CL_SUCCESS ? err : status);
+    return {};
+  }
+  err = clBuildProgram(program.get(), 1, &device, options.c_str(), nullptr, nullptr);
+  if (err != CL_SUCCESS) {
+    *why = std::string("the runtime refused it: clBuildProgram ") + cl_error_name(err);
+    const std::string log = build_log(program.get(), device);
+    if (!log.empty()) *why += " (" + log.substr(0, 200) + ")";
+    return {};
+  }
+  return program;
+}
+
+std::string program_binary(cl_program program) {
+  cl_uint devices = 0;
+  cl_check(clGetProgramInfo(program, CL_PROGRAM_NUM_DEVICES, sizeof devices, &devices, nullptr),
+           "clGetProgramInfo", "CL_PROGRAM_NUM_DEVICES");
+  if (devices != 1)
+    throw OpenCLError("clGetProgramInfo", CL_INVALID_PROGRAM, "a program of one device expected");
+  std::size_t size = 0;
+  cl_check(clGetProgramInfo(program, CL_PROGRAM_BINARY_SIZES, sizeof size, &size, nullptr),
+           "clGetProgramInfo", "CL_PROGRAM_BINARY_SIZES");
+  std::string binary(size, '\0');
+  unsigned char* out = reinterpret_cast<unsigned char*>(binary.data());
+  cl_check(clGetProgramInfo(program, CL_PROGRAM_BINARIES, sizeof out, &out, nullptr),
+           "clGetProgramInfo", "CL_PROGRAM_BINARIES");
+  return binary;
+}
+
+ProgramHandle DeviceContext::load_cached_binary(const std::string& family,
+                                                const std::string& identity,
+                                                const std::string& options) {
+  const std::string name = program_file_name(family, identity);
+  for (const std::string& dir : program_cache_read_dirs()) {
+    std::string why;
+    const std::string contents = read_cache_file(dir, name, &why);
+    std::string binary;
+    if (!contents.empty()) binary = decode_program_file(contents, identity, &why);
+    ProgramHandle p;
+    if (!binary.empty())
+      p = program_from_binary(context_.get(), info_.device, binary, options, &why);
+    if (p) {
+      // A binary that lacks a kernel of the source is not the program it claims to be.
+      const std::set<std::string> want = kernel_names_in(embedded_source(family));
+      const std::set<std::string> have = kernel_names_of(p.get());
+      bool complete = true;
+      for (const auto& k : want) complete = complete && have.count(k) > 0;
+      if (complete) {
+        kernel_cache_note("pointjet: kernel cache: " + family + " loaded from " + dir + "/" + name);
+        return p;
+      }
+      why = "it lacks kernels of " + family;
+    }
+    if (!why.empty())
+      kernel_cache_note("pointjet: kernel cache: " + dir + "/" + name + " not used (" + why +
+                        "); building " + family + " from source");
+  }
+  return {};
+}
+
 ProgramHandle DeviceContext::program(const std::string& family, const std::string& options) {
   std::lock_guard<std::mutex> lock(mutex_);
   const std::string key = family + "|" + options;
   auto it = programs_.find(key);
-  if (it != programs_.end()) return it->second;
+  if (it != programs_.end()) return it->second.program;
   // The shared device math is prepended, so that each family reads as one unit.
   const std::vector<std::string> sources = {embedded_source("common.cl"), embedded_source(family)};
+  const std::string identity =
+      program_identity(info_.device_name, info_.device_version, info_.driver_version,
+                       info_.platform_version, sources, options);
   const auto t0 = std::chrono::steady_clock::now();
-  ProgramHandle p = build_program(context_.get(), info_.device, sources, options);
+  ProgramHandle p;
+  if (program_cache_reading()) p = load_cached_binary(family, identity, options);
+  if (p) {
+    ++binary_loads_;
+  } else {
+    p = build_program(context_.get(), info_.device, sources, options);
+    ++builds_;
+  }
   build_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  ++builds_;
-  programs_.emplace(key, p);
+  programs_.emplace(key, Built{p, family, options, identity});
   return p;
+}
+
+std::vector<DeviceContext::ProgramFile> DeviceContext::program_files() const {
+  std::vector<std::pair<std::string, Built>> programs;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    programs.assign(programs_.begin(), programs_.end());
+  }
+  std::vector<ProgramFile> files;
+  for (const auto& [key, b] : programs)
+    files.push_back({b.family, b.options, program_file_name(b.family, b.identity),
+                     encode_program_file(b.identity, program_binary(b.program.get()))});
+  return files;
+}
+
+int DeviceContext::binary_loads() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return binary_loads_;
 }
 
 double DeviceContext::build_seconds() const {
@@ -321,5 +470,19 @@ void DeviceContext::return_buffer(const std::string& role, MemHandle buffer, std
 namespace pointjet {
 
 void release_opencl_caches() { detail::DeviceContext::release_all(); }
+
+std::vector<KernelBinaryFile> opencl_program_binaries(const OpenCLOptions& options) {
+  auto context = detail::DeviceContext::get(detail::select_device(options.device));
+  std::vector<KernelBinaryFile> out;
+  for (auto& f : context->program_files())
+    out.push_back(
+        {std::move(f.name), std::move(f.contents), std::move(f.family), std::move(f.options)});
+  return out;
+}
+
+KernelBuildCounts opencl_build_counts(const OpenCLOptions& options) {
+  auto context = detail::DeviceContext::get(detail::select_device(options.device));
+  return {context->builds(), context->binary_loads(), context->build_seconds()};
+}
 
 }  // namespace pointjet

@@ -17,6 +17,9 @@ struct DeviceInfo {
   cl_device_id device = nullptr;
   int platform_index = 0, device_index = 0;
   std::string platform_name, device_name;
+  // CL_DEVICE_VERSION, CL_DRIVER_VERSION, CL_PLATFORM_VERSION: part of a program binary's
+  // identity (program_cache.hpp), with the name.
+  std::string device_version, driver_version, platform_version;
   cl_device_type type = 0;
   std::size_t global_mem = 0, max_alloc = 0;
   int float_width = 1;  // CL_DEVICE_PREFERRED_VECTOR_WIDTH_FLOAT (a CPU: its SIMD lanes)
@@ -64,13 +67,24 @@ class DeviceContext {
   cl_command_queue queue() const { return queue_.get(); }
 
   // The program of one kernel family (e.g. "jets.cl", with common.cl prepended) built
-  // with `options`; built once per (family, options) and then reused. Thread-safe.
+  // with `options`; made once per (family, options) and then reused. Thread-safe. It comes
+  // from the binary cache (include/pointjet/kernel_cache.hpp) when a file there matches and
+  // the runtime takes it, else from source.
   ProgramHandle program(const std::string& family, const std::string& options);
 
-  // Seconds spent in clBuildProgram by this context so far (for the benchmark), and how
-  // many programs it built (a test checks that a new k builds none).
+  // Seconds spent in clBuildProgram by this context so far (for the benchmark, both kinds),
+  // how many programs it built from source (a test checks that a new k builds none) and
+  // how many it loaded from the binary cache.
   double build_seconds() const;
   int builds() const;
+  int binary_loads() const;
+
+  // Every program of this context as a file of the binary cache (clGetProgramInfo
+  // CL_PROGRAM_BINARIES). Each call asks the runtime again.
+  struct ProgramFile {
+    std::string family, options, name, contents;
+  };
+  std::vector<ProgramFile> program_files() const;
 
   // Buffers outlive a backend: a backend returns its buffers here and the next backend
   // on this device takes them back (presets create one backend each).
@@ -87,20 +101,34 @@ class DeviceContext {
   ContextHandle context_;
   QueueHandle queue_;
   mutable std::mutex mutex_;
-  std::map<std::string, ProgramHandle> programs_;
+  struct Built {
+    ProgramHandle program;
+    std::string family, options, identity;
+  };
+  std::map<std::string, Built> programs_;
+  ProgramHandle load_cached_binary(const std::string& family, const std::string& identity,
+                                   const std::string& options);
   struct Pooled {
     MemHandle mem;
     std::size_t bytes;
   };
   std::multimap<std::string, Pooled> pool_;
   double build_seconds_ = 0;
-  int builds_ = 0;
+  int builds_ = 0, binary_loads_ = 0;
 };
 
 // Builds `sources` (concatenated in order) into a program for the context's device.
 // A failing build throws OpenCLError("clBuildProgram", code, ..., build log).
 ProgramHandle build_program(cl_context context, cl_device_id device,
                             const std::vector<std::string>& sources, const std::string& options);
+
+// A program from a binary (clCreateProgramWithBinary, then clBuildProgram with `options`);
+// an empty handle with *why set when the runtime refuses it.
+ProgramHandle program_from_binary(cl_context context, cl_device_id device,
+                                  const std::string& binary, const std::string& options,
+                                  std::string* why);
+// The binary of a built program for its one device (clGetProgramInfo).
+std::string program_binary(cl_program program);
 
 // The embedded source of kernels/<name>; throws OpenCLError(CL_INVALID_VALUE) if absent.
 std::string embedded_source(const std::string& name);
