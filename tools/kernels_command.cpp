@@ -28,8 +28,8 @@ struct KernelsOptions {
   bool build = false;
   bool clear = false;
   std::string dir;  // "" = user_kernel_cache_dir()
-  // One k per bucket (kernel_k_max): 25 and 150 give 128 and 256 on a CPU, every k the
-  // filter commands end up with up to 170 (k = 25 grown by §12 up to 4.4 s_d of noise).
+  // One k per bucket (kernel_k_max): 25 and 150 give 128 and 256 on a CPU, which hold
+  // every k a run ends up with up to 256 (the default 25 grown by §12 up to 6.6 s_d).
   std::vector<int> ks{25, 150};
   BackendOptions backend = backend_from_environment();
 };
