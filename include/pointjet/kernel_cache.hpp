@@ -17,10 +17,10 @@
 
 namespace pointjet {
 
-// Where binaries are looked for, in order: POINTJET_KERNEL_CACHE when it is set (a folder;
-// "off" = no binary cache at all), else the user's folder ($XDG_CACHE_HOME/pointjet/kernels
-// or ~/.cache/pointjet/kernels); then the installed folder
-// (<prefix>/share/pointjet/kernels). Folders that do not exist are listed too.
+// Where binaries are looked for, in order: the user's folder ($XDG_CACHE_HOME/pointjet/kernels
+// or ~/.cache/pointjet/kernels), then the installed one (<prefix>/share/pointjet/kernels).
+// POINTJET_KERNEL_CACHE, when set, is the only folder ("off": no binary cache at all).
+// Folders that do not exist are listed too.
 std::vector<std::string> kernel_cache_dirs();
 // The folder `pointjet kernels --build` writes by default: the first of kernel_cache_dirs(),
 // "" when the cache is off or there is no home folder.

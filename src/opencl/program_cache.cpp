@@ -171,9 +171,10 @@ std::string user_kernel_cache_dir() {
 std::string installed_kernel_cache_dir() { return POINTJET_INSTALL_KERNEL_DIR; }
 
 std::vector<std::string> kernel_cache_dirs() {
-  if (const char* forced = std::getenv("POINTJET_KERNEL_CACHE");
-      forced && std::string(forced) == "off")
-    return {};
+  // POINTJET_KERNEL_CACHE names the one folder (tests, a user who wants to choose).
+  if (const char* forced = std::getenv("POINTJET_KERNEL_CACHE"))
+    return std::string(forced) == "off" ? std::vector<std::string>{}
+                                        : std::vector<std::string>{forced};
   std::vector<std::string> dirs;
   if (std::string user = user_kernel_cache_dir(); !user.empty()) dirs.push_back(user);
   if (std::string installed = installed_kernel_cache_dir();

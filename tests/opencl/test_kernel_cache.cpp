@@ -43,18 +43,21 @@ TEST(OpenCLKernelCache, ANewNeighbourhoodSizeBuildsNothing) {
   auto context = DeviceContext::get(select_device(""));
   // k = 25 builds (or finds) the bucket's programs; every other k of the bucket reuses them.
   EXPECT_LT(sphere_normal_error(backend, pts, 25), 0.5);
-  const int builds = context->builds();
+  // Programs made, from source or from the binary cache (an installed pointjet may hold
+  // the binaries of these buckets).
+  auto made = [&] { return context->builds() + context->binary_loads(); };
+  const int builds = made();
   const int last = kernel_k_max(25, (select_device("").type & CL_DEVICE_TYPE_CPU) != 0);
   for (int k : {10, 40, last}) {
     // A clean sphere: every k's normals are within a fraction of a degree of the truth,
     // so the kernels read k entries per row whatever their private arrays hold.
     EXPECT_LT(sphere_normal_error(backend, pts, k), 0.5) << "k = " << k;
-    EXPECT_EQ(context->builds(), builds) << "k = " << k << " built a program";
+    EXPECT_EQ(made(), builds) << "k = " << k << " built a program";
   }
   // The next bucket builds its own program once for the jets.
   EXPECT_LT(sphere_normal_error(backend, pts, last + 1), 0.5);
-  const int after = context->builds();
+  const int after = made();
   EXPECT_EQ(after, builds + 1);
   EXPECT_LT(sphere_normal_error(backend, pts, last + 20), 0.5);
-  EXPECT_EQ(context->builds(), after);
+  EXPECT_EQ(made(), after);
 }

@@ -194,14 +194,18 @@ TEST_F(ProgramCache, IdentityFileNameAndFormat) {
   EXPECT_NE(why.find("truncated"), std::string::npos) << why;
   EXPECT_EQ(decode_program_file("", id, &why), "");
 
-  // "off": no folder at all; a folder: it comes first.
+  // "off": no folder at all; a folder: the only one.
   setenv("POINTJET_KERNEL_CACHE", "off", 1);
   EXPECT_TRUE(kernel_cache_dirs().empty());
   EXPECT_EQ(user_kernel_cache_dir(), "");
   setenv("POINTJET_KERNEL_CACHE", "/some/dir", 1);
-  ASSERT_FALSE(kernel_cache_dirs().empty());
-  EXPECT_EQ(kernel_cache_dirs().front(), "/some/dir");
+  EXPECT_EQ(kernel_cache_dirs(), std::vector<std::string>{"/some/dir"});
+  EXPECT_EQ(user_kernel_cache_dir(), "/some/dir");
+  unsetenv("POINTJET_KERNEL_CACHE");
+  setenv("XDG_CACHE_HOME", "/xdg", 1);
+  EXPECT_EQ(user_kernel_cache_dir(), "/xdg/pointjet/kernels");
   EXPECT_EQ(kernel_cache_dirs().back(), installed_kernel_cache_dir());
+  unsetenv("XDG_CACHE_HOME");
 }
 
 }  // namespace
