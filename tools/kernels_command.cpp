@@ -11,13 +11,17 @@
 #include <pointjet/pipeline.hpp>
 #include <pointjet/shapes.hpp>
 
+#include <cerrno>
 #include <chrono>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <memory>
 #include <string>
 #include <system_error>
 #include <vector>
+
+#include <unistd.h>
 
 namespace pointjet::cli {
 
@@ -98,7 +102,17 @@ int clear_cache(const std::string& dir) {
   return kExitOk;
 }
 
+// Fails fast, before any compiling, on a folder that cannot be made or written.
+void check_writable(const std::string& dir) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec || ::access(dir.c_str(), W_OK) != 0)
+    throw InputError("cannot write the kernel cache in " + dir + " (" +
+                     (ec ? ec.message() : std::string(std::strerror(errno))) + ")");
+}
+
 int build_cache(const KernelsOptions& o, const GlobalOptions& global, const std::string& dir) {
+  check_writable(dir);
   BackendOptions backend = o.backend;
   backend.kind = BackendKind::OpenCL;
   set_kernel_cache_reading(false);  // fresh binaries, whatever the folders hold
@@ -121,8 +135,6 @@ int build_cache(const KernelsOptions& o, const GlobalOptions& global, const std:
       "clBuildProgram); binaries taken in %.2f s\n",
       counts.source_builds, ran, counts.build_seconds, taken);
 
-  std::error_code ec;
-  fs::create_directories(dir, ec);
   std::size_t written = 0, bytes = 0;
   std::string failure;
   for (const KernelBinaryFile& f : files) {
@@ -144,7 +156,7 @@ int build_cache(const KernelsOptions& o, const GlobalOptions& global, const std:
     std::fprintf(stderr,
                  "pointjet: cannot write the kernel cache in %s (%s): only this account's "
                  "OpenCL cache was filled\n",
-                 dir.c_str(), failure.empty() ? ec.message().c_str() : failure.c_str());
+                 dir.c_str(), failure.c_str());
     return kExitBadInput;
   }
   std::printf("wrote %zu program(s), %.1f MB, to %s\n", written, double(bytes) / 1e6, dir.c_str());
