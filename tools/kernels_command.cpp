@@ -117,6 +117,7 @@ int build_cache(const KernelsOptions& o, const GlobalOptions& global, const std:
   backend.kind = BackendKind::OpenCL;
   set_kernel_cache_reading(false);  // fresh binaries, whatever the folders hold
   ProgressLine progress(global.quiet);
+  backend.run.progress = progress.callback();  // Ctrl-C stops within a stage
   const auto t0 = std::chrono::steady_clock::now();
   for (int k : o.ks) {
     progress.step("building and running the kernels, k = " + std::to_string(k));

@@ -359,6 +359,7 @@ ProgramHandle DeviceContext::load_cached_binary(const std::string& family,
                                                 const std::string& identity,
                                                 const std::string& options) {
   const std::string name = program_file_name(family, identity);
+  const auto t0 = std::chrono::steady_clock::now();
   for (const std::string& dir : program_cache_read_dirs()) {
     std::string why;
     const std::string contents = read_cache_file(dir, name, &why);
@@ -374,7 +375,11 @@ ProgramHandle DeviceContext::load_cached_binary(const std::string& family,
       bool complete = true;
       for (const auto& k : want) complete = complete && have.count(k) > 0;
       if (complete) {
-        kernel_cache_note("pointjet: kernel cache: " + family + " loaded from " + dir + "/" + name);
+        char took[32];
+        std::snprintf(took, sizeof took, " (%.3f s)",
+                      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+        kernel_cache_note("pointjet: kernel cache: " + family + " loaded from " + dir + "/" + name +
+                          took);
         return p;
       }
       why = "it lacks kernels of " + family;
