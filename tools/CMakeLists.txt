@@ -10,25 +10,27 @@ if(tool_srcs)
   install(TARGETS pointjet_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
   # Programs built at install time (docs/benchmarks.md §6): the installed pointjet builds
   # every OpenCL program, runs each kernel once and writes the binaries where the library
-  # looks first after the user's own cache, so that a new account's first run compiles
-  # nothing. Without an OpenCL device (a package build) it warns and the install goes on.
+  # looks after the user's own cache, so that a new account's first run compiles nothing.
+  # Without an OpenCL device (a package build) it warns and the install goes on; an
+  # install to another prefix than the configured one skips it (the library would not
+  # look there).
   option(POINTJET_INSTALL_KERNELS "cmake --install runs `pointjet kernels --build`" ON)
   if(POINTJET_INSTALL_KERNELS)
     install(CODE "
-      set(pj_dir \"\$ENV{DESTDIR}\${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_DATADIR}/pointjet/kernels\")
-      message(STATUS \"Building the OpenCL programs into \${pj_dir}\")
-      execute_process(
-        COMMAND \"\$ENV{DESTDIR}\${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_BINDIR}/pointjet\"
-                kernels --build --clear -q --dir \"\${pj_dir}\"
-        RESULT_VARIABLE pj_result)
-      if(NOT pj_result EQUAL 0)
-        message(WARNING \"pointjet kernels --build failed (\${pj_result}): the first run on \"
-                        \"each account compiles the kernels instead\")
-      endif()
       if(NOT \"\${CMAKE_INSTALL_PREFIX}\" STREQUAL \"${CMAKE_INSTALL_PREFIX}\")
-        message(WARNING \"installing to \${CMAKE_INSTALL_PREFIX}, configured for \"
-                        \"${CMAKE_INSTALL_PREFIX}: the library looks for its programs in \"
-                        \"${CMAKE_INSTALL_FULL_DATADIR}/pointjet/kernels\")
+        message(STATUS \"Not building the OpenCL programs: the library looks for them in \"
+                       \"${CMAKE_INSTALL_FULL_DATADIR}/pointjet/kernels (configured prefix)\")
+      else()
+        set(pj_dir \"\$ENV{DESTDIR}${CMAKE_INSTALL_FULL_DATADIR}/pointjet/kernels\")
+        message(STATUS \"Building the OpenCL programs into \${pj_dir}\")
+        execute_process(
+          COMMAND \"\$ENV{DESTDIR}${CMAKE_INSTALL_FULL_BINDIR}/pointjet\"
+                  kernels --build --clear -q --dir \"\${pj_dir}\"
+          RESULT_VARIABLE pj_result)
+        if(NOT pj_result EQUAL 0)
+          message(WARNING \"pointjet kernels --build failed (\${pj_result}): the first run \"
+                          \"of each account compiles the kernels instead\")
+        endif()
       endif()
     ")
   endif()
