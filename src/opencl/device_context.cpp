@@ -387,6 +387,10 @@ ProgramHandle DeviceContext::load_cached_binary(const std::string& family,
     if (!why.empty())
       kernel_cache_note("pointjet: kernel cache: " + dir + "/" + name + " not used (" + why +
                         "); building " + family + " from source");
+    else if (contents.empty() && other_program_files(dir, family, name) > 0)
+      kernel_cache_note("pointjet: kernel cache: " + dir + " holds no " + family +
+                        " binary for this device, driver, source and options (only stale or "
+                        "foreign ones); building it from source");
   }
   return {};
 }

@@ -5,6 +5,7 @@
 #include <atomic>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <mutex>
 #include <set>
@@ -134,6 +135,18 @@ std::string read_cache_file(const std::string& dir, const std::string& name, std
     return {};
   }
   return contents;
+}
+
+std::size_t other_program_files(const std::string& dir, const std::string& family,
+                                const std::string& name) {
+  const std::string stem = family.substr(0, family.find('.')) + "-";
+  std::size_t n = 0;
+  std::error_code ec;
+  for (const auto& e : std::filesystem::directory_iterator(dir, ec)) {
+    const std::string file = e.path().filename().string();
+    n += file != name && file.rfind(stem, 0) == 0 && e.path().extension() == ".pjbin";
+  }
+  return n;
 }
 
 std::vector<std::string> program_cache_read_dirs() {

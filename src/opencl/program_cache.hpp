@@ -29,6 +29,11 @@ std::string decode_program_file(const std::string& contents, const std::string& 
 // Reads dir/name; "" with *why set when it is absent or unreadable (absent: *why = "").
 std::string read_cache_file(const std::string& dir, const std::string& name, std::string* why);
 
+// How many files of `family` other than `name` dir holds (binaries of another device,
+// driver, source or option set: stale or built elsewhere).
+std::size_t other_program_files(const std::string& dir, const std::string& family,
+                                const std::string& name);
+
 // The folders to read (include/pointjet/kernel_cache.hpp), "" entries left out.
 std::vector<std::string> program_cache_read_dirs();
 bool program_cache_reading();

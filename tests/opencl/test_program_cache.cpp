@@ -118,6 +118,17 @@ TEST_F(ProgramCache, BinariesGiveTheSourceBuildsBitsAndAWarmCacheBuildsNothing) 
   for (std::size_t i = 0; i < from_source.size(); ++i) differ += from_binary[i] != from_source[i];
   EXPECT_EQ(differ, 0u) << "values that differ between the binary and the source programs";
 
+  // A folder with only another build's file (a stale driver, other options): from source,
+  // and -v says why.
+  const fs::path stale = root_ / "stale";
+  fs::create_directories(stale);
+  std::ofstream(stale / "jets-0000000000000000.pjbin", std::ios::binary) << files[0].contents;
+  use_cache(stale);
+  builds = context_->builds();
+  EXPECT_EQ(denoise_bits(), from_source);
+  EXPECT_EQ(context_->builds(), builds + 2);
+  EXPECT_TRUE(logged("holds no jets.cl binary for this device")) << messages_.back();
+
   // Reading switched off (pointjet kernels --build): the source again, whatever is there.
   set_kernel_cache_reading(false);
   release_opencl_caches();
