@@ -28,11 +28,12 @@ class PointReader {
   virtual std::size_t read(Points& chunk, std::size_t max) = 0;
 };
 
-// Binary PLY (any vertex scalar types, no list properties in `vertex`) and XYZ text, by
-// content; other formats go through register_point_reader (the LAS reader's hook).
+// Binary PLY (any vertex scalar types, no list properties in `vertex`), uncompressed LAS
+// 1.0-1.4 (point formats 0-10, scale and offset applied) and XYZ text, by content (.laz
+// is refused: LAZ is the Python package's); a registered reader (below) comes first.
 std::unique_ptr<PointReader> open_point_reader(const std::string& path);
 using PointReaderFactory = std::function<std::unique_ptr<PointReader>(const std::string& path)>;
-// Files whose name ends with `extension` (".las", case-insensitive) open with `factory`.
+// Files whose name ends with `extension` (".e57", case-insensitive) open with `factory`.
 void register_point_reader(const std::string& extension, PointReaderFactory factory);
 
 // An in-memory reader (tests, callers that hold the points).

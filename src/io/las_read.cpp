@@ -2,11 +2,13 @@
 // becomes an extra of the cloud (named as laspy names them), every extra-bytes dimension
 // too (NormalX NormalY NormalZ become the normals, k1 k2 quality the fields), and the
 // header with its VLRs is kept in Cloud::las for the writer.
+#include "io/las_read.hpp"
 #include "io/cloud_columns.hpp"
 #include "io/formats.hpp"
 #include "io/las_layout.hpp"
 #include "io/text_scan.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <set>
@@ -44,10 +46,15 @@ std::string clean_name(std::string name, std::size_t index) {
   return name;
 }
 
+// `data` is the whole file (read) or its start up to the points at least (head), of a
+// file of `file_size` bytes: every bound is checked against file_size.
 class Reader {
  public:
-  Reader(std::string_view data, const std::string& file)
-      : data_(data), p_(reinterpret_cast<const unsigned char*>(data.data())), file_(file) {}
+  Reader(std::string_view data, std::uint64_t file_size, const std::string& file)
+      : data_(data),
+        p_(reinterpret_cast<const unsigned char*>(data.data())),
+        size_(file_size),
+        file_(file) {}
 
   Cloud read() {
     read_header();
@@ -60,19 +67,33 @@ class Reader {
     return cloud;
   }
 
+  // The checks of read() up to the points (the columns included: a file read() refuses
+  // for its extra bytes is refused here too).
+  LasPoints head() {
+    read_header();
+    read_vlrs();
+    add_columns();
+    LasPoints l;
+    l.count = count_;
+    l.at = points_at_;
+    l.record = record_;
+    l.scale = h_.scale;
+    l.offset = h_.offset;
+    return l;
+  }
+
  private:
   std::uint64_t u(std::size_t at, std::size_t bytes) const { return load_u(p_ + at, bytes); }
   [[noreturn]] void error(std::size_t at, const std::string& what) const {
     fail_at_byte(file_, at, what);
   }
-  std::string size_text() const { return std::to_string(data_.size()); }
+  std::string size_text() const { return std::to_string(size_); }
 
   void read_header() {
-    if (data_.size() < 4 || data_.substr(0, 4) != "LASF")
+    if (size_ < 4 || data_.substr(0, 4) != "LASF")
       fail(file_, "not a LAS file (it does not start with \"LASF\")");
-    if (data_.size() < kLasHeader12)
-      error(data_.size(),
-            "truncated: a LAS header takes at least 227 bytes, the file has " + size_text());
+    if (size_ < kLasHeader12)
+      error(size_, "truncated: a LAS header takes at least 227 bytes, the file has " + size_text());
     const int major = p_[las_at::version_major], minor = p_[las_at::version_minor];
     if (major != 1 || minor > 4)
       error(las_at::version_major, "LAS version " + std::to_string(major) + "." +
@@ -84,17 +105,17 @@ class Reader {
       error(las_at::header_size, "the header size " + std::to_string(header_size_) +
                                      " is below the " + std::to_string(need) + " bytes of LAS 1." +
                                      std::to_string(minor));
-    if (header_size_ > data_.size())
-      error(data_.size(), "truncated: the header takes " + std::to_string(header_size_) +
-                              " bytes, the file has " + size_text());
+    if (header_size_ > size_)
+      error(size_, "truncated: the header takes " + std::to_string(header_size_) +
+                       " bytes, the file has " + size_text());
     points_at_ = u(las_at::offset_to_points, 4);
     if (points_at_ < header_size_)
       error(las_at::offset_to_points, "the points start at byte " + std::to_string(points_at_) +
                                           ", inside the " + std::to_string(header_size_) +
                                           "-byte header");
-    if (points_at_ > data_.size())
-      error(data_.size(), "truncated: the points start at byte " + std::to_string(points_at_) +
-                              ", the file has " + size_text() + " bytes");
+    if (points_at_ > size_)
+      error(size_, "truncated: the points start at byte " + std::to_string(points_at_) +
+                       ", the file has " + size_text() + " bytes");
     const unsigned format = p_[las_at::point_format];
     if (format & 0xc0) fail_laz(file_);  // LASzip marks compressed data in the top bits
     if (format > kLasMaxFormat)
@@ -116,12 +137,11 @@ class Reader {
                                               std::to_string(n64));
       if (n64 != 0) count_ = n64;
     }
-    const std::uint64_t room = (data_.size() - points_at_) / record_;
+    const std::uint64_t room = (size_ - points_at_) / record_;
     if (count_ > room)
-      error(data_.size(), "truncated: the header says " + std::to_string(count_) + " points of " +
-                              std::to_string(record_) + " bytes from byte " +
-                              std::to_string(points_at_) + ", the file holds " +
-                              std::to_string(room));
+      error(size_, "truncated: the header says " + std::to_string(count_) + " points of " +
+                       std::to_string(record_) + " bytes from byte " + std::to_string(points_at_) +
+                       ", the file holds " + std::to_string(room));
     for (int a = 0; a < 3; ++a) {
       const char axis = static_cast<char>('x' + a);
       const double s = load_f64(p_ + las_at::scale + 8 * a);
@@ -167,7 +187,7 @@ class Reader {
 
   // One EVLR at `at` (LAS 1.3's waveform record has the same layout).
   std::size_t read_evlr(std::size_t at, const std::string& which) {
-    if (data_.size() - at < kEvlrHeader)
+    if (size_ - at < kEvlrHeader)
       error(at, "truncated: " + which + " has no room for its 60-byte header");
     LasVlr v;
     v.extended = true;
@@ -176,7 +196,7 @@ class Reader {
     const std::uint64_t length = u(at + 20, 8);
     v.description = las_text(p_ + at + 28, 32);
     at += kEvlrHeader;
-    if (data_.size() - at < length)
+    if (size_ - at < length)
       error(at, "truncated: " + which + " (" + v.user_id + " " + std::to_string(v.record_id) +
                     ") of " + std::to_string(length) + " bytes runs past the end of the file");
     v.data.assign(data_.substr(at, static_cast<std::size_t>(length)));
@@ -189,7 +209,7 @@ class Reader {
     if (h_.version_minor >= 4) {
       const std::uint64_t start = u(las_at::evlr_start, 8), n = u(las_at::evlr_count, 4);
       if (n == 0) return;
-      if (start < points_end || start > data_.size())
+      if (start < points_end || start > size_)
         error(las_at::evlr_start, "the EVLRs start at byte " + std::to_string(start) +
                                       ", outside the bytes after the points (" +
                                       std::to_string(points_end) + " to " + size_text() + ")");
@@ -199,7 +219,7 @@ class Reader {
     } else if (h_.version_minor == 3 && (h_.global_encoding & 2)) {
       const std::uint64_t start = u(las_at::waveform_start, 8);
       if (start == 0) return;
-      if (start < points_end || start > data_.size())
+      if (start < points_end || start > size_)
         error(las_at::waveform_start, "the waveform data starts at byte " + std::to_string(start) +
                                           ", outside the bytes after the points");
       read_evlr(static_cast<std::size_t>(start), "the waveform data record");
@@ -272,8 +292,7 @@ class Reader {
     for (auto& c : cols_) c.values.resize(n);
     for (std::size_t i = 0; i < n; ++i) {
       const unsigned char* rec = p_ + points_at_ + i * record_;
-      for (int a = 0; a < 3; ++a)
-        cols_[a].values[i] = las_load(rec + 4 * a, LasType::I32) * h_.scale[a] + h_.offset[a];
+      for (int a = 0; a < 3; ++a) cols_[a].values[i] = las_position(rec, a, h_.scale, h_.offset);
       for (std::size_t k = 3; k < cols_.size(); ++k) {
         const Source& s = src_[k];
         double v;
@@ -288,6 +307,7 @@ class Reader {
 
   std::string_view data_;
   const unsigned char* p_;
+  std::uint64_t size_;
   const std::string& file_;
   LasHeader h_;
   std::size_t header_size_ = 0, points_at_ = 0, record_ = 0, base_ = 0;
@@ -299,6 +319,23 @@ class Reader {
 
 }  // namespace
 
-Cloud read_las(std::string_view data, const std::string& file) { return Reader(data, file).read(); }
+Cloud read_las(std::string_view data, const std::string& file) {
+  return Reader(data, data.size(), file).read();
+}
+
+std::size_t las_head_bytes(std::string_view first, std::uint64_t file_size) {
+  std::uint64_t need = kLasHeader14;
+  if (first.size() >= las_at::offset_to_points + 4)
+    need = std::max<std::uint64_t>(
+        need,
+        load_u(reinterpret_cast<const unsigned char*>(first.data()) + las_at::offset_to_points, 4));
+  return static_cast<std::size_t>(std::min(need, file_size));
+}
+
+LasPoints read_las_head(std::string_view head, std::uint64_t file_size, const std::string& file) {
+  if (head.size() < las_head_bytes(head, file_size))
+    fail(file, "internal: the LAS header was not read whole");
+  return Reader(head, file_size, file).head();
+}
 
 }  // namespace pointjet::io_detail

@@ -1,6 +1,8 @@
 // Streaming positions in and per-point results out, for tiled runs (tiles.hpp): binary
-// PLY and XYZ are read in chunks, never whole; the PLY writer puts each record at its
-// input index, so tiles may arrive in any order.
+// PLY, XYZ and LAS (las_stream.cpp) are read in chunks, never whole; the PLY writer puts each
+// record at its input index, so tiles may arrive in any order.
+#include "io/formats.hpp"
+#include "io/las_read.hpp"
 #include "io/ply_header.hpp"
 #include "io/scalar_type.hpp"
 
@@ -361,18 +363,24 @@ std::unique_ptr<PointReader> open_point_reader(const std::string& path) {
     for (const auto& [extension, factory] : registry())
       if (ends_with(lower(path), extension)) return factory(path);
   }
+  if (ends_with(lower(path), ".laz")) io_detail::fail_laz(path);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path + ": cannot open");
   std::string head(512, '\0');
   in.read(head.data(), std::streamsize(head.size()));
   head.resize(std::size_t(in.gcount()));
-  switch (detect_file_format(head)) {
+  // As read_cloud: by content, then by name (a LAS file too short to say "LASF").
+  FileFormat format = detect_file_format(head);
+  if (format == FileFormat::Auto && ends_with(lower(path), ".las")) format = FileFormat::Las;
+  switch (format) {
     case FileFormat::Ply:
       return std::make_unique<PlyReader>(path);
     case FileFormat::Xyz:
       return std::make_unique<XyzReader>(path);
+    case FileFormat::Las:
+      return io_detail::open_las_point_reader(path);
     default:
-      throw InputError(path + ": tiles stream binary PLY and XYZ");
+      throw InputError(path + ": tiles stream binary PLY, uncompressed LAS and XYZ");
   }
 }
 
