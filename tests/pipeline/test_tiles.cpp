@@ -1,6 +1,7 @@
 // Tiled runs (tiles.hpp) against the in-core run of the same cloud: every point within
 // 1e-6 s_d, with tiles small enough that every point lies within two halos of a border.
 #include <pointjet/errors.hpp>
+#include <pointjet/io.hpp>
 #include <pointjet/neighbors.hpp>
 #include <pointjet/pipeline.hpp>
 #include <pointjet/tiles.hpp>
@@ -10,7 +11,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 #include <random>
+
+#include <unistd.h>
 
 namespace {
 
@@ -166,6 +170,51 @@ TEST(TilesPlan, HaloFollowsThePassesAndRounds) {
   EXPECT_EQ(b.report.hops, 9);
   EXPECT_DOUBLE_EQ(b.halo, 9 * b.report.radius);
   EXPECT_EQ(b.nx, 1);  // auto: the cloud fits the memory, one tile
+}
+
+// A LAS input streams as the PLY of the same points does (the LAS grid's points, written
+// to the PLY as doubles): their tiled denoises agree on every point.
+TEST(TilesLas, DenoiseOfLasEqualsDenoiseOfTheSamePointsFromPly) {
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("pointjet_tiles_las_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string las = (dir / "t.las").string(), ply = (dir / "t.ply").string();
+  Cloud c;
+  c.positions = terrain(50, 50, 0.15, 13);
+  c.las = LasHeader{};
+  c.las->scale = Vec3::Constant(0.001);
+  c.las->offset = Vec3(1000, 2000, 0);
+  write_cloud(c, las);
+  Cloud grid;
+  grid.positions = read_cloud(las).positions;
+  write_cloud(grid, ply);
+
+  TiledParams t;
+  t.params.neighbors.k = 12;
+  BackendOptions cpu;
+  cpu.kind = BackendKind::Reference;
+  cpu.run.threads = 2;
+  TileParams tp;
+  tp.radius_margin = 1.0;
+  auto from_las = open_point_reader(las);
+  auto from_ply = open_point_reader(ply);
+  ASSERT_EQ(from_las->size(), c.size());
+  tp.size = plan_tiles(*from_las, t, tp, cpu).halo;  // tiles one halo wide
+  tp.chunk_points = 1000;                            // several chunks per pass
+  MemoryWriter a(c.size()), b(c.size());
+  const TileReport ra = filter_tiled(*from_las, a, t, tp, cpu);
+  const TileReport rb = filter_tiled(*from_ply, b, t, tp, cpu);
+  std::filesystem::remove_all(dir);
+  EXPECT_GE(ra.tiles, 4u);  // 2 x 2 at least
+  EXPECT_EQ(ra.tiles, rb.tiles);
+  for (int s : a.seen) ASSERT_EQ(s, 1);
+  double worst = 0, moved = 0;
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    worst = std::max(worst, (a.out.positions[i] - b.out.positions[i]).norm());
+    moved = std::max(moved, (a.out.positions[i] - grid.positions[i]).norm());
+  }
+  EXPECT_LE(worst, 1e-6 * ra.scales.sd);
+  EXPECT_GT(moved, 1e-3 * ra.scales.sd);  // the denoise did move the points
 }
 
 TEST(TilesPlan, RefusesABudgetTooSmallForTheHalo) {
