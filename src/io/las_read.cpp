@@ -47,7 +47,8 @@ std::string clean_name(std::string name, std::size_t index) {
 }
 
 // `data` is the whole file (read) or its start up to the points at least (head), of a
-// file of `file_size` bytes: every bound is checked against file_size.
+// file of `file_size` bytes: the header's bounds are checked against file_size; the
+// EVLRs, after the points, are read by read() only, from the whole file.
 class Reader {
  public:
   Reader(std::string_view data, std::uint64_t file_size, const std::string& file)
@@ -187,7 +188,7 @@ class Reader {
 
   // One EVLR at `at` (LAS 1.3's waveform record has the same layout).
   std::size_t read_evlr(std::size_t at, const std::string& which) {
-    if (size_ - at < kEvlrHeader)
+    if (data_.size() - at < kEvlrHeader)
       error(at, "truncated: " + which + " has no room for its 60-byte header");
     LasVlr v;
     v.extended = true;
@@ -196,7 +197,7 @@ class Reader {
     const std::uint64_t length = u(at + 20, 8);
     v.description = las_text(p_ + at + 28, 32);
     at += kEvlrHeader;
-    if (size_ - at < length)
+    if (data_.size() - at < length)
       error(at, "truncated: " + which + " (" + v.user_id + " " + std::to_string(v.record_id) +
                     ") of " + std::to_string(length) + " bytes runs past the end of the file");
     v.data.assign(data_.substr(at, static_cast<std::size_t>(length)));
@@ -209,7 +210,7 @@ class Reader {
     if (h_.version_minor >= 4) {
       const std::uint64_t start = u(las_at::evlr_start, 8), n = u(las_at::evlr_count, 4);
       if (n == 0) return;
-      if (start < points_end || start > size_)
+      if (start < points_end || start > data_.size())
         error(las_at::evlr_start, "the EVLRs start at byte " + std::to_string(start) +
                                       ", outside the bytes after the points (" +
                                       std::to_string(points_end) + " to " + size_text() + ")");
@@ -219,7 +220,7 @@ class Reader {
     } else if (h_.version_minor == 3 && (h_.global_encoding & 2)) {
       const std::uint64_t start = u(las_at::waveform_start, 8);
       if (start == 0) return;
-      if (start < points_end || start > size_)
+      if (start < points_end || start > data_.size())
         error(las_at::waveform_start, "the waveform data starts at byte " + std::to_string(start) +
                                           ", outside the bytes after the points");
       read_evlr(static_cast<std::size_t>(start), "the waveform data record");
