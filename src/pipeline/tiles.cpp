@@ -57,6 +57,10 @@ Block read_block(PointReader& reader, double x0, double x1, double y0, double y1
       ++i;
     }
   }
+  // A tile is the largest allocation of the run: free the growth's spare capacity (up to
+  // as much again) before the preset's buffers come.
+  b.points.shrink_to_fit();
+  b.index.shrink_to_fit();
   return b;
 }
 
@@ -255,14 +259,26 @@ TileReport filter_tile(PointReader& reader, PointWriter& writer, const TilePlan&
   const double h = plan.halo;
   Block block =
       read_block(reader, x0 - h, x0 + plan.size + h, y0 - h, y0 + plan.size + h, chunk_points);
+  auto is_own = [&](const Vec3& p) {
+    return tile_of(p.x(), plan.lo.x(), plan.size, plan.nx) == ix &&
+           tile_of(p.y(), plan.lo.y(), plan.size, plan.ny) == iy;
+  };
+  // The own points' places in the block and their input indices, sized exactly; the
+  // block's indices are not needed past them.
+  const std::size_t n_own =
+      std::size_t(std::count_if(block.points.begin(), block.points.end(), is_own));
+  if (n_own == 0) return rep;
   std::vector<std::size_t> own;
-  for (std::size_t m = 0; m < block.points.size(); ++m) {
-    const Vec3& p = block.points[m];
-    if (tile_of(p.x(), plan.lo.x(), plan.size, plan.nx) == ix &&
-        tile_of(p.y(), plan.lo.y(), plan.size, plan.ny) == iy)
+  std::vector<std::uint64_t> index;
+  own.reserve(n_own);
+  index.reserve(n_own);
+  for (std::size_t m = 0; m < block.points.size(); ++m)
+    if (is_own(block.points[m])) {
       own.push_back(m);
-  }
-  if (own.empty()) return rep;
+      index.push_back(block.index[m]);
+    }
+  const std::size_t loaded = block.index.size();
+  block.index = std::vector<std::uint64_t>{};
   const int k = plan.preset.params.fixed.k;
   if (block.points.size() < std::size_t(std::max(k, plan.preset.params.neighbors.k)))
     throw InputError("tile (" + std::to_string(ix) + ", " + std::to_string(iy) + ") holds " +
@@ -273,7 +289,6 @@ TileReport filter_tile(PointReader& reader, PointWriter& writer, const TilePlan&
       run_preset(plan.preset, plan.preset.params, PointsView(block.points), out, backend);
   block.points = Points{};
   Cloud mine;
-  std::vector<std::uint64_t> index(own.size());
   mine.positions.resize(own.size());
   mine.normals.resize(own.size());
   mine.k1.resize(own.size());
@@ -281,7 +296,6 @@ TileReport filter_tile(PointReader& reader, PointWriter& writer, const TilePlan&
   mine.quality.resize(own.size());
   for (std::size_t m = 0; m < own.size(); ++m) {
     const std::size_t i = own[m];
-    index[m] = block.index[i];
     mine.positions[m] = out.positions[i];
     mine.normals[m] = out.normals[i];
     mine.k1[m] = out.k1[i];
@@ -290,7 +304,7 @@ TileReport filter_tile(PointReader& reader, PointWriter& writer, const TilePlan&
   }
   writer.write(index, mine);
   rep.tiles = 1;
-  rep.largest_tile = block.index.size();
+  rep.largest_tile = loaded;
   rep.points = own.size();
   rep.degenerate = r.degenerate;
   rep.underflowed = r.underflowed;
