@@ -203,12 +203,14 @@ class PlyPointWriter : public PointWriter {
     if (index.size() != out.size() || out.normals.size() != out.size() ||
         out.k1.size() != out.size() || out.quality.size() != out.size())
       throw InputError(path_ + ": a tile's outputs are incomplete");
-    // Runs of consecutive indices go out in one write each.
+    // Runs of consecutive indices go out in one write each, at most kRun records long
+    // (a buffer of a few MB, not a copy of a tile that is one run).
+    constexpr std::size_t kRun = 1 << 16;
     std::vector<double> run;
     std::size_t m = 0;
     while (m < index.size()) {
       std::size_t e = m + 1;
-      while (e < index.size() && index[e] == index[e - 1] + 1) ++e;
+      while (e < index.size() && e - m < kRun && index[e] == index[e - 1] + 1) ++e;
       run.resize((e - m) * kFields);
       for (std::size_t i = m; i < e; ++i) {
         double* r = run.data() + (i - m) * kFields;

@@ -284,25 +284,26 @@ TileReport filter_tile(PointReader& reader, PointWriter& writer, const TilePlan&
     throw InputError("tile (" + std::to_string(ix) + ", " + std::to_string(iy) + ") holds " +
                      std::to_string(block.points.size()) +
                      " points with its halo, fewer than k: choose larger tiles");
+  // In place, as the in-core presets run: the outputs replace the block's positions
+  // (no second position array), and the own points are then moved to the front of the
+  // outputs (no copy of them): a tile holds no more than an in-core run of its points.
   Cloud out;
+  out.positions = std::move(block.points);
   const Report r =
-      run_preset(plan.preset, plan.preset.params, PointsView(block.points), out, backend);
-  block.points = Points{};
-  Cloud mine;
-  mine.positions.resize(own.size());
-  mine.normals.resize(own.size());
-  mine.k1.resize(own.size());
-  mine.k2.resize(own.size());
-  mine.quality.resize(own.size());
+      run_preset(plan.preset, plan.preset.params, PointsView(out.positions), out, backend);
   for (std::size_t m = 0; m < own.size(); ++m) {
-    const std::size_t i = own[m];
-    mine.positions[m] = out.positions[i];
-    mine.normals[m] = out.normals[i];
-    mine.k1[m] = out.k1[i];
-    mine.k2[m] = out.k2[i];
-    mine.quality[m] = out.quality[i];
+    const std::size_t i = own[m];  // i >= m: own is increasing
+    out.positions[m] = out.positions[i];
+    out.normals[m] = out.normals[i];
+    out.k1[m] = out.k1[i];
+    out.k2[m] = out.k2[i];
+    out.quality[m] = out.quality[i];
   }
-  writer.write(index, mine);
+  for (Points* v : {&out.positions, &out.normals}) v->resize(own.size());
+  for (std::vector<double>* v : {&out.k1, &out.k2, &out.quality}) v->resize(own.size());
+  out.d1 = Points{};  // the writers do not take it
+  out.extras.clear();
+  writer.write(index, out);
   rep.tiles = 1;
   rep.largest_tile = loaded;
   rep.points = own.size();
