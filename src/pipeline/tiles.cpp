@@ -286,7 +286,7 @@ TileReport filter_tile(PointReader& reader, PointWriter& writer, const TilePlan&
                      " points with its halo, fewer than k: choose larger tiles");
   // In place, as the in-core presets run: the outputs replace the block's positions
   // (no second position array), and the own points are then moved to the front of the
-  // outputs (no copy of them): a tile holds no more than an in-core run of its points.
+  // outputs (no copy of them): a tile holds about what an in-core run of its points does.
   Cloud out;
   out.positions = std::move(block.points);
   const Report r =
