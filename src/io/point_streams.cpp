@@ -1,6 +1,8 @@
 // Streaming positions in and per-point results out, for tiled runs (tiles.hpp): binary
-// PLY and XYZ are read in chunks, never whole; the PLY writer puts each record at its
-// input index, so tiles may arrive in any order.
+// PLY, XYZ and LAS (las_stream.cpp) are read in chunks, never whole; the PLY writer puts each
+// record at its input index, so tiles may arrive in any order.
+#include "io/formats.hpp"
+#include "io/las_read.hpp"
 #include "io/ply_header.hpp"
 #include "io/scalar_type.hpp"
 
@@ -201,12 +203,14 @@ class PlyPointWriter : public PointWriter {
     if (index.size() != out.size() || out.normals.size() != out.size() ||
         out.k1.size() != out.size() || out.quality.size() != out.size())
       throw InputError(path_ + ": a tile's outputs are incomplete");
-    // Runs of consecutive indices go out in one write each.
+    // Runs of consecutive indices go out in one write each, at most kRun records long
+    // (a buffer of a few MB, not a copy of a tile that is one run).
+    constexpr std::size_t kRun = 1 << 16;
     std::vector<double> run;
     std::size_t m = 0;
     while (m < index.size()) {
       std::size_t e = m + 1;
-      while (e < index.size() && index[e] == index[e - 1] + 1) ++e;
+      while (e < index.size() && e - m < kRun && index[e] == index[e - 1] + 1) ++e;
       run.resize((e - m) * kFields);
       for (std::size_t i = m; i < e; ++i) {
         double* r = run.data() + (i - m) * kFields;
@@ -361,18 +365,24 @@ std::unique_ptr<PointReader> open_point_reader(const std::string& path) {
     for (const auto& [extension, factory] : registry())
       if (ends_with(lower(path), extension)) return factory(path);
   }
+  if (ends_with(lower(path), ".laz")) io_detail::fail_laz(path);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path + ": cannot open");
   std::string head(512, '\0');
   in.read(head.data(), std::streamsize(head.size()));
   head.resize(std::size_t(in.gcount()));
-  switch (detect_file_format(head)) {
+  // As read_cloud: by content, then by name (a LAS file too short to say "LASF").
+  FileFormat format = detect_file_format(head);
+  if (format == FileFormat::Auto && ends_with(lower(path), ".las")) format = FileFormat::Las;
+  switch (format) {
     case FileFormat::Ply:
       return std::make_unique<PlyReader>(path);
     case FileFormat::Xyz:
       return std::make_unique<XyzReader>(path);
+    case FileFormat::Las:
+      return io_detail::open_las_point_reader(path);
     default:
-      throw InputError(path + ": tiles stream binary PLY and XYZ");
+      throw InputError(path + ": tiles stream binary PLY, uncompressed LAS and XYZ");
   }
 }
 
