@@ -49,6 +49,17 @@ struct Candidate {
   bool operator<(const Candidate& o) const { return d2 != o.d2 ? d2 < o.d2 : index < o.index; }
 };
 
+// Insertion sort: linear on the tree's results, which are sorted by distance and out of
+// (distance, index) order only among equal distances (std::sort took 7% of the k-NN).
+void sort_nearly_sorted(std::vector<Candidate>& c) {
+  for (std::size_t i = 1; i < c.size(); ++i) {
+    const Candidate x = c[i];
+    std::size_t j = i;
+    for (; j > 0 && x < c[j - 1]; --j) c[j] = c[j - 1];
+    c[j] = x;
+  }
+}
+
 // Squared distances of coordinates beyond about 1e154 overflow, and below 1e-154 they
 // underflow. Past 2^±200 the queries run on a copy scaled by a power of two: exact, so
 // the table is the one the unscaled points would give with exact arithmetic.
@@ -224,7 +235,70 @@ NeighborTable build_table(const Points& points, int k, int candidates, double mi
                  std::ldexp(p.z(), -exponent));
     const Points& sorted = spatially_ordered && exponent == 0 ? points : copy;
 
-    DuplicateGroups groups = find_duplicates(sorted, order);
+    // Points with equal coordinates take the grouped search below. Finding the groups
+    // costs a sort by Hilbert key; it runs only once a query has met another point at
+    // distance 0 or a tie at its last place (then the rows so far are dropped; without
+    // copies, as on a grid or where a distance underflowed, the search runs again).
+    std::atomic<bool> coincident{false};
+    auto search = [&](bool watch) {
+      const PointsAdaptor adaptor{sorted};
+      const KdTree tree(3, adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(kLeafSize));
+      detail::parallel_for(
+          n, threads,
+          [&](std::size_t begin, std::size_t end) {
+            std::vector<std::uint32_t> found;
+            std::vector<double> found_d2;
+            std::vector<Candidate> others;
+            const auto selector = make_selector();
+            RowScratch scratch;
+            for (std::size_t r = begin; r < end; ++r) {
+              if (watch && coincident.load(std::memory_order_relaxed)) return;
+              const Index self = order[r];
+              bool met = false;
+              std::size_t want = std::min(n, std::size_t(candidates) + kTieMargin);
+              for (;;) {
+                found.resize(want);
+                found_d2.resize(want);
+                const std::size_t got =
+                    tree.knnSearch(sorted[r].data(), want, found.data(), found_d2.data());
+                others.clear();
+                double farthest = 0;
+                for (std::size_t j = 0; j < got; ++j) {
+                  farthest = std::max(farthest, found_d2[j]);
+                  const Index idx = order[found[j]];
+                  if (idx == self) continue;
+                  others.push_back({found_d2[j], idx});
+                  met = met || found_d2[j] == 0;
+                }
+                if (watch && met) break;
+                // nanoflann returns them by distance already: only ties are out of order.
+                sort_nearly_sorted(others);
+                // Done when every point as close as the last kept one was returned: either
+                // all points were asked for, or the last kept one is strictly closer than
+                // the farthest returned. Otherwise a tie may continue outside: ask for more.
+                if (want == n || (others.size() >= need && others[need - 1].d2 < farthest)) break;
+                // A tie at the last place may be a group of copies (the asks for more would
+                // then cost O(copies^2)): check for them first.
+                met = met || watch;
+                if (met) break;
+                want = std::min(n, 2 * want);
+              }
+              if (watch && met) {
+                coincident = true;
+                return;
+              }
+              write_row(self, others, selector.get(), scratch);
+            }
+          },
+          progress, "knn");
+    };
+    search(true);
+    DuplicateGroups groups;
+    if (coincident) {
+      separated_rows = 0;
+      groups = find_duplicates(sorted, order);
+      if (groups.unique.empty()) search(false);
+    }
     if (!groups.unique.empty()) {
       copy = Points{};  // the tree holds the unique positions only
       const std::size_t nu = groups.unique.size();
@@ -265,43 +339,6 @@ NeighborTable build_table(const Points& points, int k, int candidates, double mi
               }
               for (std::size_t t = groups.first[u]; t < groups.first[u + 1]; ++t)
                 write_row(groups.member[t], found_candidates, selector.get(), scratch);
-            }
-          },
-          progress, "knn");
-    } else {
-      const PointsAdaptor adaptor{sorted};
-      const KdTree tree(3, adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(kLeafSize));
-      detail::parallel_for(
-          n, threads,
-          [&](std::size_t begin, std::size_t end) {
-            std::vector<std::uint32_t> found;
-            std::vector<double> found_d2;
-            std::vector<Candidate> others;
-            const auto selector = make_selector();
-            RowScratch scratch;
-            for (std::size_t r = begin; r < end; ++r) {
-              const Index self = order[r];
-              std::size_t want = std::min(n, std::size_t(candidates) + kTieMargin);
-              for (;;) {
-                found.resize(want);
-                found_d2.resize(want);
-                const std::size_t got =
-                    tree.knnSearch(sorted[r].data(), want, found.data(), found_d2.data());
-                others.clear();
-                double farthest = 0;
-                for (std::size_t j = 0; j < got; ++j) {
-                  farthest = std::max(farthest, found_d2[j]);
-                  const Index idx = order[found[j]];
-                  if (idx != self) others.push_back({found_d2[j], idx});
-                }
-                std::sort(others.begin(), others.end());
-                // Done when every point as close as the last kept one was returned: either
-                // all points were asked for, or the last kept one is strictly closer than
-                // the farthest returned. Otherwise a tie may continue outside: ask for more.
-                if (want == n || (others.size() >= need && others[need - 1].d2 < farthest)) break;
-                want = std::min(n, 2 * want);
-              }
-              write_row(self, others, selector.get(), scratch);
             }
           },
           progress, "knn");

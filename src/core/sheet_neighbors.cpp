@@ -7,6 +7,10 @@
 #include <algorithm>
 #include <cmath>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 namespace pointjet::detail {
 
 namespace {
@@ -30,7 +34,8 @@ SheetSelector::SheetSelector(int candidates, int k, double min_separation)
       prefix_(std::size_t(candidates) + 1),
       prefix2_(std::size_t(candidates) + 1),
       own_(std::size_t(candidates)),
-      ones_(std::size_t(candidates), 1.0) {
+      ones_(std::size_t(candidates), 1.0),
+      separation_(std::size_t(candidates) + 1) {
   if (k < 1 || candidates < k) throw InputError("sheet selection needs at least k candidates");
 }
 
@@ -54,20 +59,44 @@ bool SheetSelector::select(const Points& points, const Index* cand, int* out) {
       prefix_[m + 1] = prefix_[m] + sorted_[m];
       prefix2_[m + 1] = prefix2_[m] + sorted_[m] * sorted_[m];
     }
-    double best = 0, cut = 0;
-    for (std::size_t s = std::size_t(min_group_); s + std::size_t(min_group_) <= K; ++s) {
+    // Every split's separation first, two at a time on SSE2 lanes (the same IEEE
+    // operations in the same order, so the same values: the divisions and the root were
+    // a third of the selection's time), then the first split of the largest.
+    const std::size_t lo = std::size_t(min_group_), hi = K - std::size_t(min_group_);
+    const double total = prefix_[K], total2 = prefix2_[K];
+    std::size_t s = lo;
+#if defined(__SSE2__)
+    const __m128d zero = _mm_setzero_pd(), vk = _mm_set1_pd(double(K));
+    const __m128d vt = _mm_set1_pd(total), vt2 = _mm_set1_pd(total2);
+    for (; s + 1 <= hi; s += 2) {
+      const __m128d n1 = _mm_set_pd(double(s + 1), double(s));
+      const __m128d n2 = _mm_sub_pd(vk, n1);
+      const __m128d p = _mm_loadu_pd(&prefix_[s]), p2 = _mm_loadu_pd(&prefix2_[s]);
+      const __m128d m1 = _mm_div_pd(p, n1), m2 = _mm_div_pd(_mm_sub_pd(vt, p), n2);
+      // _mm_max_pd(x, 0) is std::max(0.0, x), NaN and signed zeros included.
+      const __m128d v1 = _mm_max_pd(_mm_sub_pd(_mm_div_pd(p2, n1), _mm_mul_pd(m1, m1)), zero);
+      const __m128d v2 =
+          _mm_max_pd(_mm_sub_pd(_mm_div_pd(_mm_sub_pd(vt2, p2), n2), _mm_mul_pd(m2, m2)), zero);
+      const __m128d pooled = _mm_div_pd(_mm_add_pd(_mm_mul_pd(n1, v1), _mm_mul_pd(n2, v2)), vk);
+      const __m128d d = _mm_div_pd(_mm_sub_pd(m2, m1), _mm_sqrt_pd(pooled));
+      _mm_storeu_pd(&separation_[s], _mm_and_pd(_mm_cmpgt_pd(pooled, zero), d));
+    }
+#endif
+    for (; s <= hi; ++s) {
       const double n1 = double(s), n2 = double(K - s);
-      const double m1 = prefix_[s] / n1, m2 = (prefix_[K] - prefix_[s]) / n2;
+      const double m1 = prefix_[s] / n1, m2 = (total - prefix_[s]) / n2;
       const double v1 = std::max(0.0, prefix2_[s] / n1 - m1 * m1);
-      const double v2 = std::max(0.0, (prefix2_[K] - prefix2_[s]) / n2 - m2 * m2);
+      const double v2 = std::max(0.0, (total2 - prefix2_[s]) / n2 - m2 * m2);
       const double pooled = (n1 * v1 + n2 * v2) / double(K);
-      if (!(pooled > 0)) continue;
       const double d = (m2 - m1) / std::sqrt(pooled);
-      if (d > best) {
-        best = d;
+      separation_[s] = pooled > 0 ? d : 0.0;
+    }
+    double best = 0, cut = 0;
+    for (s = lo; s <= hi; ++s)
+      if (separation_[s] > best) {
+        best = separation_[s];
         cut = 0.5 * (sorted_[s - 1] + sorted_[s]);
       }
-    }
     if (best >= min_separation_) {
       // Both groups must reach as far out along the plane: mean squared tangential
       // distance of the other group at most that of the own group.

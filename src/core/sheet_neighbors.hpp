@@ -47,7 +47,8 @@ class SheetSelector {
   std::vector<Vec3> u_;
   std::vector<double> z_, sorted_, prefix_, prefix2_;
   std::vector<char> own_;
-  std::vector<double> ones_;  // unit weights of the plane's PCA
+  std::vector<double> ones_;        // unit weights of the plane's PCA
+  std::vector<double> separation_;  // per split of the sorted offsets
 };
 
 }  // namespace pointjet::detail

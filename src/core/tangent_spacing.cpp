@@ -24,8 +24,12 @@ double tangent_sampling_distance(const Points& points, const NeighborTable& tabl
     for (std::size_t i = begin; i < end; ++i) {
       const Index* row = table.row(i);
       const Vec3& p = points[i];
-      double r = 0;
-      for (int m = 0; m < k; ++m) r = std::max(r, (points[std::size_t(row[m])] - p).norm());
+      // The largest distance is the root of the largest square (the root is monotone
+      // and correctly rounded): one root per row instead of k.
+      double r2 = 0;
+      for (int m = 0; m < k; ++m)
+        r2 = std::max(r2, (points[std::size_t(row[m])] - p).squaredNorm());
+      const double r = std::sqrt(r2);
       if (!(r > 0)) {  // all neighbours coincide: no spacing here
         spacing[i] = 0;
         continue;
