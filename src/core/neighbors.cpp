@@ -43,6 +43,46 @@ constexpr std::size_t kLeafSize = 16;
 // the same table.
 constexpr int kTieMargin = 1;
 
+// nanoflann's k-NN result set (sorted by distance, insertion as in its KNNResultSet) with
+// a bound: only points nearer than `bound` are taken, which prunes the search from the
+// start instead of once `capacity` points are found.
+struct BoundedKnn {
+  using DistanceType = double;
+  using IndexType = std::uint32_t;
+  std::uint32_t* index;
+  double* d2;
+  std::size_t capacity;
+  double bound;
+  std::size_t count = 0;
+  std::size_t size() const { return count; }
+  bool full() const { return count == capacity; }
+  double worstDist() const { return full() ? std::min(bound, d2[capacity - 1]) : bound; }
+  bool addPoint(double dist, std::uint32_t i) {
+    std::size_t j = count;
+    for (; j > 0 && d2[j - 1] > dist; --j)
+      if (j < capacity) {
+        d2[j] = d2[j - 1];
+        index[j] = index[j - 1];
+      }
+    if (j < capacity) {
+      d2[j] = dist;
+      index[j] = i;
+    }
+    if (count < capacity) ++count;
+    return true;
+  }
+};
+
+// A squared distance within which the `want` nearest of q lie, from the previous query's
+// farthest (of its want nearest): they lie within sqrt(previous_far) + |q - previous| of
+// q. Consecutive queries are neighbours in the Hilbert order, which makes it a tight
+// bound (10% less search time at 2k = 50 candidates). It only prunes: a bound that
+// rounding made too small leaves the set short, and the search runs again without it.
+double query_bound(const Vec3& q, const Vec3& previous, double previous_far) {
+  const double r = std::sqrt(previous_far) + (q - previous).norm();
+  return r * r * (1 + 1e-9);
+}
+
 struct Candidate {
   double d2;
   Index index;  // original (caller's) index
@@ -251,16 +291,26 @@ NeighborTable build_table(const Points& points, int k, int candidates, double mi
             std::vector<Candidate> others;
             const auto selector = make_selector();
             RowScratch scratch;
+            const std::size_t first_want = std::min(n, std::size_t(candidates) + kTieMargin);
+            double previous_far = 0;
             for (std::size_t r = begin; r < end; ++r) {
               if (watch && coincident.load(std::memory_order_relaxed)) return;
               const Index self = order[r];
               bool met = false;
-              std::size_t want = std::min(n, std::size_t(candidates) + kTieMargin);
+              std::size_t want = first_want;
               for (;;) {
                 found.resize(want);
                 found_d2.resize(want);
-                const std::size_t got =
-                    tree.knnSearch(sorted[r].data(), want, found.data(), found_d2.data());
+                std::size_t got = 0;
+                if (want == first_want && r > begin) {
+                  BoundedKnn set{found.data(), found_d2.data(), want,
+                                 query_bound(sorted[r], sorted[r - 1], previous_far)};
+                  tree.radiusSearchCustomCallback(sorted[r].data(), set);
+                  got = set.count;
+                }
+                if (got < want)
+                  got = tree.knnSearch(sorted[r].data(), want, found.data(), found_d2.data());
+                if (want == first_want) previous_far = found_d2[got - 1];
                 others.clear();
                 double farthest = 0;
                 for (std::size_t j = 0; j < got; ++j) {
