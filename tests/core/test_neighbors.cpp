@@ -180,6 +180,38 @@ TEST(Neighbors, SpatiallyOrderedHintGivesTheSameTable) {
   }
 }
 
+// Each query's search is bounded by the previous query's farthest neighbour plus the
+// step between the two points (exact by the triangle inequality, and tight where the
+// points follow a Hilbert order). In the caller's order of a random cloud, passed as if
+// sorted, the steps are as long as the cloud: the bounds are loose but the rows exact.
+TEST(Neighbors, QueryBoundsHoldInAnyPointOrder) {
+  const Points p = random_points(3000, 21);
+  std::size_t mismatches = 0;
+  for (const bool ordered : {false, true}) {
+    const NeighborTable t = build_neighbors(p, 25, 2, {}, ordered);
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      const auto expected = brute_row(p, i, 25);
+      mismatches += !std::equal(expected.begin(), expected.end(), t.row(i));
+    }
+  }
+  EXPECT_EQ(mismatches, 0u);
+}
+
+// Copies are looked for only once a query meets a point at distance 0 or a tie at its
+// last place: on a grid (ties everywhere) with copies of some of its points the search
+// stops at the first tie, finds the copies and runs grouped; without copies it runs again
+// in full. Both match brute force.
+TEST(Neighbors, CopiesOnAGridWithTiesMatchBruteForce) {
+  Points grid;
+  for (int x = 0; x < 10; ++x)
+    for (int y = 0; y < 10; ++y)
+      for (int z = 0; z < 3; ++z) grid.emplace_back(x, y, z);
+  Points copies = grid;
+  for (std::size_t i = 0; i < grid.size(); i += 7) copies.push_back(grid[i]);
+  expect_matches_brute_force(grid, 25);
+  expect_matches_brute_force(copies, 25);
+}
+
 // Square grid of spacing h: the 6 nearest others of an interior point are 4 at h and 2 at
 // h sqrt(2), so s_d = (4 + 2 sqrt 2) h / 6; the tangent-plane version is the same.
 TEST(Neighbors, SamplingDistanceOfAGrid) {

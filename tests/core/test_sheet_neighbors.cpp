@@ -3,6 +3,7 @@
 // a sphere) where the selection must leave the k nearest neighbours alone.
 #include <pointjet/neighbors.hpp>
 
+#include "core/local_pca.hpp"
 #include "core/sheet_neighbors.hpp"
 
 #include <gtest/gtest.h>
@@ -70,6 +71,92 @@ Counts select_all(const Points& p, std::size_t n_lower) {
   }
   return {double(own) / double(total), double(separated) / double(p.size()),
           double(unchanged) / double(p.size())};
+}
+
+// The selection as docs/method.md §1 "Sheets" states it, one split at a time in scalar
+// code: the selector computes the splits' separations on vector lanes and must choose
+// the same entries, bit for bit.
+std::vector<int> reference_selection(const Points& p, const Index* cand) {
+  const std::size_t K = kCandidates;
+  const int support = std::max(7, kK / 2), min_group = std::max(4, kCandidates / 8);
+  std::vector<Vec3> u(K);
+  for (std::size_t m = 0; m < K; ++m) u[m] = p[std::size_t(cand[m])] - p[std::size_t(cand[0])];
+  const std::vector<double> ones(K, 1.0);
+  const detail::LocalPca pca = detail::weighted_pca(u.data(), ones.data(), support, false);
+  const Vec3 n = pca.frame.col(2);
+  std::vector<double> z(K);
+  for (std::size_t m = 0; m < K; ++m) z[m] = n.dot(u[m] - pca.centroid);
+  std::vector<double> s = z, prefix(K + 1, 0.0), prefix2(K + 1, 0.0);
+  std::sort(s.begin(), s.end());
+  for (std::size_t m = 0; m < K; ++m) {
+    prefix[m + 1] = prefix[m] + s[m];
+    prefix2[m + 1] = prefix2[m] + s[m] * s[m];
+  }
+  double best = 0, cut = 0;
+  for (std::size_t j = std::size_t(min_group); j + std::size_t(min_group) <= K; ++j) {
+    const double n1 = double(j), n2 = double(K - j);
+    const double m1 = prefix[j] / n1, m2 = (prefix[K] - prefix[j]) / n2;
+    const double v1 = std::max(0.0, prefix2[j] / n1 - m1 * m1);
+    const double v2 = std::max(0.0, (prefix2[K] - prefix2[j]) / n2 - m2 * m2);
+    const double pooled = (n1 * v1 + n2 * v2) / double(K);
+    if (!(pooled > 0)) continue;
+    const double d = (m2 - m1) / std::sqrt(pooled);
+    if (d > best) {
+      best = d;
+      cut = 0.5 * (s[j - 1] + s[j]);
+    }
+  }
+  std::vector<char> own(K, 1);
+  bool split = false;
+  if (best >= kSeparation) {
+    const bool upper = z[0] > cut;
+    double rho_own = 0, rho_other = 0;
+    int n_own = 0, n_other = 0;
+    for (std::size_t m = 0; m < K; ++m) {
+      const double rho2 = (u[m] - pca.centroid).squaredNorm() - z[m] * z[m];
+      own[m] = (z[m] > cut) == upper;
+      (own[m] ? rho_own : rho_other) += rho2;
+      ++(own[m] ? n_own : n_other);
+    }
+    split = n_own > 0 && n_other > 0 && rho_other / n_other <= rho_own / n_own;
+  }
+  std::vector<int> out;
+  if (!split) {
+    for (int m = 0; m < kK; ++m) out.push_back(m);
+    return out;
+  }
+  int missing = kK - int(std::count(own.begin(), own.end(), char(1)));
+  for (std::size_t m = 0; m < K && missing > 0; ++m)
+    if (!own[m]) {
+      own[m] = 1;
+      --missing;
+    }
+  for (std::size_t m = 0; m < K && int(out.size()) < kK; ++m)
+    if (own[m]) out.push_back(int(m));
+  return out;
+}
+
+TEST(SheetNeighbors, TheSelectionIsTheDocumentedRuleBitForBit) {
+  // Gaps from well apart to blended, so that the best split's separation falls on both
+  // sides of the threshold, and a sphere (one curved sheet).
+  std::size_t rows = 0, separated = 0;
+  std::vector<Points> clouds;
+  for (const double gap : {0.02, 0.05, 0.08, 0.12})
+    clouds.push_back(two_sheets(1500, gap, 0.01, 7));
+  clouds.push_back(sphere(3000, 8));
+  for (const Points& p : clouds) {
+    const NeighborTable wide = build_neighbors(p, kCandidates);
+    detail::SheetSelector selector(kCandidates, kK, kSeparation);
+    std::vector<int> chosen(kK);
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      separated += selector.select(p, wide.row(i), chosen.data());
+      ASSERT_EQ(chosen, reference_selection(p, wide.row(i))) << "row " << i;
+      ++rows;
+    }
+  }
+  // Both outcomes occur often enough for the comparison to mean something.
+  EXPECT_GT(separated, rows / 10);
+  EXPECT_LT(separated, rows * 9 / 10);
 }
 
 TEST(SheetNeighbors, TwoSheetsCloserThanTheNeighbourhoodAreSeparated) {
