@@ -52,8 +52,16 @@ bool SheetSelector::select(const Points& points, const Index* cand, int* out) {
 
     // The best split of the sorted offsets: separation of the two means in units of the
     // pooled standard deviation.
+    // Insertion sort: on 2k = 50 offsets a third faster than std::sort (the same values
+    // in the same order; only zeros of either sign could trade places, which changes no
+    // sum or comparison below).
     sorted_ = z_;
-    std::sort(sorted_.begin(), sorted_.end());
+    for (std::size_t m = 1; m < K; ++m) {
+      const double x = sorted_[m];
+      std::size_t j = m;
+      for (; j > 0 && x < sorted_[j - 1]; --j) sorted_[j] = sorted_[j - 1];
+      sorted_[j] = x;
+    }
     prefix_[0] = prefix2_[0] = 0;
     for (std::size_t m = 0; m < K; ++m) {
       prefix_[m + 1] = prefix_[m] + sorted_[m];
