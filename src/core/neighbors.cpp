@@ -16,6 +16,7 @@
 #include <limits>
 #include <memory>
 #include <numeric>
+#include <string_view>
 #include <utility>
 
 namespace pointjet {
@@ -280,6 +281,11 @@ NeighborTable build_table(const Points& points, int k, int candidates, double mi
     // distance 0 or a tie at its last place (then the rows so far are dropped; without
     // copies, as on a grid or where a distance underflowed, the search runs again).
     std::atomic<bool> coincident{false};
+    // Once the watched search stops, its remaining chunks report nothing (no jump to 1.0
+    // before the search that follows reports from the start).
+    const ProgressCallback watched_progress = [&](std::string_view stage, double fraction) {
+      return coincident.load() || progress(stage, fraction);
+    };
     auto search = [&](bool watch) {
       const PointsAdaptor adaptor{sorted};
       const KdTree tree(3, adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(kLeafSize));
@@ -340,7 +346,7 @@ NeighborTable build_table(const Points& points, int k, int candidates, double mi
               write_row(self, others, selector.get(), scratch);
             }
           },
-          progress, "knn");
+          watch && progress ? watched_progress : progress, "knn");
     };
     search(true);
     DuplicateGroups groups;

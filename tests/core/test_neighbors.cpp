@@ -212,6 +212,26 @@ TEST(Neighbors, CopiesOnAGridWithTiesMatchBruteForce) {
   expect_matches_brute_force(copies, 25);
 }
 
+// A grid stops the first search at its first tie and searches again (above): the stopped
+// search reports nothing more, so the progress reaches 1 once, at the real end.
+TEST(Neighbors, ProgressReachesOneOnceWhenTheSearchRunsAgain) {
+  Points grid;
+  for (int x = 0; x < 60; ++x)
+    for (int y = 0; y < 60; ++y) grid.emplace_back(x, y, 0.0);
+  int ones = 0;
+  double last = 0;
+  const NeighborTable t = build_neighbors(grid, 9, 2, [&](std::string_view, double f) {
+    ones += f == 1.0;
+    last = f;
+    return true;
+  });
+  EXPECT_EQ(ones, 1);
+  EXPECT_DOUBLE_EQ(last, 1.0);
+  EXPECT_EQ(t.row(61)[0], Index(61));  // an interior point: itself, then its 8 around
+  const std::vector<Index> expected{61, 1, 60, 62, 121, 0, 2, 120, 122};
+  EXPECT_TRUE(std::equal(expected.begin(), expected.end(), t.row(61)));
+}
+
 // Square grid of spacing h: the 6 nearest others of an interior point are 4 at h and 2 at
 // h sqrt(2), so s_d = (4 + 2 sqrt 2) h / 6; the tangent-plane version is the same.
 TEST(Neighbors, SamplingDistanceOfAGrid) {
