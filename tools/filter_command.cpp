@@ -307,7 +307,7 @@ void register_one(CLI::App& app, CommandRegistry& registry, GlobalOptions& globa
   add_output_options(sub, options->write);
   sub->add_option("--tiles", options->tiles,
                   "Out of core: auto (tile when the cloud exceeds --memory) or a tile edge "
-                  "length; streams binary PLY / XYZ in, writes binary PLY (docs/tiles.md)")
+                  "length; streams binary PLY / XYZ / LAS in, writes binary PLY (docs/tiles.md)")
       ->group("Tiles");
   sub->add_option("--memory", options->memory,
                   "Memory budget of --tiles, e.g. 4G (default: half the machine's memory)")

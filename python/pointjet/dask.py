@@ -40,8 +40,8 @@ def run(preset: str, inputs: Union[PathLike, Sequence[PathLike]], output: PathLi
         **kwargs: Any) -> Dict[str, Any]:
     """Runs ``preset`` ("denoise", "smooth" or "jets") tile by tile on a Dask client.
 
-    inputs: one binary PLY or XYZ file (a one-item list is accepted), on storage every
-    worker reads. output: the binary PLY to write (input order). tiles: "auto" (tiles
+    inputs: one binary PLY, XYZ or uncompressed LAS file (a one-item list is accepted),
+    on storage every worker reads. output: the binary PLY to write (input order). tiles: "auto" (tiles
     that fit ``memory`` bytes per worker, default half the driver's memory) or a tile
     edge in the input's units. client: a ``distributed.Client`` (default: the current
     one). parts: a shared folder for the part files (default: a folder beside
