@@ -8,7 +8,7 @@ if(tool_srcs)
   target_link_libraries(pointjet_cli PRIVATE pointjet)
   target_compile_options(pointjet_cli PRIVATE ${PJ_WARNINGS})
   install(TARGETS pointjet_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-  # Programs built at install time (docs/benchmarks.md §6): the installed pointjet builds
+  # Programs built at install time (docs/benchmarks.md §7): the installed pointjet builds
   # every OpenCL program, runs each kernel once and writes the binaries where the library
   # looks after the user's own cache, so that a new account's first run compiles nothing.
   # Without an OpenCL device (a package build) it warns and the install goes on; an

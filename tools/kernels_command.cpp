@@ -1,6 +1,6 @@
 // `kernels`: the compiled OpenCL programs kept on disk (include/pointjet/kernel_cache.hpp).
 // `--build` compiles them and runs every kernel once on a small cloud, so that the next
-// run of a filter command, in any account, compiles nothing (docs/benchmarks.md §6).
+// run of a filter command, in any account, compiles nothing (docs/benchmarks.md §7).
 #include "cli_support.hpp"
 #include "commands.hpp"
 

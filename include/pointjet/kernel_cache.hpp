@@ -7,7 +7,7 @@
 // result, it only skips a compile. `pointjet kernels --build` (run by `cmake --install`)
 // writes the files: it builds the programs from source, runs every kernel once on a small
 // cloud so that PoCL also generates its work-group functions, and then takes the binaries,
-// which on PoCL carry those functions (docs/benchmarks.md §6).
+// which on PoCL carry those functions (docs/benchmarks.md §7).
 #pragma once
 #include <pointjet/backend.hpp>
 
