@@ -18,10 +18,10 @@
 
 #include "pipeline/pass_runner.hpp"
 
-#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include "cgal_points.hpp"
+
 #include <CGAL/jet_estimate_normals.h>
 #include <CGAL/jet_smooth_point_set.h>
-#include <CGAL/property_map.h>
 #ifdef CGAL_LINKED_WITH_TBB
 #include <tbb/global_control.h>
 #endif
@@ -40,15 +40,9 @@
 
 namespace {
 
-using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
-using CgalPoint = Kernel::Point_3;
-using CgalVector = Kernel::Vector_3;
-using PointNormal = std::pair<CgalPoint, CgalVector>;
-#ifdef CGAL_LINKED_WITH_TBB
-using Concurrency = CGAL::Parallel_tag;
-#else
-using Concurrency = CGAL::Sequential_tag;
-#endif
+using peers::Concurrency;
+using peers::PointNormal;
+using peers::to_cgal;
 
 struct Options {
   std::string input, cli;
@@ -158,13 +152,6 @@ void print_stages(const char* what, const pointjet::Report& r) {
   std::printf(" (%s)\n", r.backend.c_str());
 }
 
-std::vector<PointNormal> to_cgal(const pointjet::Points& input) {
-  std::vector<PointNormal> pts;
-  pts.reserve(input.size());
-  for (const auto& p : input) pts.emplace_back(CgalPoint(p.x(), p.y(), p.z()), CgalVector(0, 0, 0));
-  return pts;
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -217,16 +204,11 @@ int main(int argc, char** argv) {
       // The conversion to CGAL's points is not timed: only the call.
       std::vector<PointNormal> pts = to_cgal(input.positions);
       const Time s = time_of([&] {
-        CGAL::jet_smooth_point_set<Concurrency>(
-            pts, unsigned(k),
-            CGAL::parameters::point_map(CGAL::First_of_pair_property_map<PointNormal>()));
+        CGAL::jet_smooth_point_set<Concurrency>(pts, unsigned(k), peers::cgal_points_only());
       });
       std::vector<PointNormal> raw = to_cgal(input.positions);
       const Time n = time_of([&] {
-        CGAL::jet_estimate_normals<Concurrency>(
-            raw, unsigned(k),
-            CGAL::parameters::point_map(CGAL::First_of_pair_property_map<PointNormal>())
-                .normal_map(CGAL::Second_of_pair_property_map<PointNormal>()));
+        CGAL::jet_estimate_normals<Concurrency>(raw, unsigned(k), peers::cgal_with_normals());
       });
       smooth_cgal.wall = std::min(smooth_cgal.wall, s.wall);
       smooth_cgal.cpu = std::min(smooth_cgal.cpu, s.cpu);

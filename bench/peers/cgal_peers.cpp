@@ -1,12 +1,11 @@
 // CGAL Point Set Processing peers (CGAL 5.5, header-only; TBB for Parallel_tag).
+#include "cgal_points.hpp"
 #include "peer_methods.hpp"
 
-#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/bilateral_smooth_point_set.h>
 #include <CGAL/jet_estimate_normals.h>
 #include <CGAL/jet_smooth_point_set.h>
 #include <CGAL/mst_orient_normals.h>
-#include <CGAL/property_map.h>
 
 #include <chrono>
 #include <utility>
@@ -15,32 +14,14 @@
 namespace peers {
 namespace {
 
-using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
-using Point = Kernel::Point_3;
-using Vector = Kernel::Vector_3;
-using PointNormal = std::pair<Point, Vector>;
 #ifdef CGAL_LINKED_WITH_TBB
-using Concurrency = CGAL::Parallel_tag;
 constexpr const char* kConcurrency = "TBB, all cores";
 #else
-using Concurrency = CGAL::Sequential_tag;
 constexpr const char* kConcurrency = "sequential (no TBB)";
 #endif
 
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
-
-auto with_normals() {
-  return CGAL::parameters::point_map(CGAL::First_of_pair_property_map<PointNormal>())
-      .normal_map(CGAL::Second_of_pair_property_map<PointNormal>());
-}
-
-std::vector<PointNormal> to_cgal(const pointjet::Points& input) {
-  std::vector<PointNormal> pts;
-  pts.reserve(input.size());
-  for (const auto& p : input) pts.emplace_back(Point(p.x(), p.y(), p.z()), Vector(0, 0, 0));
-  return pts;
 }
 
 void from_cgal(const std::vector<PointNormal>& pts, PeerResult& r) {
@@ -58,11 +39,9 @@ PeerResult cgal_jet_smooth(const pointjet::Points& input, int k) {
   std::vector<PointNormal> pts = to_cgal(input);
   PeerResult r;
   const auto t0 = std::chrono::steady_clock::now();
-  CGAL::jet_smooth_point_set<Concurrency>(
-      pts, unsigned(k),
-      CGAL::parameters::point_map(CGAL::First_of_pair_property_map<PointNormal>()));
+  CGAL::jet_smooth_point_set<Concurrency>(pts, unsigned(k), cgal_points_only());
   r.seconds = seconds_since(t0);
-  CGAL::jet_estimate_normals<Concurrency>(pts, unsigned(k), with_normals());
+  CGAL::jet_estimate_normals<Concurrency>(pts, unsigned(k), cgal_with_normals());
   from_cgal(pts, r);
   r.note = kConcurrency;
   return r;
@@ -73,12 +52,12 @@ PeerResult cgal_bilateral_smooth(const pointjet::Points& input, int k, double sh
   std::vector<PointNormal> pts = to_cgal(input);
   PeerResult r;
   const auto t0 = std::chrono::steady_clock::now();
-  CGAL::jet_estimate_normals<Concurrency>(pts, unsigned(k), with_normals());
-  const auto unoriented = CGAL::mst_orient_normals(pts, unsigned(k), with_normals());
+  CGAL::jet_estimate_normals<Concurrency>(pts, unsigned(k), cgal_with_normals());
+  const auto unoriented = CGAL::mst_orient_normals(pts, unsigned(k), cgal_with_normals());
   const auto left_unoriented = std::size_t(pts.end() - unoriented);
   for (int i = 0; i < iterations; ++i)
-    CGAL::bilateral_smooth_point_set<Concurrency>(pts, unsigned(k),
-                                                  with_normals().sharpness_angle(sharpness_deg));
+    CGAL::bilateral_smooth_point_set<Concurrency>(
+        pts, unsigned(k), cgal_with_normals().sharpness_angle(sharpness_deg));
   r.seconds = seconds_since(t0);
   from_cgal(pts, r);
   r.note = std::string(kConcurrency) + "; " + std::to_string(iterations) +
