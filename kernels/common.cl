@@ -120,12 +120,12 @@ inline vsym vsym_add_pair(vsym g, v3 a, v3 b, vf s) {
 inline int pj_lane_point(int first, int last, int lane) { return min(first + lane, last); }
 
 // The lanes of a work-item: their points and table rows; returns how many are real.
-inline int pj_lanes(__global const int* table, int k, int row0, int table_row0, int n_rows,
+inline int pj_lanes(__global const int* table, int row_len, int row0, int table_row0, int n_rows,
                     int* pts, __global const int** rows) {
   const int first = (int)get_global_id(0) * PJ_W;
   for (int l = 0; l < PJ_W; ++l) {
     pts[l] = row0 + pj_lane_point(first, n_rows - 1, l);
-    rows[l] = table + (size_t)(pts[l] - table_row0) * k;
+    rows[l] = table + (size_t)(pts[l] - table_row0) * row_len;
   }
   return min(PJ_W, n_rows - first);
 }

@@ -179,16 +179,19 @@ inline vf pj_residual(v3 u, vframe fr, const vf* coef) {
 // every lane. Positions come as float hi + lo parts (pos_lo = what float dropped of the
 // double): the offsets then keep float precision relative to their own length, not to the
 // cloud's extent; noise far below the extent (a scanner's, 1e-4 of the model) needs that
-// for the §4 energy. rows[l] is lane l's row of the table. Returns r_i.
+// for the §4 energy. rows[l] is lane l's row of the table. Per-point scale (§3, "Scale"):
+// the entries from `base` to k count with the lane's share `wide` in [0, 1] (their weights
+// times it; 0 leaves them out of every weighted sum below), and r_i is the radius of the
+// first `base` entries moved by `wide` towards that of all k. Returns r_i.
 inline vf pj_load_neighbourhood(__global const float4* pos, __global const float4* pos_lo,
-                                __global const int* const* rows, const int* pts, int k, v3* u,
-                                vf* w) {
+                                __global const int* const* rows, const int* pts, int k, int base,
+                                vf wide, v3* u, vf* w) {
   float3 p[PJ_W], p_lo[PJ_W];
   for (int l = 0; l < PJ_W; ++l) {
     p[l] = pos[pts[l]].xyz;
     p_lo[l] = pos_lo[pts[l]].xyz;
   }
-  vf r2 = 0.0f;
+  vf r2 = 0.0f, r2_base = 0.0f;
   for (int m = 0; m < k; ++m) {
     float dx[PJ_W], dy[PJ_W], dz[PJ_W];
     for (int l = 0; l < PJ_W; ++l) {
@@ -200,13 +203,16 @@ inline vf pj_load_neighbourhood(__global const float4* pos, __global const float
     }
     u[m] = v3_make(pj_vload(0, dx), pj_vload(0, dy), pj_vload(0, dz));
     r2 = fmax(r2, v3_dot(u[m], u[m]));
+    if (m == base - 1) r2_base = r2;
   }
-  const vf r = sqrt(r2);
+  const vf r_base = sqrt(r2_base);
+  const vf r = r_base + wide * (sqrt(r2) - r_base);
   const vi has_r = r > 0.0f;
   const vf inv = select((vf)(0.0f), 1.0f / r, has_r);
   for (int m = 0; m < k; ++m) {
     u[m] = v3_scale(u[m], inv);
     w[m] = select((vf)(1.0f), exp(-v3_dot(u[m], u[m])), has_r);
+    if (m >= base) w[m] *= wide;
   }
   return r;
 }
@@ -369,11 +375,11 @@ typedef struct {
 // quadric fits each followed by the minimal rotation onto the fit's normal, the final
 // Monge fit. u and w are left with the scaled offsets and Gaussian weights.
 inline PjFit pj_fit_jet(__global const float4* pos, __global const float4* pos_lo,
-                        __global const int* const* rows, const int* pts, int k,
+                        __global const int* const* rows, const int* pts, int k, int base, vf wide,
                         int frame_iterations, float robust_scale, v3* u, vf* w) {
   PjFit f;
   f.k = k;
-  f.r = pj_load_neighbourhood(pos, pos_lo, rows, pts, k, u, w);
+  f.r = pj_load_neighbourhood(pos, pos_lo, rows, pts, k, base, wide, u, w);
   const vi has_r = (f.r > 0.0f) & isfinite(f.r);  // else all neighbours coincide
   f.pca = pj_pca(u, w, k);
   f.planar = has_r & f.pca.defined;  // else collinear
@@ -513,20 +519,27 @@ inline vf pj_log_quality(const v3* u, const vf* w, const PjFit* f, float sd, int
 
 // §3 for every point. robust_scale = c_r sigma_n (§3; 0 = Gaussian weights only);
 // robust_quality with noise_sigma = max(sigma_n, floor) (§4), else the paper quality.
+// jet_wide[i]: the share of point i's entries beyond the first base_k in its jet (§3,
+// "Scale"); rows of k entries.
 __kernel void pj_estimate_jets(__global const float4* pos, __global const float4* pos_lo,
-                               __global const int* table, int k, int row0, int table_row0,
-                               int n_rows, float sd, float robust_scale, int robust_quality,
-                               float noise_sigma, int frame_iterations, __global float4* origin_out,
-                               __global float4* normal_out, __global float8* gamma_out,
-                               __global int* flags_out, __global int* counters) {
+                               __global const int* table, int k, int row_len, int row0,
+                               int table_row0, int n_rows, int base_k,
+                               __global const float* jet_wide, float sd, float robust_scale,
+                               int robust_quality, float noise_sigma, int frame_iterations,
+                               __global float4* origin_out, __global float4* normal_out,
+                               __global float8* gamma_out, __global int* flags_out,
+                               __global int* counters) {
   if ((int)get_global_id(0) * PJ_W >= n_rows) return;
   int pts[PJ_W];
   __global const int* rows[PJ_W];
-  const int lanes = pj_lanes(table, k, row0, table_row0, n_rows, pts, rows);
+  const int lanes = pj_lanes(table, row_len, row0, table_row0, n_rows, pts, rows);
+  float shares[PJ_W];
+  for (int l = 0; l < PJ_W; ++l) shares[l] = jet_wide[pts[l]];
 
   v3 u[PJ_KMAX];
   vf w[PJ_KMAX];
-  PjFit f = pj_fit_jet(pos, pos_lo, rows, pts, k, frame_iterations, robust_scale, u, w);
+  PjFit f = pj_fit_jet(pos, pos_lo, rows, pts, k, base_k, pj_vload(0, shares), frame_iterations,
+                       robust_scale, u, w);
 
   // §3: origin moves along the normal by c; Gamma = 1/2 Hessian, world units:
   // d x^2 + e x y + f y^2 = t^T Gamma t with t = x e_x + y e_y.
@@ -627,15 +640,16 @@ inline vf pj_noise_sample(const v3* u, const vf* w, const PjFit* f, const vf* R)
 //    Var(r_0) = sigma^2 (1 - 2 [A^-1]_00 + e_0^T A^-1 B A^-1 e_0), the unit of the
 //    filters' range widths.
 __kernel void pj_noise_samples(__global const float4* pos, __global const float4* pos_lo,
-                               __global const int* table, int k, int row0, int table_row0,
-                               int n_rows, int frame_iterations, __global float* out) {
+                               __global const int* table, int k, int row_len, int row0,
+                               int table_row0, int n_rows, int frame_iterations,
+                               __global float* out) {
   if ((int)get_global_id(0) * PJ_W >= n_rows) return;
   int pts[PJ_W];
   __global const int* rows[PJ_W];
-  const int lanes = pj_lanes(table, k, row0, table_row0, n_rows, pts, rows);
+  const int lanes = pj_lanes(table, row_len, row0, table_row0, n_rows, pts, rows);
   v3 u[PJ_KMAX];
   vf w[PJ_KMAX];
-  PjFit f = pj_fit_jet(pos, pos_lo, rows, pts, k, frame_iterations, 0.0f, u, w);
+  PjFit f = pj_fit_jet(pos, pos_lo, rows, pts, k, k, 0.0f, frame_iterations, 0.0f, u, w);
   vf R[36];
   const vi ok = f.jet & pj_plain_r(u, w, &f, R);
   // z = A^-1 e_0 = R^-1 R^-T e_0; [A^-1]_00 = z_0, e_0^T A^-1 B A^-1 e_0 = sum w^2 (phi.z)^2.
@@ -667,6 +681,39 @@ __kernel void pj_noise_samples(__global const float4* pos, __global const float4
     out[2 * pts[l]] = sr[l];
     out[2 * pts[l] + 1] = so[l];
   }
+}
+
+// §3, "Scale" (the reference's select_jet_scales): the plain jet of each point's whole
+// row (k entries) and its residual energy per degree of freedom, s^2 = energy / (sum w -
+// tr(A^-1 B)); jet_wide[i] = clamp((PJ_SCALE_FIT_HIGH - s^2 / sigma^2) / (PJ_SCALE_FIT_HIGH -
+// PJ_SCALE_FIT_LOW), 0, 1), sigma^2 = `variance` (world units). wide[0] counts the points
+// with a share above 0.
+__kernel void pj_select_scales(__global const float4* pos, __global const float4* pos_lo,
+                               __global const int* table, int k, int row_len, int row0,
+                               int table_row0, int n_rows, int frame_iterations, float variance,
+                               __global float* jet_wide, __global int* wide) {
+  if ((int)get_global_id(0) * PJ_W >= n_rows) return;
+  int pts[PJ_W];
+  __global const int* rows[PJ_W];
+  const int lanes = pj_lanes(table, row_len, row0, table_row0, n_rows, pts, rows);
+  v3 u[PJ_KMAX];
+  vf w[PJ_KMAX];
+  PjFit f = pj_fit_jet(pos, pos_lo, rows, pts, k, k, 0.0f, frame_iterations, 0.0f, u, w);
+  vf total;
+  const vf energy = pj_residual_energy(u, w, &f, &total);
+  const vf tr = pj_effective_parameters(u, w, &f);
+  const vf dof = total - tr;
+  const vi defined = f.jet & (tr >= 0.0f) & (dof > 0.0f) & isfinite(energy);
+  const vf t =
+      (PJ_SCALE_FIT_HIGH - energy / (dof * variance)) / (PJ_SCALE_FIT_HIGH - PJ_SCALE_FIT_LOW);
+  float share[PJ_W];
+  pj_vstore(select((vf)(0.0f), clamp(t, 0.0f, 1.0f), defined), 0, share);
+  int count = 0;
+  for (int l = 0; l < lanes; ++l) {
+    jet_wide[pts[l]] = share[l];
+    count += share[l] > 0.0f ? 1 : 0;
+  }
+  if (count > 0) atomic_add(&wide[0], count);
 }
 
 // Principal curvatures and direction of every jet, for reading results back (§13).

@@ -87,6 +87,11 @@ void add_common_options(CLI::App* sub, FilterOptions<Params>& o) {
                   "into two groups this many standard deviations apart (robust; 0: off)")
       ->check(CLI::NonNegativeNumber)
       ->group("Jets");
+  sub->add_option("--jet-scale", o.params.neighbors.jet_scale,
+                  "Per-point scale: each jet fits up to this many times k neighbours where a "
+                  "quadric explains them within the noise, else k (robust; 1: off)")
+      ->check(CLI::Range(1.0, 4.0))
+      ->group("Jets");
   sub->add_option("--frame-iterations", o.params.jets.frame_iterations,
                   "Jet fit + frame refinement rounds")
       ->check(CLI::Range(1, 100))
@@ -171,11 +176,15 @@ void print_summary(const char* command, const FilterOptions<Params>& o, const Cl
     std::printf("  sigma_n / s_d  %.3g (noise level of the input)\n", r.sigma_n / r.sd);
   // Each count is of distinct points (docs/method.md §13), with its share of the cloud.
   const double all = double(std::max<std::size_t>(1, r.points));
-  auto line = [&](const char* label, std::size_t count, const char* what) {
+  auto line = [&](const char* label, std::size_t count, const std::string& what) {
     std::printf("  %-14s %zu points (%.2f%%) %s\n", label, count, 100.0 * double(count) / all,
-                what);
+                what.c_str());
   };
   if (r.separated > 0) line("sheets", r.separated, "kept their neighbourhood on their own sheet");
+  if (r.jet_k > 0)
+    line("scales", r.wide_jets,
+         "fitted their jet on up to " + std::to_string(r.jet_k) + " neighbours, not " +
+             std::to_string(r.k));
   line("degenerate", r.degenerate, "whose neighbourhood fell back to a plane (q = 0)");
   line("kept input", r.underflowed, "that no neighbour's jet had a say on (input value kept)");
   line("missed rays", r.missed_rays, "with a non-drifting ray that missed a jet");

@@ -56,6 +56,11 @@ class Backend {
   virtual void release(Keep keep) { (void)keep; }
   // §2: per-point noise samples, residual and offset (see jet_noise_samples in jets.hpp).
   virtual NoiseSamples jet_noise_samples(const JetParams& params) = 0;
+  // §3, "Scale": where the table's rows are wider than their base neighbourhood, chooses
+  // per point how many entries its jet fits (select_jet_scales in jets.hpp), for every
+  // later estimate_jets until the next set_points; a no-op otherwise. sigma_n in the
+  // points' units, as estimate_jets takes it. Returns how many points fit the whole row.
+  virtual std::size_t select_jet_scales(const JetParams& params, double sigma_n) = 0;
   // §3: jets and quality of every point.
   virtual StageReport estimate_jets(const JetParams& params, double sd, double sigma_n) = 0;
   // §8, curvature: every jet gets its filtered Gamma (re-projected on its normal).

@@ -7,6 +7,7 @@
 #include <pointjet/types.hpp>
 
 #include <cstddef>
+#include <cstdint>
 #include <vector>
 
 namespace pointjet {
@@ -50,6 +51,19 @@ double noise_level(const NoiseSamples& samples);  // of samples.residual
 // 1.4826 x the median of the non-negative offset samples (0 when there are none): the
 // noise on a raw scan (within a few percent up to 0.5 s_d; it reads low above).
 double offset_level(std::vector<double> offset_samples);
+
+// §3, "Scale": per point, the share t in [0, 1] of its row's entries beyond the base
+// neighbourhood (NeighborTable::base_k) that its jet fits. The plain jet (Gaussian weights,
+// no robust weights) of the whole row is fitted, and its residual energy per degree of
+// freedom s^2 (§2) read in units of sigma_n^2: t = 1 up to 1.25 (the quadric explains the
+// wider neighbourhood within the noise: a smooth, weakly curved surface), 0 from 1.75 (the
+// misfit shows: detail, creases), linear between, so that the jets depend continuously on
+// the points. Empty when the rows are no wider than the base. The result goes into
+// NeighborTable::jet_wide. sigma_n in world units (> 0). Complexity O(N k
+// frame_iterations), deterministic for any thread count.
+std::vector<float> select_jet_scales(const Points& points, const NeighborTable& table,
+                                     const JetParams& params, double sigma_n,
+                                     const RunOptions& run = {});
 
 // §3 for every point. `sd` is the sampling distance (paper quality; robust: the floor
 // below); `sigma_n` the noise level for the robust weights and quality.

@@ -5,6 +5,7 @@
 #include <pointjet/types.hpp>
 
 #include <cstddef>
+#include <cstdint>
 #include <vector>
 
 namespace pointjet {
@@ -13,19 +14,35 @@ namespace pointjet {
 // then the others sorted by (distance, index), so that ties are reproducible. Per entry
 // only the index is kept (4 bytes; no distances: callers that need one recompute it from
 // the positions); per row the radius r_i, and the table's §1 sampling distance.
+//
+// Per-point scale (§3, "Scale"): a row may hold more entries than N_k(i). Then `base_k`
+// is k of N_k(i), the neighbourhood of every stage but the jet fit (the noise samples and
+// the filters read the first base() entries of each row), `radius` is measured to entry
+// base() - 1, and `jet_wide` (when not empty) holds, per row, the share t in [0, 1] of the
+// entries beyond N_k(i) in that row's jet fit (0: N_k(i) alone, 1: the whole row).
 struct NeighborTable {
   std::size_t n = 0;
-  int k = 0;
-  std::vector<Index> index;   // n * k
-  std::vector<float> radius;  // n: r_i, the distance from point i to the last of its row
-  double spacing = 0;         // §1 sampling distance of the rows (sampling_distance)
+  int k = 0;                    // entries per row
+  std::vector<Index> index;     // n * k
+  std::vector<float> radius;    // n: r_i, the distance from point i to entry base() - 1
+  double spacing = 0;           // §1 sampling distance of the rows (sampling_distance)
+  int base_k = 0;               // k of N_k(i); 0: all k entries
+  std::vector<float> jet_wide;  // n or empty (all 0): the jets' share of the wider rows
 
   const Index* row(std::size_t i) const { return index.data() + i * std::size_t(k); }
+  int base() const { return base_k > 0 ? base_k : k; }
+  float jet_share(std::size_t i) const { return jet_wide.empty() ? 0.0f : jet_wide[i]; }
   // Bytes held (the regression test of docs/benchmarks.md section 3 bounds it per point).
   std::size_t bytes() const {
-    return index.capacity() * sizeof(Index) + radius.capacity() * sizeof(float);
+    return index.capacity() * sizeof(Index) + radius.capacity() * sizeof(float) +
+           jet_wide.capacity() * sizeof(float);
   }
 };
+
+// Per-point scale: makes the first `base_k` entries of each row N_k(i) (radius measured
+// to entry base_k - 1 on `points`, the table's points) and clears jet_wide. 3 <= base_k <= k,
+// else InputError.
+void set_base_neighborhood(NeighborTable& table, const Points& points, int base_k);
 
 // Throws InputError for an empty cloud, k < 3, fewer points than k, or a non-finite
 // coordinate (the message names the first bad index).

@@ -20,6 +20,11 @@ struct NeighborParams {
   // of a crease), the k nearest of its own group form the neighbourhood. <= 0: the plain
   // k nearest (the paper profile always uses those).
   double sheet_separation = 3.0;
+  // Robust profile: per-point scale of the jets (§3, "Scale"). Each row holds
+  // round(jet_scale x k) neighbours; a point's jet fits all of them where a plain quadric
+  // explains them within the noise, else its k nearest. The filters and the noise level
+  // always read the k nearest. 1: every jet fits k (the paper profile always does).
+  double jet_scale = 1.4;
 };
 
 // Jet estimation (§3, §4).

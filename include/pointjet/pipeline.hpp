@@ -103,6 +103,10 @@ struct Report {
   std::size_t degenerate = 0, underflowed = 0, missed_rays = 0;
   // Points of the first pass whose neighbourhood left a second sheet out (§1, "Sheets").
   std::size_t separated = 0;
+  // Points of the first pass whose jet fitted the wider neighbourhood, in full or in part
+  // (§3, "Scale"), and its size (0 when the jets had no choice).
+  std::size_t wide_jets = 0;
+  int jet_k = 0;
   std::vector<StageTime> timings;
   // What the passes used (measured or fixed), to run tiles with: see FixedScales.
   WorkingFrame frame;

@@ -27,5 +27,16 @@ constexpr double kQualityTau = 0.25;
 // then reads the noise within 0.3% from 0.1 to 0.5 s_d, k = 25 to 60).
 constexpr double kSelection = 2.9;
 constexpr double kMaxUnseen = 0.5;
+// §3, "Scale": the share of a jet's wider row in its fit falls linearly from 1 to 0 as the
+// plain quadric of that row leaves a residual variance (energy / dof) from kScaleFitLow to
+// kScaleFitHigh sigma_n^2. docs/sweep.md, "Per-point scale": hard thresholds of 1.25, 1.5
+// and 2 compared on the 0.2 s_d cases; the ramp keeps 1.5 as its middle.
+constexpr double kScaleFitLow = 1.25;
+constexpr double kScaleFitHigh = 1.75;
+// The share t of the wider row at a residual variance of `ratio` sigma_n^2.
+inline double wide_share(double ratio) {
+  const double t = (kScaleFitHigh - ratio) / (kScaleFitHigh - kScaleFitLow);
+  return t <= 0 ? 0.0 : (t >= 1 ? 1.0 : t);
+}
 
 }  // namespace pointjet::detail

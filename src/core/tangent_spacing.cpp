@@ -14,7 +14,7 @@ namespace pointjet {
 double tangent_sampling_distance(const Points& points, const NeighborTable& table, int threads) {
   if (table.n == 0 || table.k < 3 || points.size() != table.n)
     throw InputError("tangent_sampling_distance: the table does not match the points");
-  const int k = table.k;
+  const int k = table.base();  // N_k(i): rows may be wider (§3, "Scale")
   const int others = std::min(6, k - 1);
   std::vector<double> spacing(table.n);
 

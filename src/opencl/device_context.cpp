@@ -168,7 +168,9 @@ std::string kernel_options(int k_max, int lanes) {
          " -DPJ_MIN_PLANE_SUPPORT=" + float_literal(kMinPlaneSupport) +
          " -DPJ_QUALITY_TAU=" + float_literal(kQualityTau) +
          " -DPJ_NOISE_SELECTION=" + float_literal(kSelection) +
-         " -DPJ_NOISE_MAX_UNSEEN=" + float_literal(kMaxUnseen) + " -cl-denorms-are-zero";
+         " -DPJ_NOISE_MAX_UNSEEN=" + float_literal(kMaxUnseen) +
+         " -DPJ_SCALE_FIT_LOW=" + float_literal(kScaleFitLow) +
+         " -DPJ_SCALE_FIT_HIGH=" + float_literal(kScaleFitHigh) + " -cl-denorms-are-zero";
 }
 
 namespace {

@@ -45,7 +45,7 @@ KernelCall& add_weights(KernelCall& call, const WeightArgs& w) {
 
 double OpenCLBackend::median_gamma_difference() {
   // The reference's sample: every stride-th row, all neighbours but the point itself.
-  const MedianSampling plan = gamma_difference_sampling(n_, k_);
+  const MedianSampling plan = gamma_difference_sampling(n_, base_k_);
   if (plan.samples() == 0) return 0;
   const std::size_t per_row = plan.per_row, stride = plan.stride, samples = plan.rows;
   DeviceBuffer diffs(device_, "gamma differences");
@@ -56,6 +56,7 @@ double OpenCLBackend::median_gamma_difference() {
       [&](int row0, int rows, int table_row0) {
         KernelCall(k, "pj_gamma_differences")
             .arg(table_)
+            .arg(base_k_)
             .arg(k_)
             .arg(row0)
             .arg(table_row0)
@@ -77,7 +78,7 @@ double OpenCLBackend::median_gamma_difference() {
 StageReport OpenCLBackend::filter_curvature(const FilterParams& params, const PassScales& scales) {
   const char* stage = "curvature";
   require_jets(stage);
-  const CurvatureSetup setup = curvature_setup(params, scales, k_);
+  const CurvatureSetup setup = curvature_setup(params, scales, base_k_);
   const WeightArgs w = weight_args(setup.weights);
   const double median = !setup.needs_median            ? -1.0
                         : scales.curvature_median >= 0 ? scales.curvature_median
@@ -91,6 +92,7 @@ StageReport OpenCLBackend::filter_curvature(const FilterParams& params, const Pa
     KernelCall call(k, "pj_filter_curvature");
     call.arg(pos_[pos_cur_])
         .arg(table_)
+        .arg(base_k_)
         .arg(k_)
         .arg(row0)
         .arg(table_row0)
@@ -117,7 +119,7 @@ StageReport OpenCLBackend::filter_normals(const FilterParams& params, const Pass
                                           NormalFilter variant) {
   const char* stage = "normals";
   require_jets(stage);
-  const NormalSetup setup = normal_setup(params, scales, k_, variant);
+  const NormalSetup setup = normal_setup(params, scales, base_k_, variant);
   const WeightArgs w = weight_args(setup.weights);
   const float angle = range_coef(setup.angle), position = range_coef(setup.position);
   const int angle_paper = setup.angle.profile == Profile::Paper ? 1 : 0;
@@ -136,6 +138,7 @@ StageReport OpenCLBackend::filter_normals(const FilterParams& params, const Pass
         KernelCall call(first, "pj_normals_from_jets");
         call.arg(pos_[pos_cur_])
             .arg(table_)
+            .arg(base_k_)
             .arg(k_)
             .arg(row0)
             .arg(table_row0)
@@ -166,6 +169,7 @@ StageReport OpenCLBackend::filter_normals(const FilterParams& params, const Pass
           KernelCall(spread, "pj_predictor_spread")
               .arg(pos_[pos_cur_])
               .arg(table_)
+              .arg(base_k_)
               .arg(k_)
               .arg(row0)
               .arg(table_row0)
@@ -234,6 +238,7 @@ StageReport OpenCLBackend::filter_normals(const FilterParams& params, const Pass
           KernelCall call(later, "pj_normals_from_normals");
           call.arg(pos_[pos_cur_])
               .arg(table_)
+              .arg(base_k_)
               .arg(k_)
               .arg(first)
               .arg(table_row0)
@@ -289,7 +294,7 @@ StageReport OpenCLBackend::filter_points(const FilterParams& params, const PassS
                                          PointFilter variant) {
   const char* stage = "points";
   require_jets(stage);
-  const PointSetup setup = point_setup(params, scales, k_);
+  const PointSetup setup = point_setup(params, scales, base_k_);
   const WeightArgs w = weight_args(setup.weights);
   const float position = range_coef(setup.position), angle = range_coef(setup.angle);
   const bool drifting = variant == PointFilter::Drifting;
@@ -305,6 +310,7 @@ StageReport OpenCLBackend::filter_points(const FilterParams& params, const PassS
     KernelCall call(k, name);
     call.arg(pos_[src])
         .arg(table_)
+        .arg(base_k_)
         .arg(k_)
         .arg(row0)
         .arg(table_row0)

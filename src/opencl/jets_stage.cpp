@@ -3,6 +3,7 @@
 #include "opencl/kernel_call.hpp"
 #include "opencl/opencl_backend.hpp"
 
+#include "core/method_constants.hpp"
 #include "core/stage_setup.hpp"
 
 #include <pointjet/errors.hpp>
@@ -29,9 +30,12 @@ StageReport OpenCLBackend::estimate_jets(const JetParams& params, double sd, dou
         .arg(pos_lo_)
         .arg(table_)
         .arg(k_)
+        .arg(k_)
         .arg(row0)
         .arg(table_row0)
         .arg(rows)
+        .arg(base_k_)
+        .arg(jet_wide_)
         .arg(float(sd))
         .arg(float(robust_scale))
         .arg(robust ? 1 : 0)
@@ -53,6 +57,34 @@ StageReport OpenCLBackend::estimate_jets(const JetParams& params, double sd, dou
   return report;
 }
 
+std::size_t OpenCLBackend::select_jet_scales(const JetParams& params, double sigma_n) {
+  require_points("select_jet_scales");
+  jet_setup(params, 0.0, 0.0);  // the same checks as the reference
+  if (base_k_ == k_) return 0;
+  if (!(sigma_n > 0) || !std::isfinite(sigma_n))
+    throw InputError("select_jet_scales: sigma_n must be a finite number > 0");
+  counters_.fill_zero(4 * sizeof(cl_int));
+  const float variance = float(sigma_n * sigma_n);
+  KernelHandle k = kernel("jets.cl", "pj_select_scales");
+  for_rows("scales", [&](int row0, int rows, int table_row0) {
+    KernelCall(k, "pj_select_scales")
+        .arg(pos_[pos_cur_])
+        .arg(pos_lo_)
+        .arg(table_)
+        .arg(k_)
+        .arg(k_)
+        .arg(row0)
+        .arg(table_row0)
+        .arg(rows)
+        .arg(params.frame_iterations)
+        .arg(variance)
+        .arg(jet_wide_)
+        .arg(counters_)
+        .enqueue_lanes(device_->queue(), std::size_t(rows), lanes_, device_->info());
+  });
+  return std::size_t(read_counter(0));
+}
+
 NoiseSamples OpenCLBackend::jet_noise_samples(const JetParams& params) {
   require_points("jet_noise_samples");
   jet_setup(params, 0.0, 0.0);                  // the same checks as the reference
@@ -63,6 +95,7 @@ NoiseSamples OpenCLBackend::jet_noise_samples(const JetParams& params) {
         .arg(pos_[pos_cur_])
         .arg(pos_lo_)
         .arg(table_)
+        .arg(base_k_)
         .arg(k_)
         .arg(row0)
         .arg(table_row0)

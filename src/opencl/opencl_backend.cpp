@@ -20,9 +20,9 @@ constexpr std::size_t kProgressRows = std::size_t(1) << 16;
 
 // Device bytes per point besides the table, at most (see the header: the second
 // buffers of gamma, filtered and pos are only held while their stages run).
-constexpr std::size_t kBytesPerPoint = 2 * 16 /*pos*/ + 16 /*origin*/ + 16 /*normal*/ +
-                                       2 * 32 /*gamma*/ + 2 * 16 /*filtered*/ + 4 /*flags*/ +
-                                       4 /*scratch*/ + 8 /*marks, active*/ + 16 /*pos lo*/;
+constexpr std::size_t kBytesPerPoint =
+    2 * 16 /*pos*/ + 16 /*origin*/ + 16 /*normal*/ + 2 * 32 /*gamma*/ + 2 * 16 /*filtered*/ +
+    4 /*flags*/ + 4 /*scratch*/ + 8 /*marks, active*/ + 16 /*pos lo*/ + 4 /*jet shares*/;
 
 // Points per host staging chunk when uploading positions and reading jets back, so that
 // no host copy of a whole per-point array is made.
@@ -35,6 +35,7 @@ OpenCLBackend::OpenCLBackend(const BackendOptions& options)
       progress_(options.run.progress),
       lanes_(jet_lanes(device_->info(), options.opencl.lanes)),
       table_{device_, "table"},
+      jet_wide_{device_, "jet shares"},
       counters_{device_, "counters"},
       flags_{device_, "flags"},
       scratch_{device_, "scratch"},
@@ -87,8 +88,9 @@ void OpenCLBackend::set_points(const Points& points, NeighborTable&& table) {
 void OpenCLBackend::load_points(const Points& points, const NeighborTable& table,
                                 NeighborTable* owned) {
   if (points.empty()) throw InputError("opencl backend: empty cloud");
-  if (table.n != points.size() || table.k < 3 ||
-      table.index.size() != table.n * std::size_t(table.k) || table.radius.size() != table.n)
+  if (table.n != points.size() || table.k < 3 || table.base() < 3 || table.base() > table.k ||
+      table.index.size() != table.n * std::size_t(table.k) || table.radius.size() != table.n ||
+      (!table.jet_wide.empty() && table.jet_wide.size() != table.n))
     throw InputError("opencl backend: neighbour table does not match the points (" +
                      std::to_string(table.n) + " rows of " + std::to_string(table.k) + " for " +
                      std::to_string(points.size()) + " points)");
@@ -96,6 +98,7 @@ void OpenCLBackend::load_points(const Points& points, const NeighborTable& table
     throw InputError("opencl backend: too many points for 32-bit indices");
   n_ = points.size();
   k_ = table.k;
+  base_k_ = table.base();
   have_jets_ = have_normals_ = false;
   table_released_ = false;
 
@@ -155,6 +158,13 @@ void OpenCLBackend::load_points(const Points& points, const NeighborTable& table
     pos_lo_.write(rest.data(), (e - b) * sizeof(cl_float4), b * sizeof(cl_float4));
   }
   if (owned) owned->radius = std::vector<float>();
+  // §3, "Scale": the jets' shares of the wider rows, the table's own or none.
+  {
+    std::vector<cl_float> shares(n_);
+    for (std::size_t i = 0; i < n_; ++i) shares[i] = table.jet_share(i);
+    jet_wide_.reserve(n_ * sizeof(cl_float));
+    jet_wide_.write(shares.data(), n_ * sizeof(cl_float));
+  }
   flags_.reserve(n_ * sizeof(cl_int));
   scratch_.reserve(n_ * sizeof(cl_float));
 }
@@ -165,9 +175,9 @@ void OpenCLBackend::release(Keep keep) {
   table_.release();
   table_host_ = std::vector<Index>();
   table_released_ = true;
-  for (DeviceBuffer* b :
-       {&pos_lo_, &scratch_, &marks_, &active_, &filtered_[0], &filtered_[1], &pos_[1 - pos_cur_],
-        &origin_[1 - jet_cur_], &normal_[1 - jet_cur_], &gamma_[1 - gamma_cur_]})
+  for (DeviceBuffer* b : {&jet_wide_, &pos_lo_, &scratch_, &marks_, &active_, &filtered_[0],
+                          &filtered_[1], &pos_[1 - pos_cur_], &origin_[1 - jet_cur_],
+                          &normal_[1 - jet_cur_], &gamma_[1 - gamma_cur_]})
     b->release();
   have_normals_ = false;
   if (keep == Keep::Nothing) {

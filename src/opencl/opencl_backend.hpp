@@ -27,6 +27,7 @@ class OpenCLBackend final : public Backend {
     center_ = centre;
   }
   NoiseSamples jet_noise_samples(const JetParams& params) override;
+  std::size_t select_jet_scales(const JetParams& params, double sigma_n) override;
   StageReport estimate_jets(const JetParams& params, double sd, double sigma_n) override;
   StageReport filter_curvature(const FilterParams& params, const PassScales& scales) override;
   StageReport filter_normals(const FilterParams& params, const PassScales& scales,
@@ -72,7 +73,8 @@ class OpenCLBackend final : public Backend {
   ProgressCallback progress_;
   int lanes_ = 2;  // points per work-item (PJ_W)
   std::size_t n_ = 0;
-  int k_ = 0;
+  int k_ = 0;       // entries per table row
+  int base_k_ = 0;  // N_k(i): the first base_k_ entries (the noise samples, the filters)
   Vec3 center_ = Vec3::Zero();  // float coordinates are relative to it
   bool fixed_center_ = false;   // fix_float_centre: not the bounding box centre
   bool have_jets_ = false, have_normals_ = false;
@@ -91,7 +93,7 @@ class OpenCLBackend final : public Backend {
   // (origin_[1] and normal_[1] stay empty) and a stale second buffer is freed after its
   // stage; read_jets computes the principal frames into gamma's free second buffer.
   int pos_cur_ = 0, jet_cur_ = 0, gamma_cur_ = 0, nrm_cur_ = 0;
-  DeviceBuffer table_, counters_, flags_, scratch_, marks_, active_;
+  DeviceBuffer table_, jet_wide_, counters_, flags_, scratch_, marks_, active_;
   // The part of each position that float dropped (jets read p = pos + pos_lo); zero once
   // a point filter has moved the points on the device.
   DeviceBuffer pos_lo_;

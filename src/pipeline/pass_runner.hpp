@@ -42,8 +42,11 @@ class PassRunner {
   void read_flags();
   void refit_jets(double sd, double sigma_n);
   bool robust_scales() const;
-  // The neighbour table of the current points: sheet-aware in the robust profile (§1).
+  // The neighbour table of the current points: sheet-aware in the robust profile (§1),
+  // rows of jet_row_size(k) entries with N_k(i) first (§3, "Scale").
   NeighborTable neighbors(int k);
+  // §3, "Scale": the entries per row when the jets choose their scale per point, else k.
+  int jet_row_size(int k) const;
 
   const PresetParams& params_;
   Backend& backend_;
@@ -53,7 +56,8 @@ class PassRunner {
   std::vector<Index> order_;  // order_[r] = caller's index of the point at rank r
   Points work_;
   bool moved_ = false;
-  int k_ = 0;  // the passes' neighbourhood size (§12: set by the first pass)
+  int k_ = 0;      // the passes' neighbourhood size (§12: set by the first pass)
+  int row_k_ = 0;  // entries per row of the pass's table (§3, "Scale": more than k_)
   Report report_;
   std::vector<std::uint8_t> flags_;  // PointFlag bits OR-ed over the passes, work_'s order
 };

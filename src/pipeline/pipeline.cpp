@@ -38,6 +38,8 @@ void validate_preset(const PointsView& points, const PresetParams& params) {
   if (!(params.neighbors.sheet_separation >= 0) ||
       !std::isfinite(params.neighbors.sheet_separation))
     throw InputError("sheet_separation must be a finite number, 0 or more");
+  if (!(params.neighbors.jet_scale >= 1) || !(params.neighbors.jet_scale <= 4))
+    throw InputError("jet_scale must be a number from 1 to 4");
   if (params.jets.frame_iterations < 0) throw InputError("frame_iterations must not be negative");
   const FixedScales& f = params.fixed;
   if (f.has_frame &&
@@ -108,13 +110,33 @@ void PassRunner::add_time(const char* stage, std::chrono::steady_clock::time_poi
     if (t.stage == stage) t.seconds += s;
 }
 
+int PassRunner::jet_row_size(int k) const {
+  const double scale = params_.neighbors.jet_scale;
+  if (params_.filters.profile != Profile::Robust || params_.jets.profile != Profile::Robust ||
+      !(scale > 1))
+    return k;
+  // The wider rows are measured from the preset's k, not from the k that the noise rule
+  // grew (§12): at high noise every neighbourhood has grown already, and wider jets there
+  // reach across thin parts (docs/sweep.md, "Per-point scale").
+  const double wide = std::round(scale * double(params_.neighbors.k));
+  return int(std::min(std::max(wide, double(k)), double(work_.size())));
+}
+
 NeighborTable PassRunner::neighbors(int k) {
   const double separation = params_.neighbors.sheet_separation;
-  if (params_.filters.profile != Profile::Robust || !(separation > 0))
-    return build_neighbors(work_, k, run_.threads, run_.progress, true);
-  SheetNeighbors s = build_sheet_neighbors(work_, k, separation, run_.threads, run_.progress, true);
-  if (report_.passes == 0) report_.separated = s.separated;
-  return std::move(s.table);
+  const int row = jet_row_size(k);
+  NeighborTable table;
+  if (params_.filters.profile != Profile::Robust || !(separation > 0)) {
+    table = build_neighbors(work_, row, run_.threads, run_.progress, true);
+  } else {
+    SheetNeighbors s =
+        build_sheet_neighbors(work_, row, separation, run_.threads, run_.progress, true);
+    if (report_.passes == 0) report_.separated = s.separated;
+    table = std::move(s.table);
+  }
+  if (row > k) set_base_neighborhood(table, work_, k);
+  row_k_ = row;
+  return table;
 }
 
 void PassRunner::run(const PassPlan& plan) {
@@ -205,9 +227,17 @@ void PassRunner::run(const PassPlan& plan) {
     scales.spread_median = given->spread_median;
   }
 
-  // Step 2: jets (§3, §4 in units of sigma_n).
+  // Step 2: jets (§3, §4 in units of sigma_n), each on the neighbourhood its point
+  // chose (§3, "Scale").
   t = clock::now();
   const double jet_sigma = robust_scales() ? std::max(sigma_n, kMinNoiseRatio * sd) : 0.0;
+  if (row_k_ > k_ && jet_sigma > 0) {
+    const std::size_t wide = backend_.select_jet_scales(params_.jets, jet_sigma);
+    if (first) {
+      report_.wide_jets = wide;
+      report_.jet_k = row_k_;
+    }
+  }
   backend_.estimate_jets(params_.jets, sd, jet_sigma);
   add_time("jets", t);
 

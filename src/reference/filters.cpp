@@ -181,7 +181,7 @@ CurvatureResult curvature_at(std::size_t i, const Points& points, const Neighbor
   const Index* row = table.row(i);
   const Mat3 Gi = ji.gamma();
   WeightedSum<Mat3> acc(Mat3::Zero());
-  for (int m = 0; m < table.k; ++m) {
+  for (int m = 0; m < table.base(); ++m) {
     const std::size_t j = std::size_t(row[m]);
     const Jet& jj = jets[j];
     const double sign = jj.normal().dot(ni) < 0 ? -1.0 : 1.0;
@@ -221,7 +221,7 @@ Vec3 normal_from_jets_at(std::size_t i, const Points& points, const NeighborTabl
   const double ri = neighbourhood_radius(table, i);
   const Index* row = table.row(i);
   WeightedSum<Vec3> acc(Vec3::Zero());
-  for (int m = 0; m < table.k; ++m) {
+  for (int m = 0; m < table.base(); ++m) {
     const Jet jj = jets[std::size_t(row[m])].aligned_to(ni);
     const Projection projection = vertical_projection(jj, pi);
     const Vec3& proj = projection.point;
@@ -243,7 +243,7 @@ double predictor_spread_at(std::size_t i, const Points& points, const NeighborTa
   const double ri = neighbourhood_radius(table, i);
   const Index* row = table.row(i);
   double sum = 0, wsum = 0;
-  for (int m = 0; m < table.k; ++m) {
+  for (int m = 0; m < table.base(); ++m) {
     const Jet jj = jets[std::size_t(row[m])].aligned_to(ni);
     const Vec3 local = jj.frame.transpose() * (pi - jj.origin);
     const Vec3 pred = predicted_normal(jj, local);
@@ -266,7 +266,7 @@ Vec3 normal_from_normals_at(std::size_t i, const Points& points, const NeighborT
   const double ri = neighbourhood_radius(table, i);
   const Index* row = table.row(i);
   WeightedSum<Vec3> acc(Vec3::Zero());
-  for (int m = 0; m < table.k; ++m) {
+  for (int m = 0; m < table.base(); ++m) {
     const std::size_t j = std::size_t(row[m]);
     const Jet& jj = jets[j];
     Vec3 pred = current[j];
@@ -288,7 +288,7 @@ Vec3 drifting_point_at(std::size_t i, const Points& points, const NeighborTable&
   const double ri = neighbourhood_radius(table, i);
   const Index* row = table.row(i);
   WeightedSum<Vec3> acc(Vec3::Zero());
-  for (int m = 0; m < table.k; ++m) {
+  for (int m = 0; m < table.base(); ++m) {
     const Jet& jj = jets[std::size_t(row[m])];
     const Vec3 proj = vertical_projection(jj, pi).point;
     const Vec3 nj = jj.normal().dot(ni) < 0 ? Vec3(-jj.normal()) : jj.normal();
@@ -314,7 +314,7 @@ Vec3 non_drifting_point_at(std::size_t i, const Points& points, const NeighborTa
   const double ri = neighbourhood_radius(table, i);
   const Index* row = table.row(i);
   WeightedSum<double> acc(0.0);
-  for (int m = 0; m < table.k; ++m) {
+  for (int m = 0; m < table.base(); ++m) {
     const Jet& jj = jets[std::size_t(row[m])];
     const std::optional<double> hit = intersect_ray_jet(jj, pi, ni);
     if (!hit) {
@@ -339,7 +339,8 @@ Vec3 non_drifting_point_at(std::size_t i, const Points& points, const NeighborTa
 void check_sizes(const Points& points, const NeighborTable& table, const JetSet& jets,
                  const char* stage) {
   if (table.n != points.size() || jets.jets.size() != points.size() || table.k < 1 ||
-      table.index.size() != table.n * std::size_t(table.k) || table.radius.size() != table.n)
+      table.base() > table.k || table.index.size() != table.n * std::size_t(table.k) ||
+      table.radius.size() != table.n)
     throw InputError(std::string(stage) + ": points (" + std::to_string(points.size()) +
                      "), neighbour table (" + std::to_string(table.n) + ") and jets (" +
                      std::to_string(jets.jets.size()) + ") disagree");
@@ -378,7 +379,7 @@ FilterCounts for_each_point(std::size_t n, const RunOptions& run, const char* st
 // The median over the cloud of ||Gamma_j - Gamma_i||_F (j != i, aligned), over the
 // sample of core/stage_setup.hpp. The robust curvature range is measured in it (§8).
 double median_gamma_difference(const NeighborTable& table, const std::vector<Jet>& jets) {
-  const detail::MedianSampling plan = detail::gamma_difference_sampling(table.n, table.k);
+  const detail::MedianSampling plan = detail::gamma_difference_sampling(table.n, table.base());
   if (plan.samples() == 0) return 0;
   std::vector<double> d;
   d.reserve(plan.samples());
@@ -386,7 +387,7 @@ double median_gamma_difference(const NeighborTable& table, const std::vector<Jet
     const Index* row = table.row(i);
     const Vec3 ni = jets[i].normal();
     const Mat3 Gi = jets[i].gamma();
-    for (int m = 1; m < table.k; ++m) {
+    for (int m = 1; m < table.base(); ++m) {
       const std::size_t j = std::size_t(row[m]);
       const double sign = jets[j].normal().dot(ni) < 0 ? -1.0 : 1.0;
       d.push_back((sign * jets[j].gamma() - Gi).norm());
@@ -404,7 +405,7 @@ FilterCounts filter_curvature_in_place(const Points& points, const NeighborTable
                                        const PassScales& scales, const RunOptions& run) {
   const char* stage = "curvature";
   check_sizes(points, table, jets, stage);
-  const detail::CurvatureSetup setup = detail::curvature_setup(params, scales, table.k);
+  const detail::CurvatureSetup setup = detail::curvature_setup(params, scales, table.base());
   const WeightModel w(setup.weights);
   const double median = !setup.needs_median            ? -1.0
                         : scales.curvature_median >= 0 ? scales.curvature_median
@@ -442,7 +443,7 @@ Filtered<Points> filter_normals(const Points& points, const NeighborTable& table
                                 const RunOptions& run) {
   const char* stage = "normals";
   check_sizes(points, table, jets, stage);
-  const detail::NormalSetup setup = detail::normal_setup(params, scales, table.k, variant);
+  const detail::NormalSetup setup = detail::normal_setup(params, scales, table.base(), variant);
   const WeightModel w(setup.weights);
   const NormalRange range(setup.angle, setup.position);
   const int rounds = setup.rounds;
@@ -525,7 +526,7 @@ Filtered<Points> filter_points(const Points& points, const NeighborTable& table,
                                PointFilter variant, const RunOptions& run) {
   const char* stage = "points";
   check_sizes(points, table, jets, stage);
-  const detail::PointSetup setup = detail::point_setup(params, scales, table.k);
+  const detail::PointSetup setup = detail::point_setup(params, scales, table.base());
   const WeightModel w(setup.weights);
   const NormalRange range(setup.angle, setup.position);
   Filtered<Points> out{Points(points.size()), {}};

@@ -70,35 +70,51 @@ struct FitSettings {
   double sd = 0;  // paper quality (step 7)
   bool quality = true;
   bool noise_sample = false;  // §2: also compute the point's noise sample
+  bool scale_test = false;    // §3, "Scale": also compute the fit's residual variance
 };
 
 struct PointFit {
   Jet jet;
   double noise_sample = -1;   // < 0: none (degenerate neighbourhood)
   double offset_sample = -1;  // §2, the filters' range widths: |c| over its leverage
+  double fit_variance = -1;   // §3, "Scale": energy / dof of the final fit; -1: none
 };
 
-// Fits one neighbourhood. Holds per-thread scratch space so that the loop allocates once
-// per chunk.
+// Fits one neighbourhood: the first `base` entries of a row, and the entries from there to
+// k (at most `capacity`) with the share `wide` in [0, 1] (§3, "Scale": their weights
+// times `wide`, and r_i the radius of the base entries moved by `wide` towards that of
+// all k). Holds per-thread scratch space so that the loop allocates once per chunk.
 class NeighborhoodFitter {
  public:
-  explicit NeighborhoodFitter(int k)
-      : k_(k), u_(k), loc_(k), w_(k), plane_rho_(k), fit_rho_(k), v_(k) {}
+  explicit NeighborhoodFitter(int capacity)
+      : u_(std::size_t(capacity)),
+        loc_(std::size_t(capacity)),
+        w_(std::size_t(capacity)),
+        plane_rho_(std::size_t(capacity)),
+        fit_rho_(std::size_t(capacity)),
+        v_(std::size_t(capacity)) {}
 
-  PointFit fit(const Points& points, const Index* row, const FitSettings& s) {
+  PointFit fit(const Points& points, const Index* row, int k, int base, double wide,
+               const FitSettings& s) {
+    k_ = wide > 0 ? k : base;
     PointFit out;
     Jet& jet = out.jet;
     const Vec3& p = points[std::size_t(row[0])];
     jet.origin = p;
 
     // Step 1: Gaussian weights w = exp(-|q - p|^2 / r^2).
-    double r = 0;
-    for (int m = 0; m < k_; ++m) r = std::max(r, (points[std::size_t(row[m])] - p).norm());
+    double r_base = 0, r_all = 0;
+    for (int m = 0; m < k_; ++m) {
+      const double d = (points[std::size_t(row[m])] - p).norm();
+      if (m < base) r_base = std::max(r_base, d);
+      r_all = std::max(r_all, d);
+    }
+    const double r = r_base + wide * (r_all - r_base);
     if (!(r > 0) || !std::isfinite(r)) return degenerate(out);  // all neighbours coincide
     r_ = r;
     for (int m = 0; m < k_; ++m) {
       u_[m] = (points[std::size_t(row[m])] - p) / r;
-      w_[m] = detail::gaussian_weight(u_[m].squaredNorm());
+      w_[m] = detail::gaussian_weight(u_[m].squaredNorm()) * (m < base ? 1.0 : wide);
     }
 
     // Step 2: the initial frame from the weighted PCA.
@@ -109,8 +125,8 @@ class NeighborhoodFitter {
     const Plane plane{p, pca.frame, pca.centroid.dot(pca.frame.col(2)) * r};
 
     const bool robust = s.robust_scale > 0;
-    std::fill(plane_rho_.begin(), plane_rho_.end(), 1.0);
-    std::fill(fit_rho_.begin(), fit_rho_.end(), 1.0);
+    std::fill(plane_rho_.begin(), plane_rho_.begin() + k_, 1.0);
+    std::fill(fit_rho_.begin(), fit_rho_.begin() + k_, 1.0);
     Mat3 frame = pca.frame;
     // §3, side selection: start from the plane that the most neighbours support.
     if (robust) frame = select_side(pca, s);
@@ -152,6 +168,12 @@ class NeighborhoodFitter {
       out.offset_sample = offset_sample(c, A, B);  // -1 also when A is ill-conditioned
       out.noise_sample = out.offset_sample >= 0 ? noise_sample(g, A, B) : -1;
       if (out.noise_sample < 0) out.offset_sample = -1;
+    }
+    if (s.scale_test) {
+      Mat6 A, B;
+      plain_moments(A, B);
+      const ResidualEnergy re = residual_energy(g, Eigen::LDLT<Mat6>(A).solve(B));
+      if (re.dof > 0 && std::isfinite(re.energy)) out.fit_variance = re.energy / re.dof;
     }
 
     // Step 6: Monge form. H = [[2d, e], [e, 2f]]: k1 >= k2 and the angle of k1's direction.
@@ -227,7 +249,7 @@ class NeighborhoodFitter {
       total += w_[m];
     }
     if (support < kMinPlaneSupport * total) {
-      std::fill(plane_rho_.begin(), plane_rho_.end(), 1.0);
+      std::fill(plane_rho_.begin(), plane_rho_.begin() + k_, 1.0);
       return pca.frame;
     }
     if (best.col(2).dot(pca.frame.col(2)) < 0) {  // keep the frame right-handed
@@ -414,7 +436,7 @@ class NeighborhoodFitter {
     return out;
   }
 
-  int k_;
+  int k_ = 0;                                        // entries of the current neighbourhood
   double r_ = 1;                                     // r_i of the current neighbourhood
   std::vector<Vec3> u_, loc_;                        // scaled offsets; their local coordinates
   std::vector<double> w_, plane_rho_, fit_rho_, v_;  // Gaussian, §3 robust, combined weights
@@ -439,6 +461,12 @@ void check_table(const Points& points, const NeighborTable& table) {
     throw InputError("the neighbour table (" + std::to_string(table.n) + " x " +
                      std::to_string(table.k) + ") does not match the " +
                      std::to_string(points.size()) + " points");
+  if (table.base() < 3 || table.base() > table.k ||
+      (!table.jet_wide.empty() && table.jet_wide.size() != table.n))
+    throw InputError("the neighbour table's base neighbourhood or jet shares do not match it");
+  for (const float t : table.jet_wide)
+    if (!(t >= 0 && t <= 1))
+      throw InputError("the neighbour table's jet shares lie outside [0, 1]");
 }
 
 }  // namespace
@@ -456,11 +484,42 @@ JetSet estimate_jets(const Points& points, const NeighborTable& table, const Jet
       [&](std::size_t begin, std::size_t end) {
         NeighborhoodFitter fitter(table.k);
         for (std::size_t i = begin; i < end; ++i)
-          out.jets[i] = fitter.fit(points, table.row(i), s).jet;
+          out.jets[i] =
+              fitter.fit(points, table.row(i), table.k, table.base(), double(table.jet_share(i)), s)
+                  .jet;
       },
       run.progress, "jets");
   out.degenerate = std::size_t(
       std::count_if(out.jets.begin(), out.jets.end(), [](const Jet& j) { return j.degenerate; }));
+  return out;
+}
+
+std::vector<float> select_jet_scales(const Points& points, const NeighborTable& table,
+                                     const JetParams& params, double sigma_n,
+                                     const RunOptions& run) {
+  check_table(points, table);
+  const int base = table.base();
+  if (base == table.k) return {};
+  if (!(sigma_n > 0) || !std::isfinite(sigma_n))
+    throw InputError("select_jet_scales: sigma_n must be a finite number > 0");
+  // §3, "Scale": the plain jet (Gaussian weights) of the whole row; sigma_n as the fit uses it.
+  FitSettings s = settings_for(params, 0.0, 0.0);
+  s.robust_scale = 0;
+  s.quality = false;
+  s.scale_test = true;
+  const double variance = sigma_n * sigma_n;
+  std::vector<float> out(points.size(), 0.0f);
+  detail::parallel_for(
+      points.size(), run.threads,
+      [&](std::size_t begin, std::size_t end) {
+        NeighborhoodFitter fitter(table.k);
+        for (std::size_t i = begin; i < end; ++i) {
+          const PointFit f = fitter.fit(points, table.row(i), table.k, table.k, 0.0, s);
+          if (!f.jet.degenerate && f.fit_variance >= 0)
+            out[i] = float(detail::wide_share(f.fit_variance / variance));
+        }
+      },
+      run.progress, "scales");
   return out;
 }
 
@@ -479,7 +538,7 @@ NoiseSamples jet_noise_samples(const Points& points, const NeighborTable& table,
       [&](std::size_t begin, std::size_t end) {
         NeighborhoodFitter fitter(table.k);
         for (std::size_t i = begin; i < end; ++i) {
-          const PointFit f = fitter.fit(points, table.row(i), s);
+          const PointFit f = fitter.fit(points, table.row(i), table.base(), table.base(), 0.0, s);
           out.residual[i] = f.noise_sample;
           out.offset[i] = f.offset_sample;
         }

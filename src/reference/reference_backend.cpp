@@ -49,6 +49,13 @@ class ReferenceBackend final : public Backend {
     return pointjet::jet_noise_samples(points_, table_, params, run_);
   }
 
+  std::size_t select_jet_scales(const JetParams& params, double sigma_n) override {
+    table_.jet_wide = pointjet::select_jet_scales(points_, table_, params, sigma_n, run_);
+    std::size_t wide = 0;
+    for (const float t : table_.jet_wide) wide += t > 0;
+    return wide;
+  }
+
   StageReport estimate_jets(const JetParams& params, double sd, double sigma_n) override {
     jets_ = pointjet::estimate_jets(points_, table_, params, sd, sigma_n, run_);
     normals_.clear();

@@ -106,3 +106,28 @@ TEST(OpenCLJets, StreamedTableGivesTheSameJets) {
     ASSERT_EQ(a.jets[i].k1, b.jets[i].k1) << i;
   }
 }
+
+TEST(OpenCLJets, PerPointScaleMatchesReference) {
+  // §3, "Scale": rows of 35 with N_25(i) first, on a box at 0.2 s_d (faces fit 35, edges
+  // 25). The kernels choose as the reference does, and fit the same jets on the same
+  // shares.
+  Case c = noisy_shape("box noise 0.2 sd", *make_box(Vec3(1, 1, 1)), 20000, 0.2);
+  c.table = build_neighbors(c.points, 35);
+  set_base_neighborhood(c.table, c.points, 25);
+  const double sigma = std::max(noise_level(jet_noise_samples(c.points, c.table, {})), 1e-2 * c.sd);
+  const std::vector<float> chosen = select_jet_scales(c.points, c.table, {}, sigma);
+  const auto wide_ref =
+      std::size_t(std::count_if(chosen.begin(), chosen.end(), [](float t) { return t > 0.0f; }));
+  auto& b = ocl();
+  b.set_points(c.points, c.table);
+  const std::size_t wide_ocl = b.select_jet_scales({}, sigma);
+  report("rows with a share of the 35, reference", double(wide_ref) / double(c.points.size()));
+  report("rows with a share of the 35, opencl", double(wide_ocl) / double(c.points.size()));
+  EXPECT_GT(wide_ref, c.points.size() / 2);
+  EXPECT_LT(wide_ref, c.points.size());
+  EXPECT_NEAR(double(wide_ocl), double(wide_ref), 0.002 * double(c.points.size()));
+
+  c.table.jet_wide = chosen;
+  const BothRun run = run_both(c, Profile::Robust);
+  expect_agreement(run.agreement);
+}
