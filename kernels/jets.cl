@@ -184,8 +184,9 @@ inline vf pj_residual(v3 u, vframe fr, const vf* coef) {
 // times it; 0 leaves them out of every weighted sum below), and r_i is the radius of the
 // first `base` entries moved by `wide` towards that of all k. Returns r_i.
 inline vf pj_load_neighbourhood(__global const float4* pos, __global const float4* pos_lo,
-                                __global const int* const* rows, const int* pts, int k, int base,
-                                vf wide, v3* u, vf* w) {
+                                __global const int* const* rows,
+                                __global const int* const* wide_rows, int split, const int* pts,
+                                int k, int base, vf wide, v3* u, vf* w) {
   float3 p[PJ_W], p_lo[PJ_W];
   for (int l = 0; l < PJ_W; ++l) {
     p[l] = pos[pts[l]].xyz;
@@ -195,7 +196,7 @@ inline vf pj_load_neighbourhood(__global const float4* pos, __global const float
   for (int m = 0; m < k; ++m) {
     float dx[PJ_W], dy[PJ_W], dz[PJ_W];
     for (int l = 0; l < PJ_W; ++l) {
-      const int j = rows[l][m];
+      const int j = m < split ? rows[l][m] : wide_rows[l][m - split];
       const float3 d = (pos[j].xyz - p[l]) + (pos_lo[j].xyz - p_lo[l]);
       dx[l] = d.x;
       dy[l] = d.y;
@@ -375,11 +376,12 @@ typedef struct {
 // quadric fits each followed by the minimal rotation onto the fit's normal, the final
 // Monge fit. u and w are left with the scaled offsets and Gaussian weights.
 inline PjFit pj_fit_jet(__global const float4* pos, __global const float4* pos_lo,
-                        __global const int* const* rows, const int* pts, int k, int base, vf wide,
-                        int frame_iterations, float robust_scale, v3* u, vf* w) {
+                        __global const int* const* rows, __global const int* const* wide_rows,
+                        int split, const int* pts, int k, int base, vf wide, int frame_iterations,
+                        float robust_scale, v3* u, vf* w) {
   PjFit f;
   f.k = k;
-  f.r = pj_load_neighbourhood(pos, pos_lo, rows, pts, k, base, wide, u, w);
+  f.r = pj_load_neighbourhood(pos, pos_lo, rows, wide_rows, split, pts, k, base, wide, u, w);
   const vi has_r = (f.r > 0.0f) & isfinite(f.r);  // else all neighbours coincide
   f.pca = pj_pca(u, w, k);
   f.planar = has_r & f.pca.defined;  // else collinear
@@ -519,27 +521,30 @@ inline vf pj_log_quality(const v3* u, const vf* w, const PjFit* f, float sd, int
 
 // §3 for every point. robust_scale = c_r sigma_n (§3; 0 = Gaussian weights only);
 // robust_quality with noise_sigma = max(sigma_n, floor) (§4), else the paper quality.
-// jet_wide[i]: the share of point i's entries beyond the first base_k in its jet (§3,
-// "Scale"); rows of k entries.
+// §3, "Scale": a row is its row_len entries in `table` and, beyond them, wide_len entries
+// in `wide_table`; k = row_len + wide_len. jet_wide[i] (has_wide): the share of point i's
+// entries beyond the first row_len in its jet.
 __kernel void pj_estimate_jets(__global const float4* pos, __global const float4* pos_lo,
                                __global const int* table, int k, int row_len, int row0,
-                               int table_row0, int n_rows, int base_k,
-                               __global const float* jet_wide, float sd, float robust_scale,
-                               int robust_quality, float noise_sigma, int frame_iterations,
-                               __global float4* origin_out, __global float4* normal_out,
-                               __global float8* gamma_out, __global int* flags_out,
-                               __global int* counters) {
+                               int table_row0, int n_rows, __global const int* wide_table,
+                               int wide_len, __global const float* jet_wide, int has_wide, float sd,
+                               float robust_scale, int robust_quality, float noise_sigma,
+                               int frame_iterations, __global float4* origin_out,
+                               __global float4* normal_out, __global float8* gamma_out,
+                               __global int* flags_out, __global int* counters) {
   if ((int)get_global_id(0) * PJ_W >= n_rows) return;
   int pts[PJ_W];
   __global const int* rows[PJ_W];
   const int lanes = pj_lanes(table, row_len, row0, table_row0, n_rows, pts, rows);
+  __global const int* wide_rows[PJ_W];
+  pj_lanes(wide_table, wide_len, row0, table_row0, n_rows, pts, wide_rows);
   float shares[PJ_W];
-  for (int l = 0; l < PJ_W; ++l) shares[l] = jet_wide[pts[l]];
+  for (int l = 0; l < PJ_W; ++l) shares[l] = has_wide ? jet_wide[pts[l]] : 0.0f;
 
   v3 u[PJ_KMAX];
   vf w[PJ_KMAX];
-  PjFit f = pj_fit_jet(pos, pos_lo, rows, pts, k, base_k, pj_vload(0, shares), frame_iterations,
-                       robust_scale, u, w);
+  PjFit f = pj_fit_jet(pos, pos_lo, rows, wide_rows, row_len, pts, k, row_len, pj_vload(0, shares),
+                       frame_iterations, robust_scale, u, w);
 
   // §3: origin moves along the normal by c; Gamma = 1/2 Hessian, world units:
   // d x^2 + e x y + f y^2 = t^T Gamma t with t = x e_x + y e_y.
@@ -649,7 +654,8 @@ __kernel void pj_noise_samples(__global const float4* pos, __global const float4
   const int lanes = pj_lanes(table, row_len, row0, table_row0, n_rows, pts, rows);
   v3 u[PJ_KMAX];
   vf w[PJ_KMAX];
-  PjFit f = pj_fit_jet(pos, pos_lo, rows, pts, k, k, 0.0f, frame_iterations, 0.0f, u, w);
+  PjFit f =
+      pj_fit_jet(pos, pos_lo, rows, rows, row_len, pts, k, k, 0.0f, frame_iterations, 0.0f, u, w);
   vf R[36];
   const vi ok = f.jet & pj_plain_r(u, w, &f, R);
   // z = A^-1 e_0 = R^-1 R^-T e_0; [A^-1]_00 = z_0, e_0^T A^-1 B A^-1 e_0 = sum w^2 (phi.z)^2.
@@ -684,21 +690,25 @@ __kernel void pj_noise_samples(__global const float4* pos, __global const float4
 }
 
 // §3, "Scale" (the reference's select_jet_scales): the plain jet of each point's whole
-// row (k entries) and its residual energy per degree of freedom, s^2 = energy / (sum w -
-// tr(A^-1 B)); jet_wide[i] = clamp((PJ_SCALE_FIT_HIGH - s^2 / sigma^2) / (PJ_SCALE_FIT_HIGH -
-// PJ_SCALE_FIT_LOW), 0, 1), sigma^2 = `variance` (world units). wide[0] counts the points
-// with a share above 0.
+// row (row_len entries in `table`, wide_len in `wide_table`, k in all) and its residual energy per
+// degree of freedom, s^2 = energy / (sum w - tr(A^-1 B)); jet_wide[i] = clamp((PJ_SCALE_FIT_HIGH -
+// s^2 / sigma^2) / (PJ_SCALE_FIT_HIGH - PJ_SCALE_FIT_LOW), 0, 1), sigma^2 = `variance` (world
+// units). wide[0] counts the points with a share above 0.
 __kernel void pj_select_scales(__global const float4* pos, __global const float4* pos_lo,
                                __global const int* table, int k, int row_len, int row0,
-                               int table_row0, int n_rows, int frame_iterations, float variance,
+                               int table_row0, int n_rows, __global const int* wide_table,
+                               int wide_len, int frame_iterations, float variance,
                                __global float* jet_wide, __global int* wide) {
   if ((int)get_global_id(0) * PJ_W >= n_rows) return;
   int pts[PJ_W];
   __global const int* rows[PJ_W];
+  __global const int* wide_rows[PJ_W];
   const int lanes = pj_lanes(table, row_len, row0, table_row0, n_rows, pts, rows);
+  pj_lanes(wide_table, wide_len, row0, table_row0, n_rows, pts, wide_rows);
   v3 u[PJ_KMAX];
   vf w[PJ_KMAX];
-  PjFit f = pj_fit_jet(pos, pos_lo, rows, pts, k, k, 0.0f, frame_iterations, 0.0f, u, w);
+  PjFit f = pj_fit_jet(pos, pos_lo, rows, wide_rows, row_len, pts, k, k, 0.0f, frame_iterations,
+                       0.0f, u, w);
   vf total;
   const vf energy = pj_residual_energy(u, w, &f, &total);
   const vf tr = pj_effective_parameters(u, w, &f);

@@ -61,6 +61,10 @@ class Backend {
   // later estimate_jets until the next set_points; a no-op otherwise. sigma_n in the
   // points' units, as estimate_jets takes it. Returns how many points fit the whole row.
   virtual std::size_t select_jet_scales(const JetParams& params, double sigma_n) = 0;
+  // §3, "Scale": the pass's scale-chosen jets are fitted; lets a backend free the entries
+  // of the rows beyond N_k(i), which no later stage reads. Later estimate_jets calls (the
+  // output jets, §10 step 7) fit N_k(i).
+  virtual void release_wide_rows() = 0;
   // §3: jets and quality of every point.
   virtual StageReport estimate_jets(const JetParams& params, double sd, double sigma_n) = 0;
   // §8, curvature: every jet gets its filtered Gamma (re-projected on its normal).

@@ -19,9 +19,15 @@ StageReport OpenCLBackend::estimate_jets(const JetParams& params, double sd, dou
   const JetSetup setup = jet_setup(params, sd, sigma_n);
   const double robust_scale = setup.robust_scale, noise_sigma = setup.noise_sigma;
   const bool robust = setup.robust;
-  for (auto* b : {&origin_[0], &normal_[0]}) b->reserve(n_ * sizeof(cl_float4));
-  gamma_[0].reserve(n_ * sizeof(cl_float8));
-  jet_cur_ = gamma_cur_ = 0;
+  // The jets go into the current buffers (they read only the points and the table): the
+  // stale second buffers and the filtered normals go first, so that the output jets of a
+  // pass (§10 step 7) need no memory beside the jets they replace.
+  cl_check(clFinish(device_->queue()), "clFinish", "jets");
+  for (DeviceBuffer* b : {&origin_[1 - jet_cur_], &normal_[1 - jet_cur_], &gamma_[1 - gamma_cur_],
+                          &filtered_[0], &filtered_[1]})
+    b->release();
+  for (auto* b : {&origin_[jet_cur_], &normal_[jet_cur_]}) b->reserve(n_ * sizeof(cl_float4));
+  gamma_[gamma_cur_].reserve(n_ * sizeof(cl_float8));
   counters_.fill_zero(4 * sizeof(cl_int));
   KernelHandle k = kernel("jets.cl", "pj_estimate_jets");
   for_rows("jets", [&](int row0, int rows, int table_row0) {
@@ -29,21 +35,23 @@ StageReport OpenCLBackend::estimate_jets(const JetParams& params, double sd, dou
         .arg(pos_[pos_cur_])
         .arg(pos_lo_)
         .arg(table_)
-        .arg(k_)
-        .arg(k_)
+        .arg(base_k_ + wide_k_)
+        .arg(base_k_)
         .arg(row0)
         .arg(table_row0)
         .arg(rows)
-        .arg(base_k_)
-        .arg(jet_wide_)
+        .arg(wide_k_ > 0 ? table_wide_ : table_)
+        .arg(wide_k_)
+        .arg(wide_k_ > 0 ? jet_wide_ : table_)
+        .arg(wide_k_ > 0 ? 1 : 0)
         .arg(float(sd))
         .arg(float(robust_scale))
         .arg(robust ? 1 : 0)
         .arg(float(noise_sigma))
         .arg(params.frame_iterations)
-        .arg(origin_[0])
-        .arg(normal_[0])
-        .arg(gamma_[0])
+        .arg(origin_[jet_cur_])
+        .arg(normal_[jet_cur_])
+        .arg(gamma_[gamma_cur_])
         .arg(flags_)
         .arg(counters_)
         .enqueue_lanes(device_->queue(), std::size_t(rows), lanes_, device_->info());
@@ -60,7 +68,7 @@ StageReport OpenCLBackend::estimate_jets(const JetParams& params, double sd, dou
 std::size_t OpenCLBackend::select_jet_scales(const JetParams& params, double sigma_n) {
   require_points("select_jet_scales");
   jet_setup(params, 0.0, 0.0);  // the same checks as the reference
-  if (base_k_ == k_) return 0;
+  if (wide_k_ == 0) return 0;
   if (!(sigma_n > 0) || !std::isfinite(sigma_n))
     throw InputError("select_jet_scales: sigma_n must be a finite number > 0");
   counters_.fill_zero(4 * sizeof(cl_int));
@@ -71,11 +79,13 @@ std::size_t OpenCLBackend::select_jet_scales(const JetParams& params, double sig
         .arg(pos_[pos_cur_])
         .arg(pos_lo_)
         .arg(table_)
-        .arg(k_)
-        .arg(k_)
+        .arg(base_k_ + wide_k_)
+        .arg(base_k_)
         .arg(row0)
         .arg(table_row0)
         .arg(rows)
+        .arg(table_wide_)
+        .arg(wide_k_)
         .arg(params.frame_iterations)
         .arg(variance)
         .arg(jet_wide_)
@@ -96,7 +106,7 @@ NoiseSamples OpenCLBackend::jet_noise_samples(const JetParams& params) {
         .arg(pos_lo_)
         .arg(table_)
         .arg(base_k_)
-        .arg(k_)
+        .arg(base_k_)
         .arg(row0)
         .arg(table_row0)
         .arg(rows)

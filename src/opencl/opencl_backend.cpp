@@ -10,6 +10,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+
+#if defined(__linux__)
+#include <sys/mman.h>
+#include <unistd.h>
+#endif
 
 namespace pointjet::detail {
 namespace {
@@ -28,6 +34,25 @@ constexpr std::size_t kBytesPerPoint =
 // no host copy of a whole per-point array is made.
 constexpr std::size_t kStagingPoints = std::size_t(1) << 16;
 
+// Table bytes per upload chunk (see load_points).
+constexpr std::size_t kUploadChunkBytes = std::size_t(16) << 20;
+
+// Gives the whole pages inside [data, data + len) back to the system: their contents are
+// no longer needed (Linux: they read as zeros afterwards, and the allocation stays
+// valid). Elsewhere a no-op.
+void discard_pages(const unsigned char* data, std::size_t len) {
+#if defined(__linux__)
+  const auto page = std::uintptr_t(sysconf(_SC_PAGESIZE));
+  if (page == 0 || page == std::uintptr_t(-1)) return;
+  const auto begin = (std::uintptr_t(data) + page - 1) / page * page;
+  const auto end = (std::uintptr_t(data) + len) / page * page;
+  if (end > begin) madvise(reinterpret_cast<void*>(begin), end - begin, MADV_DONTNEED);
+#else
+  (void)data;
+  (void)len;
+#endif
+}
+
 }  // namespace
 
 OpenCLBackend::OpenCLBackend(const BackendOptions& options)
@@ -35,6 +60,7 @@ OpenCLBackend::OpenCLBackend(const BackendOptions& options)
       progress_(options.run.progress),
       lanes_(jet_lanes(device_->info(), options.opencl.lanes)),
       table_{device_, "table"},
+      table_wide_{device_, "wide rows"},
       jet_wide_{device_, "jet shares"},
       counters_{device_, "counters"},
       flags_{device_, "flags"},
@@ -99,6 +125,7 @@ void OpenCLBackend::load_points(const Points& points, const NeighborTable& table
   n_ = points.size();
   k_ = table.k;
   base_k_ = table.base();
+  wide_k_ = table.k - table.base();
   have_jets_ = have_normals_ = false;
   table_released_ = false;
 
@@ -120,10 +147,20 @@ void OpenCLBackend::load_points(const Points& points, const NeighborTable& table
   rows = std::max<std::size_t>(rows, 1);
   table_resident_ = rows >= n_;
   table_rows_ = std::min(rows, n_);
-  table_.reserve(table_rows_ * row_bytes);
+  table_.reserve(table_rows_ * std::size_t(base_k_) * sizeof(cl_int));
+  if (wide_k_ > 0) table_wide_.reserve(table_rows_ * std::size_t(wide_k_) * sizeof(cl_int));
   if (table_resident_) {
     table_host_ = std::vector<Index>();
-    table_.write(table.index.data(), n_ * row_bytes);
+    // In chunks: a handed-over host copy gives each chunk's pages back once uploaded, so
+    // that on a CPU device (whose buffers are host memory too) the two copies of the
+    // table never coexist whole (docs/benchmarks.md section 3: peak memory).
+    const std::size_t chunk = std::max<std::size_t>(1, kUploadChunkBytes / row_bytes);
+    for (std::size_t b = 0; b < n_; b += chunk) {
+      const std::size_t e = std::min(n_, b + chunk);
+      const Index* rows = table.index.data() + b * std::size_t(k_);
+      upload_rows(rows, e - b, b);
+      if (owned) discard_pages(reinterpret_cast<const unsigned char*>(rows), (e - b) * row_bytes);
+    }
     if (owned) owned->index = std::vector<Index>();  // uploaded: the host copy goes
   } else if (owned) {
     table_host_ = std::move(owned->index);
@@ -169,10 +206,38 @@ void OpenCLBackend::load_points(const Points& points, const NeighborTable& table
   scratch_.reserve(n_ * sizeof(cl_float));
 }
 
+void OpenCLBackend::upload_rows(const Index* host, std::size_t rows, std::size_t first) {
+  if (k_ == base_k_) {
+    table_.write(host, rows * std::size_t(k_) * sizeof(cl_int),
+                 first * std::size_t(k_) * sizeof(cl_int));
+    return;
+  }
+  // Wider rows: split each into its first base_k_ entries and (while held) the rest.
+  const std::size_t base = std::size_t(base_k_), wide = std::size_t(wide_k_);
+  std::vector<cl_int> head(rows * base), tail(rows * wide);
+  for (std::size_t r = 0; r < rows; ++r) {
+    const Index* row = host + r * std::size_t(k_);
+    std::copy(row, row + base, head.begin() + std::ptrdiff_t(r * base));
+    std::copy(row + base, row + base + wide, tail.begin() + std::ptrdiff_t(r * wide));
+  }
+  table_.write(head.data(), head.size() * sizeof(cl_int), first * base * sizeof(cl_int));
+  if (wide > 0)
+    table_wide_.write(tail.data(), tail.size() * sizeof(cl_int), first * wide * sizeof(cl_int));
+}
+
+void OpenCLBackend::release_wide_rows() {
+  cl_check(clFinish(device_->queue()), "clFinish", "release_wide_rows");
+  table_wide_.release();
+  jet_wide_.release();
+  wide_k_ = 0;
+}
+
 void OpenCLBackend::release(Keep keep) {
   // Nothing runs on the buffers any more once the queue has drained.
   cl_check(clFinish(device_->queue()), "clFinish", "release");
   table_.release();
+  table_wide_.release();
+  wide_k_ = 0;
   table_host_ = std::vector<Index>();
   table_released_ = true;
   for (DeviceBuffer* b : {&jet_wide_, &pos_lo_, &scratch_, &marks_, &active_, &filtered_[0],
@@ -195,13 +260,12 @@ void OpenCLBackend::for_rows(std::string_view stage,
   if (table_released_)
     throw InputError("opencl backend: " + std::string(stage) + " after release: set_points first");
   const std::size_t chunk = table_resident_ ? kProgressRows : table_rows_;
-  const std::size_t row_bytes = std::size_t(k_) * sizeof(cl_int);
   for (std::size_t b = 0; b < n_; b += chunk) {
     const std::size_t e = std::min(n_, b + chunk);
     int table_row0 = 0;
     if (!table_resident_) {
       // Blocking write: the previous chunk's kernel has drained (clFinish below).
-      table_.write(table_host_.data() + b * std::size_t(k_), (e - b) * row_bytes);
+      upload_rows(table_host_.data() + b * std::size_t(k_), e - b, 0);
       table_row0 = int(b);
     }
     launch(int(b), int(e - b), table_row0);

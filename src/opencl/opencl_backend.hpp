@@ -28,6 +28,7 @@ class OpenCLBackend final : public Backend {
   }
   NoiseSamples jet_noise_samples(const JetParams& params) override;
   std::size_t select_jet_scales(const JetParams& params, double sigma_n) override;
+  void release_wide_rows() override;
   StageReport estimate_jets(const JetParams& params, double sd, double sigma_n) override;
   StageReport filter_curvature(const FilterParams& params, const PassScales& scales) override;
   StageReport filter_normals(const FilterParams& params, const PassScales& scales,
@@ -58,6 +59,9 @@ class OpenCLBackend final : public Backend {
   KernelHandle kernel(const std::string& family, const char* name);
   // set_points; `owned` is the same table when the caller handed it over.
   void load_points(const Points& points, const NeighborTable& table, NeighborTable* owned);
+  // Writes `rows` rows of a host table (k_ entries each) to the device tables from row
+  // `first` on: their base_k_ entries to table_, the rest to table_wide_ (while held).
+  void upload_rows(const Index* host, std::size_t rows, std::size_t first);
   // Runs launch(row0, rows, table_row0) over all points in chunks; the table rows of each
   // chunk are on the device when it runs. Drains the queue and reports progress (as
   // fraction offset + scale x done) after each chunk; throws Cancelled when told to stop.
@@ -75,6 +79,7 @@ class OpenCLBackend final : public Backend {
   std::size_t n_ = 0;
   int k_ = 0;       // entries per table row
   int base_k_ = 0;  // N_k(i): the first base_k_ entries (the noise samples, the filters)
+  int wide_k_ = 0;  // entries per row beyond base_k_ the device holds (table_wide_); 0: none
   Vec3 center_ = Vec3::Zero();  // float coordinates are relative to it
   bool fixed_center_ = false;   // fix_float_centre: not the bounding box centre
   bool have_jets_ = false, have_normals_ = false;
@@ -93,7 +98,9 @@ class OpenCLBackend final : public Backend {
   // (origin_[1] and normal_[1] stay empty) and a stale second buffer is freed after its
   // stage; read_jets computes the principal frames into gamma's free second buffer.
   int pos_cur_ = 0, jet_cur_ = 0, gamma_cur_ = 0, nrm_cur_ = 0;
-  DeviceBuffer table_, jet_wide_, counters_, flags_, scratch_, marks_, active_;
+  // The table on the device: N_k(i) (base_k_ per row) in table_, the rest of each row in
+  // table_wide_ (wide_k_ per row), freed once the pass's jets are fitted.
+  DeviceBuffer table_, table_wide_, jet_wide_, counters_, flags_, scratch_, marks_, active_;
   // The part of each position that float dropped (jets read p = pos + pos_lo); zero once
   // a point filter has moved the points on the device.
   DeviceBuffer pos_lo_;

@@ -239,6 +239,7 @@ void PassRunner::run(const PassPlan& plan) {
     }
   }
   backend_.estimate_jets(params_.jets, sd, jet_sigma);
+  backend_.release_wide_rows();
   add_time("jets", t);
 
   const FilterParams fp =
@@ -291,6 +292,7 @@ void PassRunner::refit_jets(double sd, double sigma_n) {
   // a fraction of s_d), with the pass's own scales: the points' remaining error is within
   // the scan's noise, and a robust scale measured on the filtered points (smaller) made
   // the jets of a denoised sphere read 9% less curvature (docs/sweep.md, "Output jets").
+  // They fit N_k(i): the wider rows were freed before the filters (§3, "Scale").
   const auto t = std::chrono::steady_clock::now();
   backend_.estimate_jets(params_.jets, sd, sigma_n);
   add_time("jets", t);

@@ -56,6 +56,8 @@ class ReferenceBackend final : public Backend {
     return wide;
   }
 
+  void release_wide_rows() override { table_.jet_wide.clear(); }
+
   StageReport estimate_jets(const JetParams& params, double sd, double sigma_n) override {
     jets_ = pointjet::estimate_jets(points_, table_, params, sd, sigma_n, run_);
     normals_.clear();

@@ -130,4 +130,34 @@ TEST(OpenCLJets, PerPointScaleMatchesReference) {
   c.table.jet_wide = chosen;
   const BothRun run = run_both(c, Profile::Robust);
   expect_agreement(run.agreement);
+
+  // A streamed table (rows split between the base and the wider part, chunk by chunk)
+  // gives the same jets, and so does the kernels' own choice.
+  detail::OpenCLBackend streamed{BackendOptions{}};
+  streamed.set_max_table_rows(3001);
+  NeighborTable unchosen = c.table;
+  unchosen.jet_wide.clear();
+  streamed.set_points(c.points, unchosen);
+  ASSERT_TRUE(streamed.table_streamed());
+  EXPECT_EQ(streamed.select_jet_scales({}, sigma), wide_ocl);
+  streamed.estimate_jets({}, c.sd, sigma);
+  b.set_points(c.points, unchosen);
+  b.select_jet_scales({}, sigma);
+  b.estimate_jets({}, c.sd, sigma);
+  const JetSet x = streamed.read_jets(), y = b.read_jets();
+  for (std::size_t i = 0; i < x.jets.size(); ++i) {
+    ASSERT_EQ(x.jets[i].normal(), y.jets[i].normal()) << i;
+    ASSERT_EQ(x.jets[i].k1, y.jets[i].k1) << i;
+  }
+  // Once the wider rows are released, the jets are those of N_25(i).
+  b.release_wide_rows();
+  b.estimate_jets({}, c.sd, sigma);
+  NeighborTable base = build_neighbors(c.points, 25);
+  auto& plain = streamed;
+  plain.set_points(c.points, base);
+  plain.estimate_jets({}, c.sd, sigma);
+  const JetSet p = plain.read_jets(), q = b.read_jets();
+  std::size_t same = 0;
+  for (std::size_t i = 0; i < p.jets.size(); ++i) same += p.jets[i].normal() == q.jets[i].normal();
+  EXPECT_EQ(same, p.jets.size());
 }
