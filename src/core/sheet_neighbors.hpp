@@ -5,6 +5,7 @@
 #include <pointjet/types.hpp>
 
 #include <cstddef>
+#include <utility>
 #include <vector>
 
 namespace pointjet::detail {
@@ -38,6 +39,11 @@ SheetNeighbors build_sheet_neighbors(const Points& points, int k, double min_sep
 // stricter separation. A single curved sheet splits its
 // offsets too, but its high group is the outer ring of the neighbourhood: that split is
 // not taken. Without a second sheet, `out` is the k nearest candidates.
+// The comparators (a < b: the smaller value to a) of Batcher's odd-even merge sort for n
+// values, in order: the network of the next power of two without the comparators that
+// touch a position from n on (a +inf there never moves).
+std::vector<std::pair<int, int>> sorting_network(int n);
+
 class SheetSelector {
  public:
   SheetSelector(int candidates, int k, double min_separation);
@@ -48,10 +54,17 @@ class SheetSelector {
   // true, with the own group in own_, where they show a second sheet at `min_separation`.
   bool split_offsets(int support, double min_separation);
 
+  // Sorts z_ into sorted_ (the same values in the same order as any sort).
+  void sort_offsets();
+
   int K_, k_, plane_support_, min_group_;
   double min_separation_;
   std::vector<Vec3> u_;
   std::vector<double> z_, sorted_, prefix_, prefix2_;
+  // The offsets as two interleaved columns (z_[2i] and z_[2i + 1] side by side), each
+  // ended by +inf, and the comparators (a, b) of the sorting network for one column.
+  std::vector<double> columns_;
+  std::vector<std::pair<int, int>> network_;
   std::vector<char> own_;
   std::vector<double> ones_;        // unit weights of the plane's PCA
   std::vector<double> separation_;  // per split of the sorted offsets

@@ -250,3 +250,77 @@ TEST(SheetNeighbors, TheTableKeepsTheRowLayoutAndMatchesThePlainOneWithoutSelect
 }
 
 }  // namespace
+
+namespace {
+
+// The selector sorts its offsets with this network: for every candidate count up to 2 x
+// 100, random values (with repeats and zeros of both signs) come out as std::sort orders
+// them, and every 0-1 input of up to 16 values comes out sorted (the 0-1 principle:
+// then the network sorts any input of that size).
+TEST(SheetNeighbors, TheSortingNetworkSorts) {
+  std::mt19937_64 rng(4);
+  std::uniform_int_distribution<int> pick(-3, 3);
+  std::normal_distribution<double> g(0, 1);
+  for (int n = 1; n <= 100; ++n) {
+    const auto net = detail::sorting_network(n);
+    for (const auto& [a, b] : net) {
+      ASSERT_LT(a, b);
+      ASSERT_LT(b, n);
+    }
+    for (int trial = 0; trial < 50; ++trial) {
+      std::vector<double> v(static_cast<std::size_t>(n));
+      for (double& x : v) x = trial % 2 ? g(rng) : 0.5 * pick(rng);
+      std::vector<double> expected = v;
+      std::sort(expected.begin(), expected.end());
+      for (const auto& [a, b] : net)
+        if (v[std::size_t(b)] < v[std::size_t(a)]) std::swap(v[std::size_t(a)], v[std::size_t(b)]);
+      ASSERT_EQ(v, expected) << "n = " << n;
+    }
+    if (n > 16) continue;
+    for (unsigned bits = 0; bits < (1u << n); ++bits) {
+      std::vector<int> v(static_cast<std::size_t>(n));
+      for (int m = 0; m < n; ++m) v[std::size_t(m)] = (bits >> m) & 1;
+      for (const auto& [a, b] : net)
+        if (v[std::size_t(b)] < v[std::size_t(a)]) std::swap(v[std::size_t(a)], v[std::size_t(b)]);
+      ASSERT_TRUE(std::is_sorted(v.begin(), v.end())) << "n = " << n << ", input " << bits;
+    }
+  }
+}
+
+// The selector on odd and even candidate counts (its two columns differ in length when K
+// is odd) against the documented rule: the same rows as build_neighbors + a scalar sort.
+TEST(SheetNeighbors, OddCandidateCountsSelectAsEvenOnes) {
+  const Points p = two_sheets(1500, 0.05, 0.01, 9);
+  for (const int K : {49, 51, 70, 71}) {
+    const NeighborTable wide = build_neighbors(p, K);
+    detail::SheetSelector selector(K, kK, kSeparation);
+    std::vector<int> chosen(kK);
+    std::size_t separated = 0;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      separated += selector.select(p, wide.row(i), chosen.data());
+      // The reference: the same rule with std::sort, on these K candidates.
+      std::vector<Vec3> u(static_cast<std::size_t>(K));
+      for (int m = 0; m < K; ++m) u[std::size_t(m)] = p[wide.row(i)[m]] - p[i];
+      std::vector<char> own(std::size_t(K), 1);
+      const bool split = reference_split(u, std::max(7, kK / 2), kSeparation, own) ||
+                         reference_split(u, K, kSeparation + 0.5, own);
+      std::vector<int> expected;
+      if (!split) {
+        for (int m = 0; m < kK; ++m) expected.push_back(m);
+      } else {
+        int missing = kK - int(std::count(own.begin(), own.end(), char(1)));
+        for (int m = 0; m < K && missing > 0; ++m)
+          if (!own[std::size_t(m)]) {
+            own[std::size_t(m)] = 1;
+            --missing;
+          }
+        for (int m = 0; m < K && int(expected.size()) < kK; ++m)
+          if (own[std::size_t(m)]) expected.push_back(m);
+      }
+      ASSERT_EQ(chosen, expected) << "K = " << K << ", row " << i;
+    }
+    EXPECT_GT(separated, p.size() / 10) << "K = " << K;
+  }
+}
+
+}  // namespace
