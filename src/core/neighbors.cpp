@@ -1,13 +1,12 @@
-// k nearest neighbours with nanoflann (docs/method.md §1). Written against nanoflann 1.4.3
-// using only knnSearch and the adaptor concept, so that newer versions compile too (NOTES.md).
+// k nearest neighbours (docs/method.md §1): a KD-tree in float proposes the candidates,
+// their distances are computed again in double, and the rows are made from those.
 #include <pointjet/errors.hpp>
 #include <pointjet/neighbors.hpp>
 
+#include "core/float_kdtree.hpp"
 #include "core/parallel.hpp"
 #include "core/sheet_neighbors.hpp"
 #include "core/spatial_order.hpp"
-
-#include <nanoflann.hpp>
 
 #include <algorithm>
 #include <atomic>
@@ -23,62 +22,8 @@ namespace pointjet {
 
 namespace {
 
-// The tree searches in float (half the memory traffic of double: 35% less search time);
-// each candidate's squared distance is then computed again in double from the caller's
-// points, and the rows are made from those, so the table is the one a search in double
-// gives. The float copy is centred and scaled by a power of two into [-1, 1]^3, so that
-// every coordinate is within kFloatUlp of the double one (absolute, in that frame).
-struct FloatCloud {
-  std::vector<float> xyz;  // 3 per point
-  Vec3 origin = Vec3::Zero();
-  int exponent = 0;  // float coordinates are (p - origin) / 2^exponent
-  double error = 0;  // bound on |float - exact| per coordinate, in the float frame
-
-  explicit FloatCloud(const Points& points) : xyz(3 * points.size()) {
-    Vec3 lo = points[0], hi = points[0];
-    for (const Vec3& p : points) {
-      lo = lo.cwiseMin(p);
-      hi = hi.cwiseMax(p);
-    }
-    origin = 0.5 * lo + 0.5 * hi;
-    const double half = (0.5 * hi - 0.5 * lo).maxCoeff();
-    // The centring's own rounding: half an ulp of the largest coordinate, scaled like it.
-    const double extent = std::max(lo.cwiseAbs().maxCoeff(), hi.cwiseAbs().maxCoeff());
-    exponent = half > 0 ? std::ilogb(half) + 1 : 0;  // |coordinate| < 1 in the float frame
-    for (std::size_t i = 0; i < points.size(); ++i)
-      for (int d = 0; d < 3; ++d)
-        xyz[3 * i + std::size_t(d)] = float(std::ldexp(points[i][d] - origin[d], -exponent));
-    error = std::ldexp(1.0, -24) + std::ldexp(extent, -52 - exponent);
-  }
-  const float* point(std::size_t i) const { return xyz.data() + 3 * i; }
-  // A squared distance (in the caller's frame) below which every point lies that a search
-  // returned no farther than float squared distance `far` left out: a point outside has
-  // a float distance of at least sqrt(far) (less the tree's pruning slack, relative
-  // kPruneSlack), and its exact distance differs from that by at most the coordinates'
-  // error (2 sqrt(3) error: both ends) plus the float distance's own rounding.
-  double certain_d2(float far) const {
-    constexpr double kRelative = 0x1p-16;  // rounding of the distance and of the pruning
-    const double r = std::sqrt(double(far)) * (1 - kRelative) - 4 * error;
-    return r > 0 ? std::ldexp(r * r, 2 * exponent) * (1 - 1e-12) : 0.0;
-  }
-};
-
-struct FloatAdaptor {
-  const FloatCloud& cloud;
-  std::size_t kdtree_get_point_count() const { return cloud.xyz.size() / 3; }
-  float kdtree_get_pt(std::size_t i, std::size_t dim) const { return cloud.xyz[3 * i + dim]; }
-  template <class BBox>
-  bool kdtree_get_bbox(BBox&) const {
-    return false;
-  }
-};
-
-using KdTree = nanoflann::KDTreeSingleIndexAdaptor<
-    nanoflann::L2_Simple_Adaptor<float, FloatAdaptor, float, std::uint32_t>, FloatAdaptor, 3,
-    std::uint32_t>;
-
-// The squared distance as nanoflann's L2_Simple_Adaptor computes it in double (the same
-// operations in the same order), from query q to point p.
+// The squared distance in double from query q to point p: the table's distances (the
+// tree's float ones only choose the candidates).
 double squared_distance(const Vec3& q, const Vec3& p) {
   double s = 0;
   for (int d = 0; d < 3; ++d) {
@@ -88,41 +33,10 @@ double squared_distance(const Vec3& q, const Vec3& p) {
   return s;
 }
 
-constexpr std::size_t kLeafSize = 16;
 // Queries ask for one more than k: enough to see whether the last slot ties (the loop
 // below then asks again for twice as many). A margin of 4 cost 8% more k-NN time for
 // the same table.
 constexpr int kTieMargin = 1;
-
-// nanoflann's k-NN result set (sorted by distance, insertion as in its KNNResultSet) with
-// a bound: only points nearer than `bound` are taken, which prunes the search from the
-// start instead of once `capacity` points are found.
-struct BoundedKnn {
-  using DistanceType = float;
-  using IndexType = std::uint32_t;
-  std::uint32_t* index;
-  float* d2;
-  std::size_t capacity;
-  float bound;
-  std::size_t count = 0;
-  std::size_t size() const { return count; }
-  bool full() const { return count == capacity; }
-  float worstDist() const { return full() ? std::min(bound, d2[capacity - 1]) : bound; }
-  bool addPoint(float dist, std::uint32_t i) {
-    std::size_t j = count;
-    for (; j > 0 && d2[j - 1] > dist; --j)
-      if (j < capacity) {
-        d2[j] = d2[j - 1];
-        index[j] = index[j - 1];
-      }
-    if (j < capacity) {
-      d2[j] = dist;
-      index[j] = i;
-    }
-    if (count < capacity) ++count;
-    return true;
-  }
-};
 
 // A squared distance within which the `want` nearest of q lie, from the previous query's
 // farthest (of its want nearest): they lie within sqrt(previous_far) + |q - previous| of
@@ -339,11 +253,9 @@ NeighborTable build_table(const Points& points, int k, int candidates, double mi
     const ProgressCallback watched_progress = [&](std::string_view stage, double fraction) {
       return coincident.load() || progress(stage, fraction);
     };
-    std::unique_ptr<FloatCloud> cloud;
+    std::unique_ptr<detail::FloatKdTree> tree;
     auto search = [&](bool watch) {
-      if (!cloud) cloud = std::make_unique<FloatCloud>(sorted);
-      const FloatAdaptor adaptor{*cloud};
-      const KdTree tree(3, adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(kLeafSize));
+      if (!tree) tree = std::make_unique<detail::FloatKdTree>(sorted);
       detail::parallel_for(
           n, threads,
           [&](std::size_t begin, std::size_t end) {
@@ -353,24 +265,24 @@ NeighborTable build_table(const Points& points, int k, int candidates, double mi
             const auto selector = make_selector();
             RowScratch scratch;
             const std::size_t first_want = std::min(n, std::size_t(candidates) + kTieMargin);
-            float previous_far = 0;
+            float previous_far = 0, q[3] = {0, 0, 0}, previous[3] = {0, 0, 0};
             for (std::size_t r = begin; r < end; ++r) {
               if (watch && coincident.load(std::memory_order_relaxed)) return;
               const Index self = order[r];
-              const float* q = cloud->point(r);
+              std::copy(q, q + 3, previous);
+              tree->to_float(sorted[r], q);
               bool met = false;
               std::size_t want = first_want;
               for (;;) {
                 found.resize(want);
                 found_d2.resize(want);
                 std::size_t got = 0;
-                if (want == first_want && r > begin) {
-                  BoundedKnn set{found.data(), found_d2.data(), want,
-                                 query_bound(q, cloud->point(r - 1), previous_far)};
-                  tree.radiusSearchCustomCallback(q, set);
-                  got = set.count;
-                }
-                if (got < want) got = tree.knnSearch(q, want, found.data(), found_d2.data());
+                if (want == first_want && r > begin)
+                  got = tree->search(q, want, query_bound(q, previous, previous_far), found.data(),
+                                     found_d2.data());
+                if (got < want)
+                  got = tree->search(q, want, std::numeric_limits<float>::infinity(), found.data(),
+                                     found_d2.data());
                 if (want == first_want) previous_far = found_d2[got - 1];
                 others.clear();
                 float farthest = 0;
@@ -391,7 +303,7 @@ NeighborTable build_table(const Points& points, int k, int candidates, double mi
                 // any point the search left out can be. Otherwise a tie (or a distance
                 // within float rounding) may continue outside: ask for more.
                 if (want == n ||
-                    (others.size() >= need && others[need - 1].d2 < cloud->certain_d2(farthest)))
+                    (others.size() >= need && others[need - 1].d2 < tree->certain_d2(farthest)))
                   break;
                 // A tie at the last place may be a group of copies (the asks for more would
                 // then cost O(copies^2)): check for them first.
@@ -417,11 +329,9 @@ NeighborTable build_table(const Points& points, int k, int candidates, double mi
     }
     if (!groups.unique.empty()) {
       copy = Points{};  // the tree holds the unique positions only
-      cloud.reset();
+      tree.reset();
       const std::size_t nu = groups.unique.size();
-      const FloatCloud unique_cloud(groups.unique);
-      const FloatAdaptor adaptor{unique_cloud};
-      const KdTree tree(3, adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(kLeafSize));
+      const detail::FloatKdTree unique_tree(groups.unique);
       // need + 1 candidates serve every member of a group: each member's own entry is the
       // only one its row skips. A group contributes its need + 1 lowest indices at most.
       const std::size_t keep = need + 1;
@@ -438,8 +348,10 @@ NeighborTable build_table(const Points& points, int k, int candidates, double mi
               for (;;) {
                 found.resize(want);
                 found_d2.resize(want);
-                const std::size_t got =
-                    tree.knnSearch(unique_cloud.point(u), want, found.data(), found_d2.data());
+                float q[3];
+                unique_tree.to_float(groups.unique[u], q);
+                const std::size_t got = unique_tree.search(
+                    q, want, std::numeric_limits<float>::infinity(), found.data(), found_d2.data());
                 found_candidates.clear();
                 float farthest = 0;
                 for (std::size_t j = 0; j < got; ++j) {
@@ -453,7 +365,7 @@ NeighborTable build_table(const Points& points, int k, int candidates, double mi
                 std::sort(found_candidates.begin(), found_candidates.end());
                 if (want == nu ||
                     (found_candidates.size() >= keep &&
-                     found_candidates[keep - 1].d2 < unique_cloud.certain_d2(farthest)))
+                     found_candidates[keep - 1].d2 < unique_tree.certain_d2(farthest)))
                   break;
                 want = std::min(nu, 2 * want);
               }

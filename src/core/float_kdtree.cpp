@@ -1,0 +1,191 @@
+#include "core/float_kdtree.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
+namespace pointjet::detail {
+
+namespace {
+// Points per leaf at most; leaves are padded to blocks of 4 (one SSE2 vector).
+constexpr std::uint32_t kLeafSize = 16;
+constexpr std::uint32_t kLeaf = 3;  // Node::axis of a leaf
+}  // namespace
+
+FloatKdTree::FloatKdTree(const Points& points) : n_(points.size()) {
+  if (points.empty()) return;
+  Vec3 lo = points[0], hi = points[0];
+  for (const Vec3& p : points) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  origin_ = 0.5 * lo + 0.5 * hi;
+  const double half = (0.5 * hi - 0.5 * lo).maxCoeff();
+  exponent_ = half > 0 ? std::ilogb(half) + 1 : 0;  // |coordinate| < 1 in the float frame
+  // Rounding to float (half an ulp of 1 at most), plus the centring's own rounding (half
+  // an ulp of the largest coordinate, scaled like it).
+  const double extent = std::max(lo.cwiseAbs().maxCoeff(), hi.cwiseAbs().maxCoeff());
+  error_ = std::ldexp(1.0, -24) + std::ldexp(extent, -52 - exponent_);
+  coords_.resize(3 * n_);
+  for (std::size_t i = 0; i < n_; ++i) to_float(points[i], &coords_[3 * i]);
+  std::vector<std::uint32_t> ids(n_);
+  std::iota(ids.begin(), ids.end(), 0u);
+  const std::size_t slots = n_ + 3 * (n_ / (kLeafSize / 2) + 1);
+  x_.reserve(slots);
+  y_.reserve(slots);
+  z_.reserve(slots);
+  id_.reserve(slots);
+  nodes_.reserve(4 * (n_ / kLeafSize + 1));
+  build(ids.data(), std::uint32_t(n_));
+  coords_ = std::vector<float>();
+}
+
+void FloatKdTree::to_float(const Vec3& p, float q[3]) const {
+  for (int d = 0; d < 3; ++d) q[d] = float(std::ldexp(p[d] - origin_[d], -exponent_));
+}
+
+// Median splits along the widest axis: the depth stays log2(n / 16) for any cloud (also
+// with many equal coordinates). Left: coordinates <= split; right: >= split.
+std::uint32_t FloatKdTree::build(std::uint32_t* ids, std::uint32_t count) {
+  const std::uint32_t self = std::uint32_t(nodes_.size());
+  nodes_.push_back({});
+  if (count <= kLeafSize) {
+    const std::uint32_t a = std::uint32_t(x_.size());
+    for (std::uint32_t m = 0; m < count; ++m) {
+      const float* c = &coords_[3 * std::size_t(ids[m])];
+      x_.push_back(c[0]);
+      y_.push_back(c[1]);
+      z_.push_back(c[2]);
+      id_.push_back(ids[m]);
+    }
+    // Padding: NaN distances, which no comparison takes.
+    const float nan = std::numeric_limits<float>::quiet_NaN();
+    while (x_.size() % 4) {
+      x_.push_back(nan);
+      y_.push_back(nan);
+      z_.push_back(nan);
+      id_.push_back(0);
+    }
+    nodes_[self] = {0.0f, kLeaf, a, std::uint32_t(x_.size())};
+    return self;
+  }
+  float lo[3], hi[3];
+  for (int d = 0; d < 3; ++d) lo[d] = hi[d] = coords_[3 * std::size_t(ids[0]) + std::size_t(d)];
+  for (std::uint32_t m = 1; m < count; ++m)
+    for (int d = 0; d < 3; ++d) {
+      const float c = coords_[3 * std::size_t(ids[m]) + std::size_t(d)];
+      lo[d] = std::min(lo[d], c);
+      hi[d] = std::max(hi[d], c);
+    }
+  std::uint32_t axis = 0;
+  for (std::uint32_t d = 1; d < 3; ++d)
+    if (hi[d] - lo[d] > hi[axis] - lo[axis]) axis = d;
+  const std::uint32_t mid = count / 2;
+  std::nth_element(ids, ids + mid, ids + count, [&](std::uint32_t a, std::uint32_t b) {
+    const float ca = coords_[3 * std::size_t(a) + axis], cb = coords_[3 * std::size_t(b) + axis];
+    return ca != cb ? ca < cb : a < b;
+  });
+  const float split = coords_[3 * std::size_t(ids[mid]) + axis];
+  build(ids, mid);
+  const std::uint32_t right = build(ids + mid, count - mid);
+  nodes_[self] = {split, axis, right, 0};
+  return self;
+}
+
+struct FloatKdTree::Search {
+  const FloatKdTree& tree;
+  float q[3];
+  std::uint32_t* index;
+  float* d2;
+  std::size_t capacity;
+  float bound;
+  std::size_t count = 0;
+  float worst;
+
+  void insert(float d, std::uint32_t id) {
+    std::size_t j = count < capacity ? count : capacity - 1;
+    for (; j > 0 && d2[j - 1] > d; --j) {
+      d2[j] = d2[j - 1];
+      index[j] = index[j - 1];
+    }
+    d2[j] = d;
+    index[j] = id;
+    if (count < capacity) ++count;
+    if (count == capacity) worst = std::min(bound, d2[capacity - 1]);
+  }
+
+  void leaf(std::uint32_t a, std::uint32_t b) {
+    const float* x = tree.x_.data();
+    const float* y = tree.y_.data();
+    const float* z = tree.z_.data();
+#if defined(__SSE2__)
+    const __m128 qx = _mm_set1_ps(q[0]), qy = _mm_set1_ps(q[1]), qz = _mm_set1_ps(q[2]);
+    for (std::uint32_t s = a; s < b; s += 4) {
+      const __m128 dx = _mm_sub_ps(qx, _mm_loadu_ps(x + s));
+      const __m128 dy = _mm_sub_ps(qy, _mm_loadu_ps(y + s));
+      const __m128 dz = _mm_sub_ps(qz, _mm_loadu_ps(z + s));
+      const __m128 d =
+          _mm_add_ps(_mm_add_ps(_mm_mul_ps(dx, dx), _mm_mul_ps(dy, dy)), _mm_mul_ps(dz, dz));
+      int mask = _mm_movemask_ps(_mm_cmplt_ps(d, _mm_set1_ps(worst)));
+      if (!mask) continue;
+      alignas(16) float dd[4];
+      _mm_store_ps(dd, d);
+      for (int i = 0; i < 4; ++i)
+        if ((mask >> i & 1) && dd[i] < worst) insert(dd[i], tree.id_[s + std::uint32_t(i)]);
+    }
+#else
+    for (std::uint32_t s = a; s < b; ++s) {
+      const float dx = q[0] - x[s], dy = q[1] - y[s], dz = q[2] - z[s];
+      const float d = (dx * dx + dy * dy) + dz * dz;
+      if (d < worst) insert(d, tree.id_[s]);
+    }
+#endif
+  }
+
+  // mindist: the squared distance from q to the node's cell (the sum of dists[axis] over
+  // the axes), a lower bound for every point in it.
+  void visit(std::uint32_t node, float mindist, float dists[3]) {
+    const Node& nd = tree.nodes_[node];
+    if (nd.axis == kLeaf) {
+      leaf(nd.a, nd.b);
+      return;
+    }
+    const float diff = q[nd.axis] - nd.split;
+    const std::uint32_t near = diff < 0 ? node + 1 : nd.a, far = diff < 0 ? nd.a : node + 1;
+    visit(near, mindist, dists);
+    const float cut = diff * diff;
+    const float far_dist = mindist + cut - dists[nd.axis];
+    if (far_dist < worst) {
+      const float saved = dists[nd.axis];
+      dists[nd.axis] = cut;
+      visit(far, far_dist, dists);
+      dists[nd.axis] = saved;
+    }
+  }
+};
+
+std::size_t FloatKdTree::search(const float q[3], std::size_t want, float bound,
+                                std::uint32_t* index, float* d2) const {
+  if (n_ == 0 || want == 0) return 0;
+  Search s{*this, {q[0], q[1], q[2]}, index, d2, want, bound, 0, bound};
+  float dists[3] = {0, 0, 0};
+  s.visit(0, 0.0f, dists);
+  return s.count;
+}
+
+// A point left out has a float squared distance of at least `far` (less the pruning's
+// rounding, relative kRelative at most), and its exact distance differs from the float
+// one by at most the coordinates' error at both ends (2 sqrt(3) error) plus the float
+// distance's own rounding (relative).
+double FloatKdTree::certain_d2(float far) const {
+  constexpr double kRelative = 0x1p-16;
+  const double r = std::sqrt(double(far)) * (1 - kRelative) - 4 * error_;
+  return r > 0 ? std::ldexp(r * r, 2 * exponent_) * (1 - 1e-12) : 0.0;
+}
+
+}  // namespace pointjet::detail

@@ -1,0 +1,55 @@
+// Internal: the KD-tree behind the k-NN table (docs/method.md §1), in float. It only
+// proposes candidates: build_table recomputes their distances in double and asks again
+// where float rounding could have hidden one (FloatKdTree::certain_d2).
+#pragma once
+#include <pointjet/types.hpp>
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+namespace pointjet::detail {
+
+class FloatKdTree {
+ public:
+  // Copies the points, centred and scaled by a power of two into (-1, 1)^3, as float.
+  explicit FloatKdTree(const Points& points);
+
+  // The point's coordinates in the tree's float frame (the query for point i).
+  void to_float(const Vec3& p, float q[3]) const;
+
+  // The `want` points nearest to q by float squared distance, among those strictly
+  // nearer than `bound` (float frame; +inf for no bound), sorted by that distance (ties
+  // in no particular order): their indices and float squared distances. Returns how
+  // many were found (fewer than `want` when fewer lie within the bound).
+  std::size_t search(const float q[3], std::size_t want, float bound, std::uint32_t* index,
+                     float* d2) const;
+
+  // A squared distance, in the caller's units, such that every point the search left
+  // out lies at least that far (in exact arithmetic) from the query, when the farthest
+  // point it returned is at float squared distance `far` (or, when fewer than `want`
+  // came back, `far` is the bound).
+  double certain_d2(float far) const;
+
+  std::size_t size() const { return n_; }
+
+ private:
+  struct Node {
+    float split;         // internal: the split coordinate
+    std::uint32_t axis;  // internal: 0..2; leaf: 3
+    std::uint32_t a, b;  // internal: the right child (the left one follows); leaf: slots [a, b)
+  };
+  struct Search;
+  std::uint32_t build(std::uint32_t* ids, std::uint32_t count);
+
+  std::size_t n_ = 0;
+  Vec3 origin_ = Vec3::Zero();
+  int exponent_ = 0;               // float coordinates are (p - origin) / 2^exponent
+  double error_ = 0;               // bound on |float - exact| per coordinate, in the float frame
+  std::vector<float> coords_;      // during the build: 3 per point
+  std::vector<float> x_, y_, z_;   // per slot, leaves padded to blocks of 4 (far away)
+  std::vector<std::uint32_t> id_;  // per slot: the point's index
+  std::vector<Node> nodes_;
+};
+
+}  // namespace pointjet::detail
