@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <numeric>
 
@@ -97,26 +98,25 @@ std::uint32_t FloatKdTree::build(std::uint32_t* ids, std::uint32_t count) {
   return self;
 }
 
+// The result set: keys sorted ascending, by insertion (one 8-byte move per step).
 struct FloatKdTree::Search {
   const FloatKdTree& tree;
   float q[3];
-  std::uint32_t* index;
-  float* d2;
+  std::uint64_t* keys;
   std::size_t capacity;
   float bound;
   std::size_t count = 0;
   float worst;
 
   void insert(float d, std::uint32_t id) {
+    std::uint32_t bits;
+    std::memcpy(&bits, &d, sizeof bits);
+    const std::uint64_t x = std::uint64_t(bits) << 32 | id;
     std::size_t j = count < capacity ? count : capacity - 1;
-    for (; j > 0 && d2[j - 1] > d; --j) {
-      d2[j] = d2[j - 1];
-      index[j] = index[j - 1];
-    }
-    d2[j] = d;
-    index[j] = id;
+    for (; j > 0 && keys[j - 1] > x; --j) keys[j] = keys[j - 1];
+    keys[j] = x;
     if (count < capacity) ++count;
-    if (count == capacity) worst = std::min(bound, d2[capacity - 1]);
+    if (count == capacity) worst = std::min(bound, key_distance(keys[capacity - 1]));
   }
 
   void leaf(std::uint32_t a, std::uint32_t b) {
@@ -170,9 +170,9 @@ struct FloatKdTree::Search {
 };
 
 std::size_t FloatKdTree::search(const float q[3], std::size_t want, float bound,
-                                std::uint32_t* index, float* d2) const {
+                                std::uint64_t* keys) const {
   if (n_ == 0 || want == 0) return 0;
-  Search s{*this, {q[0], q[1], q[2]}, index, d2, want, bound, 0, bound};
+  Search s{*this, {q[0], q[1], q[2]}, keys, want, bound, 0, bound};
   float dists[3] = {0, 0, 0};
   s.visit(0, 0.0f, dists);
   return s.count;
@@ -182,6 +182,13 @@ std::size_t FloatKdTree::search(const float q[3], std::size_t want, float bound,
 // rounding, relative kRelative at most), and its exact distance differs from the float
 // one by at most the coordinates' error at both ends (2 sqrt(3) error) plus the float
 // distance's own rounding (relative).
+float FloatKdTree::key_distance(std::uint64_t key) {
+  const std::uint32_t bits = std::uint32_t(key >> 32);
+  float d;
+  std::memcpy(&d, &bits, sizeof d);
+  return d;
+}
+
 double FloatKdTree::certain_d2(float far) const {
   constexpr double kRelative = 0x1p-16;
   const double r = std::sqrt(double(far)) * (1 - kRelative) - 4 * error_;

@@ -19,11 +19,13 @@ class FloatKdTree {
   void to_float(const Vec3& p, float q[3]) const;
 
   // The `want` points nearest to q by float squared distance, among those strictly
-  // nearer than `bound` (float frame; +inf for no bound), sorted by that distance (ties
-  // in no particular order): their indices and float squared distances. Returns how
-  // many were found (fewer than `want` when fewer lie within the bound).
-  std::size_t search(const float q[3], std::size_t want, float bound, std::uint32_t* index,
-                     float* d2) const;
+  // nearer than `bound` (float frame; +inf for no bound), as keys sorted ascending: the
+  // float squared distance's bits above, the point's index below (non-negative floats
+  // order as their bits do; ties by index). Returns how many were found (fewer than
+  // `want` when fewer lie within the bound).
+  std::size_t search(const float q[3], std::size_t want, float bound, std::uint64_t* keys) const;
+  static std::uint32_t key_index(std::uint64_t key) { return std::uint32_t(key); }
+  static float key_distance(std::uint64_t key);
 
   // A squared distance, in the caller's units, such that every point the search left
   // out lies at least that far (in exact arithmetic) from the query, when the farthest

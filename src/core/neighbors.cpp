@@ -259,8 +259,7 @@ NeighborTable build_table(const Points& points, int k, int candidates, double mi
       detail::parallel_for(
           n, threads,
           [&](std::size_t begin, std::size_t end) {
-            std::vector<std::uint32_t> found;
-            std::vector<float> found_d2;
+            std::vector<std::uint64_t> found;
             std::vector<Candidate> others;
             const auto selector = make_selector();
             RowScratch scratch;
@@ -275,22 +274,19 @@ NeighborTable build_table(const Points& points, int k, int candidates, double mi
               std::size_t want = first_want;
               for (;;) {
                 found.resize(want);
-                found_d2.resize(want);
                 std::size_t got = 0;
                 if (want == first_want && r > begin)
-                  got = tree->search(q, want, query_bound(q, previous, previous_far), found.data(),
-                                     found_d2.data());
+                  got = tree->search(q, want, query_bound(q, previous, previous_far), found.data());
                 if (got < want)
-                  got = tree->search(q, want, std::numeric_limits<float>::infinity(), found.data(),
-                                     found_d2.data());
-                if (want == first_want) previous_far = found_d2[got - 1];
+                  got = tree->search(q, want, std::numeric_limits<float>::infinity(), found.data());
+                const float farthest = detail::FloatKdTree::key_distance(found[got - 1]);
+                if (want == first_want) previous_far = farthest;
                 others.clear();
-                float farthest = 0;
                 for (std::size_t j = 0; j < got; ++j) {
-                  farthest = std::max(farthest, found_d2[j]);
-                  const Index idx = order[found[j]];
+                  const std::uint32_t rank = detail::FloatKdTree::key_index(found[j]);
+                  const Index idx = order[rank];
                   if (idx == self) continue;
-                  const double d2 = squared_distance(sorted[r], sorted[found[j]]);
+                  const double d2 = squared_distance(sorted[r], sorted[rank]);
                   others.push_back({d2, idx});
                   met = met || d2 == 0;
                 }
@@ -338,8 +334,7 @@ NeighborTable build_table(const Points& points, int k, int candidates, double mi
       detail::parallel_for(
           nu, threads,
           [&](std::size_t begin, std::size_t end) {
-            std::vector<std::uint32_t> found;
-            std::vector<float> found_d2;
+            std::vector<std::uint64_t> found;
             std::vector<Candidate> found_candidates;
             const auto selector = make_selector();
             RowScratch scratch;
@@ -347,16 +342,14 @@ NeighborTable build_table(const Points& points, int k, int candidates, double mi
               std::size_t want = std::min(nu, std::size_t(candidates) + kTieMargin);
               for (;;) {
                 found.resize(want);
-                found_d2.resize(want);
                 float q[3];
                 unique_tree.to_float(groups.unique[u], q);
                 const std::size_t got = unique_tree.search(
-                    q, want, std::numeric_limits<float>::infinity(), found.data(), found_d2.data());
+                    q, want, std::numeric_limits<float>::infinity(), found.data());
+                const float farthest = detail::FloatKdTree::key_distance(found[got - 1]);
                 found_candidates.clear();
-                float farthest = 0;
                 for (std::size_t j = 0; j < got; ++j) {
-                  farthest = std::max(farthest, found_d2[j]);
-                  const std::size_t v = found[j];
+                  const std::size_t v = detail::FloatKdTree::key_index(found[j]);
                   const double d2 = squared_distance(groups.unique[u], groups.unique[v]);
                   const std::size_t m = std::min(keep, groups.first[v + 1] - groups.first[v]);
                   for (std::size_t t = 0; t < m; ++t)
