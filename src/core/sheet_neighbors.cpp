@@ -58,6 +58,8 @@ SheetSelector::SheetSelector(int candidates, int k, double min_separation)
   const int rows = (candidates + 1) / 2;
   columns_.assign(2 * std::size_t(rows + 1), std::numeric_limits<double>::infinity());
   network_ = sorting_network(rows);
+  reciprocal_.resize(std::size_t(candidates) + 1, 0.0);
+  for (int m = 1; m <= candidates; ++m) reciprocal_[std::size_t(m)] = 1.0 / m;
 }
 
 // The offsets in two columns, each sorted by the same network on the two SSE2 lanes, then
@@ -85,15 +87,73 @@ void SheetSelector::sort_offsets() {
       c[2 * b + lane] = x > y ? x : y;
     }
 #endif
-  // Merge the columns; each ends in +inf, and the offsets are finite.
+  // Merge the columns (each ends in +inf, and the offsets are finite), and sum them up.
   std::size_t i = 0, j = 0;
+  prefix_[0] = prefix2_[0] = 0;
   for (std::size_t m = 0; m < K; ++m) {
     const double x = c[2 * i], y = c[2 * j + 1];
     const bool right = y < x;
-    sorted_[m] = right ? y : x;
+    const double v = right ? y : x;
+    sorted_[m] = v;
+    prefix_[m + 1] = prefix_[m] + v;
+    prefix2_[m + 1] = prefix2_[m] + v * v;
     j += right;
     i += !right;
   }
+}
+
+// Whether the best split of the sorted offsets can reach `min_separation`, from the
+// prefix sums, with reciprocals of the group sizes and without roots: the exact
+// separations below differ from these by rounding (relative 1e-15 of the terms), far
+// inside the margins, so a false here is the exact rule's false. Most rows (one sheet)
+// stop here: a division and a root per split cost 4x these multiplications.
+bool SheetSelector::any_split_may_reach(double min_separation) const {
+  const std::size_t K = std::size_t(K_);
+  const std::size_t lo = std::size_t(min_group_), hi = K - std::size_t(min_group_);
+  const double total = prefix_[K], total2 = prefix2_[K];
+  const double t2 = min_separation * min_separation;
+  // Margins: the pooled variance is known to kAbsolute x the mean square (its terms'
+  // scale), the squared difference of the means to kRelative x the means' squares.
+  constexpr double kRelative = 1e-12, kAbsolute = 1e-12;
+  const double slack = kAbsolute * total2 / double(K);
+  const double rk = 1.0 / double(K);
+  std::size_t s = lo;
+#if defined(__SSE2__)
+  const __m128d zero = _mm_setzero_pd(), vt = _mm_set1_pd(total), vt2 = _mm_set1_pd(total2);
+  const __m128d vrk = _mm_set1_pd(rk), vrel = _mm_set1_pd(1 + kRelative);
+  const __m128d vrel2 = _mm_set1_pd(kRelative), vt2s = _mm_set1_pd(t2);
+  const __m128d vslack = _mm_set1_pd(slack), vk = _mm_set1_pd(double(K));
+  __m128d any = zero;
+  for (; s + 1 <= hi; s += 2) {
+    const __m128d n1 = _mm_set_pd(double(s + 1), double(s)), n2 = _mm_sub_pd(vk, n1);
+    const __m128d r1 = _mm_loadu_pd(&reciprocal_[s]);
+    const __m128d r2s = _mm_set_pd(reciprocal_[K - s - 1], reciprocal_[K - s]);
+    const __m128d p = _mm_loadu_pd(&prefix_[s]), p2 = _mm_loadu_pd(&prefix2_[s]);
+    const __m128d m1 = _mm_mul_pd(p, r1), m2 = _mm_mul_pd(_mm_sub_pd(vt, p), r2s);
+    const __m128d v1 = _mm_max_pd(_mm_sub_pd(_mm_mul_pd(p2, r1), _mm_mul_pd(m1, m1)), zero);
+    const __m128d v2 =
+        _mm_max_pd(_mm_sub_pd(_mm_mul_pd(_mm_sub_pd(vt2, p2), r2s), _mm_mul_pd(m2, m2)), zero);
+    const __m128d pooled = _mm_mul_pd(_mm_add_pd(_mm_mul_pd(n1, v1), _mm_mul_pd(n2, v2)), vrk);
+    const __m128d d = _mm_sub_pd(m2, m1);
+    const __m128d a =
+        _mm_add_pd(_mm_mul_pd(_mm_mul_pd(d, d), vrel),
+                   _mm_mul_pd(vrel2, _mm_add_pd(_mm_mul_pd(m1, m1), _mm_mul_pd(m2, m2))));
+    any = _mm_or_pd(any, _mm_cmpge_pd(a, _mm_mul_pd(vt2s, _mm_sub_pd(pooled, vslack))));
+  }
+  if (_mm_movemask_pd(any)) return true;
+#endif
+  for (; s <= hi; ++s) {
+    const double n1 = double(s), n2 = double(K - s);
+    const double r1 = reciprocal_[s], r2 = reciprocal_[K - s];
+    const double m1 = prefix_[s] * r1, m2 = (total - prefix_[s]) * r2;
+    const double v1 = std::max(0.0, prefix2_[s] * r1 - m1 * m1);
+    const double v2 = std::max(0.0, (total2 - prefix2_[s]) * r2 - m2 * m2);
+    const double pooled = (n1 * v1 + n2 * v2) * rk;
+    const double d = m2 - m1;
+    if (d * d * (1 + kRelative) + kRelative * (m1 * m1 + m2 * m2) >= t2 * (pooled - slack))
+      return true;
+  }
+  return false;
 }
 
 bool SheetSelector::split_offsets(int support, double min_separation) {
@@ -105,16 +165,12 @@ bool SheetSelector::split_offsets(int support, double min_separation) {
   // The best split of the sorted offsets: separation of the two means in units of the
   // pooled standard deviation.
   sort_offsets();
-  prefix_[0] = prefix2_[0] = 0;
-  for (std::size_t m = 0; m < K; ++m) {
-    prefix_[m + 1] = prefix_[m] + sorted_[m];
-    prefix2_[m + 1] = prefix2_[m] + sorted_[m] * sorted_[m];
-  }
+  const std::size_t lo = std::size_t(min_group_), hi = K - std::size_t(min_group_);
+  const double total = prefix_[K], total2 = prefix2_[K];
+  if (!any_split_may_reach(min_separation)) return false;
   // Every split's separation first, two at a time on SSE2 lanes (the same IEEE
   // operations in the same order, so the same values: the divisions and the root were
   // a third of the selection's time), then the first split of the largest.
-  const std::size_t lo = std::size_t(min_group_), hi = K - std::size_t(min_group_);
-  const double total = prefix_[K], total2 = prefix2_[K];
   std::size_t s = lo;
 #if defined(__SSE2__)
   const __m128d zero = _mm_setzero_pd(), vk = _mm_set1_pd(double(K));

@@ -54,8 +54,12 @@ class SheetSelector {
   // true, with the own group in own_, where they show a second sheet at `min_separation`.
   bool split_offsets(int support, double min_separation);
 
-  // Sorts z_ into sorted_ (the same values in the same order as any sort).
+  // Sorts z_ into sorted_ (the same values in the same order as any sort), with the
+  // prefix sums of the values and of their squares.
   void sort_offsets();
+  // False where no split of the sorted offsets reaches min_separation (a cheap
+  // conservative test ahead of the exact one).
+  bool any_split_may_reach(double min_separation) const;
 
   int K_, k_, plane_support_, min_group_;
   double min_separation_;
@@ -68,6 +72,7 @@ class SheetSelector {
   std::vector<char> own_;
   std::vector<double> ones_;        // unit weights of the plane's PCA
   std::vector<double> separation_;  // per split of the sorted offsets
+  std::vector<double> reciprocal_;  // 1 / m for m = 1..K
 };
 
 }  // namespace pointjet::detail
