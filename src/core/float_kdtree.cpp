@@ -1,5 +1,7 @@
 #include "core/float_kdtree.hpp"
 
+#include "core/sheet_neighbors.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -98,25 +100,29 @@ std::uint32_t FloatKdTree::build(std::uint32_t* ids, std::uint32_t count) {
   return self;
 }
 
-// The result set: keys sorted ascending, by insertion (one 8-byte move per step).
+// The result set: keys appended unsorted while they are nearer than `worst`; when the
+// buffer is full, the `want` smallest are kept and `worst` shrinks to the largest of
+// them. (Sorted insertion was half the search time.)
 struct FloatKdTree::Search {
   const FloatKdTree& tree;
   float q[3];
   std::uint64_t* keys;
-  std::size_t capacity;
+  std::size_t want, capacity;
   float bound;
   std::size_t count = 0;
   float worst;
 
+  void keep_nearest() {
+    std::nth_element(keys, keys + (want - 1), keys + count);
+    count = want;
+    worst = std::min(bound, key_distance(keys[want - 1]));
+  }
+
   void insert(float d, std::uint32_t id) {
     std::uint32_t bits;
     std::memcpy(&bits, &d, sizeof bits);
-    const std::uint64_t x = std::uint64_t(bits) << 32 | id;
-    std::size_t j = count < capacity ? count : capacity - 1;
-    for (; j > 0 && keys[j - 1] > x; --j) keys[j] = keys[j - 1];
-    keys[j] = x;
-    if (count < capacity) ++count;
-    if (count == capacity) worst = std::min(bound, key_distance(keys[capacity - 1]));
+    keys[count++] = std::uint64_t(bits) << 32 | id;
+    if (count == capacity) keep_nearest();
   }
 
   void leaf(std::uint32_t a, std::uint32_t b) {
@@ -170,11 +176,14 @@ struct FloatKdTree::Search {
 };
 
 std::size_t FloatKdTree::search(const float q[3], std::size_t want, float bound,
-                                std::uint64_t* keys) const {
+                                std::vector<std::uint64_t>& keys) const {
   if (n_ == 0 || want == 0) return 0;
-  Search s{*this, {q[0], q[1], q[2]}, keys, want, bound, 0, bound};
+  keys.resize(2 * want);
+  Search s{*this, {q[0], q[1], q[2]}, keys.data(), want, keys.size(), bound, 0, bound};
   float dists[3] = {0, 0, 0};
   s.visit(0, 0.0f, dists);
+  if (s.count > want) s.keep_nearest();
+  sort_keys(keys.data(), s.count);
   return s.count;
 }
 
@@ -182,6 +191,52 @@ std::size_t FloatKdTree::search(const float q[3], std::size_t want, float bound,
 // rounding, relative kRelative at most), and its exact distance differs from the float
 // one by at most the coordinates' error at both ends (2 sqrt(3) error) plus the float
 // distance's own rounding (relative).
+void FloatKdTree::prepare(std::size_t want) {
+  network_want_ = want;
+  network_ = sorting_network(int((want + 1) / 2));
+}
+
+// Keys below 2^63 whose upper half is a finite float's bits are finite non-negative
+// doubles as bits, which order as the keys do: sorted as doubles, two columns on the
+// SSE2 lanes by the network, then merged (as the sheet selection's offsets).
+void FloatKdTree::sort_keys(std::uint64_t* keys, std::size_t count) const {
+  if (count != network_want_ || count < 2) {
+    std::sort(keys, keys + count);
+    return;
+  }
+  const std::size_t rows = (count + 1) / 2;
+  double c[2 * 512 + 2];
+  if (rows > 512) {
+    std::sort(keys, keys + count);
+    return;
+  }
+  std::memcpy(c, keys, count * sizeof(double));
+  const double inf = std::numeric_limits<double>::infinity();
+  for (std::size_t m = count; m < 2 * rows + 2; ++m) c[m] = inf;
+#if defined(__SSE2__)
+  for (const auto& [a, b] : network_) {
+    const __m128d x = _mm_loadu_pd(c + 2 * a), y = _mm_loadu_pd(c + 2 * b);
+    _mm_storeu_pd(c + 2 * a, _mm_min_pd(x, y));
+    _mm_storeu_pd(c + 2 * b, _mm_max_pd(y, x));
+  }
+#else
+  for (const auto& [a, b] : network_)
+    for (int lane = 0; lane < 2; ++lane) {
+      const double x = c[2 * a + lane], y = c[2 * b + lane];
+      c[2 * a + lane] = y < x ? y : x;
+      c[2 * b + lane] = x > y ? x : y;
+    }
+#endif
+  std::size_t i = 0, j = 0;
+  for (std::size_t m = 0; m < count; ++m) {
+    const double x = c[2 * i], y = c[2 * j + 1];
+    const bool right = y < x;
+    std::memcpy(keys + m, right ? &c[2 * j + 1] : &c[2 * i], sizeof(double));
+    j += right;
+    i += !right;
+  }
+}
+
 float FloatKdTree::key_distance(std::uint64_t key) {
   const std::uint32_t bits = std::uint32_t(key >> 32);
   float d;

@@ -6,6 +6,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 namespace pointjet::detail {
@@ -23,7 +24,10 @@ class FloatKdTree {
   // float squared distance's bits above, the point's index below (non-negative floats
   // order as their bits do; ties by index). Returns how many were found (fewer than
   // `want` when fewer lie within the bound).
-  std::size_t search(const float q[3], std::size_t want, float bound, std::uint64_t* keys) const;
+  std::size_t search(const float q[3], std::size_t want, float bound,
+                     std::vector<std::uint64_t>& keys) const;
+  // Prepares the fast sort of the results for searches of `want` points.
+  void prepare(std::size_t want);
   static std::uint32_t key_index(std::uint64_t key) { return std::uint32_t(key); }
   static float key_distance(std::uint64_t key);
 
@@ -52,6 +56,9 @@ class FloatKdTree {
   std::vector<float> x_, y_, z_;   // per slot, leaves padded to blocks of 4 (far away)
   std::vector<std::uint32_t> id_;  // per slot: the point's index
   std::vector<Node> nodes_;
+  std::size_t network_want_ = 0;
+  std::vector<std::pair<int, int>> network_;
+  void sort_keys(std::uint64_t* keys, std::size_t count) const;
 };
 
 }  // namespace pointjet::detail

@@ -255,7 +255,10 @@ NeighborTable build_table(const Points& points, int k, int candidates, double mi
     };
     std::unique_ptr<detail::FloatKdTree> tree;
     auto search = [&](bool watch) {
-      if (!tree) tree = std::make_unique<detail::FloatKdTree>(sorted);
+      if (!tree) {
+        tree = std::make_unique<detail::FloatKdTree>(sorted);
+        tree->prepare(std::min(n, std::size_t(candidates) + kTieMargin));
+      }
       detail::parallel_for(
           n, threads,
           [&](std::size_t begin, std::size_t end) {
@@ -273,12 +276,11 @@ NeighborTable build_table(const Points& points, int k, int candidates, double mi
               bool met = false;
               std::size_t want = first_want;
               for (;;) {
-                found.resize(want);
                 std::size_t got = 0;
                 if (want == first_want && r > begin)
-                  got = tree->search(q, want, query_bound(q, previous, previous_far), found.data());
+                  got = tree->search(q, want, query_bound(q, previous, previous_far), found);
                 if (got < want)
-                  got = tree->search(q, want, std::numeric_limits<float>::infinity(), found.data());
+                  got = tree->search(q, want, std::numeric_limits<float>::infinity(), found);
                 const float farthest = detail::FloatKdTree::key_distance(found[got - 1]);
                 if (want == first_want) previous_far = farthest;
                 others.clear();
@@ -341,11 +343,10 @@ NeighborTable build_table(const Points& points, int k, int candidates, double mi
             for (std::size_t u = begin; u < end; ++u) {
               std::size_t want = std::min(nu, std::size_t(candidates) + kTieMargin);
               for (;;) {
-                found.resize(want);
                 float q[3];
                 unique_tree.to_float(groups.unique[u], q);
-                const std::size_t got = unique_tree.search(
-                    q, want, std::numeric_limits<float>::infinity(), found.data());
+                const std::size_t got =
+                    unique_tree.search(q, want, std::numeric_limits<float>::infinity(), found);
                 const float farthest = detail::FloatKdTree::key_distance(found[got - 1]);
                 found_candidates.clear();
                 for (std::size_t j = 0; j < got; ++j) {
