@@ -38,16 +38,20 @@ double squared_distance(const Vec3& q, const Vec3& p) {
 // the same table.
 constexpr int kTieMargin = 1;
 
-// A squared distance within which the `want` nearest of q lie, from the previous query's
-// farthest (of its want nearest): they lie within sqrt(previous_far) + |q - previous| of
-// q. Consecutive queries are neighbours in the Hilbert order, which makes it a tight
-// bound (10% less search time at 2k = 50 candidates). It only prunes: a bound that
-// rounding made too small leaves the set short, and the search runs again without it.
+// A squared distance within which the `want` nearest of q likely lie, from the previous
+// query's farthest (of its want nearest): sqrt(previous_far) + |q - previous| would be
+// certain (triangle inequality), but consecutive queries are neighbours in the Hilbert
+// order and the neighbourhoods overlap, so a fraction of the step is enough nearly
+// always. It only prunes: a bound that leaves the set short (1.7% of the queries of
+// 1M armadillo at 2k = 50 candidates, 0.8% with the whole step) runs the search again
+// without it. 0.4 of the step: 9% less sheet-table time than the whole step (0.3 and
+// 0.5 within the noise of 0.4, 0.15 slower).
+constexpr double kBoundStep = 0.4;
 float query_bound(const float* q, const float* previous, float previous_far) {
   const double step = Eigen::Vector3d(double(q[0]) - previous[0], double(q[1]) - previous[1],
                                       double(q[2]) - previous[2])
                           .norm();
-  const double r = std::sqrt(double(previous_far)) + step;
+  const double r = std::sqrt(double(previous_far)) + kBoundStep * step;
   return float(r * r * (1 + 1e-6));
 }
 
