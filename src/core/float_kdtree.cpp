@@ -15,7 +15,7 @@
 namespace pointjet::detail {
 
 namespace {
-// Points per leaf at most; leaves are padded to blocks of 4 (one SSE2 vector).
+// Points per leaf at most; leaves are blocks of 4 (one SSE2 vector, one cache line).
 constexpr std::uint32_t kLeafSize = 16;
 constexpr std::uint32_t kLeaf = 3;  // Node::axis of a leaf
 }  // namespace
@@ -38,11 +38,7 @@ FloatKdTree::FloatKdTree(const Points& points) : n_(points.size()) {
   for (std::size_t i = 0; i < n_; ++i) to_float(points[i], &coords_[3 * i]);
   std::vector<std::uint32_t> ids(n_);
   std::iota(ids.begin(), ids.end(), 0u);
-  const std::size_t slots = n_ + 3 * (n_ / (kLeafSize / 2) + 1);
-  x_.reserve(slots);
-  y_.reserve(slots);
-  z_.reserve(slots);
-  id_.reserve(slots);
+  blocks_.reserve(n_ / 4 + n_ / (kLeafSize / 2) + 1);
   nodes_.reserve(4 * (n_ / kLeafSize + 1));
   build(ids.data(), std::uint32_t(n_));
   coords_ = std::vector<float>();
@@ -58,23 +54,22 @@ std::uint32_t FloatKdTree::build(std::uint32_t* ids, std::uint32_t count) {
   const std::uint32_t self = std::uint32_t(nodes_.size());
   nodes_.push_back({});
   if (count <= kLeafSize) {
-    const std::uint32_t a = std::uint32_t(x_.size());
-    for (std::uint32_t m = 0; m < count; ++m) {
-      const float* c = &coords_[3 * std::size_t(ids[m])];
-      x_.push_back(c[0]);
-      y_.push_back(c[1]);
-      z_.push_back(c[2]);
-      id_.push_back(ids[m]);
-    }
+    const std::uint32_t a = std::uint32_t(blocks_.size());
     // Padding: NaN distances, which no comparison takes.
     const float nan = std::numeric_limits<float>::quiet_NaN();
-    while (x_.size() % 4) {
-      x_.push_back(nan);
-      y_.push_back(nan);
-      z_.push_back(nan);
-      id_.push_back(0);
+    for (std::uint32_t m = 0; m < count; m += 4) {
+      Block bl;
+      for (std::uint32_t i = 0; i < 4; ++i) {
+        const bool real = m + i < count;
+        const float* c = real ? &coords_[3 * std::size_t(ids[m + i])] : nullptr;
+        bl.x[i] = real ? c[0] : nan;
+        bl.y[i] = real ? c[1] : nan;
+        bl.z[i] = real ? c[2] : nan;
+        bl.id[i] = real ? ids[m + i] : 0;
+      }
+      blocks_.push_back(bl);
     }
-    nodes_[self] = {0.0f, kLeaf, a, std::uint32_t(x_.size())};
+    nodes_[self] = {0.0f, kLeaf, a, std::uint32_t(blocks_.size())};
     return self;
   }
   float lo[3], hi[3];
@@ -118,38 +113,48 @@ struct FloatKdTree::Search {
     worst = std::min(bound, key_distance(keys[want - 1]));
   }
 
-  void insert(float d, std::uint32_t id) {
-    std::uint32_t bits;
-    std::memcpy(&bits, &d, sizeof bits);
-    keys[count++] = std::uint64_t(bits) << 32 | id;
+  void append(std::uint32_t d_bits, std::uint32_t id) {
+    keys[count++] = std::uint64_t(d_bits) << 32 | id;
     if (count == capacity) keep_nearest();
   }
 
+  // Blocks [a, b) of one leaf.
   void leaf(std::uint32_t a, std::uint32_t b) {
-    const float* x = tree.x_.data();
-    const float* y = tree.y_.data();
-    const float* z = tree.z_.data();
+    const Block* block = tree.blocks_.data();
 #if defined(__SSE2__)
     const __m128 qx = _mm_set1_ps(q[0]), qy = _mm_set1_ps(q[1]), qz = _mm_set1_ps(q[2]);
-    for (std::uint32_t s = a; s < b; s += 4) {
-      const __m128 dx = _mm_sub_ps(qx, _mm_loadu_ps(x + s));
-      const __m128 dy = _mm_sub_ps(qy, _mm_loadu_ps(y + s));
-      const __m128 dz = _mm_sub_ps(qz, _mm_loadu_ps(z + s));
+    for (std::uint32_t s = a; s < b; ++s) {
+      const Block& bl = block[s];
+      const __m128 dx = _mm_sub_ps(qx, _mm_load_ps(bl.x));
+      const __m128 dy = _mm_sub_ps(qy, _mm_load_ps(bl.y));
+      const __m128 dz = _mm_sub_ps(qz, _mm_load_ps(bl.z));
       const __m128 d =
           _mm_add_ps(_mm_add_ps(_mm_mul_ps(dx, dx), _mm_mul_ps(dy, dy)), _mm_mul_ps(dz, dz));
       int mask = _mm_movemask_ps(_mm_cmplt_ps(d, _mm_set1_ps(worst)));
       if (!mask) continue;
-      alignas(16) float dd[4];
-      _mm_store_ps(dd, d);
-      for (int i = 0; i < 4; ++i)
-        if ((mask >> i & 1) && dd[i] < worst) insert(dd[i], tree.id_[s + std::uint32_t(i)]);
+      alignas(16) std::uint32_t bits[4];
+      _mm_store_si128(reinterpret_cast<__m128i*>(bits), _mm_castps_si128(d));
+      while (mask) {
+        const int i = __builtin_ctz(unsigned(mask));
+        mask &= mask - 1;
+        const std::size_t before = count;
+        append(bits[i], bl.id[i]);
+        // The buffer was cut down: the rest of the block against the new worst.
+        if (count < before) mask &= _mm_movemask_ps(_mm_cmplt_ps(d, _mm_set1_ps(worst)));
+      }
     }
 #else
-    for (std::uint32_t s = a; s < b; ++s) {
-      const float dx = q[0] - x[s], dy = q[1] - y[s], dz = q[2] - z[s];
-      const float d = (dx * dx + dy * dy) + dz * dz;
-      if (d < worst) insert(d, tree.id_[s]);
-    }
+    for (std::uint32_t s = a; s < b; ++s)
+      for (int i = 0; i < 4; ++i) {
+        const Block& bl = block[s];
+        const float dx = q[0] - bl.x[i], dy = q[1] - bl.y[i], dz = q[2] - bl.z[i];
+        const float d = (dx * dx + dy * dy) + dz * dz;
+        if (d < worst) {
+          std::uint32_t d_bits;
+          std::memcpy(&d_bits, &d, sizeof d_bits);
+          append(d_bits, bl.id[i]);
+        }
+      }
 #endif
   }
 

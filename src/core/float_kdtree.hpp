@@ -50,11 +50,15 @@ class FloatKdTree {
 
   std::size_t n_ = 0;
   Vec3 origin_ = Vec3::Zero();
-  int exponent_ = 0;               // float coordinates are (p - origin) / 2^exponent
-  double error_ = 0;               // bound on |float - exact| per coordinate, in the float frame
-  std::vector<float> coords_;      // during the build: 3 per point
-  std::vector<float> x_, y_, z_;   // per slot, leaves padded to blocks of 4 (far away)
-  std::vector<std::uint32_t> id_;  // per slot: the point's index
+  int exponent_ = 0;           // float coordinates are (p - origin) / 2^exponent
+  double error_ = 0;           // bound on |float - exact| per coordinate, in the float frame
+  std::vector<float> coords_;  // during the build: 3 per point
+  // 4 points of a leaf (the last block of a leaf padded with NaN): one cache line.
+  struct alignas(64) Block {
+    float x[4], y[4], z[4];
+    std::uint32_t id[4];
+  };
+  std::vector<Block> blocks_;
   std::vector<Node> nodes_;
   std::size_t network_want_ = 0;
   std::vector<std::pair<int, int>> network_;
