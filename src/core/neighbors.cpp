@@ -287,15 +287,21 @@ NeighborTable build_table(const Points& points, int k, int candidates, double mi
                   got = tree->search(q, want, std::numeric_limits<float>::infinity(), found);
                 const float farthest = detail::FloatKdTree::key_distance(found[got - 1]);
                 if (want == first_want) previous_far = farthest;
-                others.clear();
+                // Written field by field: a Candidate built on the stack and copied whole
+                // stalled on store forwarding (5% of the k-NN).
+                others.resize(got);
+                std::size_t count = 0;
                 for (std::size_t j = 0; j < got; ++j) {
                   const std::uint32_t rank = detail::FloatKdTree::key_index(found[j]);
                   const Index idx = order[rank];
                   if (idx == self) continue;
                   const double d2 = squared_distance(sorted[r], sorted[rank]);
-                  others.push_back({d2, idx});
+                  others[count].d2 = d2;
+                  others[count].index = idx;
+                  ++count;
                   met = met || d2 == 0;
                 }
+                others.resize(count);
                 if (watch && met) break;
                 // The float search returns them by distance already: only ties and
                 // distances within float rounding are out of order.
