@@ -96,20 +96,21 @@ std::uint32_t FloatKdTree::build(std::uint32_t* ids, std::uint32_t count) {
 }
 
 // The result set: keys appended unsorted while they are nearer than `worst`; when the
-// buffer is full, the `want` smallest are kept and `worst` shrinks to the largest of
-// them. (Sorted insertion was half the search time.)
+// buffer (2 want) is full, the `want` smallest are kept and `worst` shrinks to the
+// largest of them. (Sorted insertion was half the search time, std::nth_element then
+// a sort of the nearest a fifth of it; a branch-free network on the whole buffer less.)
 struct FloatKdTree::Search {
   const FloatKdTree& tree;
   float q[3];
   std::uint64_t* keys;
+  double* columns;
   std::size_t want, capacity;
   float bound;
   std::size_t count = 0;
   float worst;
 
   void keep_nearest() {
-    std::nth_element(keys, keys + (want - 1), keys + count);
-    count = want;
+    count = tree.nearest_sorted(keys, count, want, columns);
     worst = std::min(bound, key_distance(keys[want - 1]));
   }
 
@@ -181,43 +182,42 @@ struct FloatKdTree::Search {
 };
 
 std::size_t FloatKdTree::search(const float q[3], std::size_t want, float bound,
-                                std::vector<std::uint64_t>& keys) const {
+                                Scratch& scratch) const {
   if (n_ == 0 || want == 0) return 0;
-  keys.resize(2 * want);
-  Search s{*this, {q[0], q[1], q[2]}, keys.data(), want, keys.size(), bound, 0, bound};
+  scratch.keys.resize(2 * want);
+  scratch.columns.resize(2 * want + 2);
+  Search s{*this,
+           {q[0], q[1], q[2]},
+           scratch.keys.data(),
+           scratch.columns.data(),
+           want,
+           2 * want,
+           bound,
+           0,
+           bound};
   float dists[3] = {0, 0, 0};
   s.visit(0, 0.0f, dists);
-  if (s.count > want) s.keep_nearest();
-  sort_keys(keys.data(), s.count);
-  return s.count;
+  return nearest_sorted(scratch.keys.data(), s.count, want, scratch.columns.data());
 }
 
-// A point left out has a float squared distance of at least `far` (less the pruning's
-// rounding, relative kRelative at most), and its exact distance differs from the float
-// one by at most the coordinates' error at both ends (2 sqrt(3) error) plus the float
-// distance's own rounding (relative).
 void FloatKdTree::prepare(std::size_t want) {
   network_want_ = want;
-  network_ = sorting_network(int((want + 1) / 2));
+  network_ = sorting_network(int(want));  // 2 want keys in two columns
 }
 
 // Keys below 2^63 whose upper half is a finite float's bits are finite non-negative
 // doubles as bits, which order as the keys do: sorted as doubles, two columns on the
 // SSE2 lanes by the network, then merged (as the sheet selection's offsets).
-void FloatKdTree::sort_keys(std::uint64_t* keys, std::size_t count) const {
-  if (count != network_want_ || count < 2) {
-    std::sort(keys, keys + count);
-    return;
-  }
-  const std::size_t rows = (count + 1) / 2;
-  double c[2 * 512 + 2];
-  if (rows > 512) {
-    std::sort(keys, keys + count);
-    return;
+std::size_t FloatKdTree::nearest_sorted(std::uint64_t* keys, std::size_t count, std::size_t want,
+                                        double* c) const {
+  const std::size_t kept = std::min(count, want);
+  if (want != network_want_ || count > 2 * want) {
+    std::partial_sort(keys, keys + kept, keys + count);
+    return kept;
   }
   std::memcpy(c, keys, count * sizeof(double));
   const double inf = std::numeric_limits<double>::infinity();
-  for (std::size_t m = count; m < 2 * rows + 2; ++m) c[m] = inf;
+  std::fill(c + count, c + 2 * want + 2, inf);
 #if defined(__SSE2__)
   for (const auto& [a, b] : network_) {
     const __m128d x = _mm_loadu_pd(c + 2 * a), y = _mm_loadu_pd(c + 2 * b);
@@ -233,13 +233,14 @@ void FloatKdTree::sort_keys(std::uint64_t* keys, std::size_t count) const {
     }
 #endif
   std::size_t i = 0, j = 0;
-  for (std::size_t m = 0; m < count; ++m) {
+  for (std::size_t m = 0; m < kept; ++m) {
     const double x = c[2 * i], y = c[2 * j + 1];
     const bool right = y < x;
     std::memcpy(keys + m, right ? &c[2 * j + 1] : &c[2 * i], sizeof(double));
     j += right;
     i += !right;
   }
+  return kept;
 }
 
 float FloatKdTree::key_distance(std::uint64_t key) {

@@ -24,8 +24,12 @@ class FloatKdTree {
   // float squared distance's bits above, the point's index below (non-negative floats
   // order as their bits do; ties by index). Returns how many were found (fewer than
   // `want` when fewer lie within the bound).
-  std::size_t search(const float q[3], std::size_t want, float bound,
-                     std::vector<std::uint64_t>& keys) const;
+  // One per thread: the keys come back in `keys`.
+  struct Scratch {
+    std::vector<std::uint64_t> keys;
+    std::vector<double> columns;
+  };
+  std::size_t search(const float q[3], std::size_t want, float bound, Scratch& scratch) const;
   // Prepares the fast sort of the results for searches of `want` points.
   void prepare(std::size_t want);
   static std::uint32_t key_index(std::uint64_t key) { return std::uint32_t(key); }
@@ -62,7 +66,9 @@ class FloatKdTree {
   std::vector<Node> nodes_;
   std::size_t network_want_ = 0;
   std::vector<std::pair<int, int>> network_;
-  void sort_keys(std::uint64_t* keys, std::size_t count) const;
+  // Sorts the `count` keys and keeps the `want` smallest; returns how many were kept.
+  std::size_t nearest_sorted(std::uint64_t* keys, std::size_t count, std::size_t want,
+                             double* columns) const;
 };
 
 }  // namespace pointjet::detail

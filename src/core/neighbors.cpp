@@ -266,7 +266,8 @@ NeighborTable build_table(const Points& points, int k, int candidates, double mi
       detail::parallel_for(
           n, threads,
           [&](std::size_t begin, std::size_t end) {
-            std::vector<std::uint64_t> found;
+            detail::FloatKdTree::Scratch found_scratch;
+            const std::vector<std::uint64_t>& found = found_scratch.keys;
             std::vector<Candidate> others;
             const auto selector = make_selector();
             RowScratch scratch;
@@ -282,9 +283,11 @@ NeighborTable build_table(const Points& points, int k, int candidates, double mi
               for (;;) {
                 std::size_t got = 0;
                 if (want == first_want && r > begin)
-                  got = tree->search(q, want, query_bound(q, previous, previous_far), found);
+                  got =
+                      tree->search(q, want, query_bound(q, previous, previous_far), found_scratch);
                 if (got < want)
-                  got = tree->search(q, want, std::numeric_limits<float>::infinity(), found);
+                  got =
+                      tree->search(q, want, std::numeric_limits<float>::infinity(), found_scratch);
                 const float farthest = detail::FloatKdTree::key_distance(found[got - 1]);
                 if (want == first_want) previous_far = farthest;
                 // Written field by field: a Candidate built on the stack and copied whole
@@ -346,7 +349,8 @@ NeighborTable build_table(const Points& points, int k, int candidates, double mi
       detail::parallel_for(
           nu, threads,
           [&](std::size_t begin, std::size_t end) {
-            std::vector<std::uint64_t> found;
+            detail::FloatKdTree::Scratch found_scratch;
+            const std::vector<std::uint64_t>& found = found_scratch.keys;
             std::vector<Candidate> found_candidates;
             const auto selector = make_selector();
             RowScratch scratch;
@@ -355,8 +359,8 @@ NeighborTable build_table(const Points& points, int k, int candidates, double mi
               for (;;) {
                 float q[3];
                 unique_tree.to_float(groups.unique[u], q);
-                const std::size_t got =
-                    unique_tree.search(q, want, std::numeric_limits<float>::infinity(), found);
+                const std::size_t got = unique_tree.search(
+                    q, want, std::numeric_limits<float>::infinity(), found_scratch);
                 const float farthest = detail::FloatKdTree::key_distance(found[got - 1]);
                 found_candidates.clear();
                 for (std::size_t j = 0; j < got; ++j) {
