@@ -42,11 +42,13 @@ double tangent_sampling_distance(const Points& points, const NeighborTable& tabl
       // exact normals: the rest is neighbours the 3D k-NN leaves out).
       // The closed-form eigen-solver: a plane off by 1e-6 degrees changes no planar distance.
       const Vec3 n = detail::weighted_pca(u.data(), w.data(), k, false).frame.col(2);
-      for (int m = 1; m < k; ++m) planar[m - 1] = (u[m] - u[m].dot(n) * n).norm() * r;
-      // The 6 nearest others *in the plane*: noise reorders 3D distances.
+      // The 6 nearest others *in the plane*: noise reorders 3D distances. Chosen by their
+      // squares (the root is monotone and correctly rounded: the same 6 values, in the
+      // same order), so that only those 6 take a root.
+      for (int m = 1; m < k; ++m) planar[m - 1] = (u[m] - u[m].dot(n) * n).squaredNorm();
       std::partial_sort(planar.begin(), planar.begin() + others, planar.end());
       double s = 0;
-      for (int j = 0; j < others; ++j) s += planar[j];
+      for (int j = 0; j < others; ++j) s += std::sqrt(planar[j]) * r;
       spacing[i] = s / others;
     }
   });
