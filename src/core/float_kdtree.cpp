@@ -6,7 +6,6 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
-#include <numeric>
 
 #if defined(__SSE2__)
 #include <emmintrin.h>
@@ -34,14 +33,15 @@ FloatKdTree::FloatKdTree(const Points& points) : n_(points.size()) {
   // an ulp of the largest coordinate, scaled like it).
   const double extent = std::max(lo.cwiseAbs().maxCoeff(), hi.cwiseAbs().maxCoeff());
   error_ = std::ldexp(1.0, -24) + std::ldexp(extent, -52 - exponent_);
-  coords_.resize(3 * n_);
-  for (std::size_t i = 0; i < n_; ++i) to_float(points[i], &coords_[3 * i]);
-  std::vector<std::uint32_t> ids(n_);
-  std::iota(ids.begin(), ids.end(), 0u);
+  // The build partitions the records themselves (not indices into them): 2x faster.
+  std::vector<Record> records(n_);
+  for (std::size_t i = 0; i < n_; ++i) {
+    to_float(points[i], records[i].c);
+    records[i].id = std::uint32_t(i);
+  }
   blocks_.reserve(n_ / 4 + n_ / (kLeafSize / 2) + 1);
   nodes_.reserve(4 * (n_ / kLeafSize + 1));
-  build(ids.data(), std::uint32_t(n_));
-  coords_ = std::vector<float>();
+  build(records.data(), std::uint32_t(n_));
 }
 
 void FloatKdTree::to_float(const Vec3& p, float q[3]) const {
@@ -50,7 +50,7 @@ void FloatKdTree::to_float(const Vec3& p, float q[3]) const {
 
 // Median splits along the widest axis: the depth stays log2(n / 16) for any cloud (also
 // with many equal coordinates). Left: coordinates <= split; right: >= split.
-std::uint32_t FloatKdTree::build(std::uint32_t* ids, std::uint32_t count) {
+std::uint32_t FloatKdTree::build(Record* r, std::uint32_t count) {
   const std::uint32_t self = std::uint32_t(nodes_.size());
   nodes_.push_back({});
   if (count <= kLeafSize) {
@@ -61,11 +61,11 @@ std::uint32_t FloatKdTree::build(std::uint32_t* ids, std::uint32_t count) {
       Block bl;
       for (std::uint32_t i = 0; i < 4; ++i) {
         const bool real = m + i < count;
-        const float* c = real ? &coords_[3 * std::size_t(ids[m + i])] : nullptr;
+        const float* c = real ? r[m + i].c : nullptr;
         bl.x[i] = real ? c[0] : nan;
         bl.y[i] = real ? c[1] : nan;
         bl.z[i] = real ? c[2] : nan;
-        bl.id[i] = real ? ids[m + i] : 0;
+        bl.id[i] = real ? r[m + i].id : 0;
       }
       blocks_.push_back(bl);
     }
@@ -73,10 +73,10 @@ std::uint32_t FloatKdTree::build(std::uint32_t* ids, std::uint32_t count) {
     return self;
   }
   float lo[3], hi[3];
-  for (int d = 0; d < 3; ++d) lo[d] = hi[d] = coords_[3 * std::size_t(ids[0]) + std::size_t(d)];
+  for (int d = 0; d < 3; ++d) lo[d] = hi[d] = r[0].c[d];
   for (std::uint32_t m = 1; m < count; ++m)
     for (int d = 0; d < 3; ++d) {
-      const float c = coords_[3 * std::size_t(ids[m]) + std::size_t(d)];
+      const float c = r[m].c[d];
       lo[d] = std::min(lo[d], c);
       hi[d] = std::max(hi[d], c);
     }
@@ -84,13 +84,12 @@ std::uint32_t FloatKdTree::build(std::uint32_t* ids, std::uint32_t count) {
   for (std::uint32_t d = 1; d < 3; ++d)
     if (hi[d] - lo[d] > hi[axis] - lo[axis]) axis = d;
   const std::uint32_t mid = count / 2;
-  std::nth_element(ids, ids + mid, ids + count, [&](std::uint32_t a, std::uint32_t b) {
-    const float ca = coords_[3 * std::size_t(a) + axis], cb = coords_[3 * std::size_t(b) + axis];
-    return ca != cb ? ca < cb : a < b;
+  std::nth_element(r, r + mid, r + count, [axis](const Record& a, const Record& b) {
+    return a.c[axis] != b.c[axis] ? a.c[axis] < b.c[axis] : a.id < b.id;
   });
-  const float split = coords_[3 * std::size_t(ids[mid]) + axis];
-  build(ids, mid);
-  const std::uint32_t right = build(ids + mid, count - mid);
+  const float split = r[mid].c[axis];
+  build(r, mid);
+  const std::uint32_t right = build(r + mid, count - mid);
   nodes_[self] = {split, axis, right, 0};
   return self;
 }

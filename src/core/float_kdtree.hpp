@@ -50,13 +50,16 @@ class FloatKdTree {
     std::uint32_t a, b;  // internal: the right child (the left one follows); leaf: slots [a, b)
   };
   struct Search;
-  std::uint32_t build(std::uint32_t* ids, std::uint32_t count);
+  struct Record {
+    float c[3];
+    std::uint32_t id;
+  };
+  std::uint32_t build(Record* records, std::uint32_t count);
 
   std::size_t n_ = 0;
   Vec3 origin_ = Vec3::Zero();
-  int exponent_ = 0;           // float coordinates are (p - origin) / 2^exponent
-  double error_ = 0;           // bound on |float - exact| per coordinate, in the float frame
-  std::vector<float> coords_;  // during the build: 3 per point
+  int exponent_ = 0;  // float coordinates are (p - origin) / 2^exponent
+  double error_ = 0;  // bound on |float - exact| per coordinate, in the float frame
   // 4 points of a leaf (the last block of a leaf padded with NaN): one cache line.
   struct alignas(64) Block {
     float x[4], y[4], z[4];
