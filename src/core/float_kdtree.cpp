@@ -201,7 +201,11 @@ std::size_t FloatKdTree::search(const float q[3], std::size_t want, float bound,
 
 void FloatKdTree::prepare(std::size_t want) {
   network_want_ = want;
-  network_ = sorting_network(int(want));  // 2 want keys in two columns
+  // 2 want keys in two columns of want rows; fewer keys take the network of the next
+  // multiple of 4 rows (its first rows: the comparators among them, in the same order).
+  networks_.clear();
+  for (std::size_t rows = 0; rows < want + 4; rows += 4)
+    networks_.push_back(sorting_network(int(std::min(rows, want))));
 }
 
 // Keys below 2^63 whose upper half is a finite float's bits are finite non-negative
@@ -214,17 +218,20 @@ std::size_t FloatKdTree::nearest_sorted(std::uint64_t* keys, std::size_t count, 
     std::partial_sort(keys, keys + kept, keys + count);
     return kept;
   }
+  const std::size_t bucket = ((count + 1) / 2 + 3) / 4;
+  const std::size_t rows = std::min(4 * bucket, want);
+  const auto& network = networks_[bucket];
   std::memcpy(c, keys, count * sizeof(double));
   const double inf = std::numeric_limits<double>::infinity();
-  std::fill(c + count, c + 2 * want + 2, inf);
+  std::fill(c + count, c + 2 * rows + 2, inf);
 #if defined(__SSE2__)
-  for (const auto& [a, b] : network_) {
+  for (const auto& [a, b] : network) {
     const __m128d x = _mm_loadu_pd(c + 2 * a), y = _mm_loadu_pd(c + 2 * b);
     _mm_storeu_pd(c + 2 * a, _mm_min_pd(x, y));
     _mm_storeu_pd(c + 2 * b, _mm_max_pd(y, x));
   }
 #else
-  for (const auto& [a, b] : network_)
+  for (const auto& [a, b] : network)
     for (int lane = 0; lane < 2; ++lane) {
       const double x = c[2 * a + lane], y = c[2 * b + lane];
       c[2 * a + lane] = y < x ? y : x;

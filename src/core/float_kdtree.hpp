@@ -68,7 +68,7 @@ class FloatKdTree {
   std::vector<Block> blocks_;
   std::vector<Node> nodes_;
   std::size_t network_want_ = 0;
-  std::vector<std::pair<int, int>> network_;
+  std::vector<std::vector<std::pair<int, int>>> networks_;  // per 4 rows
   // Sorts the `count` keys and keeps the `want` smallest; returns how many were kept.
   std::size_t nearest_sorted(std::uint64_t* keys, std::size_t count, std::size_t want,
                              double* columns) const;
