@@ -180,10 +180,10 @@ TEST(Neighbors, SpatiallyOrderedHintGivesTheSameTable) {
   }
 }
 
-// Each query's search is bounded by the previous query's farthest neighbour plus the
-// step between the two points (exact by the triangle inequality, and tight where the
-// points follow a Hilbert order). In the caller's order of a random cloud, passed as if
-// sorted, the steps are as long as the cloud: the bounds are loose but the rows exact.
+// Each query's search is bounded by a guess from the previous query (its farthest
+// neighbour plus 0.4 of the step between the two points; where fewer points lie within,
+// the query runs again unbounded). In the caller's order of a random cloud, passed as if
+// sorted, the steps are as long as the cloud: the guesses are useless but the rows exact.
 TEST(Neighbors, QueryBoundsHoldInAnyPointOrder) {
   const Points p = random_points(3000, 21);
   std::size_t mismatches = 0;
@@ -195,6 +195,35 @@ TEST(Neighbors, QueryBoundsHoldInAnyPointOrder) {
     }
   }
   EXPECT_EQ(mismatches, 0u);
+}
+
+// The tree searches in float and the rows follow the double distances: where distances
+// differ by less than float rounding (a grid jittered by 1e-9 of its spacing: in float,
+// ties everywhere; in double, none), the rows are still the double ones. Also far from
+// the origin (the float copy is centred) and with copies among the jittered points.
+TEST(Neighbors, DistancesBelowFloatResolutionFollowTheDoubleOrder) {
+  std::mt19937_64 rng(22);
+  std::uniform_real_distribution<double> jitter(-1e-9, 1e-9);
+  Points grid;
+  for (int x = 0; x < 12; ++x)
+    for (int y = 0; y < 12; ++y)
+      for (int z = 0; z < 3; ++z)
+        grid.emplace_back(x + jitter(rng), y + jitter(rng), z + jitter(rng));
+  expect_matches_brute_force(grid, 25);
+  expect_matches_brute_force(grid, 9);
+  Points far = grid;
+  for (Vec3& x : far) x += Vec3(1e6, -3e6, 2e5);
+  expect_matches_brute_force(far, 25);
+  Points copies = grid;
+  for (std::size_t i = 0; i < grid.size(); i += 5) copies.push_back(grid[i]);
+  expect_matches_brute_force(copies, 25);
+  // Two clusters 1e4 apart, points 2e-3 apart within each: the float copy's rounding
+  // (5e-4 at that extent) is a quarter of the spacing, so the float search proposes
+  // wrong candidates near the border of every row; the rows stay the double ones.
+  Points clusters = random_points(1500, 23);
+  for (std::size_t i = 0; i < clusters.size(); ++i)
+    clusters[i] = clusters[i] * 0.01 + Vec3(i % 2 ? 1e4 : 0.0, 0.0, 0.0);
+  expect_matches_brute_force(clusters, 25);
 }
 
 // Copies are looked for only once a query meets a point at distance 0 or a tie at its
