@@ -256,6 +256,12 @@ float FloatKdTree::key_distance(std::uint64_t key) {
   return d;
 }
 
+// A point left out has a float squared distance of at least `far`, less the pruning's
+// rounding (the cells' distances are sums of float squares along the path: relative
+// 2^-24 per level, covered by kRelative up to a depth far beyond log2(2^31 / 16)). Its
+// exact distance differs from the float one by at most the coordinates' error at both
+// ends (2 sqrt(3) error_, taken as 4) plus the float distance's own rounding (relative,
+// in kRelative). tests/core/test_neighbors.cpp fails without either term.
 double FloatKdTree::certain_d2(float far) const {
   constexpr double kRelative = 0x1p-16;
   const double r = std::sqrt(double(far)) * (1 - kRelative) - 4 * error_;

@@ -19,35 +19,33 @@ class FloatKdTree {
   // The point's coordinates in the tree's float frame (the query for point i).
   void to_float(const Vec3& p, float q[3]) const;
 
-  // The `want` points nearest to q by float squared distance, among those strictly
-  // nearer than `bound` (float frame; +inf for no bound), as keys sorted ascending: the
-  // float squared distance's bits above, the point's index below (non-negative floats
-  // order as their bits do; ties by index). Returns how many were found (fewer than
-  // `want` when fewer lie within the bound).
-  // One per thread: the keys come back in `keys`.
+  // One per thread.
   struct Scratch {
     std::vector<std::uint64_t> keys;
     std::vector<double> columns;
   };
+  // The `want` points nearest to q by float squared distance, among those strictly
+  // nearer than `bound` (float frame; +inf for no bound), in scratch.keys sorted
+  // ascending: the float squared distance's bits above, the point's index below
+  // (non-negative floats order as their bits do). Returns how many were found (fewer
+  // than `want` when fewer lie within the bound).
   std::size_t search(const float q[3], std::size_t want, float bound, Scratch& scratch) const;
-  // Prepares the fast sort of the results for searches of `want` points.
+  // Prepares the branch-free sort of the results for searches of `want` points (others
+  // take std::partial_sort).
   void prepare(std::size_t want);
   static std::uint32_t key_index(std::uint64_t key) { return std::uint32_t(key); }
   static float key_distance(std::uint64_t key);
 
-  // A squared distance, in the caller's units, such that every point the search left
-  // out lies at least that far (in exact arithmetic) from the query, when the farthest
-  // point it returned is at float squared distance `far` (or, when fewer than `want`
-  // came back, `far` is the bound).
+  // A squared distance, in the caller's units, that every point a search of `want`
+  // points left out exceeds (in exact arithmetic), when the farthest of the `want` it
+  // returned is at float squared distance `far`.
   double certain_d2(float far) const;
-
-  std::size_t size() const { return n_; }
 
  private:
   struct Node {
     float split;         // internal: the split coordinate
     std::uint32_t axis;  // internal: 0..2; leaf: 3
-    std::uint32_t a, b;  // internal: the right child (the left one follows); leaf: slots [a, b)
+    std::uint32_t a, b;  // internal: the right child (the left one follows); leaf: blocks [a, b)
   };
   struct Search;
   struct Record {
@@ -60,7 +58,9 @@ class FloatKdTree {
   Vec3 origin_ = Vec3::Zero();
   int exponent_ = 0;  // float coordinates are (p - origin) / 2^exponent
   double error_ = 0;  // bound on |float - exact| per coordinate, in the float frame
-  // 4 points of a leaf (the last block of a leaf padded with NaN): one cache line.
+  // 4 points of a leaf (the last block of a leaf padded with NaN): one cache line. With
+  // the nodes, 17 bytes per point (nanoflann: 4 bytes of index per point, and it
+  // searched the caller's doubles).
   struct alignas(64) Block {
     float x[4], y[4], z[4];
     std::uint32_t id[4];

@@ -61,8 +61,9 @@ struct Candidate {
   bool operator<(const Candidate& o) const { return d2 != o.d2 ? d2 < o.d2 : index < o.index; }
 };
 
-// Insertion sort: linear on the tree's results, which are sorted by distance and out of
-// (distance, index) order only among equal distances (std::sort took 7% of the k-NN).
+// Insertion sort: linear on the tree's results, which are sorted by float distance and
+// out of (double distance, index) order only among distances equal within float
+// rounding (std::sort took 7% of the k-NN).
 void sort_nearly_sorted(std::vector<Candidate>& c) {
   for (std::size_t i = 1; i < c.size(); ++i) {
     const Candidate x = c[i];
