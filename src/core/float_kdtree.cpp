@@ -200,10 +200,14 @@ std::size_t FloatKdTree::search(const float q[3], std::size_t want, float bound,
 }
 
 void FloatKdTree::prepare(std::size_t want) {
+  // Beyond, the networks (one per 4 rows) would hold megabytes: std::partial_sort.
+  constexpr std::size_t kMaxWant = 256;
+  networks_.clear();
+  network_want_ = 0;
+  if (want > kMaxWant) return;
   network_want_ = want;
   // 2 want keys in two columns of want rows; fewer keys take the network of the next
   // multiple of 4 rows (its first rows: the comparators among them, in the same order).
-  networks_.clear();
   for (std::size_t rows = 0; rows < want + 4; rows += 4)
     networks_.push_back(sorting_network(int(std::min(rows, want))));
 }
