@@ -59,8 +59,8 @@ class FloatKdTree {
   int exponent_ = 0;  // float coordinates are (p - origin) / 2^exponent
   double error_ = 0;  // bound on |float - exact| per coordinate, in the float frame
   // 4 points of a leaf (the last block of a leaf padded with NaN): one cache line. With
-  // the nodes, 17 bytes per point (nanoflann: 4 bytes of index per point, and it
-  // searched the caller's doubles).
+  // the nodes about 19 bytes per point (nanoflann: 4 bytes of index per point and its
+  // nodes, and it searched the caller's doubles).
   struct alignas(64) Block {
     float x[4], y[4], z[4];
     std::uint32_t id[4];
