@@ -1,13 +1,12 @@
-// k nearest neighbours with nanoflann (docs/method.md §1). Written against nanoflann 1.4.3
-// using only knnSearch and the adaptor concept, so that newer versions compile too (NOTES.md).
+// k nearest neighbours (docs/method.md §1): a KD-tree in float proposes the candidates,
+// their distances are computed again in double, and the rows are made from those.
 #include <pointjet/errors.hpp>
 #include <pointjet/neighbors.hpp>
 
+#include "core/float_kdtree.hpp"
 #include "core/parallel.hpp"
 #include "core/sheet_neighbors.hpp"
 #include "core/spatial_order.hpp"
-
-#include <nanoflann.hpp>
 
 #include <algorithm>
 #include <atomic>
@@ -23,65 +22,37 @@ namespace pointjet {
 
 namespace {
 
-// nanoflann's dataset adaptor over a vector of points.
-struct PointsAdaptor {
-  const Points& points;
-  std::size_t kdtree_get_point_count() const { return points.size(); }
-  double kdtree_get_pt(std::size_t i, std::size_t dim) const { return points[i][int(dim)]; }
-  template <class BBox>
-  bool kdtree_get_bbox(BBox&) const {
-    return false;
+// The squared distance in double from query q to point p: the table's distances (the
+// tree's float ones only choose the candidates).
+double squared_distance(const Vec3& q, const Vec3& p) {
+  double s = 0;
+  for (int d = 0; d < 3; ++d) {
+    const double diff = q[d] - p[d];
+    s += diff * diff;
   }
-};
+  return s;
+}
 
-using KdTree = nanoflann::KDTreeSingleIndexAdaptor<
-    nanoflann::L2_Simple_Adaptor<double, PointsAdaptor, double, std::uint32_t>, PointsAdaptor, 3,
-    std::uint32_t>;
-
-constexpr std::size_t kLeafSize = 16;
 // Queries ask for one more than k: enough to see whether the last slot ties (the loop
 // below then asks again for twice as many). A margin of 4 cost 8% more k-NN time for
 // the same table.
 constexpr int kTieMargin = 1;
 
-// nanoflann's k-NN result set (sorted by distance, insertion as in its KNNResultSet) with
-// a bound: only points nearer than `bound` are taken, which prunes the search from the
-// start instead of once `capacity` points are found.
-struct BoundedKnn {
-  using DistanceType = double;
-  using IndexType = std::uint32_t;
-  std::uint32_t* index;
-  double* d2;
-  std::size_t capacity;
-  double bound;
-  std::size_t count = 0;
-  std::size_t size() const { return count; }
-  bool full() const { return count == capacity; }
-  double worstDist() const { return full() ? std::min(bound, d2[capacity - 1]) : bound; }
-  bool addPoint(double dist, std::uint32_t i) {
-    std::size_t j = count;
-    for (; j > 0 && d2[j - 1] > dist; --j)
-      if (j < capacity) {
-        d2[j] = d2[j - 1];
-        index[j] = index[j - 1];
-      }
-    if (j < capacity) {
-      d2[j] = dist;
-      index[j] = i;
-    }
-    if (count < capacity) ++count;
-    return true;
-  }
-};
-
-// A squared distance within which the `want` nearest of q lie, from the previous query's
-// farthest (of its want nearest): they lie within sqrt(previous_far) + |q - previous| of
-// q. Consecutive queries are neighbours in the Hilbert order, which makes it a tight
-// bound (10% less search time at 2k = 50 candidates). It only prunes: a bound that
-// rounding made too small leaves the set short, and the search runs again without it.
-double query_bound(const Vec3& q, const Vec3& previous, double previous_far) {
-  const double r = std::sqrt(previous_far) + (q - previous).norm();
-  return r * r * (1 + 1e-9);
+// A squared distance within which the `want` nearest of q likely lie, from the previous
+// query's farthest (of its want nearest): sqrt(previous_far) + |q - previous| would be
+// certain (triangle inequality), but consecutive queries are neighbours in the Hilbert
+// order and the neighbourhoods overlap, so a fraction of the step is enough nearly
+// always. It only prunes: a bound that leaves the set short (1.7% of the queries of
+// 1M armadillo at 2k = 50 candidates, 0.8% with the whole step) runs the search again
+// without it. 0.4 of the step: 9% less sheet-table time than the whole step (0.3 and
+// 0.5 within the noise of 0.4, 0.15 slower).
+constexpr double kBoundStep = 0.4;
+float query_bound(const float* q, const float* previous, float previous_far) {
+  const double step = Eigen::Vector3d(double(q[0]) - previous[0], double(q[1]) - previous[1],
+                                      double(q[2]) - previous[2])
+                          .norm();
+  const double r = std::sqrt(double(previous_far)) + kBoundStep * step;
+  return float(r * r * (1 + 1e-6));
 }
 
 struct Candidate {
@@ -90,8 +61,9 @@ struct Candidate {
   bool operator<(const Candidate& o) const { return d2 != o.d2 ? d2 < o.d2 : index < o.index; }
 };
 
-// Insertion sort: linear on the tree's results, which are sorted by distance and out of
-// (distance, index) order only among equal distances (std::sort took 7% of the k-NN).
+// Insertion sort: linear on the tree's results, which are sorted by float distance and
+// out of (double distance, index) order only among distances equal within float
+// rounding (std::sort took 7% of the k-NN).
 void sort_nearly_sorted(std::vector<Candidate>& c) {
   for (std::size_t i = 1; i < c.size(); ++i) {
     const Candidate x = c[i];
@@ -286,53 +258,65 @@ NeighborTable build_table(const Points& points, int k, int candidates, double mi
     const ProgressCallback watched_progress = [&](std::string_view stage, double fraction) {
       return coincident.load() || progress(stage, fraction);
     };
+    std::unique_ptr<detail::FloatKdTree> tree;
     auto search = [&](bool watch) {
-      const PointsAdaptor adaptor{sorted};
-      const KdTree tree(3, adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(kLeafSize));
+      if (!tree) {
+        tree = std::make_unique<detail::FloatKdTree>(sorted);
+        tree->prepare(std::min(n, std::size_t(candidates) + kTieMargin));
+      }
       detail::parallel_for(
           n, threads,
           [&](std::size_t begin, std::size_t end) {
-            std::vector<std::uint32_t> found;
-            std::vector<double> found_d2;
+            detail::FloatKdTree::Scratch found_scratch;
+            const std::vector<std::uint64_t>& found = found_scratch.keys;
             std::vector<Candidate> others;
             const auto selector = make_selector();
             RowScratch scratch;
             const std::size_t first_want = std::min(n, std::size_t(candidates) + kTieMargin);
-            double previous_far = 0;
+            float previous_far = 0, q[3] = {0, 0, 0}, previous[3] = {0, 0, 0};
             for (std::size_t r = begin; r < end; ++r) {
               if (watch && coincident.load(std::memory_order_relaxed)) return;
               const Index self = order[r];
+              std::copy(q, q + 3, previous);
+              tree->to_float(sorted[r], q);
               bool met = false;
               std::size_t want = first_want;
               for (;;) {
-                found.resize(want);
-                found_d2.resize(want);
                 std::size_t got = 0;
-                if (want == first_want && r > begin) {
-                  BoundedKnn set{found.data(), found_d2.data(), want,
-                                 query_bound(sorted[r], sorted[r - 1], previous_far)};
-                  tree.radiusSearchCustomCallback(sorted[r].data(), set);
-                  got = set.count;
-                }
+                if (want == first_want && r > begin)
+                  got =
+                      tree->search(q, want, query_bound(q, previous, previous_far), found_scratch);
                 if (got < want)
-                  got = tree.knnSearch(sorted[r].data(), want, found.data(), found_d2.data());
-                if (want == first_want) previous_far = found_d2[got - 1];
-                others.clear();
-                double farthest = 0;
+                  got =
+                      tree->search(q, want, std::numeric_limits<float>::infinity(), found_scratch);
+                const float farthest = detail::FloatKdTree::key_distance(found[got - 1]);
+                if (want == first_want) previous_far = farthest;
+                // Written field by field: a Candidate built on the stack and copied whole
+                // stalled on store forwarding (5% of the k-NN).
+                others.resize(got);
+                std::size_t count = 0;
                 for (std::size_t j = 0; j < got; ++j) {
-                  farthest = std::max(farthest, found_d2[j]);
-                  const Index idx = order[found[j]];
+                  const std::uint32_t rank = detail::FloatKdTree::key_index(found[j]);
+                  const Index idx = order[rank];
                   if (idx == self) continue;
-                  others.push_back({found_d2[j], idx});
-                  met = met || found_d2[j] == 0;
+                  const double d2 = squared_distance(sorted[r], sorted[rank]);
+                  others[count].d2 = d2;
+                  others[count].index = idx;
+                  ++count;
+                  met = met || d2 == 0;
                 }
+                others.resize(count);
                 if (watch && met) break;
-                // nanoflann returns them by distance already: only ties are out of order.
+                // The float search returns them by distance already: only ties and
+                // distances within float rounding are out of order.
                 sort_nearly_sorted(others);
                 // Done when every point as close as the last kept one was returned: either
                 // all points were asked for, or the last kept one is strictly closer than
-                // the farthest returned. Otherwise a tie may continue outside: ask for more.
-                if (want == n || (others.size() >= need && others[need - 1].d2 < farthest)) break;
+                // any point the search left out can be. Otherwise a tie (or a distance
+                // within float rounding) may continue outside: ask for more.
+                if (want == n ||
+                    (others.size() >= need && others[need - 1].d2 < tree->certain_d2(farthest)))
+                  break;
                 // A tie at the last place may be a group of copies (the asks for more would
                 // then cost O(copies^2)): check for them first.
                 met = met || watch;
@@ -357,39 +341,40 @@ NeighborTable build_table(const Points& points, int k, int candidates, double mi
     }
     if (!groups.unique.empty()) {
       copy = Points{};  // the tree holds the unique positions only
+      tree.reset();
       const std::size_t nu = groups.unique.size();
-      const PointsAdaptor adaptor{groups.unique};
-      const KdTree tree(3, adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(kLeafSize));
+      const detail::FloatKdTree unique_tree(groups.unique);
       // need + 1 candidates serve every member of a group: each member's own entry is the
       // only one its row skips. A group contributes its need + 1 lowest indices at most.
       const std::size_t keep = need + 1;
       detail::parallel_for(
           nu, threads,
           [&](std::size_t begin, std::size_t end) {
-            std::vector<std::uint32_t> found;
-            std::vector<double> found_d2;
+            detail::FloatKdTree::Scratch found_scratch;
+            const std::vector<std::uint64_t>& found = found_scratch.keys;
             std::vector<Candidate> found_candidates;
             const auto selector = make_selector();
             RowScratch scratch;
             for (std::size_t u = begin; u < end; ++u) {
               std::size_t want = std::min(nu, std::size_t(candidates) + kTieMargin);
               for (;;) {
-                found.resize(want);
-                found_d2.resize(want);
-                const std::size_t got =
-                    tree.knnSearch(groups.unique[u].data(), want, found.data(), found_d2.data());
+                float q[3];
+                unique_tree.to_float(groups.unique[u], q);
+                const std::size_t got = unique_tree.search(
+                    q, want, std::numeric_limits<float>::infinity(), found_scratch);
+                const float farthest = detail::FloatKdTree::key_distance(found[got - 1]);
                 found_candidates.clear();
-                double farthest = 0;
                 for (std::size_t j = 0; j < got; ++j) {
-                  farthest = std::max(farthest, found_d2[j]);
-                  const std::size_t v = found[j];
+                  const std::size_t v = detail::FloatKdTree::key_index(found[j]);
+                  const double d2 = squared_distance(groups.unique[u], groups.unique[v]);
                   const std::size_t m = std::min(keep, groups.first[v + 1] - groups.first[v]);
                   for (std::size_t t = 0; t < m; ++t)
-                    found_candidates.push_back({found_d2[j], groups.member[groups.first[v] + t]});
+                    found_candidates.push_back({d2, groups.member[groups.first[v] + t]});
                 }
                 std::sort(found_candidates.begin(), found_candidates.end());
                 if (want == nu ||
-                    (found_candidates.size() >= keep && found_candidates[keep - 1].d2 < farthest))
+                    (found_candidates.size() >= keep &&
+                     found_candidates[keep - 1].d2 < unique_tree.certain_d2(farthest)))
                   break;
                 want = std::min(nu, 2 * want);
               }

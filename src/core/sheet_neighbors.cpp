@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #if defined(__SSE2__)
 #include <emmintrin.h>
@@ -26,6 +27,19 @@ constexpr int kMinGroupDivisor = 8;
 constexpr double kAllCandidatesExtraSeparation = 0.5;
 }  // namespace
 
+std::vector<std::pair<int, int>> sorting_network(int n) {
+  std::vector<std::pair<int, int>> net;
+  int size = 1;
+  while (size < n) size *= 2;
+  for (int p = 1; p < size; p *= 2)
+    for (int k = p; k >= 1; k /= 2)
+      for (int j = k % p; j + k < size; j += 2 * k)
+        for (int i = 0; i < k && i + j + k < size; ++i)
+          if ((i + j) / (2 * p) == (i + j + k) / (2 * p) && i + j + k < n)
+            net.emplace_back(i + j, i + j + k);
+  return net;
+}
+
 SheetSelector::SheetSelector(int candidates, int k, double min_separation)
     : K_(candidates),
       k_(k),
@@ -41,6 +55,105 @@ SheetSelector::SheetSelector(int candidates, int k, double min_separation)
       ones_(std::size_t(candidates), 1.0),
       separation_(std::size_t(candidates) + 1) {
   if (k < 1 || candidates < k) throw InputError("sheet selection needs at least k candidates");
+  const int rows = (candidates + 1) / 2;
+  columns_.assign(2 * std::size_t(rows + 1), std::numeric_limits<double>::infinity());
+  network_ = sorting_network(rows);
+  reciprocal_.resize(std::size_t(candidates) + 1, 0.0);
+  for (int m = 1; m <= candidates; ++m) reciprocal_[std::size_t(m)] = 1.0 / m;
+}
+
+// The offsets in two columns, each sorted by the same network on the two SSE2 lanes, then
+// merged: 4x faster than an insertion sort on 50 values (which was 60% of the selection).
+// Sorting moves values only, so the result is that of any sort: only zeros of either
+// sign could trade places, which changes no sum or comparison below. min(x, y) and
+// max(y, x) keep both when x and y are zeros of opposite signs.
+void SheetSelector::sort_offsets() {
+  const std::size_t K = std::size_t(K_);
+  double* c = columns_.data();
+  for (std::size_t m = 0; m < K; ++m) c[m] = z_[m];
+  // The odd column's last slot when K is odd, then the sentinel row (never written).
+  if (K % 2) c[K] = std::numeric_limits<double>::infinity();
+#if defined(__SSE2__)
+  for (const auto& [a, b] : network_) {
+    const __m128d x = _mm_loadu_pd(c + 2 * a), y = _mm_loadu_pd(c + 2 * b);
+    _mm_storeu_pd(c + 2 * a, _mm_min_pd(x, y));
+    _mm_storeu_pd(c + 2 * b, _mm_max_pd(y, x));
+  }
+#else
+  for (const auto& [a, b] : network_)
+    for (int lane = 0; lane < 2; ++lane) {
+      const double x = c[2 * a + lane], y = c[2 * b + lane];
+      c[2 * a + lane] = y < x ? y : x;
+      c[2 * b + lane] = x > y ? x : y;
+    }
+#endif
+  // Merge the columns (each ends in +inf, and the offsets are finite), and sum them up.
+  std::size_t i = 0, j = 0;
+  prefix_[0] = prefix2_[0] = 0;
+  for (std::size_t m = 0; m < K; ++m) {
+    const double x = c[2 * i], y = c[2 * j + 1];
+    const bool right = y < x;
+    const double v = right ? y : x;
+    sorted_[m] = v;
+    prefix_[m + 1] = prefix_[m] + v;
+    prefix2_[m + 1] = prefix2_[m] + v * v;
+    j += right;
+    i += !right;
+  }
+}
+
+// Whether the best split of the sorted offsets can reach `min_separation`, from the
+// prefix sums, with reciprocals of the group sizes and without roots: the exact
+// separations below differ from these by rounding (relative 1e-15 of the terms), far
+// inside the margins, so a false here is the exact rule's false. Most rows (one sheet)
+// stop here: a division and a root per split cost 4x these multiplications.
+bool SheetSelector::any_split_may_reach(double min_separation) const {
+  const std::size_t K = std::size_t(K_);
+  const std::size_t lo = std::size_t(min_group_), hi = K - std::size_t(min_group_);
+  const double total = prefix_[K], total2 = prefix2_[K];
+  const double t2 = min_separation * min_separation;
+  // Margins: the pooled variance is known to kAbsolute x the mean square (its terms'
+  // scale), the squared difference of the means to kRelative x the means' squares.
+  constexpr double kRelative = 1e-12, kAbsolute = 1e-12;
+  const double slack = kAbsolute * total2 / double(K);
+  const double rk = 1.0 / double(K);
+  std::size_t s = lo;
+#if defined(__SSE2__)
+  const __m128d zero = _mm_setzero_pd(), vt = _mm_set1_pd(total), vt2 = _mm_set1_pd(total2);
+  const __m128d vrk = _mm_set1_pd(rk), vrel = _mm_set1_pd(1 + kRelative);
+  const __m128d vrel2 = _mm_set1_pd(kRelative), vt2s = _mm_set1_pd(t2);
+  const __m128d vslack = _mm_set1_pd(slack), vk = _mm_set1_pd(double(K));
+  __m128d any = zero;
+  for (; s + 1 <= hi; s += 2) {
+    const __m128d n1 = _mm_set_pd(double(s + 1), double(s)), n2 = _mm_sub_pd(vk, n1);
+    const __m128d r1 = _mm_loadu_pd(&reciprocal_[s]);
+    const __m128d r2s = _mm_set_pd(reciprocal_[K - s - 1], reciprocal_[K - s]);
+    const __m128d p = _mm_loadu_pd(&prefix_[s]), p2 = _mm_loadu_pd(&prefix2_[s]);
+    const __m128d m1 = _mm_mul_pd(p, r1), m2 = _mm_mul_pd(_mm_sub_pd(vt, p), r2s);
+    const __m128d v1 = _mm_max_pd(_mm_sub_pd(_mm_mul_pd(p2, r1), _mm_mul_pd(m1, m1)), zero);
+    const __m128d v2 =
+        _mm_max_pd(_mm_sub_pd(_mm_mul_pd(_mm_sub_pd(vt2, p2), r2s), _mm_mul_pd(m2, m2)), zero);
+    const __m128d pooled = _mm_mul_pd(_mm_add_pd(_mm_mul_pd(n1, v1), _mm_mul_pd(n2, v2)), vrk);
+    const __m128d d = _mm_sub_pd(m2, m1);
+    const __m128d a =
+        _mm_add_pd(_mm_mul_pd(_mm_mul_pd(d, d), vrel),
+                   _mm_mul_pd(vrel2, _mm_add_pd(_mm_mul_pd(m1, m1), _mm_mul_pd(m2, m2))));
+    any = _mm_or_pd(any, _mm_cmpge_pd(a, _mm_mul_pd(vt2s, _mm_sub_pd(pooled, vslack))));
+  }
+  if (_mm_movemask_pd(any)) return true;
+#endif
+  for (; s <= hi; ++s) {
+    const double n1 = double(s), n2 = double(K - s);
+    const double r1 = reciprocal_[s], r2 = reciprocal_[K - s];
+    const double m1 = prefix_[s] * r1, m2 = (total - prefix_[s]) * r2;
+    const double v1 = std::max(0.0, prefix2_[s] * r1 - m1 * m1);
+    const double v2 = std::max(0.0, (total2 - prefix2_[s]) * r2 - m2 * m2);
+    const double pooled = (n1 * v1 + n2 * v2) * rk;
+    const double d = m2 - m1;
+    if (d * d * (1 + kRelative) + kRelative * (m1 * m1 + m2 * m2) >= t2 * (pooled - slack))
+      return true;
+  }
+  return false;
 }
 
 bool SheetSelector::split_offsets(int support, double min_separation) {
@@ -51,26 +164,13 @@ bool SheetSelector::split_offsets(int support, double min_separation) {
 
   // The best split of the sorted offsets: separation of the two means in units of the
   // pooled standard deviation.
-  // Insertion sort: on 2k = 50 offsets a third faster than std::sort (the same values
-  // in the same order; only zeros of either sign could trade places, which changes no
-  // sum or comparison below).
-  sorted_ = z_;
-  for (std::size_t m = 1; m < K; ++m) {
-    const double x = sorted_[m];
-    std::size_t j = m;
-    for (; j > 0 && x < sorted_[j - 1]; --j) sorted_[j] = sorted_[j - 1];
-    sorted_[j] = x;
-  }
-  prefix_[0] = prefix2_[0] = 0;
-  for (std::size_t m = 0; m < K; ++m) {
-    prefix_[m + 1] = prefix_[m] + sorted_[m];
-    prefix2_[m + 1] = prefix2_[m] + sorted_[m] * sorted_[m];
-  }
+  sort_offsets();
+  const std::size_t lo = std::size_t(min_group_), hi = K - std::size_t(min_group_);
+  const double total = prefix_[K], total2 = prefix2_[K];
+  if (!any_split_may_reach(min_separation)) return false;
   // Every split's separation first, two at a time on SSE2 lanes (the same IEEE
   // operations in the same order, so the same values: the divisions and the root were
   // a third of the selection's time), then the first split of the largest.
-  const std::size_t lo = std::size_t(min_group_), hi = K - std::size_t(min_group_);
-  const double total = prefix_[K], total2 = prefix2_[K];
   std::size_t s = lo;
 #if defined(__SSE2__)
   const __m128d zero = _mm_setzero_pd(), vk = _mm_set1_pd(double(K));
