@@ -24,6 +24,7 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(OpenCL REQUIRED)
 find_package(Threads REQUIRED)
 find_package(PNG REQUIRED)  # render: pictures (libpng-dev)
+# nanoflann: the baseline that bench/knn_stages measures pointjet's own KD-tree against.
 find_path(NANOFLANN_INCLUDE_DIR nanoflann.hpp REQUIRED)
 
 include(GNUInstallDirs)
@@ -57,7 +58,7 @@ function(pointjet_component name)
   target_include_directories(pointjet_${name}
     PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
            $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
-    PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${NANOFLANN_INCLUDE_DIR})
+    PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
   target_link_libraries(pointjet_${name} PUBLIC Eigen3::Eigen Threads::Threads ${C_DEPS})
   target_compile_options(pointjet_${name} PRIVATE ${PJ_WARNINGS})
   set_target_properties(pointjet_${name} PROPERTIES EXPORT_NAME ${name})
