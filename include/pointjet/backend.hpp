@@ -57,9 +57,10 @@ class Backend {
   // §2: per-point noise samples, residual and offset (see jet_noise_samples in jets.hpp).
   virtual NoiseSamples jet_noise_samples(const JetParams& params) = 0;
   // §3, "Scale": where the table's rows are wider than their base neighbourhood, chooses
-  // per point how many entries its jet fits (select_jet_scales in jets.hpp), for every
-  // later estimate_jets until the next set_points; a no-op otherwise. sigma_n in the
-  // points' units, as estimate_jets takes it. Returns how many points fit the whole row.
+  // per point the share of the wider row its jet fits (select_jet_scales in jets.hpp),
+  // for every later estimate_jets until release_wide_rows or the next set_points; a no-op
+  // returning 0 otherwise. sigma_n in the points' units, as estimate_jets takes it.
+  // Returns how many points take a share above 0.
   virtual std::size_t select_jet_scales(const JetParams& params, double sigma_n) = 0;
   // §3, "Scale": the pass's scale-chosen jets are fitted; lets a backend free the entries
   // of the rows beyond N_k(i), which no later stage reads. Later estimate_jets calls (the

@@ -22,8 +22,9 @@ struct NeighborParams {
   double sheet_separation = 3.0;
   // Robust profile: per-point scale of the jets (§3, "Scale"). Each row holds
   // round(jet_scale x k) neighbours; a point's jet fits all of them where a plain quadric
-  // explains them within the noise, else its k nearest. The filters and the noise level
-  // always read the k nearest. 1: every jet fits k (the paper profile always does).
+  // explains them within the noise, its k nearest where the misfit shows, and a share of
+  // the rest between. The filters and the noise level always read the k nearest. 1: every
+  // jet fits k (the paper profile always does).
   double jet_scale = 1.4;
 };
 
