@@ -85,7 +85,7 @@ inline void pj_store3(__global float4* out, const int* pts, int lanes, v3 v, con
 // Every jet gets the weighted mean of its neighbours' aligned tensors, re-projected on
 // its own normal. range_coef multiplies ||Gamma_j' - Gamma_i||_F^2.
 __kernel void pj_filter_curvature(__global const float4* pos, __global const int* table, int k,
-                                  int row_len, int row0, int table_row0, int n_rows,
+                                  int row0, int table_row0, int n_rows,
                                   __global const float4* origin, __global const float4* normal,
                                   __global const float8* gamma, WEIGHT_ARGS, float range_coef,
                                   __global float8* gamma_out, __global int* counters,
@@ -93,7 +93,7 @@ __kernel void pj_filter_curvature(__global const float4* pos, __global const int
   if ((int)get_global_id(0) * PJ_W >= n_rows) return;
   int pts[PJ_W], idx[PJ_W];
   __global const int* rows[PJ_W];
-  const int lanes = pj_lanes(table, row_len, row0, table_row0, n_rows, pts, rows);
+  const int lanes = pj_lanes(table, k, row0, table_row0, n_rows, pts, rows);
   const v3 pi = pj_gather3(pos, pts), ni = pj_gather3(normal, pts);
   const vf ri = pj_gather_w(pos, pts);
   const vsym gi = pj_gather_sym(gamma, pts);
@@ -150,7 +150,7 @@ __kernel void pj_filter_curvature(__global const float4* pos, __global const int
 // flipped towards n_i. Range: angle_coef * raw^2 with raw = 1 - |n_i . m| (angle_paper)
 // or the angle (robust); position_coef * |p_i - pi_j(i)|^2 (0 = unused).
 __kernel void pj_normals_from_jets(__global const float4* pos, __global const int* table, int k,
-                                   int row_len, int row0, int table_row0, int n_rows,
+                                   int row0, int table_row0, int n_rows,
                                    __global const float4* origin, __global const float4* normal,
                                    __global const float8* gamma, WEIGHT_ARGS, float angle_coef,
                                    int angle_paper, float position_coef,
@@ -158,7 +158,7 @@ __kernel void pj_normals_from_jets(__global const float4* pos, __global const in
   if ((int)get_global_id(0) * PJ_W >= n_rows) return;
   int pts[PJ_W], idx[PJ_W];
   __global const int* rows[PJ_W];
-  const int lanes = pj_lanes(table, row_len, row0, table_row0, n_rows, pts, rows);
+  const int lanes = pj_lanes(table, k, row0, table_row0, n_rows, pts, rows);
   const v3 pi = pj_gather3(pos, pts);
   const vf ri = pj_gather_w(pos, pts);
   const v3 ni = pj_gather3(normal, pts);
@@ -200,7 +200,7 @@ __kernel void pj_normals_from_jets(__global const float4* pos, __global const in
 // §9 crease indicator: the spatially weighted RMS angle (unoriented) between the point's
 // first-round normal and the normals its neighbours' aligned jets predict at p_i.
 __kernel void pj_predictor_spread(__global const float4* pos, __global const int* table, int k,
-                                  int row_len, int row0, int table_row0, int n_rows,
+                                  int row0, int table_row0, int n_rows,
                                   __global const float4* origin, __global const float4* normal,
                                   __global const float8* gamma, float spatial_scale,
                                   int spatial_by_ri, __global const float4* current,
@@ -208,7 +208,7 @@ __kernel void pj_predictor_spread(__global const float4* pos, __global const int
   if ((int)get_global_id(0) * PJ_W >= n_rows) return;
   int pts[PJ_W], idx[PJ_W];
   __global const int* rows[PJ_W];
-  const int lanes = pj_lanes(table, row_len, row0, table_row0, n_rows, pts, rows);
+  const int lanes = pj_lanes(table, k, row0, table_row0, n_rows, pts, rows);
   const v3 pi = pj_gather3(pos, pts), ni = pj_gather3(current, pts);
   const vf ri = pj_gather_w(pos, pts);
   vf sum = 0.0f, wsum = 0.0f;
@@ -253,7 +253,7 @@ __kernel void pj_spread_active(int n_points, __global const float* spread, float
 // normal in both buffers), else the rows row0 ..; n_rows counts either. marks
 // accumulate the underflows of all rounds.
 __kernel void pj_normals_from_normals(__global const float4* pos, __global const int* table, int k,
-                                      int row_len, int row0, int table_row0, int n_rows,
+                                      int row0, int table_row0, int n_rows,
                                       __global const float4* origin, __global const float4* normal,
                                       __global const float8* gamma, WEIGHT_ARGS, float angle_coef,
                                       int angle_paper, float position_coef,
@@ -263,11 +263,11 @@ __kernel void pj_normals_from_normals(__global const float4* pos, __global const
   if ((int)get_global_id(0) * PJ_W >= n_rows) return;
   int pts[PJ_W], idx[PJ_W];
   __global const int* rows[PJ_W];
-  const int lanes = pj_lanes(table, row_len, row0, table_row0, n_rows, pts, rows);
+  const int lanes = pj_lanes(table, k, row0, table_row0, n_rows, pts, rows);
   if (use_list) {
     for (int l = 0; l < PJ_W; ++l) {
       pts[l] = list[pts[l]];
-      rows[l] = table + (size_t)(pts[l] - table_row0) * row_len;
+      rows[l] = table + (size_t)(pts[l] - table_row0) * k;
     }
   }
   const v3 pi = pj_gather3(pos, pts), ni = pj_gather3(current, pts);
@@ -358,7 +358,7 @@ inline vf pj_point_angle_v(v3 ni, v3 nj, float angle_coef) {
 // ---- §8, drifting point filter: the mean of the vertical projections pi_j(i) ----
 // position_coef * |p_i - pi_j(i)|^2.
 __kernel void pj_points_drifting(__global const float4* pos, __global const int* table, int k,
-                                 int row_len, int row0, int table_row0, int n_rows,
+                                 int row0, int table_row0, int n_rows,
                                  __global const float4* origin, __global const float4* normal,
                                  __global const float8* gamma, WEIGHT_ARGS, float position_coef,
                                  float angle_coef, __global float4* pos_out, __global int* counters,
@@ -366,7 +366,7 @@ __kernel void pj_points_drifting(__global const float4* pos, __global const int*
   if ((int)get_global_id(0) * PJ_W >= n_rows) return;
   int pts[PJ_W], idx[PJ_W];
   __global const int* rows[PJ_W];
-  const int lanes = pj_lanes(table, row_len, row0, table_row0, n_rows, pts, rows);
+  const int lanes = pj_lanes(table, k, row0, table_row0, n_rows, pts, rows);
   const v3 pi = pj_gather3(pos, pts), ni = pj_gather3(normal, pts);
   const vf ri = pj_gather_w(pos, pts);
   vf e[PJ_KMAX];
@@ -408,7 +408,7 @@ __kernel void pj_points_drifting(__global const float4* pos, __global const int*
 // B = 2 D^T Gamma n_i - n_j . n_i, C = D^T Gamma D - n_j . D; smallest |t|, stable form.
 // A missed ray has no weight. position_coef * t^2.
 __kernel void pj_points_non_drifting(__global const float4* pos, __global const int* table, int k,
-                                     int row_len, int row0, int table_row0, int n_rows,
+                                     int row0, int table_row0, int n_rows,
                                      __global const float4* origin, __global const float4* normal,
                                      __global const float8* gamma, WEIGHT_ARGS, float position_coef,
                                      float angle_coef, __global float4* pos_out,
@@ -416,7 +416,7 @@ __kernel void pj_points_non_drifting(__global const float4* pos, __global const 
   if ((int)get_global_id(0) * PJ_W >= n_rows) return;
   int pts[PJ_W], idx[PJ_W];
   __global const int* rows[PJ_W];
-  const int lanes = pj_lanes(table, row_len, row0, table_row0, n_rows, pts, rows);
+  const int lanes = pj_lanes(table, k, row0, table_row0, n_rows, pts, rows);
   const v3 pi = pj_gather3(pos, pts), ni = pj_gather3(normal, pts);
   const vf ri = pj_gather_w(pos, pts);
   vf e[PJ_KMAX], tj[PJ_KMAX];
@@ -463,16 +463,15 @@ __kernel void pj_points_non_drifting(__global const float4* pos, __global const 
 
 // §7: the ||Gamma_j' - Gamma_i||_F of the sampled rows (every stride-th row, all m >= 1),
 // for the median the robust curvature range is measured in.
-__kernel void pj_gamma_differences(__global const int* table, int k, int row_len, int row0,
-                                   int table_row0, int n_rows, int stride,
-                                   __global const float4* normal, __global const float8* gamma,
-                                   __global float* out) {
+__kernel void pj_gamma_differences(__global const int* table, int k, int row0, int table_row0,
+                                   int n_rows, int stride, __global const float4* normal,
+                                   __global const float8* gamma, __global float* out) {
   const int li = get_global_id(0);
   if (li >= n_rows) return;
   const int i = row0 + li;
   if (i % stride) return;
   const int s = i / stride;  // sample index
-  __global const int* row = table + (size_t)(i - table_row0) * row_len;
+  __global const int* row = table + (size_t)(i - table_row0) * k;
   const float3 ni = normal[i].xyz;
   const float8 gi = gamma[i];
   for (int m = 1; m < k; ++m) {

@@ -645,17 +645,15 @@ inline vf pj_noise_sample(const v3* u, const vf* w, const PjFit* f, const vf* R)
 //    Var(r_0) = sigma^2 (1 - 2 [A^-1]_00 + e_0^T A^-1 B A^-1 e_0), the unit of the
 //    filters' range widths.
 __kernel void pj_noise_samples(__global const float4* pos, __global const float4* pos_lo,
-                               __global const int* table, int k, int row_len, int row0,
-                               int table_row0, int n_rows, int frame_iterations,
-                               __global float* out) {
+                               __global const int* table, int k, int row0, int table_row0,
+                               int n_rows, int frame_iterations, __global float* out) {
   if ((int)get_global_id(0) * PJ_W >= n_rows) return;
   int pts[PJ_W];
   __global const int* rows[PJ_W];
-  const int lanes = pj_lanes(table, row_len, row0, table_row0, n_rows, pts, rows);
+  const int lanes = pj_lanes(table, k, row0, table_row0, n_rows, pts, rows);
   v3 u[PJ_KMAX];
   vf w[PJ_KMAX];
-  PjFit f =
-      pj_fit_jet(pos, pos_lo, rows, rows, row_len, pts, k, k, 0.0f, frame_iterations, 0.0f, u, w);
+  PjFit f = pj_fit_jet(pos, pos_lo, rows, rows, k, pts, k, k, 0.0f, frame_iterations, 0.0f, u, w);
   vf R[36];
   const vi ok = f.jet & pj_plain_r(u, w, &f, R);
   // z = A^-1 e_0 = R^-1 R^-T e_0; [A^-1]_00 = z_0, e_0^T A^-1 B A^-1 e_0 = sum w^2 (phi.z)^2.

@@ -228,20 +228,7 @@ std::size_t FloatKdTree::nearest_sorted(std::uint64_t* keys, std::size_t count, 
   std::memcpy(c, keys, count * sizeof(double));
   const double inf = std::numeric_limits<double>::infinity();
   std::fill(c + count, c + 2 * rows + 2, inf);
-#if defined(__SSE2__)
-  for (const auto& [a, b] : network) {
-    const __m128d x = _mm_loadu_pd(c + 2 * a), y = _mm_loadu_pd(c + 2 * b);
-    _mm_storeu_pd(c + 2 * a, _mm_min_pd(x, y));
-    _mm_storeu_pd(c + 2 * b, _mm_max_pd(y, x));
-  }
-#else
-  for (const auto& [a, b] : network)
-    for (int lane = 0; lane < 2; ++lane) {
-      const double x = c[2 * a + lane], y = c[2 * b + lane];
-      c[2 * a + lane] = y < x ? y : x;
-      c[2 * b + lane] = x > y ? x : y;
-    }
-#endif
+  sort_column_pairs(c, network);
   std::size_t i = 0, j = 0;
   for (std::size_t m = 0; m < kept; ++m) {
     const double x = c[2 * i], y = c[2 * j + 1];

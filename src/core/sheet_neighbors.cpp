@@ -40,6 +40,23 @@ std::vector<std::pair<int, int>> sorting_network(int n) {
   return net;
 }
 
+void sort_column_pairs(double* c, const std::vector<std::pair<int, int>>& network) {
+#if defined(__SSE2__)
+  for (const auto& [a, b] : network) {
+    const __m128d x = _mm_loadu_pd(c + 2 * a), y = _mm_loadu_pd(c + 2 * b);
+    _mm_storeu_pd(c + 2 * a, _mm_min_pd(x, y));
+    _mm_storeu_pd(c + 2 * b, _mm_max_pd(y, x));
+  }
+#else
+  for (const auto& [a, b] : network)
+    for (int lane = 0; lane < 2; ++lane) {
+      const double x = c[2 * a + lane], y = c[2 * b + lane];
+      c[2 * a + lane] = y < x ? y : x;
+      c[2 * b + lane] = x > y ? x : y;
+    }
+#endif
+}
+
 SheetSelector::SheetSelector(int candidates, int k, double min_separation)
     : K_(candidates),
       k_(k),
@@ -73,20 +90,7 @@ void SheetSelector::sort_offsets() {
   for (std::size_t m = 0; m < K; ++m) c[m] = z_[m];
   // The odd column's last slot when K is odd, then the sentinel row (never written).
   if (K % 2) c[K] = std::numeric_limits<double>::infinity();
-#if defined(__SSE2__)
-  for (const auto& [a, b] : network_) {
-    const __m128d x = _mm_loadu_pd(c + 2 * a), y = _mm_loadu_pd(c + 2 * b);
-    _mm_storeu_pd(c + 2 * a, _mm_min_pd(x, y));
-    _mm_storeu_pd(c + 2 * b, _mm_max_pd(y, x));
-  }
-#else
-  for (const auto& [a, b] : network_)
-    for (int lane = 0; lane < 2; ++lane) {
-      const double x = c[2 * a + lane], y = c[2 * b + lane];
-      c[2 * a + lane] = y < x ? y : x;
-      c[2 * b + lane] = x > y ? x : y;
-    }
-#endif
+  sort_column_pairs(c, network_);
   // Merge the columns (each ends in +inf, and the offsets are finite), and sum them up.
   std::size_t i = 0, j = 0;
   prefix_[0] = prefix2_[0] = 0;

@@ -43,6 +43,10 @@ SheetNeighbors build_sheet_neighbors(const Points& points, int k, double min_sep
 // values, in order: the network of the next power of two without the comparators that
 // touch a position from n on (a +inf there never moves).
 std::vector<std::pair<int, int>> sorting_network(int n);
+// Runs `network` on two interleaved columns at once (the two SSE2 lanes): c[2 m] and
+// c[2 m + 1] are row m of the even and the odd column. min(x, y) and max(y, x), so that
+// two zeros of opposite signs keep both.
+void sort_column_pairs(double* c, const std::vector<std::pair<int, int>>& network);
 
 class SheetSelector {
  public:

@@ -57,7 +57,6 @@ double OpenCLBackend::median_gamma_difference() {
         KernelCall(k, "pj_gamma_differences")
             .arg(table_)
             .arg(base_k_)
-            .arg(base_k_)
             .arg(row0)
             .arg(table_row0)
             .arg(rows)
@@ -92,7 +91,6 @@ StageReport OpenCLBackend::filter_curvature(const FilterParams& params, const Pa
     KernelCall call(k, "pj_filter_curvature");
     call.arg(pos_[pos_cur_])
         .arg(table_)
-        .arg(base_k_)
         .arg(base_k_)
         .arg(row0)
         .arg(table_row0)
@@ -139,7 +137,6 @@ StageReport OpenCLBackend::filter_normals(const FilterParams& params, const Pass
         call.arg(pos_[pos_cur_])
             .arg(table_)
             .arg(base_k_)
-            .arg(base_k_)
             .arg(row0)
             .arg(table_row0)
             .arg(rows)
@@ -169,7 +166,6 @@ StageReport OpenCLBackend::filter_normals(const FilterParams& params, const Pass
           KernelCall(spread, "pj_predictor_spread")
               .arg(pos_[pos_cur_])
               .arg(table_)
-              .arg(base_k_)
               .arg(base_k_)
               .arg(row0)
               .arg(table_row0)
@@ -238,7 +234,6 @@ StageReport OpenCLBackend::filter_normals(const FilterParams& params, const Pass
           KernelCall call(later, "pj_normals_from_normals");
           call.arg(pos_[pos_cur_])
               .arg(table_)
-              .arg(base_k_)
               .arg(base_k_)
               .arg(first)
               .arg(table_row0)
@@ -310,7 +305,6 @@ StageReport OpenCLBackend::filter_points(const FilterParams& params, const PassS
     KernelCall call(k, name);
     call.arg(pos_[src])
         .arg(table_)
-        .arg(base_k_)
         .arg(base_k_)
         .arg(row0)
         .arg(table_row0)

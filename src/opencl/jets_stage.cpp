@@ -13,6 +13,21 @@
 
 namespace pointjet::detail {
 
+KernelCall& OpenCLBackend::wide_row_args(KernelCall& call, int row0, int rows, int table_row0) {
+  // Rows of base_k_ entries in table_ and wide_k_ more in table_wide_ (table_ again, never
+  // read, when there are none).
+  return call.arg(pos_[pos_cur_])
+      .arg(pos_lo_)
+      .arg(table_)
+      .arg(base_k_ + wide_k_)
+      .arg(base_k_)
+      .arg(row0)
+      .arg(table_row0)
+      .arg(rows)
+      .arg(wide_k_ > 0 ? table_wide_ : table_)
+      .arg(wide_k_);
+}
+
 StageReport OpenCLBackend::estimate_jets(const JetParams& params, double sd, double sigma_n) {
   require_points("estimate_jets");
   // The robust weights' and the quality's scales (world units), as the reference's.
@@ -31,17 +46,8 @@ StageReport OpenCLBackend::estimate_jets(const JetParams& params, double sd, dou
   counters_.fill_zero(4 * sizeof(cl_int));
   KernelHandle k = kernel("jets.cl", "pj_estimate_jets");
   for_rows("jets", [&](int row0, int rows, int table_row0) {
-    KernelCall(k, "pj_estimate_jets")
-        .arg(pos_[pos_cur_])
-        .arg(pos_lo_)
-        .arg(table_)
-        .arg(base_k_ + wide_k_)
-        .arg(base_k_)
-        .arg(row0)
-        .arg(table_row0)
-        .arg(rows)
-        .arg(wide_k_ > 0 ? table_wide_ : table_)
-        .arg(wide_k_)
+    KernelCall call(k, "pj_estimate_jets");
+    wide_row_args(call, row0, rows, table_row0)
         .arg(wide_k_ > 0 ? jet_wide_ : table_)
         .arg(wide_k_ > 0 ? 1 : 0)
         .arg(float(sd))
@@ -75,17 +81,8 @@ std::size_t OpenCLBackend::select_jet_scales(const JetParams& params, double sig
   const float variance = float(sigma_n * sigma_n);
   KernelHandle k = kernel("jets.cl", "pj_select_scales");
   for_rows("scales", [&](int row0, int rows, int table_row0) {
-    KernelCall(k, "pj_select_scales")
-        .arg(pos_[pos_cur_])
-        .arg(pos_lo_)
-        .arg(table_)
-        .arg(base_k_ + wide_k_)
-        .arg(base_k_)
-        .arg(row0)
-        .arg(table_row0)
-        .arg(rows)
-        .arg(table_wide_)
-        .arg(wide_k_)
+    KernelCall call(k, "pj_select_scales");
+    wide_row_args(call, row0, rows, table_row0)
         .arg(params.frame_iterations)
         .arg(variance)
         .arg(jet_wide_)
@@ -105,7 +102,6 @@ NoiseSamples OpenCLBackend::jet_noise_samples(const JetParams& params) {
         .arg(pos_[pos_cur_])
         .arg(pos_lo_)
         .arg(table_)
-        .arg(base_k_)
         .arg(base_k_)
         .arg(row0)
         .arg(table_row0)

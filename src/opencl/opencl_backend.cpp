@@ -195,12 +195,14 @@ void OpenCLBackend::load_points(const Points& points, const NeighborTable& table
     pos_lo_.write(rest.data(), (e - b) * sizeof(cl_float4), b * sizeof(cl_float4));
   }
   if (owned) owned->radius = std::vector<float>();
-  // §3, "Scale": the jets' shares of the wider rows, the table's own or none.
-  {
-    std::vector<cl_float> shares(n_);
-    for (std::size_t i = 0; i < n_; ++i) shares[i] = table.jet_share(i);
+  // §3, "Scale": the jets' shares of the wider rows, the table's own or none (only rows
+  // wider than N_k(i) have any).
+  if (wide_k_ > 0) {
     jet_wide_.reserve(n_ * sizeof(cl_float));
-    jet_wide_.write(shares.data(), n_ * sizeof(cl_float));
+    if (table.jet_wide.empty())
+      jet_wide_.fill_zero(n_ * sizeof(cl_float));
+    else
+      jet_wide_.write(table.jet_wide.data(), n_ * sizeof(cl_float));
   }
   flags_.reserve(n_ * sizeof(cl_int));
   scratch_.reserve(n_ * sizeof(cl_float));

@@ -13,6 +13,8 @@
 
 namespace pointjet::detail {
 
+class KernelCall;
+
 class OpenCLBackend final : public Backend {
  public:
   explicit OpenCLBackend(const BackendOptions& options);
@@ -62,6 +64,9 @@ class OpenCLBackend final : public Backend {
   // Writes `rows` rows of a host table (k_ entries each) to the device tables from row
   // `first` on: their base_k_ entries to table_, the rest to table_wide_ (while held).
   void upload_rows(const Index* host, std::size_t rows, std::size_t first);
+  // The arguments the jets kernels share: points, the rows (base and wider part) of the
+  // chunk starting at row0.
+  KernelCall& wide_row_args(KernelCall& call, int row0, int rows, int table_row0);
   // Runs launch(row0, rows, table_row0) over all points in chunks; the table rows of each
   // chunk are on the device when it runs. Drains the queue and reports progress (as
   // fraction offset + scale x done) after each chunk; throws Cancelled when told to stop.
