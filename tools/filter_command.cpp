@@ -92,6 +92,11 @@ void add_common_options(CLI::App* sub, FilterOptions<Params>& o) {
                   "quadric explains them within the noise, else k (robust; 1: off)")
       ->check(CLI::Range(1.0, 4.0))
       ->group("Jets");
+  add_bool(sub, "--adapt-to-detail", o.params.neighbors.adapt_to_detail,
+           "Smaller neighbourhoods (down to k / 2) where the curvature changes between "
+           "neighbours faster than the noise explains: fine detail, sparse scans (robust, "
+           "adaptive)")
+      ->group("Jets");
   sub->add_option("--frame-iterations", o.params.jets.frame_iterations,
                   "Jet fit + frame refinement rounds")
       ->check(CLI::Range(1, 100))
@@ -168,8 +173,13 @@ void print_summary(const char* command, const FilterOptions<Params>& o, const Cl
   std::printf("%s: %zu points -> %s\n", command, cloud.size(), o.output.c_str());
   if (!outliers.empty()) std::printf("  outliers       %s\n", outliers.c_str());
   std::printf("  backend        %s\n", r.backend.c_str());
-  std::printf("  profile        %s, k = %d, passes %d\n", o.profile.c_str(), o.params.neighbors.k,
-              r.passes);
+  if (r.k > 0 && r.k != o.params.neighbors.k)
+    std::printf("  profile        %s, k = %d -> %d (%s), passes %d\n", o.profile.c_str(),
+                o.params.neighbors.k, r.k, r.k > o.params.neighbors.k ? "noise" : "fine detail",
+                r.passes);
+  else
+    std::printf("  profile        %s, k = %d, passes %d\n", o.profile.c_str(), o.params.neighbors.k,
+                r.passes);
   std::printf("  s_d            %.6g (sampling distance of the input%s)\n", r.sd,
               o.params.jets.profile == Profile::Robust ? ", in the tangent plane" : "");
   if (r.sd > 0 && r.sigma_n > 0)

@@ -26,6 +26,11 @@ struct NeighborParams {
   // the rest between. The filters and the noise level always read the k nearest. 1: every
   // jet fits k (the paper profile always does).
   double jet_scale = 1.4;
+  // Robust profile with adaptive filters, `denoise` (a raw scan): a scan whose curvature
+  // changes between neighbours faster than its noise explains (fine detail, or a sparse
+  // scan) is filtered with smaller neighbourhoods, down to k / 2 (§12, "k shrinks with
+  // fine detail"). false: k as given.
+  bool adapt_to_detail = true;
 };
 
 // Jet estimation (§3, §4).

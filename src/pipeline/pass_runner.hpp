@@ -21,6 +21,10 @@ struct PassPlan {
   // (with the pass's scales), so that the normals, curvatures and quality returned
   // describe the points returned.
   bool refit_outputs = false;
+  // §12, fine detail: this pass, on a raw scan, may start again with a smaller k. Only a
+  // raw scan's noise is white, which the rule's noise share assumes: after a filtering
+  // pass the residuals are correlated, and 20 smooth passes after denoise drifted 8%.
+  bool adapt_to_detail = false;
 };
 
 // Holds the working copy of the points in spatial (Hilbert) order, runs passes on the
@@ -56,8 +60,9 @@ class PassRunner {
   std::vector<Index> order_;  // order_[r] = caller's index of the point at rank r
   Points work_;
   bool moved_ = false;
-  int k_ = 0;      // the passes' neighbourhood size (§12: set by the first pass)
-  int row_k_ = 0;  // entries per row of the pass's table (§3, "Scale": more than k_)
+  int k_ = 0;         // the passes' neighbourhood size (§12: set by the first pass)
+  int row_k_ = 0;     // entries per row of the pass's table (§3, "Scale": more than k_)
+  int detail_k_ = 0;  // §12, fine detail: the smaller k the first pass started again with
   Report report_;
   std::vector<std::uint8_t> flags_;  // PointFlag bits OR-ed over the passes, work_'s order
 };
@@ -68,5 +73,13 @@ void validate_preset(const PointsView& points, const PresetParams& params);
 // sigma_n / s_d with params.neighbors.k: k x max(1, ratio / 0.65), at most n - 1 points
 // (robust profile with params.filters.adaptive; else params.neighbors.k). docs/sweep.md.
 int adapt_neighbors_to_noise(const PresetParams& params, double scan_noise_ratio, std::size_t n);
+
+// §12, fine detail: the neighbourhood size for a scan whose first pass at k measured
+// noise_ratio = sigma_n / s_d and tensor_spread = the robust curvature filter's median
+// tensor difference x s_d: between round(k / 2) and k, k where the curvature changes no
+// faster than noise explains (robust profile with params.filters.adaptive and
+// params.neighbors.adapt_to_detail; else k). docs/sweep.md, "Fine detail and the size of k".
+int adapt_neighbors_to_detail(const PresetParams& params, double noise_ratio, double tensor_spread,
+                              int k);
 
 }  // namespace pointjet::detail

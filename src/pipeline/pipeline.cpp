@@ -22,6 +22,17 @@ constexpr double kMinNoiseRatio = 0.01;
 // neighbourhoods pay off only at high noise; docs/sweep.md, "Accuracy round").
 constexpr double kNeighborGrowthRatio = 0.65;
 
+// §12, fine detail: the robust curvature filter's median tensor difference (x s_d) that
+// noise alone gives at the reference k is kDetailNoiseSpread x sigma_n / s_d (a plane and a
+// sphere, 0.2 and 0.5 s_d: 0.116-0.126), and it scales as (25 / k)^1.75 (0.31-0.33 at k 15,
+// 0.055-0.057 at 40). The neighbourhood shrinks towards 25 sqrt(kDetailBalance x
+// (sigma_n / s_d) / detail), to no less than kDetailMinShare of k. docs/sweep.md, "Fine
+// detail and the size of k": kDetailBalance 0.1 and 0.13 on the 36 development cases.
+constexpr int kDetailReferenceK = 25;
+constexpr double kDetailNoiseSpread = 0.12;
+constexpr double kDetailBalance = 0.12;
+constexpr double kDetailMinShare = 0.5;
+
 }  // namespace
 
 int adapt_neighbors_to_noise(const PresetParams& params, double scan_noise_ratio, std::size_t n) {
@@ -31,6 +42,30 @@ int adapt_neighbors_to_noise(const PresetParams& params, double scan_noise_ratio
   const double grown = std::round(double(k) * scan_noise_ratio / kNeighborGrowthRatio);
   const double cap = double(n > 1 ? n - 1 : 1);
   return std::max(k, int(std::min(grown, cap)));
+}
+
+int adapt_neighbors_to_detail(const PresetParams& params, double noise_ratio, double tensor_spread,
+                              int k) {
+  if (!params.filters.adaptive || params.filters.profile != Profile::Robust ||
+      params.jets.profile != Profile::Robust || !params.neighbors.adapt_to_detail)
+    return k;
+  if (!(noise_ratio > 0) || !(tensor_spread > 0) || !std::isfinite(noise_ratio) ||
+      !std::isfinite(tensor_spread))
+    return k;
+  // The spread that noise alone gives (a plane or a sphere at this noise and k), taken out
+  // in quadrature: what is left is the surface's own change of curvature.
+  const double reference = double(kDetailReferenceK);
+  const double floor = kDetailNoiseSpread * noise_ratio * std::pow(reference / k, 1.75);
+  const double detail2 = tensor_spread * tensor_spread - floor * floor;
+  if (!(detail2 > 0)) return k;
+  // The detail seen at the reference k (it falls as sqrt(k): larger jets are smoother).
+  const double detail = std::sqrt(detail2) * std::sqrt(double(k) / reference);
+  // Bias against variance: the jets' misfit grows as detail x k^(3/2) in height, the
+  // noise's share falls as sigma / sqrt(k); the squared sum is least at k ~ sqrt(noise /
+  // detail).
+  const double best = reference * std::sqrt(kDetailBalance * noise_ratio / detail);
+  const int least = std::max(3, int(std::lround(kDetailMinShare * k)));
+  return int(std::clamp(std::round(best), double(least), double(k)));
 }
 
 void validate_preset(const PointsView& points, const PresetParams& params) {
@@ -143,7 +178,8 @@ void PassRunner::run(const PassPlan& plan) {
   using clock = std::chrono::steady_clock;
   const bool first = report_.passes == 0;
 
-  if (first) k_ = params_.fixed.k > 0 ? params_.fixed.k : params_.neighbors.k;
+  if (first)
+    k_ = params_.fixed.k > 0 ? params_.fixed.k : (detail_k_ > 0 ? detail_k_ : params_.neighbors.k);
   const std::size_t pass = std::size_t(report_.passes);
   const PassMeasures* given =
       pass < params_.fixed.passes.size() ? &params_.fixed.passes[pass] : nullptr;
@@ -191,7 +227,7 @@ void PassRunner::run(const PassPlan& plan) {
     add_time("scales", t);
   };
   measure();
-  if (first && params_.fixed.k <= 0) {
+  if (first && params_.fixed.k <= 0 && detail_k_ == 0) {
     // §12: a noisy scan gets larger neighbourhoods for all its passes (docs/sweep.md); the
     // scales are measured again on them.
     const int k = adapt_neighbors_to_noise(params_, sigma_n / sd, work_.size());
@@ -205,8 +241,14 @@ void PassRunner::run(const PassPlan& plan) {
     }
   }
   // A pass that moves the points reads them back at its end: until then the backend's
-  // copy is the only one needed (work_ is rebuilt by read_points below).
-  if (plan.move_points) work_ = Points{};
+  // copy is the only one needed (work_ is rebuilt by read_points below). A first pass that
+  // may start again with a smaller k (§12, fine detail) keeps them until it knows: the
+  // backend's copy may be in float.
+  const bool may_shrink = first && plan.adapt_to_detail && plan.filter && detail_k_ == 0 &&
+                          params_.fixed.k <= 0 && k_ == params_.neighbors.k &&
+                          params_.neighbors.adapt_to_detail && params_.filters.adaptive &&
+                          params_.filters.profile == Profile::Robust;
+  if (plan.move_points && !may_shrink) work_ = Points{};
   if (first) {
     report_.sd = sd;
     report_.sigma_n = sigma_n;
@@ -250,7 +292,22 @@ void PassRunner::run(const PassPlan& plan) {
       t = clock::now();
       used.curvature_median = backend_.filter_curvature(fp, scales).median;
       add_time("curvature", t);
+      // §12, fine detail: the first pass at the preset's k measures how fast the curvature
+      // changes between neighbours; where it changes faster than the noise can hide, the
+      // preset starts again with smaller neighbourhoods (the wider rows stay those of the
+      // preset's k, so the jets of smooth parts still reach as far).
+      if (may_shrink) {
+        const int k =
+            adapt_neighbors_to_detail(params_, sigma_n / sd, used.curvature_median * sd, k_);
+        if (k < k_) {
+          detail_k_ = k;
+          backend_.release(Backend::Keep::Nothing);
+          run(plan);
+          return;
+        }
+      }
     }
+    if (may_shrink) work_ = Points{};  // k stays: the backend's copy is the only one needed
     t = clock::now();
     used.spread_median = backend_.filter_normals(fp, scales, plan.normals).median;
     add_time("normals", t);

@@ -45,10 +45,12 @@ namespace {
 using detail::PassPlan;
 using detail::PassRunner;
 
+// The first pass of denoise, on the raw scan.
 PassPlan drifting_pass() {
   PassPlan p;
   p.normals = NormalFilter::Noisy;
   p.points = PointFilter::Drifting;
+  p.adapt_to_detail = true;
   return p;
 }
 

@@ -6,6 +6,10 @@
 
 #include <pointjet/io.hpp>
 
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+
 using namespace pointjet;
 using namespace pjtest;
 
@@ -40,13 +44,30 @@ TEST(OpenCLRealScans, LidarTileFarFromTheOrigin) {
   expect_filtered("b9_training opencl", rg);
   // A real tile's roofs, walls and trees make the method itself discontinuous at float's
   // rounding (side selection, Welsch weights, k-NN ties): the bar is how well the
-  // reference agrees with itself when its input moves by 1e-6 s_d (OpenCLPresets).
-  add_gaussian_noise(self.positions, 1e-6 * rr.sd, 12345);
-  denoise(self, {}, backend_of(BackendKind::Reference));
+  // reference agrees with itself when its input moves by what the float path rounds away,
+  // 2^-24 of the tile's extent about its centre (the working frame, §16): 5.5e-6 s_d. Two
+  // draws of it moved the reference by 0.04 and 0.13 s_d at the 99.9th percentile (k 21,
+  // §12 "fine detail"); 1e-5 s_d moves it by 0.26 s_d at k 25 as well.
+  Vec3 centre = Vec3::Zero();
+  for (const Vec3& p : tile.positions) centre += p / double(tile.positions.size());
+  double extent = 0;
+  for (const Vec3& p : tile.positions) extent = std::max(extent, (p - centre).norm());
+  const double rounding = std::ldexp(extent, -24);
+  report("b9_training: float's rounding of the working frame / s_d", rounding / rr.sd);
+  // Two draws of that perturbation: the 99.9th percentile is a handful of points.
+  CloudAgreement s;
+  s.positions_ok = 1;
+  for (const std::uint64_t seed : {12345u, 777u}) {
+    self.positions = tile.positions;
+    add_gaussian_noise(self.positions, rounding, seed);
+    denoise(self, {}, backend_of(BackendKind::Reference));
+    const CloudAgreement d = compare_clouds(ref, self, rr.sd);
+    s.positions_ok = std::min(s.positions_ok, d.positions_ok);
+    s.p999_position = std::max(s.p999_position, d.p999_position);
+  }
   const CloudAgreement a = compare_clouds(ref, got, rr.sd);
-  const CloudAgreement s = compare_clouds(ref, self, rr.sd);
   report("b9_training: opencl vs reference, positions within 1e-3 s_d", a.positions_ok);
-  report("b9_training: reference vs itself moved 1e-6 s_d, the same", s.positions_ok);
+  report("b9_training: reference vs itself moved by float's rounding, the same", s.positions_ok);
   report("b9_training: opencl vs reference, 99.9th percentile / s_d", a.p999_position);
   report("b9_training: reference vs itself, 99.9th percentile / s_d", s.p999_position);
   EXPECT_GE(a.positions_ok, s.positions_ok - 1e-3);

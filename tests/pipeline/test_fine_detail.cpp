@@ -1,0 +1,142 @@
+// §12, fine detail: a scan whose curvature changes between neighbours faster than its noise
+// explains is filtered with smaller neighbourhoods. The rule on its own (its inputs are two
+// measured ratios), then on ground truth: a sphere with bumps a few s_d across, where the
+// smaller neighbourhoods must bring the points nearer the surface, and a plain sphere and
+// a noisy plane, where the rule must leave k alone.
+#include <pointjet/eval.hpp>
+#include <pointjet/pipeline.hpp>
+#include <pointjet/shapes.hpp>
+
+#include "pipeline/pass_runner.hpp"
+#include "preset_fixtures.hpp"
+#include "support/backend_cases.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+using namespace pointjet;
+using pjtest::NoisyShape;
+
+namespace {
+
+PresetParams robust_denoise() { return preset_params<DenoiseParams>(Profile::Robust); }
+
+// A unit sphere whose radius varies by amplitude x sin(16 theta) cos(16 phi): bumps about
+// 0.39 across, 16 s_d at 20,000 points; a lat-long mesh fine enough (200 x 400) that its
+// facets lie well within the noise.
+Mesh bumpy_sphere(double amplitude) {
+  constexpr int kRings = 200, kSegments = 400, kWaves = 16;
+  Mesh m;
+  m.vertices.push_back(Vec3(0, 0, 1));
+  for (int i = 1; i < kRings; ++i) {
+    const double theta = M_PI * i / kRings;
+    for (int j = 0; j < kSegments; ++j) {
+      const double phi = 2 * M_PI * j / kSegments;
+      const double r = 1 + amplitude * std::sin(kWaves * theta) * std::cos(kWaves * phi);
+      m.vertices.push_back(r * Vec3(std::sin(theta) * std::cos(phi),
+                                    std::sin(theta) * std::sin(phi), std::cos(theta)));
+    }
+  }
+  m.vertices.push_back(Vec3(0, 0, -1));
+  auto at = [](int ring, int segment) {
+    return Index(1 + (ring - 1) * kSegments + segment % kSegments);
+  };
+  const Index south = Index(m.vertices.size() - 1);
+  for (int j = 0; j < kSegments; ++j) m.faces.push_back({0, at(1, j), at(1, j + 1)});
+  for (int i = 1; i < kRings - 1; ++i)
+    for (int j = 0; j < kSegments; ++j) {
+      m.faces.push_back({at(i, j), at(i + 1, j), at(i, j + 1)});
+      m.faces.push_back({at(i, j + 1), at(i + 1, j), at(i + 1, j + 1)});
+    }
+  for (int j = 0; j < kSegments; ++j)
+    m.faces.push_back({south, at(kRings - 1, j + 1), at(kRings - 1, j)});
+  return m;
+}
+
+TEST(FineDetailRule, LeavesKWhereNoiseExplainsTheSpread) {
+  const PresetParams p = robust_denoise();
+  // The spread that noise alone gives at k 25 (a plane, a sphere): 0.12 x sigma_n / s_d.
+  for (const double ratio : {0.1, 0.2, 0.5, 1.0})
+    EXPECT_EQ(detail::adapt_neighbors_to_detail(p, ratio, 0.12 * ratio, 25), 25) << ratio;
+  // A spread well above that, but at high noise: the variance still wants k.
+  EXPECT_EQ(detail::adapt_neighbors_to_detail(p, 1.0, 0.13, 25), 25);
+}
+
+TEST(FineDetailRule, ShrinksWithTheDetailAndGrowsBackWithTheNoise) {
+  const PresetParams p = robust_denoise();
+  int previous = 25;
+  for (const double spread : {0.04, 0.06, 0.08, 0.12}) {
+    const int k = detail::adapt_neighbors_to_detail(p, 0.2, spread, 25);
+    EXPECT_LE(k, previous) << spread;
+    EXPECT_GE(k, 13) << spread;  // never below half of k
+    previous = k;
+  }
+  EXPECT_LT(detail::adapt_neighbors_to_detail(p, 0.2, 0.06, 25), 25);
+  EXPECT_EQ(detail::adapt_neighbors_to_detail(p, 0.2, 1.0, 25), 13);
+  // The same detail at more noise keeps more neighbours.
+  EXPECT_GT(detail::adapt_neighbors_to_detail(p, 0.5, 0.08, 25),
+            detail::adapt_neighbors_to_detail(p, 0.2, 0.08, 25));
+}
+
+TEST(FineDetailRule, OffWhenAskedOrOutsideTheRobustAdaptiveProfile) {
+  PresetParams p = robust_denoise();
+  p.neighbors.adapt_to_detail = false;
+  EXPECT_EQ(detail::adapt_neighbors_to_detail(p, 0.2, 0.1, 25), 25);
+  p = robust_denoise();
+  p.filters.adaptive = false;
+  EXPECT_EQ(detail::adapt_neighbors_to_detail(p, 0.2, 0.1, 25), 25);
+  EXPECT_EQ(
+      detail::adapt_neighbors_to_detail(preset_params<DenoiseParams>(Profile::Paper), 0.2, 0.1, 25),
+      25);
+  // No measure (clean data, or no curvature filter): nothing to go by.
+  EXPECT_EQ(detail::adapt_neighbors_to_detail(robust_denoise(), 0.0, 0.1, 25), 25);
+  EXPECT_EQ(detail::adapt_neighbors_to_detail(robust_denoise(), 0.2, 0.0, 25), 25);
+}
+
+class FineDetailOn : public ::testing::TestWithParam<BackendKind> {};
+
+// RMS distance to the surface after denoise, and the k the passes used.
+struct Outcome {
+  double rms = 0;
+  int k = 0;
+};
+
+Outcome denoise_case(Backend& backend, const Shape& surface, const Points& noisy, bool adapt) {
+  Cloud cloud;
+  cloud.positions = noisy;
+  DenoiseParams params;
+  params.neighbors.adapt_to_detail = adapt;
+  const Report r = denoise(cloud, params, backend);
+  return {pjtest::rms(point_distances(cloud.positions, surface)), r.k};
+}
+
+TEST_P(FineDetailOn, BumpySphereGetsSmallerNeighbourhoodsAndComesNearer) {
+  PJ_BACKEND_OR_SKIP(backend, GetParam());
+  const auto surface = make_mesh_surface(bumpy_sphere(0.02));
+  const NoisyCase c = make_sampled_case(*surface, 20000, 0.2, 7);
+  const Outcome with = denoise_case(*backend, *surface, c.noisy, true);
+  const Outcome without = denoise_case(*backend, *surface, c.noisy, false);
+  EXPECT_EQ(without.k, 25);
+  EXPECT_LT(with.k, 23);  // measured 19 (CLI, OpenCL)
+  EXPECT_GE(with.k, 13);
+  // Measured 0.0824 against 0.0863 s_d (CLI, OpenCL): at least 2% nearer.
+  EXPECT_LT(with.rms, 0.98 * without.rms) << with.rms / c.sd << " vs " << without.rms / c.sd;
+}
+
+TEST_P(FineDetailOn, PlainSphereAndPlaneKeepK) {
+  PJ_BACKEND_OR_SKIP(backend, GetParam());
+  for (const double noise : {0.2, 0.5}) {
+    NoisyShape sphere(make_sphere(1.0), 20000, noise, 11);
+    Cloud cloud = sphere.cloud;
+    EXPECT_EQ(denoise(cloud, DenoiseParams{}, *backend).k, 25) << "sphere " << noise;
+    NoisyShape plane(make_plane(1.0), 20000, noise, 11);
+    cloud = plane.cloud;
+    EXPECT_EQ(denoise(cloud, DenoiseParams{}, *backend).k, 25) << "plane " << noise;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Backends, FineDetailOn, pjtest::every_backend(),
+                         pjtest::BackendParamName());
+
+}  // namespace
