@@ -27,7 +27,8 @@ constexpr double kNeighborGrowthRatio = 0.65;
 // sphere, 0.2 and 0.5 s_d: 0.116-0.126), and it scales as (25 / k)^1.75 (0.31-0.33 at k 15,
 // 0.055-0.057 at 40). The neighbourhood shrinks towards 25 sqrt(kDetailBalance x
 // (sigma_n / s_d) / detail), to no less than kDetailMinShare of k. docs/sweep.md, "Fine
-// detail and the size of k": kDetailBalance 0.1 and 0.13 on the 36 development cases.
+// detail and the size of k": kDetailBalance from 0.08 to 0.13 on the 36 development cases
+// (0.10-0.13 lose nothing above 0.2%; 0.12 their middle).
 constexpr int kDetailReferenceK = 25;
 constexpr double kDetailNoiseSpread = 0.12;
 constexpr double kDetailBalance = 0.12;
