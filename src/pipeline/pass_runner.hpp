@@ -46,6 +46,7 @@ class PassRunner {
   void read_flags();
   void refit_jets(double sd, double sigma_n);
   bool robust_scales() const;
+  void load_input();  // work_ = the caller's points in the working frame and spatial order
   // The neighbour table of the current points: sheet-aware in the robust profile (§1),
   // rows of jet_row_size(k) entries with N_k(i) first (§3, "Scale").
   NeighborTable neighbors(int k);

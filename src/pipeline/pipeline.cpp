@@ -123,9 +123,7 @@ PassRunner::PassRunner(const PointsView& points, const PresetParams& params, Bac
   // A tile (tiles.hpp) runs in the whole cloud's frame, so that its float arithmetic is
   // the in-core run's.
   frame_ = params.fixed.has_frame ? params.fixed.frame : frame_of(points);
-  work_.resize(order_.size());
-  for (std::size_t r = 0; r < order_.size(); ++r)
-    work_[r] = (points[std::size_t(order_[r])] - frame_.centre) / frame_.scale;
+  load_input();
   report_.frame = frame_;
   // The frame is centred already; a float backend computes relative to its origin (not
   // to the box of whichever points it holds), so that a tile computes as the cloud does.
@@ -134,6 +132,12 @@ PassRunner::PassRunner(const PointsView& points, const PresetParams& params, Bac
   report_.points = work_.size();
   for (const char* s : {"knn", "scales", "jets", "curvature", "normals", "update", "points"})
     report_.timings.push_back({s, 0.0});
+}
+
+void PassRunner::load_input() {
+  work_.resize(order_.size());
+  for (std::size_t r = 0; r < order_.size(); ++r)
+    work_[r] = (input_[std::size_t(order_[r])] - frame_.centre) / frame_.scale;
 }
 
 bool PassRunner::robust_scales() const {
@@ -242,14 +246,11 @@ void PassRunner::run(const PassPlan& plan) {
     }
   }
   // A pass that moves the points reads them back at its end: until then the backend's
-  // copy is the only one needed (work_ is rebuilt by read_points below). A first pass that
-  // may start again with a smaller k (§12, fine detail) keeps them until it knows: the
-  // backend's copy may be in float.
+  // copy is the only one needed (work_ is rebuilt by read_points below; a first pass that
+  // starts again with a smaller k, §12, loads the input again).
   const bool may_shrink = first && plan.adapt_to_detail && plan.filter && detail_k_ == 0 &&
-                          params_.fixed.k <= 0 && k_ == params_.neighbors.k &&
-                          params_.neighbors.adapt_to_detail && params_.filters.adaptive &&
-                          params_.filters.profile == Profile::Robust;
-  if (plan.move_points && !may_shrink) work_ = Points{};
+                          params_.fixed.k <= 0 && k_ == params_.neighbors.k;
+  if (plan.move_points) work_ = Points{};
   if (first) {
     report_.sd = sd;
     report_.sigma_n = sigma_n;
@@ -301,14 +302,16 @@ void PassRunner::run(const PassPlan& plan) {
         const int k =
             adapt_neighbors_to_detail(params_, sigma_n / sd, used.curvature_median * sd, k_);
         if (k < k_) {
+          // The backend's copy of the points may be in float: the pass starts again from
+          // the caller's points, as the first did.
           detail_k_ = k;
           backend_.release(Backend::Keep::Nothing);
+          load_input();
           run(plan);
           return;
         }
       }
     }
-    if (may_shrink) work_ = Points{};  // k stays: the backend's copy is the only one needed
     t = clock::now();
     used.spread_median = backend_.filter_normals(fp, scales, plan.normals).median;
     add_time("normals", t);
