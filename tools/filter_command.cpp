@@ -173,13 +173,12 @@ void print_summary(const char* command, const FilterOptions<Params>& o, const Cl
   std::printf("%s: %zu points -> %s\n", command, cloud.size(), o.output.c_str());
   if (!outliers.empty()) std::printf("  outliers       %s\n", outliers.c_str());
   std::printf("  backend        %s\n", r.backend.c_str());
+  // §12: the k the passes used, where the noise grew it or fine detail shrank it.
+  std::string k = std::to_string(o.params.neighbors.k);
   if (r.k > 0 && r.k != o.params.neighbors.k)
-    std::printf("  profile        %s, k = %d -> %d (%s), passes %d\n", o.profile.c_str(),
-                o.params.neighbors.k, r.k, r.k > o.params.neighbors.k ? "noise" : "fine detail",
-                r.passes);
-  else
-    std::printf("  profile        %s, k = %d, passes %d\n", o.profile.c_str(), o.params.neighbors.k,
-                r.passes);
+    k +=
+        " -> " + std::to_string(r.k) + (r.k > o.params.neighbors.k ? " (noise)" : " (fine detail)");
+  std::printf("  profile        %s, k = %s, passes %d\n", o.profile.c_str(), k.c_str(), r.passes);
   std::printf("  s_d            %.6g (sampling distance of the input%s)\n", r.sd,
               o.params.jets.profile == Profile::Robust ? ", in the tangent plane" : "");
   if (r.sd > 0 && r.sigma_n > 0)
