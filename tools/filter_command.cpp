@@ -173,16 +173,22 @@ void print_summary(const char* command, const FilterOptions<Params>& o, const Cl
   std::printf("%s: %zu points -> %s\n", command, cloud.size(), o.output.c_str());
   if (!outliers.empty()) std::printf("  outliers       %s\n", outliers.c_str());
   std::printf("  backend        %s\n", r.backend.c_str());
-  // §12: the k the passes used, where the noise grew it or fine detail shrank it.
-  std::string k = std::to_string(o.params.neighbors.k);
-  if (r.k > 0 && r.k != o.params.neighbors.k)
-    k +=
-        " -> " + std::to_string(r.k) + (r.k > o.params.neighbors.k ? " (noise)" : " (fine detail)");
+  // §12: the k the passes used, where the noise grew it or fine detail shrank it, and
+  // where denoise's residuals then shrank it further.
+  const int preset_k = o.params.neighbors.k;
+  const int chosen = r.k_before_residuals > 0 ? r.k_before_residuals : r.k;
+  std::string k = std::to_string(preset_k);
+  if (chosen > 0 && chosen != preset_k)
+    k += " -> " + std::to_string(chosen) + (chosen > preset_k ? " (noise)" : " (fine detail)");
+  if (r.k > 0 && r.k != chosen) k += " -> " + std::to_string(r.k) + " (residuals)";
   std::printf("  profile        %s, k = %s, passes %d\n", o.profile.c_str(), k.c_str(), r.passes);
   std::printf("  s_d            %.6g (sampling distance of the input%s)\n", r.sd,
               o.params.jets.profile == Profile::Robust ? ", in the tangent plane" : "");
   if (r.sd > 0 && r.sigma_n > 0)
     std::printf("  sigma_n / s_d  %.3g (noise level of the input)\n", r.sigma_n / r.sd);
+  if (r.residual_coherence > 0)
+    std::printf("  residuals      %.3g (coherence of the residuals: 1 or less is white)\n",
+                r.residual_coherence);
   // Each count is of distinct points (docs/method.md §13), with its share of the cloud.
   const double all = double(std::max<std::size_t>(1, r.points));
   auto line = [&](const char* label, std::size_t count, const std::string& what) {
@@ -341,7 +347,13 @@ void register_filter_commands(CLI::App& app, CommandRegistry& registry, GlobalOp
   register_one<DenoiseParams>(
       app, registry, global, "denoise",
       "Denoise a raw, noisy scan: a drifting pass, then a non-drifting pass", &denoise, "Filters",
-      [](CLI::App*, DenoiseParams&) {});
+      [](CLI::App* sub, DenoiseParams& p) {
+        add_bool(sub, "--adapt-to-residuals", p.neighbors.adapt_to_residuals,
+                 "Run again with smaller neighbourhoods (down to k / 2) while the residuals "
+                 "are more coherent than white noise: a shape finer than its neighbourhoods "
+                 "(robust, adaptive)")
+            ->group("Jets");
+      });
   register_one<SmoothParams>(
       app, registry, global, "smooth",
       "Smooth less noisy data: non-drifting passes (points move along their normal)", &smooth,

@@ -31,6 +31,12 @@ struct NeighborParams {
   // scan) is filtered with smaller neighbourhoods, down to k / 2 (§12, "k shrinks with
   // fine detail"). false: k as given.
   bool adapt_to_detail = true;
+  // Robust profile with adaptive filters, `denoise`: where the residuals of the result (its
+  // input's offsets along the normals) are more coherent than white noise, the filter
+  // followed a shape its neighbourhoods are too large for, and `denoise` runs again with a
+  // smaller k, down to k / 2 (§12, "k shrinks until the residuals are white"). false: k as
+  // the rules above chose it.
+  bool adapt_to_residuals = true;
 };
 
 // Jet estimation (§3, §4).

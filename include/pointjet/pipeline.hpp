@@ -112,6 +112,11 @@ struct Report {
   WorkingFrame frame;
   int k = 0;
   std::vector<PassMeasures> measures;
+  // §12, residual coherence: the k that the noise and detail rules chose (k above is what
+  // ran; smaller where the residuals were not white), and the coherence C of the returned
+  // points' residuals (0: not measured).
+  int k_before_residuals = 0;
+  double residual_coherence = 0;
 };
 
 // Each preset replaces the cloud's positions (except `jets`) and sets normals, k1, k2,

@@ -40,6 +40,12 @@ class PassRunner {
   // normals, k1, k2, d1, quality into `out`. `out` may be the cloud whose positions the
   // constructor viewed: they are then overwritten in place (or kept, unmoved).
   Report finish(Cloud& out);
+  // §12, residual coherence (residual_coherence.hpp) of the passes run so far: the
+  // caller's points against the current ones along the jets' normals. Before finish().
+  double residual_coherence();
+  int k() const { return k_; }
+  double noise_ratio() const { return report_.noise_ratio; }  // of the first pass
+  const std::vector<StageTime>& timings() const { return report_.timings; }
 
  private:
   void add_time(const char* stage, std::chrono::steady_clock::time_point since);
@@ -82,5 +88,15 @@ int adapt_neighbors_to_noise(const PresetParams& params, double scan_noise_ratio
 // params.neighbors.adapt_to_detail; else k). docs/sweep.md, "Fine detail and the size of k".
 int adapt_neighbors_to_detail(const PresetParams& params, double noise_ratio, double tensor_spread,
                               int k);
+
+// §12, residual coherence: the most coherence (residual_coherence.hpp) that counts as
+// white for a scan of this sigma_n / s_d: 1 up to 0.5, then 0.1 more per 0.5.
+double residual_coherence_limit(double noise_ratio);
+
+// §12, residual coherence: the k of the next run of a preset that ran with k on a scan of
+// noise_ratio and whose residuals measured `coherence`: k x 0.8^s with s steps of 0.1
+// above the limit, at least round(preset_k / 2) and below k; k itself when the residuals
+// are white (coherence at most the limit, or not measured) or k is at that floor.
+int shrink_for_residuals(int k, int preset_k, double coherence, double noise_ratio);
 
 }  // namespace pointjet::detail

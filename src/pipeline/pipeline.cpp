@@ -3,6 +3,7 @@
 #include "pipeline/pass_runner.hpp"
 
 #include "core/sheet_neighbors.hpp"
+#include "pipeline/residual_coherence.hpp"
 
 #include <pointjet/errors.hpp>
 #include <pointjet/neighbors.hpp>
@@ -130,7 +131,8 @@ PassRunner::PassRunner(const PointsView& points, const PresetParams& params, Bac
   backend_.fix_float_centre(Vec3::Zero());
   report_.backend = backend.name();
   report_.points = work_.size();
-  for (const char* s : {"knn", "scales", "jets", "curvature", "normals", "update", "points"})
+  for (const char* s :
+       {"knn", "scales", "jets", "curvature", "normals", "update", "points", "residuals"})
     report_.timings.push_back({s, 0.0});
 }
 
@@ -357,6 +359,38 @@ void PassRunner::refit_jets(double sd, double sigma_n) {
   const auto t = std::chrono::steady_clock::now();
   backend_.estimate_jets(params_.jets, sd, sigma_n);
   add_time("jets", t);
+}
+
+double PassRunner::residual_coherence() {
+  if (report_.passes == 0 || !moved_) return 0;
+  const auto t = std::chrono::steady_clock::now();
+  const std::size_t n = order_.size();
+  // The residuals along the jets' normals, as the jets arrive; the caller's points are
+  // read through the view (no copy: this runs beside the backend's results).
+  std::vector<Eigen::Vector3f> normals(n);
+  std::vector<double> residual(n);
+  std::size_t seen = 0;
+  backend_.visit_jets([&](std::size_t first, const std::vector<Jet>& jets) {
+    if (first != seen || first + jets.size() > n)
+      throw InputError("the backend returned the jets out of order");
+    for (std::size_t m = 0; m < jets.size(); ++m) {
+      const std::size_t r = first + m;
+      const Vec3 nr = jets[m].normal();
+      const Vec3 y = (input_[std::size_t(order_[r])] - frame_.centre) / frame_.scale;
+      normals[r] = nr.cast<float>();
+      residual[r] = (y - work_[r]).dot(nr);
+    }
+    seen += jets.size();
+  });
+  if (seen != n) return 0;
+  const double c = detail::residual_coherence(
+      work_, normals, residual,
+      [&](std::size_t a, std::size_t b) {
+        return input_[std::size_t(order_[a])] == input_[std::size_t(order_[b])];
+      },
+      run_.threads, run_.progress);
+  add_time("residuals", t);
+  return c;
 }
 
 Report PassRunner::finish(Cloud& out) {

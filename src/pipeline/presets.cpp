@@ -8,11 +8,26 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 
 namespace pointjet {
 
 // Below this sigma_n / s_d a pass counts as clean (docs/sweep.md).
 constexpr double kCleanPassRatio = 0.3;
+
+// §12, residual coherence: residuals more coherent than white noise make denoise run
+// again with k x kResidualStep^s, s = ceil((C - limit) / kResidualCoherencePerStep) (C
+// fell by 0.04-0.24 per step of 0.8 on the cases of docs/sweep.md, "Residuals and the size
+// of k"), down to kResidualMinShare of the preset's k. The limit is 1 up to 0.5 s_d of
+// noise and rises by kResidualLimitSlope per 0.5 s_d beyond: there the rules above widen
+// k and the position ranges with the noise, each point's own say in its output falls, and
+// white residuals read closer to 1 (the 12 development meshes at 1.0 s_d: 0.93-1.07 at the
+// k the rules chose, where one step smaller lost up to 9% or gained under 1%).
+constexpr double kResidualCoherenceLimit = 1.0;
+constexpr double kResidualLimitSlope = 0.1;
+constexpr double kResidualStep = 0.8;
+constexpr double kResidualCoherencePerStep = 0.1;
+constexpr double kResidualMinShare = 0.5;
 
 FilterParams adapt_filters_to_noise(const FilterParams& params, double noise_ratio) {
   return adapt_filters_to_noise(params, noise_ratio, noise_ratio);
@@ -69,15 +84,79 @@ PassPlan output_pass(PassPlan p) {
   return p;
 }
 
+// Adds t's seconds to the stage of the same name in `into` (appended when missing).
+void add_time(std::vector<StageTime>& into, const StageTime& t) {
+  for (StageTime& s : into)
+    if (s.stage == t.stage) {
+      s.seconds += t.seconds;
+      return;
+    }
+  into.push_back(t);
+}
+
+bool adapts_to_residuals(const PresetParams& p) {
+  return p.neighbors.adapt_to_residuals && p.filters.adaptive &&
+         p.filters.profile == Profile::Robust && p.jets.profile == Profile::Robust &&
+         p.fixed.k <= 0;
+}
+
 }  // namespace
+
+namespace detail {
+
+double residual_coherence_limit(double noise_ratio) {
+  const double above = std::isfinite(noise_ratio) ? std::max(0.0, noise_ratio / 0.5 - 1) : 0.0;
+  return kResidualCoherenceLimit + kResidualLimitSlope * above;
+}
+
+int shrink_for_residuals(int k, int preset_k, double coherence, double noise_ratio) {
+  const int least = std::max(3, int(std::lround(kResidualMinShare * preset_k)));
+  const double limit = residual_coherence_limit(noise_ratio);
+  if (!(coherence > limit) || !std::isfinite(coherence) || k <= least) return k;
+  const double steps = std::ceil((coherence - limit) / kResidualCoherencePerStep);
+  const double shrunk = std::round(double(k) * std::pow(kResidualStep, steps));
+  return std::clamp(int(shrunk), least, k - 1);
+}
+
+}  // namespace detail
 
 Report denoise(const PointsView& points, Cloud& out, const DenoiseParams& params, Backend& backend,
                const RunOptions& run) {
   detail::validate_preset(points, params);
-  PassRunner runner(points, params, backend, run);
-  runner.run(drifting_pass());
-  runner.run(output_pass(non_drifting_pass()));
-  return runner.finish(out);
+  // §12, residual coherence: each run with a smaller k replaces the previous one (the
+  // backend holds one result at a time), until its residuals are white or k reaches its
+  // floor. A later run is the preset at that k, its jets' wider rows included (the
+  // residuals say the neighbourhoods are too large, the jets' too); `fixed` keeps its k as
+  // given, for the noise and detail rules chose once.
+  PresetParams again = params;
+  std::vector<StageTime> spent;
+  auto runner = std::make_unique<PassRunner>(points, params, backend, run);
+  runner->run(drifting_pass());
+  runner->run(output_pass(non_drifting_pass()));
+  const int chosen = runner->k();
+  const double scan_ratio = runner->noise_ratio();
+  double coherence = 0;
+  if (adapts_to_residuals(params)) {
+    for (;;) {
+      coherence = runner->residual_coherence();
+      const int k =
+          detail::shrink_for_residuals(runner->k(), params.neighbors.k, coherence, scan_ratio);
+      if (k == runner->k()) break;
+      again.neighbors.k = k;
+      again.fixed.k = k;
+      for (const StageTime& t : runner->timings()) add_time(spent, t);
+      runner.reset();
+      backend.release(Backend::Keep::Nothing);
+      runner = std::make_unique<PassRunner>(points, again, backend, run);
+      runner->run(drifting_pass());
+      runner->run(output_pass(non_drifting_pass()));
+    }
+  }
+  Report report = runner->finish(out);
+  for (const StageTime& t : spent) add_time(report.timings, t);
+  report.k_before_residuals = chosen;
+  report.residual_coherence = coherence;
+  return report;
 }
 
 Report smooth(const PointsView& points, Cloud& out, const SmoothParams& params, Backend& backend,

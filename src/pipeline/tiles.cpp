@@ -214,6 +214,10 @@ TilePlan plan_tiles(PointReader& reader, const TiledParams& preset, const TilePa
   plan.preset.params.fixed.has_frame = true;
   plan.preset.params.fixed.frame = frame;
   plan.preset.params.fixed.k = sr.k;
+  // §12, residual coherence: the sample's runs at a smaller k were the preset at that k,
+  // the jets' rows included; so are the tiles'.
+  if (sr.k_before_residuals > 0 && sr.k < sr.k_before_residuals)
+    plan.preset.params.neighbors.k = sr.k;
   plan.preset.params.fixed.passes = sr.measures;
 
   TileReport& rep = plan.report;

@@ -57,4 +57,38 @@ inline double distance_to_box_edge(const pointjet::Vec3& p, const pointjet::Vec3
   return d[1];
 }
 
+// A unit sphere whose radius varies by amplitude x sin(waves theta) cos(waves phi): with
+// 16 waves, bumps about 0.39 across (16 s_d at 20,000 points); a lat-long mesh fine enough
+// (200 x 400) that its facets lie well within the noise.
+inline pointjet::Mesh bumpy_sphere(double amplitude, int waves) {
+  using pointjet::Index;
+  using pointjet::Vec3;
+  constexpr int kRings = 200, kSegments = 400;
+  pointjet::Mesh m;
+  m.vertices.push_back(Vec3(0, 0, 1));
+  for (int i = 1; i < kRings; ++i) {
+    const double theta = M_PI * i / kRings;
+    for (int j = 0; j < kSegments; ++j) {
+      const double phi = 2 * M_PI * j / kSegments;
+      const double r = 1 + amplitude * std::sin(waves * theta) * std::cos(waves * phi);
+      m.vertices.push_back(r * Vec3(std::sin(theta) * std::cos(phi),
+                                    std::sin(theta) * std::sin(phi), std::cos(theta)));
+    }
+  }
+  m.vertices.push_back(Vec3(0, 0, -1));
+  auto at = [](int ring, int segment) {
+    return Index(1 + (ring - 1) * kSegments + segment % kSegments);
+  };
+  const Index south = Index(m.vertices.size() - 1);
+  for (int j = 0; j < kSegments; ++j) m.faces.push_back({0, at(1, j), at(1, j + 1)});
+  for (int i = 1; i < kRings - 1; ++i)
+    for (int j = 0; j < kSegments; ++j) {
+      m.faces.push_back({at(i, j), at(i + 1, j), at(i, j + 1)});
+      m.faces.push_back({at(i, j + 1), at(i + 1, j), at(i + 1, j + 1)});
+    }
+  for (int j = 0; j < kSegments; ++j)
+    m.faces.push_back({south, at(kRings - 1, j + 1), at(kRings - 1, j)});
+  return m;
+}
+
 }  // namespace pjtest

@@ -22,38 +22,6 @@ namespace {
 
 PresetParams robust_denoise() { return preset_params<DenoiseParams>(Profile::Robust); }
 
-// A unit sphere whose radius varies by amplitude x sin(16 theta) cos(16 phi): bumps about
-// 0.39 across, 16 s_d at 20,000 points; a lat-long mesh fine enough (200 x 400) that its
-// facets lie well within the noise.
-Mesh bumpy_sphere(double amplitude) {
-  constexpr int kRings = 200, kSegments = 400, kWaves = 16;
-  Mesh m;
-  m.vertices.push_back(Vec3(0, 0, 1));
-  for (int i = 1; i < kRings; ++i) {
-    const double theta = M_PI * i / kRings;
-    for (int j = 0; j < kSegments; ++j) {
-      const double phi = 2 * M_PI * j / kSegments;
-      const double r = 1 + amplitude * std::sin(kWaves * theta) * std::cos(kWaves * phi);
-      m.vertices.push_back(r * Vec3(std::sin(theta) * std::cos(phi),
-                                    std::sin(theta) * std::sin(phi), std::cos(theta)));
-    }
-  }
-  m.vertices.push_back(Vec3(0, 0, -1));
-  auto at = [](int ring, int segment) {
-    return Index(1 + (ring - 1) * kSegments + segment % kSegments);
-  };
-  const Index south = Index(m.vertices.size() - 1);
-  for (int j = 0; j < kSegments; ++j) m.faces.push_back({0, at(1, j), at(1, j + 1)});
-  for (int i = 1; i < kRings - 1; ++i)
-    for (int j = 0; j < kSegments; ++j) {
-      m.faces.push_back({at(i, j), at(i + 1, j), at(i, j + 1)});
-      m.faces.push_back({at(i, j + 1), at(i + 1, j), at(i + 1, j + 1)});
-    }
-  for (int j = 0; j < kSegments; ++j)
-    m.faces.push_back({south, at(kRings - 1, j + 1), at(kRings - 1, j)});
-  return m;
-}
-
 TEST(FineDetailRule, LeavesKWhereNoiseExplainsTheSpread) {
   const PresetParams p = robust_denoise();
   // The spread that noise alone gives at k 25 (a plane, a sphere): 0.12 x sigma_n / s_d.
@@ -113,7 +81,7 @@ Outcome denoise_case(Backend& backend, const Shape& surface, const Points& noisy
 
 TEST_P(FineDetailOn, BumpySphereGetsSmallerNeighbourhoodsAndComesNearer) {
   PJ_BACKEND_OR_SKIP(backend, GetParam());
-  const auto surface = make_mesh_surface(bumpy_sphere(0.02));
+  const auto surface = make_mesh_surface(pjtest::bumpy_sphere(0.02, 16));
   const NoisyCase c = make_sampled_case(*surface, 20000, 0.2, 7);
   const Outcome with = denoise_case(*backend, *surface, c.noisy, true);
   const Outcome without = denoise_case(*backend, *surface, c.noisy, false);

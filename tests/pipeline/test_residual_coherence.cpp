@@ -1,0 +1,188 @@
+// §12, residual coherence: where denoise's residuals are more coherent than white noise,
+// it runs again with smaller neighbourhoods. The statistic on residuals whose make-up is
+// known (white noise, white noise plus a smooth bias, exact copies), the rule on its own,
+// then on ground truth: a sparse sphere with bumps finer than its neighbourhoods, where
+// the rule must bring the points nearer the surface; sparse CAD meshes at 0.4 s_d, where
+// denoise must not end further from the surface than its input; and a plain sphere and
+// plane, whose residuals must read white.
+#include <pointjet/eval.hpp>
+#include <pointjet/io.hpp>
+#include <pointjet/pipeline.hpp>
+#include <pointjet/shapes.hpp>
+
+#include "pipeline/pass_runner.hpp"
+#include "pipeline/residual_coherence.hpp"
+#include "preset_fixtures.hpp"
+#include "support/backend_cases.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+using namespace pointjet;
+using pjtest::NoisyShape;
+
+namespace {
+
+// Points of the unit square in z = 0 (the outputs), their normals +z, and inputs offset
+// along z by Gaussian noise of sigma plus bias(x).
+struct PlaneResiduals {
+  Points input, output, normals;
+};
+
+template <class Bias>
+PlaneResiduals plane_residuals(std::size_t n, double sigma, Bias bias, unsigned seed = 5) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::normal_distribution<double> g(0.0, sigma);
+  PlaneResiduals r;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec3 f(u(rng), u(rng), 0.0);
+    r.output.push_back(f);
+    r.normals.push_back(Vec3::UnitZ());
+    r.input.push_back(f + Vec3(0, 0, g(rng) + bias(f.x())));
+  }
+  return r;
+}
+
+double coherence(const PlaneResiduals& r) {
+  return detail::residual_coherence(r.input, r.output, r.normals, 2);
+}
+
+constexpr std::size_t kPoints = 20000;  // s_d ~ 0.007 on the unit square
+constexpr double kSigma = 0.002;
+
+TEST(ResidualCoherence, WhiteResidualsReadOne) {
+  const double c = coherence(plane_residuals(kPoints, kSigma, [](double) { return 0.0; }));
+  EXPECT_GT(c, 0.9);
+  EXPECT_LT(c, 1.1);
+}
+
+TEST(ResidualCoherence, ASmoothBiasAddsItsVarianceOverTheNoise) {
+  // A bias of amplitude sigma and wavelength 0.2 (about 30 s_d): variance sigma^2 / 2, the
+  // same at neighbouring points. C = (sigma^2 + sigma^2 / 2) / sigma^2 = 1.5.
+  const double c = coherence(plane_residuals(
+      kPoints, kSigma, [](double x) { return kSigma * std::sin(2 * M_PI * x / 0.2); }));
+  EXPECT_GT(c, 1.35);
+  EXPECT_LT(c, 1.65);
+}
+
+TEST(ResidualCoherence, NormalOrientationDoesNotMatter) {
+  PlaneResiduals r = plane_residuals(kPoints, kSigma, [](double) { return 0.0; });
+  const double before = coherence(r);
+  for (std::size_t i = 0; i < r.normals.size(); i += 3) r.normals[i] = -r.normals[i];
+  EXPECT_NEAR(coherence(r), before, 0.02 * before);
+}
+
+TEST(ResidualCoherence, ExactCopiesAreNoPartners) {
+  // Every point twice: a copy shares its point's residual, and as a partner it would make
+  // the white part vanish (C without bound).
+  PlaneResiduals r = plane_residuals(kPoints / 2, kSigma, [](double) { return 0.0; });
+  const PlaneResiduals once = r;
+  r.input.insert(r.input.end(), once.input.begin(), once.input.end());
+  r.output.insert(r.output.end(), once.output.begin(), once.output.end());
+  r.normals.insert(r.normals.end(), once.normals.begin(), once.normals.end());
+  const double c = coherence(r);
+  EXPECT_GT(c, 0.85);
+  EXPECT_LT(c, 1.15);
+}
+
+TEST(ResidualCoherence, NoEvidenceReadsZero) {
+  const PlaneResiduals few = plane_residuals(9, kSigma, [](double) { return 0.0; });
+  EXPECT_EQ(coherence(few), 0.0);
+  PlaneResiduals none = plane_residuals(1000, kSigma, [](double) { return 0.0; });
+  none.input = none.output;  // every residual 0
+  EXPECT_EQ(coherence(none), 0.0);
+}
+
+TEST(ResidualRule, KeepsKWhileTheResidualsAreWhite) {
+  for (const double c : {0.0, 0.5, 0.95, 1.0})
+    EXPECT_EQ(detail::shrink_for_residuals(25, 25, c, 0.3), 25);
+  EXPECT_EQ(detail::shrink_for_residuals(25, 25, NAN, 0.3), 25);
+  // At 1.0 s_d of noise the limit is 1.1: the filter's wider ranges leave each point less
+  // say in its own output.
+  EXPECT_DOUBLE_EQ(detail::residual_coherence_limit(1.0), 1.1);
+  EXPECT_EQ(detail::shrink_for_residuals(35, 25, 1.09, 1.0), 35);
+  EXPECT_LT(detail::shrink_for_residuals(35, 25, 1.11, 1.0), 35);
+}
+
+TEST(ResidualRule, ShrinksByStepsOfTheCoherenceDownToHalfThePresetK) {
+  EXPECT_EQ(detail::shrink_for_residuals(25, 25, 1.05, 0.3), 20);  // one step of 0.8
+  EXPECT_EQ(detail::shrink_for_residuals(25, 25, 1.15, 0.3), 16);  // two
+  EXPECT_EQ(detail::shrink_for_residuals(34, 25, 1.5, 0.4), 13);   // 34 x 0.8^5 = 11: the floor
+  EXPECT_EQ(detail::shrink_for_residuals(13, 25, 1.5, 0.4), 13);   // at the floor already
+  EXPECT_EQ(detail::shrink_for_residuals(14, 25, 1.01, 0.4), 13);  // always below k
+}
+
+class ResidualRuleOn : public ::testing::TestWithParam<BackendKind> {};
+
+struct Outcome {
+  double rms = 0;
+  Report report;
+};
+
+Outcome denoise_case(Backend& backend, const Shape& surface, const Points& noisy, bool adapt) {
+  Cloud cloud;
+  cloud.positions = noisy;
+  DenoiseParams params;
+  params.neighbors.adapt_to_residuals = adapt;
+  Outcome o;
+  o.report = denoise(cloud, params, backend);
+  o.rms = pjtest::rms(point_distances(cloud.positions, surface));
+  return o;
+}
+
+TEST_P(ResidualRuleOn, SparseBumpySphereGetsSmallerNeighbourhoodsAndComesNearer) {
+  PJ_BACKEND_OR_SKIP(backend, GetParam());
+  // Bumps about 0.26 across at 10,000 points (s_d ~ 0.035): 7 s_d, fewer than a
+  // neighbourhood of 25 spans.
+  const auto surface = make_mesh_surface(pjtest::bumpy_sphere(0.03, 24));
+  const NoisyCase c = make_sampled_case(*surface, 10000, 0.4, 7);
+  const Outcome with = denoise_case(*backend, *surface, c.noisy, true);
+  const Outcome without = denoise_case(*backend, *surface, c.noisy, false);
+  EXPECT_EQ(without.report.residual_coherence, 0.0);  // off: not measured
+  EXPECT_EQ(with.report.k_before_residuals, without.report.k);
+  EXPECT_LE(with.report.k, 16);  // measured 13 (CLI, OpenCL), from 22
+  EXPECT_LE(with.report.residual_coherence, 1.0);
+  // Measured 0.2629 against 0.2973 s_d (CLI, OpenCL): at least 6% nearer.
+  EXPECT_LT(with.rms, 0.94 * without.rms) << with.rms / c.sd << " vs " << without.rms / c.sd;
+}
+
+TEST_P(ResidualRuleOn, PlainSphereAndPlaneReadWhite) {
+  PJ_BACKEND_OR_SKIP(backend, GetParam());
+  for (const double noise : {0.2, 0.5, 1.0}) {
+    NoisyShape sphere(make_sphere(1.0), 20000, noise, 11);
+    const Report r = denoise(sphere.cloud, DenoiseParams{}, *backend);
+    EXPECT_GT(r.residual_coherence, 0.7) << "sphere " << noise;
+    EXPECT_LE(r.residual_coherence, detail::residual_coherence_limit(r.noise_ratio))
+        << "sphere " << noise;
+    EXPECT_EQ(r.k, r.k_before_residuals) << "sphere " << noise;
+    NoisyShape plane(make_plane(1.0), 20000, noise, 11);
+    const Report p = denoise(plane.cloud, DenoiseParams{}, *backend);
+    EXPECT_LE(p.residual_coherence, detail::residual_coherence_limit(p.noise_ratio))
+        << "plane " << noise;
+    EXPECT_EQ(p.k, p.k_before_residuals) << "plane " << noise;
+  }
+}
+
+TEST_P(ResidualRuleOn, SparseCadMeshesEndNearerThanTheirInput) {
+  PJ_BACKEND_OR_SKIP(backend, GetParam());
+  if (pjtest::shared_data_dir().empty()) GTEST_SKIP() << "../shared/data is absent";
+  // 5,000 points at 0.4 s_d: the misfit of surfaces this under-resolved reads as noise, and
+  // without the rule cheese and boeing ended at 0.4429 and 0.3757 s_d against inputs of
+  // 0.3641 and 0.3442 (docs/sweep.md, "Residuals and the size of k").
+  for (const char* name : {"cheese", "boeing", "fandisk", "turbine"}) {
+    const Mesh mesh = read_mesh(pjtest::shared_data_dir() + "/meshes/" + name + ".off");
+    const auto surface = make_mesh_surface(mesh);
+    const NoisyCase c = make_sampled_case(*surface, 5000, 0.4, 77);
+    const double before = pjtest::rms(point_distances(c.noisy, *surface));
+    const Outcome with = denoise_case(*backend, *surface, c.noisy, true);
+    EXPECT_LT(with.rms, before) << name << ": " << with.rms / c.sd << " vs " << before / c.sd;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Backends, ResidualRuleOn, pjtest::every_backend(),
+                         pjtest::BackendParamName());
+
+}  // namespace
