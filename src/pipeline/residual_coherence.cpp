@@ -12,6 +12,9 @@ namespace {
 
 // The partner of each point: among this many nearest others of the output.
 constexpr std::size_t kPartnerCandidates = 8;
+// The statistic is of medians: beyond this many points it reads every s-th point (in the
+// caller's order, spatial in the pipeline), s the least that keeps it under.
+constexpr std::size_t kMeasuredPoints = 250000;
 // Median of chi^2 with one degree of freedom, and the MAD's Gaussian consistency factor.
 constexpr double kChi2Median = 0.454936423119572;
 constexpr double kMadToSigma = 1.482602218505602;
@@ -34,14 +37,18 @@ double residual_coherence(const Points& output, const std::vector<Eigen::Vector3
   // asks for one more than it needs (the point itself is among its own nearest).
   FloatKdTree tree(output);
   tree.prepare(kPartnerCandidates + 1);
+  const std::size_t stride = (n + kMeasuredPoints - 1) / kMeasuredPoints;
+  const std::size_t measured = (n + stride - 1) / stride;
   constexpr double kNone = -1;
-  std::vector<double> pair(n, kNone);
+  std::vector<double> pair(measured, kNone), spread(measured);
   parallel_for(
-      n, threads,
+      measured, threads,
       [&](std::size_t begin, std::size_t end) {
         FloatKdTree::Scratch scratch;
         float q[3];
-        for (std::size_t i = begin; i < end; ++i) {
+        for (std::size_t s = begin; s < end; ++s) {
+          const std::size_t i = s * stride;
+          spread[s] = residual[i];
           tree.to_float(output[i], q);
           const std::size_t found = tree.search(q, kPartnerCandidates + 1,
                                                 std::numeric_limits<float>::infinity(), scratch);
@@ -62,7 +69,7 @@ double residual_coherence(const Points& output, const std::vector<Eigen::Vector3
           if (partner == n) continue;
           const double aligned = normals[partner].cast<double>().dot(ni) < 0 ? -1.0 : 1.0;
           const double diff = residual[i] - aligned * residual[partner];
-          pair[i] = diff * diff;
+          pair[s] = diff * diff;
         }
       },
       progress, "residuals");
@@ -71,7 +78,6 @@ double residual_coherence(const Points& output, const std::vector<Eigen::Vector3
   if (pair.size() < 10) return 0;
   const double white = median_of(std::move(pair)) / (2 * kChi2Median);
   if (!(white > 0) || !std::isfinite(white)) return 0;
-  std::vector<double> spread(residual);
   const double centre = median_of(spread);
   for (double& r : spread) r = std::abs(r - centre);
   const double mad = kMadToSigma * median_of(std::move(spread));

@@ -25,7 +25,9 @@ namespace pointjet::detail {
 // the data the same way over a region: bias) adds its variance to the numerator only.
 // `residual` and `normals` in the order of `output`; same_input(i, j) says whether two
 // points' inputs coincide. 0 when fewer than 10 points or no pair differs (no evidence
-// either way). O(N log N), about 60 bytes per point; deterministic for any thread count.
+// either way). Above 250,000 points every s-th point is measured (s the least that keeps
+// them under: the statistic is of medians). O(N log N), about 40 bytes per point;
+// deterministic for any thread count.
 double residual_coherence(const Points& output, const std::vector<Eigen::Vector3f>& normals,
                           const std::vector<double>& residual,
                           const std::function<bool(std::size_t, std::size_t)>& same_input,
