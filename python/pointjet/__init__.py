@@ -122,7 +122,11 @@ class Report:
     units); ``sigma_n``: its noise estimate (length units); ``noise_ratio`` = sigma_n / sd.
     ``degenerate``, ``underflowed``, ``missed_rays``: counts summed over passes
     (docs/method.md §13). ``timings``: seconds per stage, summed over passes.
-    ``library_seconds``: the library call alone, without the binding.
+    ``library_seconds``: the library call alone, without the binding. ``k``: the
+    neighbourhood size the passes used (grown with the noise or shrunk for fine detail or
+    coherent residuals, docs/method.md §12); ``k_before_residuals``: the one the noise and
+    detail rules chose; ``residual_coherence``: the coherence of ``denoise``'s residuals
+    (1 or less is white; 0: not measured).
     """
 
     backend: str
@@ -139,6 +143,9 @@ class Report:
     missed_rays: int
     timings: Dict[str, float] = field(default_factory=dict)
     library_seconds: float = 0.0
+    k: int = 0
+    k_before_residuals: int = 0
+    residual_coherence: float = 0.0
 
     @classmethod
     def _from_dict(cls, d: Dict[str, Any]) -> "Report":
@@ -152,7 +159,9 @@ class Report:
                    points=d["points"], passes=d["passes"], sd=d["sd"], sigma_n=d["sigma_n"],
                    noise_ratio=d["noise_ratio"], degenerate=d["degenerate"],
                    underflowed=d["underflowed"], missed_rays=d["missed_rays"],
-                   timings=dict(d["timings"]), library_seconds=d["library_seconds"])
+                   timings=dict(d["timings"]), library_seconds=d["library_seconds"],
+                   k=d.get("k", 0), k_before_residuals=d.get("k_before_residuals", 0),
+                   residual_coherence=d.get("residual_coherence", 0.0))
 
 
 @dataclass

@@ -45,7 +45,11 @@ class Report:
     units); ``sigma_n``: its noise estimate (length units); ``noise_ratio`` = sigma_n / sd.
     ``degenerate``, ``underflowed``, ``missed_rays``: counts summed over passes
     (docs/method.md §13). ``timings``: seconds per stage, summed over passes.
-    ``library_seconds``: the library call alone, without the binding.
+    ``library_seconds``: the library call alone, without the binding. ``k``: the
+    neighbourhood size the passes used (grown with the noise or shrunk for fine detail or
+    coherent residuals, docs/method.md §12); ``k_before_residuals``: the one the noise and
+    detail rules chose; ``residual_coherence``: the coherence of ``denoise``'s residuals
+    (1 or less is white; 0: not measured).
     """
     backend: str
     backend_kind: str
@@ -61,7 +65,10 @@ class Report:
     missed_rays: int
     timings: Dict[str, float]
     library_seconds: float
-    def __init__(self, backend: str, backend_kind: str, device: str, note: str, points: int, passes: int, sd: float, sigma_n: float, noise_ratio: float, degenerate: int, underflowed: int, missed_rays: int, timings: Dict[str, float] = ..., library_seconds: float = 0.0) -> None: ...
+    k: int
+    k_before_residuals: int
+    residual_coherence: float
+    def __init__(self, backend: str, backend_kind: str, device: str, note: str, points: int, passes: int, sd: float, sigma_n: float, noise_ratio: float, degenerate: int, underflowed: int, missed_rays: int, timings: Dict[str, float] = ..., library_seconds: float = 0.0, k: int = 0, k_before_residuals: int = 0, residual_coherence: float = 0.0) -> None: ...
 
 class Result:
     """

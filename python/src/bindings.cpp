@@ -161,6 +161,9 @@ nb::dict report_dict(const Report& r, double library_seconds) {
   d["degenerate"] = r.degenerate;
   d["underflowed"] = r.underflowed;
   d["missed_rays"] = r.missed_rays;
+  d["k"] = r.k;
+  d["k_before_residuals"] = r.k_before_residuals;
+  d["residual_coherence"] = r.residual_coherence;
   nb::dict times;
   for (const StageTime& t : r.timings) times[t.stage.c_str()] = t.seconds;
   d["timings"] = times;

@@ -47,7 +47,11 @@ def test_denoise_moves_points_to_the_sphere(backend):
     assert r.report.noise_ratio == pytest.approx(r.report.sigma_n / r.report.sd)
     assert r.report.backend_kind == backend
     assert r.report.note == "requested"
-    assert set(r.report.timings) >= {"knn", "jets", "normals", "points"}
+    assert set(r.report.timings) >= {"knn", "jets", "normals", "points", "residuals"}
+    # A sphere's residuals are white: the residual rule (docs/method.md §12) kept the k
+    # the other rules chose.
+    assert 0.5 < r.report.residual_coherence <= 1.0
+    assert r.report.k == r.report.k_before_residuals > 0
 
 
 def test_float32_input_gives_the_float64_result_of_its_values():
