@@ -5,6 +5,7 @@
 #include <pointjet/pipeline.hpp>
 
 #include <chrono>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -50,6 +51,9 @@ class PassRunner {
  private:
   void add_time(const char* stage, std::chrono::steady_clock::time_point since);
   void read_flags();
+  // The backend's jets in spatial order, each with its rank; InputError when the backend
+  // returns them out of order or not all of them.
+  void visit_jets_in_order(const std::function<void(std::size_t rank, const Jet&)>& visit);
   void refit_jets(double sd, double sigma_n);
   bool robust_scales() const;
   void load_input();  // work_ = the caller's points in the working frame and spatial order

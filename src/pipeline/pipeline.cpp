@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <utility>
 
 namespace pointjet::detail {
@@ -361,6 +362,18 @@ void PassRunner::refit_jets(double sd, double sigma_n) {
   add_time("jets", t);
 }
 
+void PassRunner::visit_jets_in_order(const std::function<void(std::size_t, const Jet&)>& visit) {
+  const std::size_t n = order_.size();
+  std::size_t seen = 0;
+  backend_.visit_jets([&](std::size_t first, const std::vector<Jet>& jets) {
+    if (first != seen || first + jets.size() > n)
+      throw InputError("the backend returned the jets out of order");
+    for (std::size_t m = 0; m < jets.size(); ++m) visit(first + m, jets[m]);
+    seen += jets.size();
+  });
+  if (seen != n) throw InputError("no pass ran: nothing to report");
+}
+
 double PassRunner::residual_coherence() {
   if (report_.passes == 0 || !moved_) return 0;
   const auto t = std::chrono::steady_clock::now();
@@ -369,20 +382,12 @@ double PassRunner::residual_coherence() {
   // read through the view (no copy: this runs beside the backend's results).
   std::vector<Eigen::Vector3f> normals(n);
   std::vector<double> residual(n);
-  std::size_t seen = 0;
-  backend_.visit_jets([&](std::size_t first, const std::vector<Jet>& jets) {
-    if (first != seen || first + jets.size() > n)
-      throw InputError("the backend returned the jets out of order");
-    for (std::size_t m = 0; m < jets.size(); ++m) {
-      const std::size_t r = first + m;
-      const Vec3 nr = jets[m].normal();
-      const Vec3 y = (input_[std::size_t(order_[r])] - frame_.centre) / frame_.scale;
-      normals[r] = nr.cast<float>();
-      residual[r] = (y - work_[r]).dot(nr);
-    }
-    seen += jets.size();
+  visit_jets_in_order([&](std::size_t r, const Jet& jet) {
+    const Vec3 nr = jet.normal();
+    const Vec3 y = (input_[std::size_t(order_[r])] - frame_.centre) / frame_.scale;
+    normals[r] = nr.cast<float>();
+    residual[r] = (y - work_[r]).dot(nr);
   });
-  if (seen != n) return 0;
   const double c = detail::residual_coherence(
       work_, normals, residual,
       [&](std::size_t a, std::size_t b) {
@@ -403,22 +408,14 @@ Report PassRunner::finish(Cloud& out) {
   // jets arrive in chunks, so that they are never all held in double beside the outputs.
   Points normals(n), d1(n);
   std::vector<double> k1(n), k2(n), quality(n);
-  std::size_t seen = 0;
-  backend_.visit_jets([&](std::size_t first, const std::vector<Jet>& jets) {
-    if (first != seen || first + jets.size() > n)
-      throw InputError("the backend returned the jets out of order");
-    for (std::size_t m = 0; m < jets.size(); ++m) {
-      const std::size_t i = std::size_t(order_[first + m]);
-      const Jet& j = jets[m];
-      normals[i] = j.normal();
-      d1[i] = j.ex();
-      k1[i] = j.k1 / frame.scale;
-      k2[i] = j.k2 / frame.scale;
-      quality[i] = j.quality;
-    }
-    seen += jets.size();
+  visit_jets_in_order([&](std::size_t r, const Jet& j) {
+    const std::size_t i = std::size_t(order_[r]);
+    normals[i] = j.normal();
+    d1[i] = j.ex();
+    k1[i] = j.k1 / frame.scale;
+    k2[i] = j.k2 / frame.scale;
+    quality[i] = j.quality;
   });
-  if (seen != n) throw InputError("no pass ran: nothing to report");
   Report report = report_;
   for (const std::uint8_t f : flags_) {
     report.degenerate += (f & kFlagDegenerate) != 0;

@@ -1,5 +1,6 @@
 // Shared by the preset tests: noisy analytic clouds and their ground-truth measures.
 #pragma once
+#include <pointjet/eval.hpp>
 #include <pointjet/neighbors.hpp>
 #include <pointjet/pipeline.hpp>
 #include <pointjet/shapes.hpp>
@@ -89,6 +90,22 @@ inline pointjet::Mesh bumpy_sphere(double amplitude, int waves) {
   for (int j = 0; j < kSegments; ++j)
     m.faces.push_back({south, at(kRings - 1, j + 1), at(kRings - 1, j)});
   return m;
+}
+
+// `denoise` of a copy of `noisy` with `params`: its RMS distance to `surface` and its report.
+struct DenoiseOutcome {
+  double rms = 0;
+  pointjet::Report report;
+};
+inline DenoiseOutcome denoise_outcome(pointjet::Backend& backend, const pointjet::Shape& surface,
+                                      const pointjet::Points& noisy,
+                                      const pointjet::DenoiseParams& params) {
+  pointjet::Cloud cloud;
+  cloud.positions = noisy;
+  DenoiseOutcome o;
+  o.report = pointjet::denoise(cloud, params, backend);
+  o.rms = rms(pointjet::point_distances(cloud.positions, surface));
+  return o;
 }
 
 }  // namespace pjtest

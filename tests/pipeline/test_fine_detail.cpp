@@ -64,30 +64,23 @@ TEST(FineDetailRule, OffWhenAskedOrOutsideTheRobustAdaptiveProfile) {
 
 class FineDetailOn : public ::testing::TestWithParam<BackendKind> {};
 
-// RMS distance to the surface after denoise, and the k the passes used.
-struct Outcome {
-  double rms = 0;
-  int k = 0;
-};
-
-Outcome denoise_case(Backend& backend, const Shape& surface, const Points& noisy, bool adapt) {
-  Cloud cloud;
-  cloud.positions = noisy;
+// Denoise with the fine-detail rule on or off (the other defaults as they are).
+pjtest::DenoiseOutcome denoise_case(Backend& backend, const Shape& surface, const Points& noisy,
+                                    bool adapt) {
   DenoiseParams params;
   params.neighbors.adapt_to_detail = adapt;
-  const Report r = denoise(cloud, params, backend);
-  return {pjtest::rms(point_distances(cloud.positions, surface)), r.k};
+  return pjtest::denoise_outcome(backend, surface, noisy, params);
 }
 
 TEST_P(FineDetailOn, BumpySphereGetsSmallerNeighbourhoodsAndComesNearer) {
   PJ_BACKEND_OR_SKIP(backend, GetParam());
   const auto surface = make_mesh_surface(pjtest::bumpy_sphere(0.02, 16));
   const NoisyCase c = make_sampled_case(*surface, 20000, 0.2, 7);
-  const Outcome with = denoise_case(*backend, *surface, c.noisy, true);
-  const Outcome without = denoise_case(*backend, *surface, c.noisy, false);
-  EXPECT_EQ(without.k, 25);
-  EXPECT_LT(with.k, 23);  // measured 19 (CLI, OpenCL)
-  EXPECT_GE(with.k, 13);
+  const pjtest::DenoiseOutcome with = denoise_case(*backend, *surface, c.noisy, true);
+  const pjtest::DenoiseOutcome without = denoise_case(*backend, *surface, c.noisy, false);
+  EXPECT_EQ(without.report.k, 25);
+  EXPECT_LT(with.report.k, 23);  // measured 19 (CLI, OpenCL)
+  EXPECT_GE(with.report.k, 13);
   // Measured 0.0824 against 0.0863 s_d (CLI, OpenCL): at least 2% nearer.
   EXPECT_LT(with.rms, 0.98 * without.rms) << with.rms / c.sd << " vs " << without.rms / c.sd;
 }

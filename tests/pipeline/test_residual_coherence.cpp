@@ -117,20 +117,12 @@ TEST(ResidualRule, ShrinksByStepsOfTheCoherenceDownToHalfThePresetK) {
 
 class ResidualRuleOn : public ::testing::TestWithParam<BackendKind> {};
 
-struct Outcome {
-  double rms = 0;
-  Report report;
-};
-
-Outcome denoise_case(Backend& backend, const Shape& surface, const Points& noisy, bool adapt) {
-  Cloud cloud;
-  cloud.positions = noisy;
+// Denoise with the residual rule on or off (the other defaults as they are).
+pjtest::DenoiseOutcome denoise_case(Backend& backend, const Shape& surface, const Points& noisy,
+                                    bool adapt) {
   DenoiseParams params;
   params.neighbors.adapt_to_residuals = adapt;
-  Outcome o;
-  o.report = denoise(cloud, params, backend);
-  o.rms = pjtest::rms(point_distances(cloud.positions, surface));
-  return o;
+  return pjtest::denoise_outcome(backend, surface, noisy, params);
 }
 
 TEST_P(ResidualRuleOn, SparseBumpySphereGetsSmallerNeighbourhoodsAndComesNearer) {
@@ -139,8 +131,8 @@ TEST_P(ResidualRuleOn, SparseBumpySphereGetsSmallerNeighbourhoodsAndComesNearer)
   // neighbourhood of 25 spans.
   const auto surface = make_mesh_surface(pjtest::bumpy_sphere(0.03, 24));
   const NoisyCase c = make_sampled_case(*surface, 10000, 0.4, 7);
-  const Outcome with = denoise_case(*backend, *surface, c.noisy, true);
-  const Outcome without = denoise_case(*backend, *surface, c.noisy, false);
+  const pjtest::DenoiseOutcome with = denoise_case(*backend, *surface, c.noisy, true);
+  const pjtest::DenoiseOutcome without = denoise_case(*backend, *surface, c.noisy, false);
   EXPECT_EQ(without.report.residual_coherence, 0.0);  // off: not measured
   EXPECT_EQ(with.report.k_before_residuals, without.report.k);
   EXPECT_LE(with.report.k, 16);  // measured 13 (CLI, OpenCL), from 22
@@ -177,7 +169,7 @@ TEST_P(ResidualRuleOn, SparseCadMeshesEndNearerThanTheirInput) {
     const auto surface = make_mesh_surface(mesh);
     const NoisyCase c = make_sampled_case(*surface, 5000, 0.4, 77);
     const double before = pjtest::rms(point_distances(c.noisy, *surface));
-    const Outcome with = denoise_case(*backend, *surface, c.noisy, true);
+    const pjtest::DenoiseOutcome with = denoise_case(*backend, *surface, c.noisy, true);
     EXPECT_LT(with.rms, before) << name << ": " << with.rms / c.sd << " vs " << before / c.sd;
   }
 }
