@@ -350,7 +350,8 @@ void register_filter_commands(CLI::App& app, CommandRegistry& registry, GlobalOp
       [](CLI::App* sub, DenoiseParams& p) {
         add_bool(sub, "--adapt-to-residuals", p.neighbors.adapt_to_residuals,
                  "Run again with smaller neighbourhoods (down to k / 2) while the residuals "
-                 "are more coherent than white noise: a shape finer than its neighbourhoods "
+                 "are more coherent than white noise (a shape finer than its neighbourhoods), "
+                 "or with larger ones (1.4 k, at most twice) while they stay white "
                  "(robust, adaptive)")
             ->group("Jets");
       });

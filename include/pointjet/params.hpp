@@ -34,8 +34,9 @@ struct NeighborParams {
   // Robust profile with adaptive filters, `denoise`: where the residuals of the result (its
   // input's offsets along the normals) are more coherent than white noise, the filter
   // followed a shape its neighbourhoods are too large for, and `denoise` runs again with a
-  // smaller k, down to k / 2 (§12, "k shrinks until the residuals are white"). false: k as
-  // the rules above chose it.
+  // smaller k, down to k / 2 (§12, "k shrinks until the residuals are white"); where they
+  // are white and stay as white at 1.4 k, it keeps the larger k, at most twice (§12, "k
+  // grows while the residuals stay white"). false: k as the rules above chose it.
   bool adapt_to_residuals = true;
 };
 

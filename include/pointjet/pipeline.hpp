@@ -40,6 +40,9 @@ struct FixedScales {
   bool has_frame = false;  // use `frame` instead of the cloud's own bounding box (§16)
   WorkingFrame frame;
   int k = 0;  // > 0: the passes' neighbourhood size (§12 not applied)
+  // > 0: denoise's output jets fit this k, not `k` (§12, "k grows while the residuals stay
+  // white": the k the rules chose before the residuals grew it).
+  int output_k = 0;
   // passes[i] for pass i; a pass beyond the list measures its own.
   std::vector<PassMeasures> passes;
 };

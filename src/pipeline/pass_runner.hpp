@@ -5,6 +5,7 @@
 #include <pointjet/pipeline.hpp>
 
 #include <chrono>
+#include <cstdint>
 #include <functional>
 #include <string>
 #include <vector>
@@ -22,6 +23,9 @@ struct PassPlan {
   // (with the pass's scales), so that the normals, curvatures and quality returned
   // describe the points returned.
   bool refit_outputs = false;
+  // §12, residual coherence, growth: the output jets' k where it is not the pass's (the k
+  // the noise and detail rules chose, for a pass that runs at a grown k); 0: the pass's.
+  int output_k = 0;
   // §12, fine detail: this pass, on a raw scan, may start again with a smaller k. Only a
   // raw scan's noise is white, which the rule's noise share assumes: after a filtering
   // pass the residuals are correlated, and 20 smooth passes after denoise drifted 8%.
@@ -43,7 +47,8 @@ class PassRunner {
   Report finish(Cloud& out);
   // §12, residual coherence (residual_coherence.hpp) of the passes run so far: the
   // caller's points against the current ones along the jets' normals. Before finish().
-  double residual_coherence();
+  // A non-empty `measured` (by the caller's index) restricts it to the points it flags.
+  double residual_coherence(const std::vector<std::uint8_t>& measured = {});
   int k() const { return k_; }
   double noise_ratio() const { return report_.noise_ratio; }  // of the first pass
   const std::vector<StageTime>& timings() const { return report_.timings; }
@@ -102,5 +107,30 @@ double residual_coherence_limit(double noise_ratio);
 // above the limit, at least round(preset_k / 2) and below k; k itself when the residuals
 // are white (coherence at most the limit, or not measured) or k is at that floor.
 int shrink_for_residuals(int k, int preset_k, double coherence, double noise_ratio);
+
+// §12, residual coherence, growth: the k a growth trial runs after k (round(1.4 k)).
+int grown_k(int k);
+
+// §12, residual coherence, growth: whether a run at k whose residuals read c may try a
+// larger k: c below 1 (white) and at least 1 - 5 / k (what white residuals of an average
+// over k read; below it the measure reads something else, such as interleaved scans).
+bool may_grow(int k, double c);
+
+// §12, residual coherence, growth: whether the residuals of a run at k1 > k0 (coherence
+// c1) are still as white as those at k0 (c0) predict. White residuals read 1 - a / k
+// (each point's own share of its output falls as 1 / k), so c1 is kept when 1 - c1 is at
+// least 0.82 of (1 - c0) k0 / k1. False when may_grow(k0, c0) is, or c1 is not in (0, 1).
+bool keeps_white(int k0, double c0, int k1, double c1);
+
+// §12, residual coherence, growth: the points a growth trial on a large scan runs on,
+// patches of the scan at its own density, and which of them are measured (the inner
+// half of each patch, away from the cut, where a patch's output is the scan's).
+struct GrowthTrialSample {
+  Points points;
+  std::vector<std::uint8_t> measured;
+};
+// 8 patches of the 8,000 points nearest to seeds spread through the caller's order, in
+// that order (each point once). O(N log N) for the tree; 28 bytes per scan point meanwhile.
+GrowthTrialSample growth_trial_sample(const PointsView& points);
 
 }  // namespace pointjet::detail

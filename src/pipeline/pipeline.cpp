@@ -329,6 +329,18 @@ void PassRunner::run(const PassPlan& plan) {
     add_time("points", t);
     if (plan.refit_outputs) {
       read_flags();
+      if (plan.output_k > 0 && plan.output_k != k_) {
+        // §12, growth: the points filtered at the grown k, their jets at the chosen k on a
+        // table of the filtered points (a crease's normal is biased by the radius it is
+        // fitted over, while the filtered points' noise no longer asks for the larger k).
+        t = clock::now();
+        work_ = backend_.read_points();
+        backend_.release(Backend::Keep::Nothing);
+        NeighborTable out_table = neighbors(plan.output_k);
+        backend_.set_points(work_, std::move(out_table));
+        backend_.release_wide_rows();
+        add_time("knn", t);
+      }
       refit_jets(sd, jet_sigma);
     }
     t = clock::now();
@@ -374,10 +386,17 @@ void PassRunner::visit_jets_in_order(const std::function<void(std::size_t, const
   if (seen != n) throw InputError("no pass ran: nothing to report");
 }
 
-double PassRunner::residual_coherence() {
+double PassRunner::residual_coherence(const std::vector<std::uint8_t>& measured) {
   if (report_.passes == 0 || !moved_) return 0;
   const auto t = std::chrono::steady_clock::now();
   const std::size_t n = order_.size();
+  if (!measured.empty() && measured.size() != n)
+    throw InputError("residual_coherence: one flag per point expected");
+  std::vector<std::uint8_t> measured_by_rank;
+  if (!measured.empty()) {
+    measured_by_rank.resize(n);
+    for (std::size_t r = 0; r < n; ++r) measured_by_rank[r] = measured[std::size_t(order_[r])];
+  }
   // The residuals along the jets' normals, as the jets arrive; the caller's points are
   // read through the view (no copy: this runs beside the backend's results).
   std::vector<Eigen::Vector3f> normals(n);
@@ -393,7 +412,7 @@ double PassRunner::residual_coherence() {
       [&](std::size_t a, std::size_t b) {
         return input_[std::size_t(order_[a])] == input_[std::size_t(order_[b])];
       },
-      run_.threads, run_.progress);
+      run_.threads, run_.progress, measured_by_rank);
   add_time("residuals", t);
   return c;
 }

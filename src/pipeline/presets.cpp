@@ -2,13 +2,17 @@
 // filter widths to the measured noise. Backend-agnostic: see pass_runner.hpp.
 #include "pipeline/pass_runner.hpp"
 
+#include "core/float_kdtree.hpp"
+
 #include <pointjet/pipeline.hpp>
 
 #include <pointjet/errors.hpp>
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <memory>
+#include <optional>
 
 namespace pointjet {
 
@@ -28,6 +32,26 @@ constexpr double kResidualLimitSlope = 0.1;
 constexpr double kResidualStep = 0.8;
 constexpr double kResidualCoherencePerStep = 0.1;
 constexpr double kResidualMinShare = 0.5;
+
+// §12, residual coherence, growth: where a denoise's residuals are white at the k the
+// rules chose, it tries k x kGrowStep, kept while the residuals stay as white as the
+// white model predicts (keeps_white, kGrowWhiteShare), at most kGrowSteps times. On the
+// development set (docs/sweep.md, "Growing k") the cases kept gained 1-14% and the ones
+// refused would have lost up to 10%; 0.82 lies in the middle of the gap between them
+// (0.80 refused the nearest loser, 0.84 kept the nearest gainer).
+constexpr double kGrowStep = 1.4;
+constexpr int kGrowSteps = 2;
+constexpr double kGrowWhiteShare = 0.82;
+// White residuals of an average over k neighbours read 1 - a / k with a of 1.7-3.5 on the
+// development set; a reading below 1 - kGrowWhiteSpan / k is not that model (neighbouring
+// residuals more opposed than any average of k leaves them: interleaved scans that do not
+// quite coincide, as the merged bunny's 0.59), and no growth is tried.
+constexpr double kGrowWhiteSpan = 5;
+// Up to this many points a trial is the whole scan at the larger k (kept when it passes);
+// beyond, a trial runs both k on patches of the scan (growth_trial_sample) first.
+constexpr std::size_t kWholeTrialPoints = 250000;
+constexpr std::size_t kTrialPatches = 8;
+constexpr std::size_t kTrialPatchPoints = 8000;
 
 FilterParams adapt_filters_to_noise(const FilterParams& params, double noise_ratio) {
   return adapt_filters_to_noise(params, noise_ratio, noise_ratio);
@@ -118,7 +142,81 @@ int shrink_for_residuals(int k, int preset_k, double coherence, double noise_rat
   return std::clamp(int(shrunk), least, k - 1);
 }
 
+int grown_k(int k) { return int(std::lround(kGrowStep * double(k))); }
+
+bool may_grow(int k, double c) { return k > 0 && c < 1 && c >= 1 - kGrowWhiteSpan / double(k); }
+
+bool keeps_white(int k0, double c0, int k1, double c1) {
+  if (!may_grow(k0, c0) || !(c1 > 0 && c1 < 1) || k1 <= k0) return false;
+  return 1 - c1 >= kGrowWhiteShare * (double(k0) / double(k1)) * (1 - c0);
+}
+
+GrowthTrialSample growth_trial_sample(const PointsView& points) {
+  const std::size_t n = points.size();
+  const std::size_t want = std::min(n, kTrialPatchPoints);
+  Points all(n);
+  for (std::size_t i = 0; i < n; ++i) all[i] = points[i];
+  std::vector<std::uint8_t> member(n, 0);  // 1: in a patch, 2: measured
+  {
+    FloatKdTree tree(all);
+    FloatKdTree::Scratch scratch;
+    float q[3];
+    for (std::size_t p = 0; p < kTrialPatches; ++p) {
+      const std::size_t seed = std::min(n - 1, (2 * p + 1) * n / (2 * kTrialPatches));
+      tree.to_float(all[seed], q);
+      const std::size_t found =
+          tree.search(q, want, std::numeric_limits<float>::infinity(), scratch);
+      for (std::size_t m = 0; m < found; ++m) {
+        std::uint8_t& f = member[FloatKdTree::key_index(scratch.keys[m])];
+        f = std::max<std::uint8_t>(f, m < found / 2 ? 2 : 1);
+      }
+    }
+  }
+  GrowthTrialSample sample;
+  for (std::size_t i = 0; i < n; ++i)
+    if (member[i]) {
+      sample.points.push_back(all[i]);
+      sample.measured.push_back(member[i] == 2);
+    }
+  return sample;
+}
+
 }  // namespace detail
+
+namespace {
+
+// A run of denoise's two passes (drifting, then non-drifting with the outputs' jets).
+// output_k > 0: the output jets' k, where the passes ran at a grown k (PassPlan).
+std::unique_ptr<PassRunner> run_denoise_passes(const PointsView& points, const PresetParams& params,
+                                               Backend& backend, const RunOptions& run,
+                                               int output_k = 0) {
+  auto runner = std::make_unique<PassRunner>(points, params, backend, run);
+  runner->run(drifting_pass());
+  PassPlan last = output_pass(non_drifting_pass());
+  last.output_k = output_k;
+  runner->run(last);
+  return runner;
+}
+
+// The preset at k, the rules that chose k left out (§12: `fixed` keeps it as given).
+PresetParams at_k(const PresetParams& params, int k) {
+  PresetParams p = params;
+  p.neighbors.k = k;
+  p.fixed.k = k;
+  return p;
+}
+
+// The outputs a PassRunner wrote into `from`, moved into `to` (its extras and header kept).
+void move_outputs(Cloud& from, Cloud& to) {
+  to.positions = std::move(from.positions);
+  to.normals = std::move(from.normals);
+  to.d1 = std::move(from.d1);
+  to.k1 = std::move(from.k1);
+  to.k2 = std::move(from.k2);
+  to.quality = std::move(from.quality);
+}
+
+}  // namespace
 
 Report denoise(const PointsView& points, Cloud& out, const DenoiseParams& params, Backend& backend,
                const RunOptions& run) {
@@ -128,11 +226,14 @@ Report denoise(const PointsView& points, Cloud& out, const DenoiseParams& params
   // floor. A later run is the preset at that k, its jets' wider rows included (the
   // residuals say the neighbourhoods are too large, the jets' too); `fixed` keeps its k as
   // given, for the noise and detail rules chose once.
-  PresetParams again = params;
   std::vector<StageTime> spent;
-  auto runner = std::make_unique<PassRunner>(points, params, backend, run);
-  runner->run(drifting_pass());
-  runner->run(output_pass(non_drifting_pass()));
+  // Drops a runner whose result is not returned, its time kept.
+  auto discard = [&](std::unique_ptr<PassRunner>& r) {
+    for (const StageTime& t : r->timings()) add_time(spent, t);
+    r.reset();
+    backend.release(Backend::Keep::Nothing);
+  };
+  auto runner = run_denoise_passes(points, params, backend, run, params.fixed.output_k);
   const int chosen = runner->k();
   const double scan_ratio = runner->noise_ratio();
   double coherence = 0;
@@ -142,17 +243,83 @@ Report denoise(const PointsView& points, Cloud& out, const DenoiseParams& params
       const int k =
           detail::shrink_for_residuals(runner->k(), params.neighbors.k, coherence, scan_ratio);
       if (k == runner->k()) break;
-      again.neighbors.k = k;
-      again.fixed.k = k;
-      for (const StageTime& t : runner->timings()) add_time(spent, t);
-      runner.reset();
-      backend.release(Backend::Keep::Nothing);
-      runner = std::make_unique<PassRunner>(points, again, backend, run);
-      runner->run(drifting_pass());
-      runner->run(output_pass(non_drifting_pass()));
+      discard(runner);
+      runner = run_denoise_passes(points, at_k(params, k), backend, run);
     }
   }
-  Report report = runner->finish(out);
+  // §12, residual coherence, growth: white residuals at the k chosen ask whether a larger
+  // k keeps them white. The current result is finished first (the backend holds one) and
+  // returned unless a larger k passes.
+  std::optional<Cloud> kept;
+  Report kept_report;
+  std::vector<StageTime> kept_times;
+  auto keep_current = [&] {
+    kept.emplace();
+    kept_report = runner->finish(*kept);
+    kept_times = runner->timings();
+    runner.reset();
+    backend.release(Backend::Keep::Nothing);
+  };
+  auto drop_kept = [&] {  // a larger k's result replaces it
+    for (const StageTime& t : kept_times) add_time(spent, t);
+    kept.reset();
+  };
+  const std::size_t n = points.size();
+  const bool may_grow = adapts_to_residuals(params) && runner->k() == chosen &&
+                        detail::may_grow(chosen, coherence) && detail::grown_k(chosen) < int(n);
+  if (may_grow && n <= kWholeTrialPoints) {
+    // Each trial is the whole scan at the larger k, kept when its residuals pass.
+    for (int step = 0; step < kGrowSteps && detail::may_grow(runner->k(), coherence); ++step) {
+      const int k0 = runner->k();
+      const int k1 = detail::grown_k(k0);
+      if (k1 >= int(n)) break;
+      keep_current();
+      runner = run_denoise_passes(points, at_k(params, k1), backend, run, chosen);
+      const double c1 = runner->residual_coherence();
+      if (!detail::keeps_white(k0, coherence, k1, c1)) {
+        discard(runner);
+        break;
+      }
+      drop_kept();
+      coherence = c1;
+    }
+  } else if (may_grow) {
+    // A large scan: the trials run on patches of it (growth_trial_sample), each k once,
+    // then the scan once at the k they chose. The change of C from k to k' comes from the
+    // patches (the same points at both: their errors largely cancel), its level from the
+    // whole scan (more points than the patches measure).
+    keep_current();
+    const detail::GrowthTrialSample sample = detail::growth_trial_sample(points);
+    const PointsView view(sample.points);
+    auto trial = run_denoise_passes(view, at_k(params, chosen), backend, run);
+    double patches = trial->residual_coherence(sample.measured);
+    discard(trial);
+    int k = chosen;
+    double level = coherence;
+    for (int step = 0; step < kGrowSteps && detail::may_grow(k, level); ++step) {
+      const int k1 = detail::grown_k(k);
+      if (k1 >= int(sample.points.size())) break;
+      trial = run_denoise_passes(view, at_k(params, k1), backend, run, chosen);
+      const double at_k1 = trial->residual_coherence(sample.measured);
+      discard(trial);
+      if (!detail::keeps_white(k, level, k1, level + (at_k1 - patches))) break;
+      level += at_k1 - patches;
+      patches = at_k1;
+      k = k1;
+    }
+    if (k > chosen) {
+      drop_kept();  // its memory, before the larger run
+      runner = run_denoise_passes(points, at_k(params, k), backend, run, chosen);
+      coherence = runner->residual_coherence();
+    }
+  }
+  Report report;
+  if (runner) {
+    report = runner->finish(out);
+  } else {
+    move_outputs(*kept, out);
+    report = std::move(kept_report);
+  }
   for (const StageTime& t : spent) add_time(report.timings, t);
   report.k_before_residuals = chosen;
   report.residual_coherence = coherence;

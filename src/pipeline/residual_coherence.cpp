@@ -30,24 +30,32 @@ double median_of(std::vector<double> v) {
 double residual_coherence(const Points& output, const std::vector<Eigen::Vector3f>& normals,
                           const std::vector<double>& residual,
                           const std::function<bool(std::size_t, std::size_t)>& same_input,
-                          int threads, const ProgressCallback& progress) {
+                          int threads, const ProgressCallback& progress,
+                          const std::vector<std::uint8_t>& measured) {
   const std::size_t n = output.size();
   if (n < 10 || normals.size() != n || residual.size() != n) return 0;
+  if (!measured.empty() && measured.size() != n) return 0;
+  std::vector<std::size_t> which;  // the points measured, when not all of them
+  if (!measured.empty())
+    for (std::size_t i = 0; i < n; ++i)
+      if (measured[i]) which.push_back(i);
+  const std::size_t candidates = measured.empty() ? n : which.size();
+  if (candidates < 10) return 0;
   // The candidates only: their float distances are enough to pick a partner, and a query
   // asks for one more than it needs (the point itself is among its own nearest).
   FloatKdTree tree(output);
   tree.prepare(kPartnerCandidates + 1);
-  const std::size_t stride = (n + kMeasuredPoints - 1) / kMeasuredPoints;
-  const std::size_t measured = (n + stride - 1) / stride;
+  const std::size_t stride = (candidates + kMeasuredPoints - 1) / kMeasuredPoints;
+  const std::size_t count = (candidates + stride - 1) / stride;
   constexpr double kNone = -1;
-  std::vector<double> pair(measured, kNone), spread(measured);
+  std::vector<double> pair(count, kNone), spread(count);
   parallel_for(
-      measured, threads,
+      count, threads,
       [&](std::size_t begin, std::size_t end) {
         FloatKdTree::Scratch scratch;
         float q[3];
         for (std::size_t s = begin; s < end; ++s) {
-          const std::size_t i = s * stride;
+          const std::size_t i = which.empty() ? s * stride : which[s * stride];
           spread[s] = residual[i];
           tree.to_float(output[i], q);
           const std::size_t found = tree.search(q, kPartnerCandidates + 1,

@@ -5,6 +5,7 @@
 #include <pointjet/types.hpp>
 
 #include <cstddef>
+#include <cstdint>
 #include <functional>
 #include <vector>
 
@@ -27,11 +28,13 @@ namespace pointjet::detail {
 // points' inputs coincide. 0 when fewer than 10 points or no pair differs (no evidence
 // either way). Above 250,000 points every s-th point is measured (s the least that keeps
 // them under: the statistic is of medians). O(N log N), about 40 bytes per point;
-// deterministic for any thread count.
+// deterministic for any thread count. A non-empty `measured` (in the order of `output`)
+// restricts the statistic to the points it flags; every point may still be a partner.
 double residual_coherence(const Points& output, const std::vector<Eigen::Vector3f>& normals,
                           const std::vector<double>& residual,
                           const std::function<bool(std::size_t, std::size_t)>& same_input,
-                          int threads, const ProgressCallback& progress = {});
+                          int threads, const ProgressCallback& progress = {},
+                          const std::vector<std::uint8_t>& measured = {});
 
 // The same from the three sets (the residuals computed here; copies by equal inputs).
 double residual_coherence(const Points& input, const Points& output, const Points& normals,

@@ -214,10 +214,13 @@ TilePlan plan_tiles(PointReader& reader, const TiledParams& preset, const TilePa
   plan.preset.params.fixed.has_frame = true;
   plan.preset.params.fixed.frame = frame;
   plan.preset.params.fixed.k = sr.k;
-  // §12, residual coherence: the sample's runs at a smaller k were the preset at that k,
-  // the jets' rows included; so are the tiles'.
-  if (sr.k_before_residuals > 0 && sr.k < sr.k_before_residuals)
+  // §12, residual coherence: the sample's runs at a smaller or larger k were the preset at
+  // that k, the jets' rows included; so are the tiles'. A grown k keeps its output jets at
+  // the k the rules chose.
+  if (sr.k_before_residuals > 0 && sr.k != sr.k_before_residuals)
     plan.preset.params.neighbors.k = sr.k;
+  if (sr.k_before_residuals > 0 && sr.k > sr.k_before_residuals)
+    plan.preset.params.fixed.output_k = sr.k_before_residuals;
   plan.preset.params.fixed.passes = sr.measures;
 
   TileReport& rep = plan.report;

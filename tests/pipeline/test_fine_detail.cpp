@@ -90,10 +90,13 @@ TEST_P(FineDetailOn, PlainSphereAndPlaneKeepK) {
   for (const double noise : {0.2, 0.5}) {
     NoisyShape sphere(make_sphere(1.0), 20000, noise, 11);
     Cloud cloud = sphere.cloud;
-    EXPECT_EQ(denoise(cloud, DenoiseParams{}, *backend).k, 25) << "sphere " << noise;
+    // The k the noise and detail rules chose (the residuals may grow it afterwards).
+    EXPECT_EQ(denoise(cloud, DenoiseParams{}, *backend).k_before_residuals, 25)
+        << "sphere " << noise;
     NoisyShape plane(make_plane(1.0), 20000, noise, 11);
     cloud = plane.cloud;
-    EXPECT_EQ(denoise(cloud, DenoiseParams{}, *backend).k, 25) << "plane " << noise;
+    EXPECT_EQ(denoise(cloud, DenoiseParams{}, *backend).k_before_residuals, 25)
+        << "plane " << noise;
   }
 }
 

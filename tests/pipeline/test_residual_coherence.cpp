@@ -17,8 +17,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <random>
+#include <tuple>
 
 using namespace pointjet;
 using pjtest::NoisyShape;
@@ -115,6 +118,81 @@ TEST(ResidualRule, ShrinksByStepsOfTheCoherenceDownToHalfThePresetK) {
   EXPECT_EQ(detail::shrink_for_residuals(14, 25, 1.01, 0.4), 13);  // always below k
 }
 
+TEST(ResidualCoherence, MeasuredFlagsRestrictThePointsRead) {
+  // The left half white, the right half with a bias of five times the noise along x:
+  // measured alone, each half reads as its own make-up; flags of the wrong size read 0.
+  const PlaneResiduals r = plane_residuals(
+      2 * kPoints, kSigma, [](double x) { return x > 0.5 ? 5 * kSigma * std::sin(40 * x) : 0.0; });
+  std::vector<double> residual(r.input.size());
+  std::vector<Eigen::Vector3f> normals(r.input.size(), Eigen::Vector3f::UnitZ());
+  std::vector<std::uint8_t> left(r.input.size()), right(r.input.size());
+  for (std::size_t i = 0; i < r.input.size(); ++i) {
+    residual[i] = r.input[i].z() - r.output[i].z();
+    left[i] = r.output[i].x() < 0.45;
+    right[i] = r.output[i].x() > 0.55;
+  }
+  auto never = [](std::size_t, std::size_t) { return false; };
+  const double white = detail::residual_coherence(r.output, normals, residual, never, 2, {}, left);
+  const double biased =
+      detail::residual_coherence(r.output, normals, residual, never, 2, {}, right);
+  EXPECT_GT(white, 0.9);
+  EXPECT_LT(white, 1.1);
+  EXPECT_GT(biased, 3.0);  // 1 + 12.5 expected for a sine of amplitude 5 sigma, partly resolved
+  const std::vector<std::uint8_t> wrong(10, 1);
+  EXPECT_EQ(detail::residual_coherence(r.output, normals, residual, never, 2, {}, wrong), 0.0);
+}
+
+TEST(ResidualRule, GrowsWhileTheResidualsStayAsWhiteAsPredicted) {
+  EXPECT_EQ(detail::grown_k(25), 35);
+  EXPECT_EQ(detail::grown_k(33), 46);
+  // White at 25 reading 0.87: 35 predicts 1 - 0.13 x 25 / 35 = 0.907; kept up to
+  // 1 - 0.82 x 0.0929 = 0.924.
+  EXPECT_TRUE(detail::keeps_white(25, 0.87, 35, 0.907));
+  EXPECT_TRUE(detail::keeps_white(25, 0.87, 35, 0.92));
+  EXPECT_FALSE(detail::keeps_white(25, 0.87, 35, 0.93));
+  // Not white, or not measured, at either k: no growth.
+  EXPECT_FALSE(detail::keeps_white(25, 1.0, 35, 0.9));
+  EXPECT_FALSE(detail::keeps_white(25, 0.9, 35, 1.0));
+  EXPECT_FALSE(detail::keeps_white(25, 0.0, 35, 0.9));
+  EXPECT_FALSE(detail::keeps_white(25, 0.9, 35, 0.0));
+  EXPECT_FALSE(detail::keeps_white(25, NAN, 35, 0.9));
+  EXPECT_FALSE(detail::keeps_white(25, 0.9, 25, 0.9));  // not larger
+  // More opposed than an average over 25 leaves white residuals (the merged bunny: 0.59).
+  EXPECT_TRUE(detail::may_grow(25, 0.81));
+  EXPECT_FALSE(detail::may_grow(25, 0.79));
+  EXPECT_FALSE(detail::keeps_white(25, 0.59, 35, 0.65));
+  EXPECT_TRUE(detail::may_grow(50, 0.91));
+  EXPECT_FALSE(detail::may_grow(50, 0.89));
+}
+
+TEST(ResidualRule, GrowthTrialSampleIsPatchesOfTheScanAtItsDensity) {
+  // 300,000 points of a plane (beyond the whole-scan trial): 8 patches of 8,000 nearest
+  // points, each point once, half of each patch measured, inner points only.
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  Points plane(300000);
+  for (Vec3& p : plane) p = Vec3(u(rng), u(rng), 0.0);
+  const detail::GrowthTrialSample s = detail::growth_trial_sample(plane);
+  ASSERT_EQ(s.points.size(), s.measured.size());
+  EXPECT_GT(s.points.size(), std::size_t(40000));
+  EXPECT_LE(s.points.size(), std::size_t(64000));
+  std::size_t measured = 0;
+  for (const std::uint8_t m : s.measured) measured += m;
+  EXPECT_GE(measured, std::size_t(4) * s.points.size() / 10);
+  EXPECT_LE(measured, std::size_t(8 * 4000));  // patches may overlap: fewer points, not more
+  // Every sample point is a scan point, each once: the patches keep the scan's density.
+  auto lex = [](const Vec3& a, const Vec3& b) {
+    return std::tie(a.x(), a.y(), a.z()) < std::tie(b.x(), b.y(), b.z());
+  };
+  Points sorted = plane, sampled = s.points;
+  std::sort(sorted.begin(), sorted.end(), lex);
+  std::sort(sampled.begin(), sampled.end(), lex);
+  std::size_t found = 0;
+  for (const Vec3& p : sampled) found += std::binary_search(sorted.begin(), sorted.end(), p, lex);
+  EXPECT_EQ(found, s.points.size());
+  EXPECT_EQ(std::adjacent_find(sampled.begin(), sampled.end()), sampled.end());
+}
+
 class ResidualRuleOn : public ::testing::TestWithParam<BackendKind> {};
 
 // Denoise with the residual rule on or off (the other defaults as they are).
@@ -143,18 +221,35 @@ TEST_P(ResidualRuleOn, SparseBumpySphereGetsSmallerNeighbourhoodsAndComesNearer)
 
 TEST_P(ResidualRuleOn, PlainSphereAndPlaneReadWhite) {
   PJ_BACKEND_OR_SKIP(backend, GetParam());
-  for (const double noise : {0.2, 0.5, 1.0}) {
+  for (const double noise : {0.2, 1.0}) {  // the limit's two regimes (1 and 1.1)
     NoisyShape sphere(make_sphere(1.0), 20000, noise, 11);
     const Report r = denoise(sphere.cloud, DenoiseParams{}, *backend);
     EXPECT_GT(r.residual_coherence, 0.7) << "sphere " << noise;
     EXPECT_LE(r.residual_coherence, detail::residual_coherence_limit(r.noise_ratio))
         << "sphere " << noise;
-    EXPECT_EQ(r.k, r.k_before_residuals) << "sphere " << noise;
+    EXPECT_GE(r.k, r.k_before_residuals) << "sphere " << noise;  // never smaller
     NoisyShape plane(make_plane(1.0), 20000, noise, 11);
     const Report p = denoise(plane.cloud, DenoiseParams{}, *backend);
     EXPECT_LE(p.residual_coherence, detail::residual_coherence_limit(p.noise_ratio))
         << "plane " << noise;
-    EXPECT_EQ(p.k, p.k_before_residuals) << "plane " << noise;
+    EXPECT_GE(p.k, p.k_before_residuals) << "plane " << noise;
+  }
+}
+
+TEST_P(ResidualRuleOn, SmoothShapesGrowTheirNeighbourhoodsAndComeNearer) {
+  PJ_BACKEND_OR_SKIP(backend, GetParam());
+  // 20,000 points at 0.2 s_d: the residuals stay white at k 35 and 49, and the larger
+  // averages come nearer the surface. Measured (CLI, OpenCL, seed 11): sphere 0.0590 ->
+  // 0.0417 s_d, torus 0.0608 -> 0.0413, the box with its sharp edges 0.0698 -> 0.0627.
+  for (const char* name : {"sphere", "torus", "box"}) {
+    const auto surface = make_shape(name);
+    const NoisyCase c = make_sampled_case(*surface, 20000, 0.2, 11);
+    const pjtest::DenoiseOutcome with = denoise_case(*backend, *surface, c.noisy, true);
+    const pjtest::DenoiseOutcome without = denoise_case(*backend, *surface, c.noisy, false);
+    EXPECT_GT(with.report.k, with.report.k_before_residuals) << name;
+    EXPECT_LE(with.report.k, 2 * with.report.k_before_residuals) << name;  // two steps of 1.4
+    EXPECT_LT(with.rms, 0.93 * without.rms)
+        << name << ": " << with.rms / c.sd << " vs " << without.rms / c.sd;
   }
 }
 

@@ -66,6 +66,15 @@ struct Case {
   std::size_t sample_points;  // >= the cloud: the sample is the whole cloud
 };
 
+Vec3 bounds_extent(const Points& pts) {
+  Vec3 lo = pts.front(), hi = pts.front();
+  for (const Vec3& p : pts) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  return hi - lo;
+}
+
 class Tiles : public ::testing::TestWithParam<BackendKind> {
  protected:
   void compare(TiledParams t, const Points& pts, std::size_t sample_points) {
@@ -85,8 +94,10 @@ class Tiles : public ::testing::TestWithParam<BackendKind> {
     TilePlan plan = plan_tiles(*reader, t, tp, backend);
     const double halo = plan.halo;
     ASSERT_GT(halo, 0);
-    // Tiles one halo wide: every point is within half a halo of a border.
-    tp.size = halo;
+    // Tiles at most one halo wide: every point is within half a halo of a border (and at
+    // least 3 x 3 tiles where denoise's residuals grew k, and the halo with it, §12).
+    const double span = std::max(bounds_extent(pts).x(), bounds_extent(pts).y());
+    tp.size = std::min(halo, span / 3.5);
     plan = plan_tiles(*reader, t, tp, backend);
     ASSERT_GE(plan.nx, 3);
     ASSERT_GE(plan.ny, 3);
@@ -199,8 +210,10 @@ TEST(TilesLas, DenoiseOfLasEqualsDenoiseOfTheSamePointsFromPly) {
   auto from_las = open_point_reader(las);
   auto from_ply = open_point_reader(ply);
   ASSERT_EQ(from_las->size(), c.size());
-  tp.size = plan_tiles(*from_las, t, tp, cpu).halo;  // tiles one halo wide
-  tp.chunk_points = 1000;                            // several chunks per pass
+  // Tiles at most one halo wide, 2 x 2 at least (a grown k widens the halo, §12).
+  const double span = std::max(bounds_extent(c.positions).x(), bounds_extent(c.positions).y());
+  tp.size = std::min(plan_tiles(*from_las, t, tp, cpu).halo, span / 2.5);
+  tp.chunk_points = 1000;  // several chunks per pass
   MemoryWriter a(c.size()), b(c.size());
   const TileReport ra = filter_tiled(*from_las, a, t, tp, cpu);
   const TileReport rb = filter_tiled(*from_ply, b, t, tp, cpu);
