@@ -49,9 +49,10 @@ def test_denoise_moves_points_to_the_sphere(backend):
     assert r.report.note == "requested"
     assert set(r.report.timings) >= {"knn", "jets", "normals", "points", "residuals"}
     # A sphere's residuals are white: the residual rule (docs/method.md §12) kept the k
-    # the other rules chose.
+    # the other rules chose or grew it (at most two steps of 1.4).
     assert 0.5 < r.report.residual_coherence <= 1.0
-    assert r.report.k == r.report.k_before_residuals > 0
+    assert r.report.k_before_residuals > 0
+    assert r.report.k_before_residuals <= r.report.k <= 2 * r.report.k_before_residuals
 
 
 def test_float32_input_gives_the_float64_result_of_its_values():

@@ -43,11 +43,12 @@ def test_dask_denoise_equals_in_core(tmp_path, client):
     src = tmp_path / "terrain.ply"
     write_binary_ply(src, pts)
     kw = dict(k=12, backend="cpu", threads=1)
-    # The halo of this cloud, then tiles one halo wide: every point is within half a halo
-    # of a tile border.
+    # The halo of this cloud, then tiles at most one halo wide (every point is within half
+    # a halo of a tile border), 2 x 2 at least: a k that the residuals grew widens the halo.
     halo = _pointjet.plan_tiles("denoise", str(src), kw, 0.0, 0, 200000)["halo"]
+    span = float(np.ptp(pts[:, :2], axis=0).max())
     out = tmp_path / "tiled.ply"
-    plan = pjd.denoise([src], out, tiles=halo, client=client, **kw)
+    plan = pjd.denoise([src], out, tiles=min(halo, span / 2.5), client=client, **kw)
     assert plan["nx"] >= 2 and plan["ny"] >= 2
     assert plan["written"] == len(pts)
     assert sum(t["points"] for t in plan["tiles"]) == len(pts)

@@ -119,7 +119,7 @@ bool may_grow(int k, double c);
 // §12, residual coherence, growth: whether the residuals of a run at k1 > k0 (coherence
 // c1) are still as white as those at k0 (c0) predict. White residuals read 1 - a / k
 // (each point's own share of its output falls as 1 / k), so c1 is kept when 1 - c1 is at
-// least 0.82 of (1 - c0) k0 / k1. False when may_grow(k0, c0) is, or c1 is not in (0, 1).
+// least 0.82 of (1 - c0) k0 / k1. False when may_grow(k0, c0) is false, or c1 is not in (0, 1).
 bool keeps_white(int k0, double c0, int k1, double c1);
 
 // §12, residual coherence, growth: the points a growth trial on a large scan runs on,

@@ -37,8 +37,8 @@ constexpr double kResidualMinShare = 0.5;
 // rules chose, it tries k x kGrowStep, kept while the residuals stay as white as the
 // white model predicts (keeps_white, kGrowWhiteShare), at most kGrowSteps times. On the
 // development set (docs/sweep.md, "Growing k") the cases kept gained 1-14% and the ones
-// refused would have lost up to 10%; 0.82 lies in the middle of the gap between them
-// (0.80 refused the nearest loser, 0.84 kept the nearest gainer).
+// refused would have lost up to 10%; 0.82 lies in the middle of the gap between them (the
+// nearest loser read 0.797, the nearest gainer 0.839).
 constexpr double kGrowStep = 1.4;
 constexpr int kGrowSteps = 2;
 constexpr double kGrowWhiteShare = 0.82;
