@@ -308,6 +308,10 @@ nb::dict plan_dict(const TilePlan& plan) {
   d["centre"] = nb::make_tuple(f.frame.centre.x(), f.frame.centre.y(), f.frame.centre.z());
   d["scale"] = f.frame.scale;
   d["k"] = f.k;
+  // §12: the preset's k where the residuals changed it (the jets' rows follow it) and the
+  // output jets' k where they grew it.
+  d["neighbors_k"] = plan.preset.params.neighbors.k;
+  d["output_k"] = f.output_k;
   nb::list passes;
   for (const PassMeasures& m : f.passes)
     passes.append(nb::make_tuple(m.sd, m.sigma_n, m.sigma_c, m.curvature_median, m.spread_median));
@@ -339,6 +343,8 @@ TilePlan plan_of(const Settings& settings, const nb::dict& d) {
   f.frame.centre = vec3_of(d["centre"]);
   f.frame.scale = nb::cast<double>(d["scale"]);
   f.k = nb::cast<int>(d["k"]);
+  plan.preset.params.neighbors.k = nb::cast<int>(d["neighbors_k"]);
+  f.output_k = nb::cast<int>(d["output_k"]);
   for (nb::handle h : nb::cast<nb::list>(d["passes"])) {
     auto t = nb::cast<nb::tuple>(h);
     f.passes.push_back({nb::cast<double>(t[0]), nb::cast<double>(t[1]), nb::cast<double>(t[2]),

@@ -41,7 +41,10 @@ TEST(OpenCLPresets, EveryLaneCountGivesTheSameDenoise) {
   // The lane count only changes how many points a work-item carries (a GPU gets 2): each
   // lane does the same float operations, so a robust denoise agrees to float rounding.
   const Points input = noisy_torus();
-  const PresetParams params = preset_params(Profile::Robust);
+  // At the preset's k: the lanes are the subject, and the growth of k (§12) runs the same
+  // kernels again at a larger k (DenoiseRobustAgreesOnNoisyTorus covers it).
+  PresetParams params = preset_params(Profile::Robust);
+  params.neighbors.adapt_to_residuals = false;
   auto run = [&](int lanes) {
     BackendOptions o = backend_of(BackendKind::OpenCL);
     o.opencl.lanes = lanes;

@@ -136,10 +136,14 @@ TEST_P(DenoiseOn, QualityAndCurvatureFilterAblationsStillDenoise) {
       const double after = s.rms_distance(s.cloud.positions);
       EXPECT_LT(after, kAblationDenoiseFactor * before) << name;
     };
-    PresetParams no_q, no_curv;
+    // At the preset's k: the ablations are of the filters, and §12's growth of k (a run
+    // per step) would only add time here.
+    PresetParams at_k;
+    at_k.neighbors.adapt_to_residuals = false;
+    PresetParams no_q = at_k, no_curv = at_k;
     no_q.filters.use_quality = false;
     no_curv.filters.filter_curvature = false;
-    expect_denoises({});
+    expect_denoises(at_k);
     expect_denoises(no_q);
     expect_denoises(no_curv);
   }

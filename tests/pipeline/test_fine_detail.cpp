@@ -87,16 +87,16 @@ TEST_P(FineDetailOn, BumpySphereGetsSmallerNeighbourhoodsAndComesNearer) {
 
 TEST_P(FineDetailOn, PlainSphereAndPlaneKeepK) {
   PJ_BACKEND_OR_SKIP(backend, GetParam());
+  // The detail rule's k only: the residuals' growth of it (§12) is tested on its own.
+  DenoiseParams params;
+  params.neighbors.adapt_to_residuals = false;
   for (const double noise : {0.2, 0.5}) {
     NoisyShape sphere(make_sphere(1.0), 20000, noise, 11);
     Cloud cloud = sphere.cloud;
-    // The k the noise and detail rules chose (the residuals may grow it afterwards).
-    EXPECT_EQ(denoise(cloud, DenoiseParams{}, *backend).k_before_residuals, 25)
-        << "sphere " << noise;
+    EXPECT_EQ(denoise(cloud, params, *backend).k, 25) << "sphere " << noise;
     NoisyShape plane(make_plane(1.0), 20000, noise, 11);
     cloud = plane.cloud;
-    EXPECT_EQ(denoise(cloud, DenoiseParams{}, *backend).k_before_residuals, 25)
-        << "plane " << noise;
+    EXPECT_EQ(denoise(cloud, params, *backend).k, 25) << "plane " << noise;
   }
 }
 

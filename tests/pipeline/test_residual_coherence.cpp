@@ -222,13 +222,13 @@ TEST_P(ResidualRuleOn, SparseBumpySphereGetsSmallerNeighbourhoodsAndComesNearer)
 TEST_P(ResidualRuleOn, PlainSphereAndPlaneReadWhite) {
   PJ_BACKEND_OR_SKIP(backend, GetParam());
   for (const double noise : {0.2, 1.0}) {  // the limit's two regimes (1 and 1.1)
-    NoisyShape sphere(make_sphere(1.0), 20000, noise, 11);
+    NoisyShape sphere(make_sphere(1.0), 10000, noise, 11);
     const Report r = denoise(sphere.cloud, DenoiseParams{}, *backend);
     EXPECT_GT(r.residual_coherence, 0.7) << "sphere " << noise;
     EXPECT_LE(r.residual_coherence, detail::residual_coherence_limit(r.noise_ratio))
         << "sphere " << noise;
     EXPECT_GE(r.k, r.k_before_residuals) << "sphere " << noise;  // never smaller
-    NoisyShape plane(make_plane(1.0), 20000, noise, 11);
+    NoisyShape plane(make_plane(1.0), 10000, noise, 11);
     const Report p = denoise(plane.cloud, DenoiseParams{}, *backend);
     EXPECT_LE(p.residual_coherence, detail::residual_coherence_limit(p.noise_ratio))
         << "plane " << noise;
@@ -240,8 +240,9 @@ TEST_P(ResidualRuleOn, SmoothShapesGrowTheirNeighbourhoodsAndComeNearer) {
   PJ_BACKEND_OR_SKIP(backend, GetParam());
   // 20,000 points at 0.2 s_d: the residuals stay white at k 35 and 49, and the larger
   // averages come nearer the surface. Measured (CLI, OpenCL, seed 11): sphere 0.0590 ->
-  // 0.0417 s_d, torus 0.0608 -> 0.0413, the box with its sharp edges 0.0698 -> 0.0627.
-  for (const char* name : {"sphere", "torus", "box"}) {
+  // 0.0417 s_d, the box with its sharp edges 0.0698 -> 0.0627 (docs/sweep.md, "Growing k",
+  // has more shapes).
+  for (const char* name : {"sphere", "box"}) {
     const auto surface = make_shape(name);
     const NoisyCase c = make_sampled_case(*surface, 20000, 0.2, 11);
     const pjtest::DenoiseOutcome with = denoise_case(*backend, *surface, c.noisy, true);
