@@ -588,15 +588,20 @@ TEST(CliHardening, ParallelRunsOnOneOutput) {
   TempDir dir;
   make_sphere(dir, "in.ply", 3000);
   const std::string out = dir / "o.ply";
-  CliProcess a({"denoise", dir / "in.ply", "-o", out, "--backend", "cpu", "-q"}, dir.path());
+  // One run each at the preset's k: the writes are the subject, not the residual rule's
+  // further runs (docs/method.md §12).
+  const std::vector<std::string> at_k = {"--adapt-to-residuals", "false"};
+  auto args = [&](const std::string& to) {
+    std::vector<std::string> a = {"denoise", dir / "in.ply", "-o", to, "--backend", "cpu", "-q"};
+    a.insert(a.end(), at_k.begin(), at_k.end());
+    return a;
+  };
+  CliProcess a(args(out), dir.path());
   std::filesystem::create_directory(dir / "b");  // the second child's captured output
-  CliProcess b({"denoise", dir / "in.ply", "-o", out, "--backend", "cpu", "-q"}, dir.path() / "b");
+  CliProcess b(args(out), dir.path() / "b");
   EXPECT_EQ(a.wait().code, 0);
   EXPECT_EQ(b.wait().code, 0);
-  ASSERT_EQ(
-      run_cli({"denoise", dir / "in.ply", "-o", dir / "single.ply", "--backend", "cpu", "-q"}, dir)
-          .code,
-      0);
+  ASSERT_EQ(run_cli(args(dir / "single.ply"), dir).code, 0);
   EXPECT_EQ(pjtest::read_text(out), pjtest::read_text(dir / "single.ply"));
   expect_no_temp(dir);
 }
