@@ -123,9 +123,10 @@ class Report:
     ``degenerate``, ``underflowed``, ``missed_rays``: counts summed over passes
     (docs/method.md §13). ``timings``: seconds per stage, summed over passes.
     ``library_seconds``: the library call alone, without the binding. ``k``: the
-    neighbourhood size the passes used (grown with the noise or shrunk for fine detail or
-    coherent residuals, docs/method.md §12); ``k_before_residuals``: the one the noise and
-    detail rules chose; ``residual_coherence``: the coherence of ``denoise``'s residuals
+    neighbourhood size the passes used (grown with the noise, shrunk for fine detail or
+    coherent residuals, grown where the residuals stay white, docs/method.md §12);
+    ``k_before_residuals``: the one the noise and detail rules chose (the returned normals'
+    where the residuals grew it); ``residual_coherence``: the coherence of ``denoise``'s residuals
     (1 or less is white; 0: not measured).
     """
 
