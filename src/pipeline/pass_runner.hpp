@@ -65,6 +65,9 @@ class PassRunner {
   // The neighbour table of the current points: sheet-aware in the robust profile (§1),
   // rows of jet_row_size(k) entries with N_k(i) first (§3, "Scale").
   NeighborTable neighbors(int k);
+  // The table of the current points with rows of `row` entries (sheet-aware in the robust
+  // profile), nothing else set.
+  NeighborTable table_of_rows(int row);
   // §3, "Scale": the entries per row when the jets choose their scale per point, else k.
   int jet_row_size(int k) const;
 

@@ -166,8 +166,15 @@ int PassRunner::jet_row_size(int k) const {
 }
 
 NeighborTable PassRunner::neighbors(int k) {
-  const double separation = params_.neighbors.sheet_separation;
   const int row = jet_row_size(k);
+  NeighborTable table = table_of_rows(row);
+  if (row > k) set_base_neighborhood(table, work_, k);
+  row_k_ = row;
+  return table;
+}
+
+NeighborTable PassRunner::table_of_rows(int row) {
+  const double separation = params_.neighbors.sheet_separation;
   NeighborTable table;
   if (params_.filters.profile != Profile::Robust || !(separation > 0)) {
     table = build_neighbors(work_, row, run_.threads, run_.progress, true);
@@ -177,8 +184,6 @@ NeighborTable PassRunner::neighbors(int k) {
     if (report_.passes == 0) report_.separated = s.separated;
     table = std::move(s.table);
   }
-  if (row > k) set_base_neighborhood(table, work_, k);
-  row_k_ = row;
   return table;
 }
 
@@ -327,18 +332,19 @@ void PassRunner::run(const PassPlan& plan) {
     t = clock::now();
     backend_.filter_points(fp, scales, plan.points);
     add_time("points", t);
+    bool read_back = false;  // work_ already holds the filtered points
     if (plan.refit_outputs) {
       read_flags();
       if (plan.output_k > 0 && plan.output_k != k_) {
         // §12, growth: the points filtered at the grown k, their jets at the chosen k on a
         // table of the filtered points (a crease's normal is biased by the radius it is
         // fitted over, while the filtered points' noise no longer asks for the larger k).
+        // Rows of output_k: the output jets fit N_k(i) only, so no wider rows are built.
         t = clock::now();
         work_ = backend_.read_points();
+        read_back = true;
         backend_.release(Backend::Keep::Nothing);
-        NeighborTable out_table = neighbors(plan.output_k);
-        backend_.set_points(work_, std::move(out_table));
-        backend_.release_wide_rows();
+        backend_.set_points(work_, table_of_rows(plan.output_k));
         add_time("knn", t);
       }
       refit_jets(sd, jet_sigma);
@@ -346,7 +352,7 @@ void PassRunner::run(const PassPlan& plan) {
     t = clock::now();
     // The pass is done: only its results (jets, points) are still needed.
     backend_.release(Backend::Keep::Results);
-    work_ = backend_.read_points();
+    if (!read_back) work_ = backend_.read_points();
     moved_ = true;
     add_time("points", t);
   }

@@ -265,9 +265,9 @@ Report denoise(const PointsView& points, Cloud& out, const DenoiseParams& params
     kept.reset();
   };
   const std::size_t n = points.size();
-  const bool may_grow = adapts_to_residuals(params) && runner->k() == chosen &&
-                        detail::may_grow(chosen, coherence) && detail::grown_k(chosen) < int(n);
-  if (may_grow && n <= kWholeTrialPoints) {
+  const bool tries_growth =
+      adapts_to_residuals(params) && runner->k() == chosen && detail::may_grow(chosen, coherence);
+  if (tries_growth && n <= kWholeTrialPoints) {
     // Each trial is the whole scan at the larger k, kept when its residuals pass.
     for (int step = 0; step < kGrowSteps && detail::may_grow(runner->k(), coherence); ++step) {
       const int k0 = runner->k();
@@ -283,7 +283,7 @@ Report denoise(const PointsView& points, Cloud& out, const DenoiseParams& params
       drop_kept();
       coherence = c1;
     }
-  } else if (may_grow) {
+  } else if (tries_growth) {
     // A large scan: the trials run on patches of it (growth_trial_sample), each k once,
     // then the scan once at the k they chose. The change of C from k to k' comes from the
     // patches (the same points at both: their errors largely cancel), its level from the
