@@ -16,8 +16,6 @@
 #include <pointjet/io.hpp>
 #include <pointjet/pipeline.hpp>
 
-#include "pipeline/pass_runner.hpp"
-
 #include "cgal_points.hpp"
 
 #include <CGAL/jet_estimate_normals.h>
@@ -190,9 +188,10 @@ int main(int argc, char** argv) {
     pointjet::Cloud c = input;
     jets_report = pointjet::compute_jets(c, jp, *backend, run);
   });
-  // CGAL at the k pointjet's noise rule chose (§12).
-  const int k = pointjet::detail::adapt_neighbors_to_noise(dp, denoise_report.noise_ratio,
-                                                           input.positions.size());
+  // CGAL at the k pointjet's denoise ended with (§12: the noise and residual rules).
+  // Recomputing it from the reported noise ratio is not the same: that ratio is measured
+  // again at the grown k, so it can round to another k.
+  const int k = denoise_report.k;
   std::printf("  sigma_n / s_d = %.3f: pointjet ran k = %d, CGAL runs k = %d (%s)\n",
               denoise_report.noise_ratio, k, k, concurrency);
   print_stages("denoise()", denoise_report);
