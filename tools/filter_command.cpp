@@ -341,6 +341,40 @@ void register_one(CLI::App& app, CommandRegistry& registry, GlobalOptions& globa
       sub, [name, preset, options, &global] { return run_filter(name, preset, *options, global); });
 }
 
+// docs/method.md §10 step 7, "Plain normals where the surface is smooth" (denoise, smooth).
+void add_output_normal_options(CLI::App* sub, OutputNormalParams& p) {
+  const char* group = "Output normals";
+  add_bool(sub, "--plain-normals", p.plain_where_smooth,
+           "Return the plain output jet's normal where the surface is smooth and the robust "
+           "(side-selecting) one's at creases (robust)")
+      ->group(group);
+  sub->add_option("--smooth-energy", p.smooth_energy,
+                  "Plain normal where the plain jet's residual energy E is at most this "
+                  "(in sigma_n^2)")
+      ->check(CLI::NonNegativeNumber)
+      ->group(group);
+  sub->add_option("--crease-energy-from", p.energy_from,
+                  "Above smooth-energy, the plain normal's share falls from 1 at this E ...")
+      ->check(CLI::NonNegativeNumber)
+      ->group(group);
+  sub->add_option("--crease-energy-to", p.energy_to, "... to 0 at this E")
+      ->check(CLI::NonNegativeNumber)
+      ->group(group);
+  sub->add_option("--line-neighbors", p.line_neighbors,
+                  "Nearest points whose misfitting ones (E above smooth-energy) are tested for "
+                  "a line (a crease)")
+      ->check(CLI::Range(3, 10000))
+      ->group(group);
+  sub->add_option("--crease-linearity-from", p.linearity_from,
+                  "The plain normal's share also falls from 1 at this linearity of the misfit "
+                  "set ...")
+      ->check(CLI::Range(0.0, 1.0))
+      ->group(group);
+  sub->add_option("--crease-linearity-to", p.linearity_to, "... to 0 at this one")
+      ->check(CLI::Range(0.0, 1.0))
+      ->group(group);
+}
+
 }  // namespace
 
 void register_filter_commands(CLI::App& app, CommandRegistry& registry, GlobalOptions& global) {
@@ -354,6 +388,7 @@ void register_filter_commands(CLI::App& app, CommandRegistry& registry, GlobalOp
                  "or with larger ones (1.4 k, at most twice) while they stay white "
                  "(robust, adaptive)")
             ->group("Jets");
+        add_output_normal_options(sub, p.output_normals);
       });
   register_one<SmoothParams>(
       app, registry, global, "smooth",
@@ -361,6 +396,7 @@ void register_filter_commands(CLI::App& app, CommandRegistry& registry, GlobalOp
       "Filters", [](CLI::App* sub, SmoothParams& p) {
         sub->add_option("--passes", p.passes, "Number of non-drifting passes")
             ->check(CLI::Range(1, 1000));
+        add_output_normal_options(sub, p.output_normals);
       });
   register_one<EnhanceParams>(
       app, registry, global, "enhance",

@@ -45,6 +45,9 @@ struct JetParams {
   Profile profile = Profile::Robust;
   int frame_iterations = 4;  // §3: fit + frame refinement rounds, in all
   double robust_c = 2.5;     // §3: Welsch constant c_r, residual weight exp(-(r/(c_r sigma_n))^2)
+  // Robust profile: the side selection and the Welsch weights (§3). false: the Gaussian
+  // weights alone, with the robust quality (§4): the plain output jets of §10 step 7.
+  bool robust_weights = true;
 };
 
 // How to run: threads of the CPU work (0 = all cores) and the progress callback, which can

@@ -47,6 +47,28 @@ struct FixedScales {
   std::vector<PassMeasures> passes;
 };
 
+// §10 step 7, "Plain normals where the surface is smooth" (robust profile; the output
+// jets of denoise and smooth). The robust output jet starts from the plane that most
+// neighbours support, a half-plane's included (§3, side selection): at a crease that keeps
+// each side's normal, but on smooth curved detail it makes creases out of curvature. So a
+// plain output jet (Gaussian weights alone, no side) is fitted too, and the normal
+// returned is w x the plain jet's + (1 - w) x the robust one's, normalised, per point:
+// w = 1 where the plain jet's residual energy E (§4, in sigma_n^2) is at most
+// smooth_energy; else the smaller of a ramp in E (1 at energy_from, 0 at energy_to) and a
+// ramp in the linearity of the misfit set (1 at linearity_from, 0 at linearity_to). The
+// misfit set is the points among the line_neighbors nearest whose E also exceeds
+// smooth_energy; its linearity is (l1 - l2) / l1 of their positions' covariance
+// (l1 >= l2 >= l3), 0 where fewer than min_line_points: a crease's misfit is a line, fine
+// detail's is not. docs/sweep.md, "Output jets without a side where the surface is smooth".
+struct OutputNormalParams {
+  bool plain_where_smooth = true;  // false: the robust output jets' normals everywhere
+  double smooth_energy = 10;
+  double energy_from = 30, energy_to = 100;
+  int line_neighbors = 100;
+  double linearity_from = 0.7, linearity_to = 0.8;
+  int min_line_points = 5;
+};
+
 // What every preset reads: neighbourhoods, jets and filters. It is denoise's parameter
 // set; the other presets add their own fields. Defaults: docs/sweep.md.
 struct PresetParams {
@@ -57,7 +79,8 @@ struct PresetParams {
     return j;
   }();
   FilterParams filters;
-  FixedScales fixed;  // default: every scale measured (tiles.hpp sets it)
+  OutputNormalParams output_normals;  // denoise and smooth (robust profile)
+  FixedScales fixed;                  // default: every scale measured (tiles.hpp sets it)
 };
 
 using DenoiseParams = PresetParams;

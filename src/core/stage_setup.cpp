@@ -81,7 +81,7 @@ JetSetup jet_setup(const JetParams& params, double sd, double sigma_n) {
   if (params.profile == Profile::Robust) {
     s.robust = true;
     s.noise_sigma = std::max(sigma_n, kSigmaFloor * sd);
-    s.robust_scale = sigma_n > 0 ? params.robust_c * s.noise_sigma : 0.0;
+    s.robust_scale = sigma_n > 0 && params.robust_weights ? params.robust_c * s.noise_sigma : 0.0;
   }
   return s;
 }

@@ -20,7 +20,7 @@ struct JetSetup {
   bool robust = false;     // the robust profile's side selection, IRLS weights and quality
   double noise_sigma = 0;  // robust: sigma_n raised to its floor (the unit of quality)
   // robust: robust_c x noise_sigma, the Welsch weights' width; 0 = those weights are off
-  // (sigma_n = 0 was passed).
+  // (sigma_n = 0 was passed, or JetParams::robust_weights is off).
   double robust_scale = 0;
   // The JetSet::sigma_n these jets report: noise_sigma where the weights are on, else 0.
   double reported_sigma() const { return robust_scale > 0 ? noise_sigma : 0.0; }

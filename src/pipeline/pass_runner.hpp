@@ -71,7 +71,9 @@ class PassRunner {
   // §3, "Scale": the entries per row when the jets choose their scale per point, else k.
   int jet_row_size(int k) const;
 
-  const PresetParams& params_;
+  // A copy: a runner outlives the parameters it was made with (presets.cpp's at_k makes a
+  // temporary one per k, and finish() reads them after that is gone).
+  const PresetParams params_;
   Backend& backend_;
   RunOptions run_;
   PointsView input_;
@@ -83,6 +85,11 @@ class PassRunner {
   int row_k_ = 0;     // entries per row of the pass's table (§3, "Scale": more than k_)
   int detail_k_ = 0;  // §12, fine detail: the smaller k the first pass started again with
   Report report_;
+  // §10 step 7, plain normals where the surface is smooth: the plain output jets' normals
+  // and residual energies E (§4), by rank; empty where the output normals are the robust
+  // jets' alone.
+  std::vector<Eigen::Vector3f> plain_normal_;
+  std::vector<float> plain_energy_;
   std::vector<std::uint8_t> flags_;  // PointFlag bits OR-ed over the passes, work_'s order
 };
 

@@ -3,10 +3,13 @@
 #include "pipeline/pass_runner.hpp"
 
 #include "core/sheet_neighbors.hpp"
+#include "pipeline/output_normals.hpp"
 #include "pipeline/residual_coherence.hpp"
 
 #include <pointjet/errors.hpp>
 #include <pointjet/neighbors.hpp>
+
+#include <Eigen/Geometry>
 
 #include <algorithm>
 #include <cmath>
@@ -79,6 +82,7 @@ void validate_preset(const PointsView& points, const PresetParams& params) {
   if (!(params.neighbors.jet_scale >= 1) || !(params.neighbors.jet_scale <= 4))
     throw InputError("jet_scale must be a number from 1 to 4");
   if (params.jets.frame_iterations < 0) throw InputError("frame_iterations must not be negative");
+  detail::validate_output_normals(params.output_normals);
   const FixedScales& f = params.fixed;
   if (f.has_frame &&
       (!(f.frame.scale > 0) || !std::isfinite(f.frame.scale) || !f.frame.centre.allFinite()))
@@ -150,7 +154,11 @@ bool PassRunner::robust_scales() const {
 void PassRunner::add_time(const char* stage, std::chrono::steady_clock::time_point since) {
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
   for (auto& t : report_.timings)
-    if (t.stage == stage) t.seconds += s;
+    if (t.stage == stage) {
+      t.seconds += s;
+      return;
+    }
+  report_.timings.push_back({stage, s});  // a stage only some runs have ("output normals")
 }
 
 int PassRunner::jet_row_size(int k) const {
@@ -376,6 +384,26 @@ void PassRunner::refit_jets(double sd, double sigma_n) {
   // the jets of a denoised sphere read 9% less curvature (docs/sweep.md, "Output jets").
   // They fit N_k(i): the wider rows were freed before the filters (§3, "Scale").
   const auto t = std::chrono::steady_clock::now();
+  plain_normal_.clear();
+  plain_energy_.clear();
+  if (params_.output_normals.plain_where_smooth && params_.jets.profile == Profile::Robust) {
+    // §10 step 7, plain normals where the surface is smooth: the plain jets first, kept
+    // by rank (16 bytes per point); the robust ones then stay in the backend as the
+    // pass's jets, which the residual rule (§12) and every output but the normal read.
+    // Their energies are measured in a unit below any noise left (the pipeline's floor,
+    // so that none is cut off at E = 1), then taken relative to their median: the misfit
+    // of the output against its own scatter, whatever noise the input had.
+    JetParams plain = params_.jets;
+    plain.robust_weights = false;
+    backend_.estimate_jets(plain, sd, kMinNoiseRatio * sd);
+    plain_normal_.resize(order_.size());
+    plain_energy_.resize(order_.size());
+    visit_jets_in_order([&](std::size_t r, const Jet& jet) {
+      plain_normal_[r] = jet.normal().cast<float>();
+      plain_energy_[r] = float(energy_of_log_quality(jet.log_quality));
+    });
+    relative_to_median(plain_energy_);
+  }
   backend_.estimate_jets(params_.jets, sd, sigma_n);
   add_time("jets", t);
 }
@@ -431,12 +459,31 @@ Report PassRunner::finish(Cloud& out) {
   const WorkingFrame& frame = frame_;
   // Build every output first, then move them in: nothing below can fail half-way. The
   // jets arrive in chunks, so that they are never all held in double beside the outputs.
+  // §10 step 7: the plain normal's share per point, where the plain output jets were fitted.
+  std::vector<float> plain_share;
+  if (!plain_energy_.empty()) {
+    const auto t = std::chrono::steady_clock::now();
+    plain_share = plain_normal_share(work_, plain_energy_, params_.output_normals, run_.threads,
+                                     run_.progress);
+    add_time("output normals", t);
+  }
   Points normals(n), d1(n);
   std::vector<double> k1(n), k2(n), quality(n);
   visit_jets_in_order([&](std::size_t r, const Jet& j) {
     const std::size_t i = std::size_t(order_[r]);
     normals[i] = j.normal();
     d1[i] = j.ex();
+    if (!plain_share.empty() && plain_share[r] > 0) {
+      // The principal direction stays the robust jet's, turned into the returned
+      // normal's tangent plane (k1 and k2 stay the robust jet's too).
+      normals[i] = blend_normals(j.normal(), plain_normal_[r].cast<double>(), plain_share[r]);
+      const Vec3 t = d1[i] - d1[i].dot(normals[i]) * normals[i];
+      const double len = t.norm();
+      if (len > 1e-12)
+        d1[i] = t / len;
+      else
+        d1[i] = normals[i].unitOrthogonal();
+    }
     k1[i] = j.k1 / frame.scale;
     k2[i] = j.k2 / frame.scale;
     quality[i] = j.quality;
