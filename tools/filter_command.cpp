@@ -350,7 +350,7 @@ void add_output_normal_options(CLI::App* sub, OutputNormalParams& p) {
       ->group(group);
   sub->add_option("--smooth-energy", p.smooth_energy,
                   "Plain normal where the plain jet's residual energy E is at most this "
-                  "(in sigma_n^2)")
+                  "(E in units of its median over the output points)")
       ->check(CLI::NonNegativeNumber)
       ->group(group);
   sub->add_option("--crease-energy-from", p.energy_from,

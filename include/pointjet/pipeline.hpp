@@ -53,8 +53,8 @@ struct FixedScales {
 // each side's normal, but on smooth curved detail it makes creases out of curvature. So a
 // plain output jet (Gaussian weights alone, no side) is fitted too, and the normal
 // returned is w x the plain jet's + (1 - w) x the robust one's, normalised, per point:
-// w = 1 where the plain jet's residual energy E (§4, in sigma_n^2) is at most
-// smooth_energy; else the smaller of a ramp in E (1 at energy_from, 0 at energy_to) and a
+// w = 1 where the plain jet's residual energy E (§4, over its median on the output
+// points) is at most smooth_energy; else the smaller of a ramp in E (1 at energy_from, 0 at energy_to) and a
 // ramp in the linearity of the misfit set (1 at linearity_from, 0 at linearity_to). The
 // misfit set is the points among the line_neighbors nearest whose E also exceeds
 // smooth_energy; its linearity is (l1 - l2) / l1 of their positions' covariance

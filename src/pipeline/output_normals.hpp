@@ -23,7 +23,8 @@ double energy_of_log_quality(double log_quality);
 void relative_to_median(std::vector<float>& energy);
 
 // The plain normal's share w per point (OutputNormalParams), for `points` (the filtered
-// points, in spatial order) with `energy` = the plain output jets' E. Only the points with
+// points, in spatial order) with `energy` = the plain output jets' E, relative to their
+// median (relative_to_median). Only the points with
 // E between smooth_energy and energy_to look at their neighbours (a float KD-tree of all
 // points, line_neighbors per query). O(M line_neighbors log N) for those M points; 16
 // bytes per point for the tree. Deterministic for any thread count.
