@@ -54,12 +54,13 @@ struct FixedScales {
 // plain output jet (Gaussian weights alone, no side) is fitted too, and the normal
 // returned is w x the plain jet's + (1 - w) x the robust one's, normalised, per point:
 // w = 1 where the plain jet's residual energy E (§4, over its median on the output
-// points) is at most smooth_energy; else the smaller of a ramp in E (1 at energy_from, 0 at energy_to) and a
-// ramp in the linearity of the misfit set (1 at linearity_from, 0 at linearity_to). The
-// misfit set is the points among the line_neighbors nearest whose E also exceeds
-// smooth_energy; its linearity is (l1 - l2) / l1 of their positions' covariance
-// (l1 >= l2 >= l3), 0 where fewer than min_line_points: a crease's misfit is a line, fine
-// detail's is not. docs/sweep.md, "Output jets without a side where the surface is smooth".
+// points) is at most smooth_energy; else the smaller of a ramp in E (1 at energy_from,
+// 0 at energy_to) and a ramp in the linearity of the misfit set (1 at linearity_from, 0
+// at linearity_to). The misfit set is the points among the line_neighbors nearest whose
+// E also exceeds smooth_energy; its linearity is (l1 - l2) / l1 of their positions'
+// covariance (l1 >= l2 >= l3), 0 where fewer than min_line_points: a crease's misfit is
+// a line, fine detail's is not. docs/sweep.md, "Output jets without a side where the
+// surface is smooth".
 struct OutputNormalParams {
   bool plain_where_smooth = true;  // false: the robust output jets' normals everywhere
   double smooth_energy = 10;
