@@ -1,12 +1,11 @@
 #include "pipeline/output_normals.hpp"
 
 #include "core/float_kdtree.hpp"
+#include "core/local_pca.hpp"
 #include "core/method_constants.hpp"
 #include "core/parallel.hpp"
 
 #include <pointjet/errors.hpp>
-
-#include <Eigen/Eigenvalues>
 
 #include <algorithm>
 #include <cmath>
@@ -86,30 +85,22 @@ std::vector<float> plain_normal_share(const Points& points, const std::vector<fl
       [&](std::size_t begin, std::size_t end) {
         FloatKdTree::Scratch scratch;
         float q[3];
+        std::vector<Vec3> misfit;  // offsets from point i (small beside the coordinates)
+        std::vector<double> ones;
         for (std::size_t s = begin; s < end; ++s) {
           const std::size_t i = asks[s];
           tree.to_float(points[i], q);
           const std::size_t found =
               tree.search(q, want, std::numeric_limits<float>::infinity(), scratch);
-          // The misfit set's covariance, about its centroid, relative to point i (the
-          // offsets stay small beside the coordinates).
-          Vec3 sum = Vec3::Zero();
-          Mat3 outer = Mat3::Zero();
-          int count = 0;
+          misfit.clear();
           for (std::size_t m = 0; m < found; ++m) {
             const std::size_t j = FloatKdTree::key_index(scratch.keys[m]);
-            if (!(double(energy[j]) > p.smooth_energy)) continue;
-            const Vec3 d = points[j] - points[i];
-            sum += d;
-            outer += d * d.transpose();
-            ++count;
+            if (double(energy[j]) > p.smooth_energy) misfit.push_back(points[j] - points[i]);
           }
           double linearity = 0;
-          if (count >= p.min_line_points) {
-            const Vec3 mean = sum / double(count);
-            const Mat3 cov = outer / double(count) - mean * mean.transpose();
-            Eigen::SelfAdjointEigenSolver<Mat3> eig(cov, Eigen::EigenvaluesOnly);
-            const Vec3 l = eig.eigenvalues();  // ascending
+          if (int(misfit.size()) >= p.min_line_points) {
+            ones.assign(misfit.size(), 1.0);
+            const Vec3 l = weighted_pca(misfit.data(), ones.data(), int(misfit.size())).eigenvalues;
             if (l(2) > 0) linearity = std::clamp((l(2) - l(1)) / l(2), 0.0, 1.0);
           }
           const double w = std::min(falling_ramp(linearity, p.linearity_from, p.linearity_to),

@@ -58,10 +58,11 @@ inline double distance_to_box_edge(const pointjet::Vec3& p, const pointjet::Vec3
   return d[1];
 }
 
-// A unit sphere whose radius varies by amplitude x sin(waves theta) cos(waves phi): with
-// 16 waves, bumps about 0.39 across (16 s_d at 20,000 points); a lat-long mesh fine enough
-// (200 x 400) that its facets lie well within the noise.
-inline pointjet::Mesh bumpy_sphere(double amplitude, int waves) {
+// A sphere of radius radius(theta, phi, u) in each direction u (polar angle theta, azimuth
+// phi), on a lat-long mesh fine enough (200 x 400) that its facets lie well within the
+// noise of the tests; the poles stay at radius 1.
+template <class Radius>
+pointjet::Mesh radial_sphere(Radius radius) {
   using pointjet::Index;
   using pointjet::Vec3;
   constexpr int kRings = 200, kSegments = 400;
@@ -71,9 +72,9 @@ inline pointjet::Mesh bumpy_sphere(double amplitude, int waves) {
     const double theta = M_PI * i / kRings;
     for (int j = 0; j < kSegments; ++j) {
       const double phi = 2 * M_PI * j / kSegments;
-      const double r = 1 + amplitude * std::sin(waves * theta) * std::cos(waves * phi);
-      m.vertices.push_back(r * Vec3(std::sin(theta) * std::cos(phi),
-                                    std::sin(theta) * std::sin(phi), std::cos(theta)));
+      const Vec3 u(std::sin(theta) * std::cos(phi), std::sin(theta) * std::sin(phi),
+                   std::cos(theta));
+      m.vertices.push_back(radius(theta, phi, u) * u);
     }
   }
   m.vertices.push_back(Vec3(0, 0, -1));
@@ -90,6 +91,14 @@ inline pointjet::Mesh bumpy_sphere(double amplitude, int waves) {
   for (int j = 0; j < kSegments; ++j)
     m.faces.push_back({south, at(kRings - 1, j + 1), at(kRings - 1, j)});
   return m;
+}
+
+// A unit sphere whose radius varies by amplitude x sin(waves theta) cos(waves phi): with
+// 16 waves, bumps about 0.39 across (16 s_d at 20,000 points).
+inline pointjet::Mesh bumpy_sphere(double amplitude, int waves) {
+  return radial_sphere([=](double theta, double phi, const pointjet::Vec3&) {
+    return 1 + amplitude * std::sin(waves * theta) * std::cos(waves * phi);
+  });
 }
 
 // `denoise` of a copy of `noisy` with `params`: its RMS distance to `surface` and its report.

@@ -140,37 +140,11 @@ TEST(OutputNormalShare, LineOfMisfitIsACreaseAndAScatterIsNot) {
 }
 
 // A unit sphere whose radius is 1 + amplitude sin(w x) sin(w y) sin(w z) at its point
-// (x, y, z): bumps of the same size everywhere (about pi / w across), on a lat-long mesh
-// fine enough (200 x 400) that its facets lie well within the noise.
+// (x, y, z): bumps of the same size everywhere (about pi / w across).
 Mesh wavy_sphere(double amplitude, double w) {
-  constexpr int kRings = 200, kSegments = 400;
-  Mesh m;
-  m.vertices.push_back(Vec3(0, 0, 1));
-  for (int i = 1; i < kRings; ++i) {
-    const double theta = M_PI * i / kRings;
-    for (int j = 0; j < kSegments; ++j) {
-      const double phi = 2 * M_PI * j / kSegments;
-      const Vec3 u(std::sin(theta) * std::cos(phi), std::sin(theta) * std::sin(phi),
-                   std::cos(theta));
-      const double r =
-          1 + amplitude * std::sin(w * u.x()) * std::sin(w * u.y()) * std::sin(w * u.z());
-      m.vertices.push_back(r * u);
-    }
-  }
-  m.vertices.push_back(Vec3(0, 0, -1));
-  const auto at = [](int ring, int segment) {
-    return Index(1 + (ring - 1) * kSegments + segment % kSegments);
-  };
-  const Index south = Index(m.vertices.size() - 1);
-  for (int j = 0; j < kSegments; ++j) m.faces.push_back({0, at(1, j), at(1, j + 1)});
-  for (int i = 1; i < kRings - 1; ++i)
-    for (int j = 0; j < kSegments; ++j) {
-      m.faces.push_back({at(i, j), at(i + 1, j), at(i, j + 1)});
-      m.faces.push_back({at(i, j + 1), at(i + 1, j), at(i + 1, j + 1)});
-    }
-  for (int j = 0; j < kSegments; ++j)
-    m.faces.push_back({south, at(kRings - 1, j + 1), at(kRings - 1, j)});
-  return m;
+  return pjtest::radial_sphere([=](double, double, const Vec3& u) {
+    return 1 + amplitude * std::sin(w * u.x()) * std::sin(w * u.y()) * std::sin(w * u.z());
+  });
 }
 
 class OutputNormalsOn : public ::testing::TestWithParam<BackendKind> {};
