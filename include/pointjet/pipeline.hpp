@@ -43,6 +43,9 @@ struct FixedScales {
   // > 0: denoise's output jets fit this k, not `k` (§12, "k grows while the residuals stay
   // white": the k the rules chose before the residuals grew it).
   int output_k = 0;
+  // > 0: the normal rounds every point runs (§9 base rounds) in every pass, as the §12
+  // fine-detail rule chose them on the scan's first run; 0: chosen by the run.
+  int base_rounds = 0;
   // passes[i] for pass i; a pass beyond the list measures its own.
   std::vector<PassMeasures> passes;
 };
@@ -144,6 +147,9 @@ struct Report {
   // points' residuals (0: not measured).
   int k_before_residuals = 0;
   double residual_coherence = 0;
+  // §12, fine detail: the normal rounds every point ran (§9 base rounds; fewer than the
+  // parameters' where the first pass read detail), 0 where no normal filter ran.
+  int base_rounds = 0;
 };
 
 // Each preset replaces the cloud's positions (except `jets`) and sets normals, k1, k2,

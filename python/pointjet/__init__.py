@@ -127,7 +127,9 @@ class Report:
     coherent residuals, grown where the residuals stay white, docs/method.md §12);
     ``k_before_residuals``: the one the noise and detail rules chose (the returned normals'
     where the residuals grew it); ``residual_coherence``: the coherence of ``denoise``'s residuals
-    (1 or less is white; 0: not measured).
+    (1 or less is white; 0: not measured); ``base_rounds``: the normal rounds every point
+    ran (fewer than the parameters' where the scan has fine detail, docs/method.md §12; 0:
+    no normal filter ran).
     """
 
     backend: str
@@ -147,6 +149,7 @@ class Report:
     k: int = 0
     k_before_residuals: int = 0
     residual_coherence: float = 0.0
+    base_rounds: int = 0
 
     @classmethod
     def _from_dict(cls, d: Dict[str, Any]) -> "Report":
@@ -162,7 +165,8 @@ class Report:
                    underflowed=d["underflowed"], missed_rays=d["missed_rays"],
                    timings=dict(d["timings"]), library_seconds=d["library_seconds"],
                    k=d.get("k", 0), k_before_residuals=d.get("k_before_residuals", 0),
-                   residual_coherence=d.get("residual_coherence", 0.0))
+                   residual_coherence=d.get("residual_coherence", 0.0),
+                   base_rounds=d.get("base_rounds", 0))
 
 
 @dataclass

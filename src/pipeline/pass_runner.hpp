@@ -51,6 +51,7 @@ class PassRunner {
   double residual_coherence(const std::vector<std::uint8_t>& measured = {});
   int k() const { return k_; }
   double noise_ratio() const { return report_.noise_ratio; }  // of the first pass
+  int base_rounds() const { return report_.base_rounds; }    // §12, of the first pass
   const std::vector<StageTime>& timings() const { return report_.timings; }
 
  private:
@@ -84,6 +85,7 @@ class PassRunner {
   int k_ = 0;         // the passes' neighbourhood size (§12: set by the first pass)
   int row_k_ = 0;     // entries per row of the pass's table (§3, "Scale": more than k_)
   int detail_k_ = 0;  // §12, fine detail: the smaller k the first pass started again with
+  double detail_ratio_ = 0;  // §12, fine detail: the first pass's detail_ratio (0: none)
   Report report_;
   // §10 step 7, plain normals where the surface is smooth: the plain output jets' normals
   // and residual energies E (§4), by rank; empty where the output normals are the robust
@@ -105,8 +107,20 @@ int adapt_neighbors_to_noise(const PresetParams& params, double scan_noise_ratio
 // tensor difference x s_d: between round(k / 2) and k, k where the curvature changes no
 // faster than noise explains (robust profile with params.filters.adaptive and
 // params.neighbors.adapt_to_detail; else k). docs/sweep.md, "Fine detail and the size of k".
+// §12, fine detail: the robust curvature filter's median tensor difference x s_d
+// (tensor_spread) over the share that noise alone gives at k and noise_ratio = sigma_n /
+// s_d (0.12 noise_ratio (25 / k)^1.75): about 1 on smooth surfaces, more with detail. 0
+// where either input is not a positive finite number.
+double detail_ratio(double noise_ratio, double tensor_spread, int k);
+
 int adapt_neighbors_to_detail(const PresetParams& params, double noise_ratio, double tensor_spread,
                               int k);
+
+// §12, fine detail: the base rounds (§9) of a scan whose first pass at k read `ratio`
+// (detail_ratio): base less one round per 0.06 above 1.12, at least 2; base itself where k
+// grew past the preset's, where the ratio is at most 1.12, or where the rule is off (robust
+// profile with params.filters.adaptive and params.neighbors.adapt_to_detail).
+int adapt_rounds_to_detail(const PresetParams& params, double ratio, int k, int base);
 
 // §12, residual coherence: the most coherence (residual_coherence.hpp) that counts as
 // white for a scan of this sigma_n / s_d: 1 up to 0.5, then 0.1 more per 0.5.

@@ -38,6 +38,15 @@ constexpr int kDetailReferenceK = 25;
 constexpr double kDetailNoiseSpread = 0.12;
 constexpr double kDetailBalance = 0.12;
 constexpr double kDetailMinShare = 0.5;
+// §12, fine detail, the normal rounds: the base rounds (§9) average the neighbours' normals,
+// which smooths noise on smooth parts and detail away where the curvature changes faster
+// than the noise explains. One base round fewer per kDetailRatioPerRound of the detail
+// ratio above kDetailRoundsStart, down to kDetailLeastRounds. docs/sweep.md, "Fine detail
+// and the normal rounds": on the 12 development meshes at 0.5 s_d the ratio reads 1.02-1.13
+// where 5 rounds are best and 1.18-1.53 where 2-3 are.
+constexpr double kDetailRoundsStart = 1.12;
+constexpr double kDetailRatioPerRound = 0.06;
+constexpr int kDetailLeastRounds = 2;
 
 }  // namespace
 
@@ -50,18 +59,25 @@ int adapt_neighbors_to_noise(const PresetParams& params, double scan_noise_ratio
   return std::max(k, int(std::min(grown, cap)));
 }
 
+double detail_ratio(double noise_ratio, double tensor_spread, int k) {
+  if (!(noise_ratio > 0) || !(tensor_spread > 0) || !std::isfinite(noise_ratio) ||
+      !std::isfinite(tensor_spread) || k <= 0)
+    return 0;
+  const double reference = double(kDetailReferenceK);
+  return tensor_spread / (kDetailNoiseSpread * noise_ratio * std::pow(reference / k, 1.75));
+}
+
 int adapt_neighbors_to_detail(const PresetParams& params, double noise_ratio, double tensor_spread,
                               int k) {
   if (!params.filters.adaptive || params.filters.profile != Profile::Robust ||
       params.jets.profile != Profile::Robust || !params.neighbors.adapt_to_detail)
     return k;
-  if (!(noise_ratio > 0) || !(tensor_spread > 0) || !std::isfinite(noise_ratio) ||
-      !std::isfinite(tensor_spread))
-    return k;
+  const double ratio = detail_ratio(noise_ratio, tensor_spread, k);
+  if (!(ratio > 1)) return k;
   // The spread that noise alone gives (a plane or a sphere at this noise and k), taken out
   // in quadrature: what is left is the surface's own change of curvature.
   const double reference = double(kDetailReferenceK);
-  const double floor = kDetailNoiseSpread * noise_ratio * std::pow(reference / k, 1.75);
+  const double floor = tensor_spread / ratio;
   const double detail2 = tensor_spread * tensor_spread - floor * floor;
   if (!(detail2 > 0)) return k;
   // The detail seen at the reference k (it falls as sqrt(k): larger jets are smoother).
@@ -72,6 +88,19 @@ int adapt_neighbors_to_detail(const PresetParams& params, double noise_ratio, do
   const double best = reference * std::sqrt(kDetailBalance * noise_ratio / detail);
   const int least = std::max(3, int(std::lround(kDetailMinShare * k)));
   return int(std::clamp(std::round(best), double(least), double(k)));
+}
+
+int adapt_rounds_to_detail(const PresetParams& params, double ratio, int k, int base) {
+  if (!params.filters.adaptive || params.filters.profile != Profile::Robust ||
+      params.jets.profile != Profile::Robust || !params.neighbors.adapt_to_detail)
+    return base;
+  // Calibrated where k kept the preset's value: a k grown with the noise keeps the preset's
+  // rows, so the floor's (25 / k)^1.75 no longer holds there (docs/sweep.md).
+  if (k > params.neighbors.k || !(ratio > kDetailRoundsStart) || !std::isfinite(ratio))
+    return base;
+  const double fewer = std::round((ratio - kDetailRoundsStart) / kDetailRatioPerRound);
+  const int rounds = int(std::max(double(kDetailLeastRounds), double(base) - fewer));
+  return std::min(base, rounds);
 }
 
 void validate_preset(const PointsView& points, const PresetParams& params) {
@@ -87,6 +116,7 @@ void validate_preset(const PointsView& points, const PresetParams& params) {
   if (f.has_frame &&
       (!(f.frame.scale > 0) || !std::isfinite(f.frame.scale) || !f.frame.centre.allFinite()))
     throw InputError("fixed scales: the working frame needs a finite centre and a scale > 0");
+  if (f.base_rounds < 0) throw InputError("fixed scales: base_rounds must not be negative");
   if (f.k < 0 || (f.k > 0 && (f.k < 3 || std::size_t(f.k) > points.size())))
     throw InputError("fixed scales: k must be 0 (chosen) or between 3 and the number of points");
   for (const PassMeasures& m : f.passes)
@@ -310,6 +340,8 @@ void PassRunner::run(const PassPlan& plan) {
       t = clock::now();
       used.curvature_median = backend_.filter_curvature(fp, scales).median;
       add_time("curvature", t);
+      if (first && plan.adapt_to_detail)
+        detail_ratio_ = detail_ratio(sigma_n / sd, used.curvature_median * sd, k_);
       // §12, fine detail: the first pass at the preset's k measures how fast the curvature
       // changes between neighbours; where it changes faster than the noise can hide, the
       // preset starts again with smaller neighbourhoods (the wider rows stay those of the
@@ -328,8 +360,15 @@ void PassRunner::run(const PassPlan& plan) {
         }
       }
     }
+    // §12, fine detail: fewer base rounds where the first pass read detail (every pass of
+    // the scan runs the first pass's count).
+    FilterParams fr = fp;
+    fr.rounds.base = params_.fixed.base_rounds > 0
+                         ? std::min(fp.rounds.base, params_.fixed.base_rounds)
+                         : adapt_rounds_to_detail(params_, detail_ratio_, k_, fp.rounds.base);
+    if (first) report_.base_rounds = fr.rounds.base;
     t = clock::now();
-    used.spread_median = backend_.filter_normals(fp, scales, plan.normals).median;
+    used.spread_median = backend_.filter_normals(fr, scales, plan.normals).median;
     add_time("normals", t);
     t = clock::now();
     backend_.update_jets();

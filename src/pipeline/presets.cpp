@@ -236,6 +236,10 @@ Report denoise(const PointsView& points, Cloud& out, const DenoiseParams& params
   auto runner = run_denoise_passes(points, params, backend, run, params.fixed.output_k);
   const int chosen = runner->k();
   const double scan_ratio = runner->noise_ratio();
+  // Every later run (another k, the growth trial's patches) keeps the first run's base
+  // rounds (§12, fine detail): it is the scan's detail, not the k, that chose them.
+  PresetParams scan = params;
+  if (scan.fixed.base_rounds <= 0) scan.fixed.base_rounds = runner->base_rounds();
   double coherence = 0;
   if (adapts_to_residuals(params)) {
     for (;;) {
@@ -244,7 +248,7 @@ Report denoise(const PointsView& points, Cloud& out, const DenoiseParams& params
           detail::shrink_for_residuals(runner->k(), params.neighbors.k, coherence, scan_ratio);
       if (k == runner->k()) break;
       discard(runner);
-      runner = run_denoise_passes(points, at_k(params, k), backend, run);
+      runner = run_denoise_passes(points, at_k(scan, k), backend, run);
     }
   }
   // §12, residual coherence, growth: white residuals at the k chosen ask whether a larger
@@ -274,7 +278,7 @@ Report denoise(const PointsView& points, Cloud& out, const DenoiseParams& params
       const int k1 = detail::grown_k(k0);
       if (k1 >= int(n)) break;
       keep_current();
-      runner = run_denoise_passes(points, at_k(params, k1), backend, run, chosen);
+      runner = run_denoise_passes(points, at_k(scan, k1), backend, run, chosen);
       const double c1 = runner->residual_coherence();
       if (!detail::keeps_white(k0, coherence, k1, c1)) {
         discard(runner);
@@ -291,7 +295,7 @@ Report denoise(const PointsView& points, Cloud& out, const DenoiseParams& params
     keep_current();
     const detail::GrowthTrialSample sample = detail::growth_trial_sample(points);
     const PointsView view(sample.points);
-    auto trial = run_denoise_passes(view, at_k(params, chosen), backend, run);
+    auto trial = run_denoise_passes(view, at_k(scan, chosen), backend, run);
     double patches = trial->residual_coherence(sample.measured);
     discard(trial);
     int k = chosen;
@@ -299,7 +303,7 @@ Report denoise(const PointsView& points, Cloud& out, const DenoiseParams& params
     for (int step = 0; step < kGrowSteps && detail::may_grow(k, level); ++step) {
       const int k1 = detail::grown_k(k);
       if (k1 >= int(sample.points.size())) break;
-      trial = run_denoise_passes(view, at_k(params, k1), backend, run, chosen);
+      trial = run_denoise_passes(view, at_k(scan, k1), backend, run, chosen);
       const double at_k1 = trial->residual_coherence(sample.measured);
       discard(trial);
       if (!detail::keeps_white(k, level, k1, level + (at_k1 - patches))) break;
@@ -309,7 +313,7 @@ Report denoise(const PointsView& points, Cloud& out, const DenoiseParams& params
     }
     if (k > chosen) {
       drop_kept();  // its memory, before the larger run
-      runner = run_denoise_passes(points, at_k(params, k), backend, run, chosen);
+      runner = run_denoise_passes(points, at_k(scan, k), backend, run, chosen);
       coherence = runner->residual_coherence();
     }
   }

@@ -221,6 +221,7 @@ TilePlan plan_tiles(PointReader& reader, const TiledParams& preset, const TilePa
     plan.preset.params.neighbors.k = sr.k;
   if (sr.k_before_residuals > 0 && sr.k > sr.k_before_residuals)
     plan.preset.params.fixed.output_k = sr.k_before_residuals;
+  plan.preset.params.fixed.base_rounds = sr.base_rounds;
   plan.preset.params.fixed.passes = sr.measures;
 
   TileReport& rep = plan.report;
