@@ -62,6 +62,43 @@ TEST(FineDetailRule, OffWhenAskedOrOutsideTheRobustAdaptiveProfile) {
   EXPECT_EQ(detail::adapt_neighbors_to_detail(robust_denoise(), 0.2, 0.0, 25), 25);
 }
 
+TEST(FineDetailRounds, FewerWithTheDetailRatio) {
+  const PresetParams p = robust_denoise();
+  // Up to 1.12 (what smooth shapes read) the rounds stay; one fewer per 0.06 above, at
+  // least 2, never more than given.
+  for (const double ratio : {0.0, 0.9, 1.0, 1.12})
+    EXPECT_EQ(detail::adapt_rounds_to_detail(p, ratio, 25, 5), 5) << ratio;
+  EXPECT_EQ(detail::adapt_rounds_to_detail(p, 1.18, 25, 5), 4);
+  EXPECT_EQ(detail::adapt_rounds_to_detail(p, 1.24, 25, 5), 3);
+  EXPECT_EQ(detail::adapt_rounds_to_detail(p, 1.30, 25, 5), 2);
+  EXPECT_EQ(detail::adapt_rounds_to_detail(p, 3.0, 25, 5), 2);
+  EXPECT_EQ(detail::adapt_rounds_to_detail(p, 3.0, 25, 1), 1);
+  EXPECT_EQ(detail::adapt_rounds_to_detail(p, 3.0, 25, 10), 2);
+  EXPECT_EQ(detail::adapt_rounds_to_detail(p, std::nan(""), 25, 5), 5);
+  // A k grown past the preset's (the noise rule): the ratio is not calibrated there.
+  EXPECT_EQ(detail::adapt_rounds_to_detail(p, 1.5, 33, 5), 5);
+}
+
+TEST(FineDetailRounds, RatioIsOneWhereNoiseExplainsTheSpread) {
+  for (const double noise : {0.2, 0.5, 1.0})
+    EXPECT_NEAR(detail::detail_ratio(noise, 0.12 * noise, 25), 1.0, 1e-12) << noise;
+  // The noise's share falls as (25 / k)^1.75.
+  EXPECT_NEAR(detail::detail_ratio(0.5, 0.06 * std::pow(25.0 / 15.0, 1.75), 15), 1.0, 1e-12);
+  EXPECT_EQ(detail::detail_ratio(0.0, 0.1, 25), 0.0);
+  EXPECT_EQ(detail::detail_ratio(0.5, std::nan(""), 25), 0.0);
+}
+
+TEST(FineDetailRounds, OffWhenAskedOrOutsideTheRobustAdaptiveProfile) {
+  PresetParams p = robust_denoise();
+  p.neighbors.adapt_to_detail = false;
+  EXPECT_EQ(detail::adapt_rounds_to_detail(p, 1.5, 25, 5), 5);
+  p = robust_denoise();
+  p.filters.adaptive = false;
+  EXPECT_EQ(detail::adapt_rounds_to_detail(p, 1.5, 25, 5), 5);
+  EXPECT_EQ(detail::adapt_rounds_to_detail(preset_params<DenoiseParams>(Profile::Paper), 1.5, 25, 5),
+            5);
+}
+
 class FineDetailOn : public ::testing::TestWithParam<BackendKind> {};
 
 // Denoise with the fine-detail rule on or off (the other defaults as they are).
@@ -98,6 +135,36 @@ TEST_P(FineDetailOn, PlainSphereAndPlaneKeepK) {
     cloud = plane.cloud;
     EXPECT_EQ(denoise(cloud, params, *backend).k, 25) << "plane " << noise;
   }
+}
+
+// §12, fine detail, the normal rounds: at 0.5 s_d, bumps a few s_d across read detail and
+// get fewer base rounds, which must bring the points nearer the surface than the five
+// rounds the parameters give; a plain sphere and a noisy plane keep the five.
+TEST_P(FineDetailOn, BumpySphereGetsFewerRoundsAndComesNearer) {
+  PJ_BACKEND_OR_SKIP(backend, GetParam());
+  const auto surface = make_mesh_surface(pjtest::bumpy_sphere(0.02, 16));
+  const NoisyCase c = make_sampled_case(*surface, 20000, 0.5, 7);
+  DenoiseParams params;
+  params.neighbors.adapt_to_residuals = false;
+  const pjtest::DenoiseOutcome with = pjtest::denoise_outcome(*backend, *surface, c.noisy, params);
+  params.fixed.base_rounds = params.filters.rounds.base;
+  const pjtest::DenoiseOutcome five = pjtest::denoise_outcome(*backend, *surface, c.noisy, params);
+  EXPECT_EQ(five.report.base_rounds, 5);
+  EXPECT_LT(with.report.base_rounds, 5);
+  EXPECT_GE(with.report.base_rounds, 2);
+  EXPECT_LT(with.rms, 0.98 * five.rms) << with.rms / c.sd << " vs " << five.rms / c.sd;
+}
+
+TEST_P(FineDetailOn, PlainSphereAndPlaneKeepTheirRounds) {
+  PJ_BACKEND_OR_SKIP(backend, GetParam());
+  DenoiseParams params;
+  params.neighbors.adapt_to_residuals = false;
+  NoisyShape sphere(make_sphere(1.0), 20000, 0.5, 11);
+  Cloud cloud = sphere.cloud;
+  EXPECT_EQ(denoise(cloud, params, *backend).base_rounds, 5) << "sphere";
+  NoisyShape plane(make_plane(1.0), 20000, 0.5, 11);
+  cloud = plane.cloud;
+  EXPECT_EQ(denoise(cloud, params, *backend).base_rounds, 5) << "plane";
 }
 
 INSTANTIATE_TEST_SUITE_P(Backends, FineDetailOn, pjtest::every_backend(),
