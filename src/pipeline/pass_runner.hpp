@@ -51,7 +51,7 @@ class PassRunner {
   double residual_coherence(const std::vector<std::uint8_t>& measured = {});
   int k() const { return k_; }
   double noise_ratio() const { return report_.noise_ratio; }  // of the first pass
-  int base_rounds() const { return report_.base_rounds; }    // §12, of the first pass
+  int base_rounds() const { return report_.base_rounds; }     // §12, of the first pass
   const std::vector<StageTime>& timings() const { return report_.timings; }
 
  private:
@@ -82,9 +82,9 @@ class PassRunner {
   std::vector<Index> order_;  // order_[r] = caller's index of the point at rank r
   Points work_;
   bool moved_ = false;
-  int k_ = 0;         // the passes' neighbourhood size (§12: set by the first pass)
-  int row_k_ = 0;     // entries per row of the pass's table (§3, "Scale": more than k_)
-  int detail_k_ = 0;  // §12, fine detail: the smaller k the first pass started again with
+  int k_ = 0;                // the passes' neighbourhood size (§12: set by the first pass)
+  int row_k_ = 0;            // entries per row of the pass's table (§3, "Scale": more than k_)
+  int detail_k_ = 0;         // §12, fine detail: the smaller k the first pass started again with
   double detail_ratio_ = 0;  // §12, fine detail: the first pass's detail_ratio (0: none)
   Report report_;
   // §10 step 7, plain normals where the surface is smooth: the plain output jets' normals

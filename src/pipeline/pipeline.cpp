@@ -96,8 +96,7 @@ int adapt_rounds_to_detail(const PresetParams& params, double ratio, int k, int 
     return base;
   // Calibrated where k kept the preset's value: a k grown with the noise keeps the preset's
   // rows, so the floor's (25 / k)^1.75 no longer holds there (docs/sweep.md).
-  if (k > params.neighbors.k || !(ratio > kDetailRoundsStart) || !std::isfinite(ratio))
-    return base;
+  if (k > params.neighbors.k || !(ratio > kDetailRoundsStart) || !std::isfinite(ratio)) return base;
   const double fewer = std::round((ratio - kDetailRoundsStart) / kDetailRatioPerRound);
   const int rounds = int(std::max(double(kDetailLeastRounds), double(base) - fewer));
   return std::min(base, rounds);

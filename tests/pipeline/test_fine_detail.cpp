@@ -95,8 +95,8 @@ TEST(FineDetailRounds, OffWhenAskedOrOutsideTheRobustAdaptiveProfile) {
   p = robust_denoise();
   p.filters.adaptive = false;
   EXPECT_EQ(detail::adapt_rounds_to_detail(p, 1.5, 25, 5), 5);
-  EXPECT_EQ(detail::adapt_rounds_to_detail(preset_params<DenoiseParams>(Profile::Paper), 1.5, 25, 5),
-            5);
+  EXPECT_EQ(
+      detail::adapt_rounds_to_detail(preset_params<DenoiseParams>(Profile::Paper), 1.5, 25, 5), 5);
 }
 
 class FineDetailOn : public ::testing::TestWithParam<BackendKind> {};
