@@ -189,10 +189,9 @@ void print_summary(const char* command, const FilterOptions<Params>& o, const Cl
   if (r.residual_coherence > 0)
     std::printf("  residuals      %.3g (coherence of the residuals: 1 or less is white)\n",
                 r.residual_coherence);
-  if (r.base_rounds > 0 && r.base_rounds < o.params.filters.rounds.base &&
-      o.params.filters.rounds.base > 1)
-    std::printf("  normal rounds  %d for every point, not %d (fine detail)\n", r.base_rounds,
-                o.params.filters.rounds.base);
+  if (r.fewer_rounds)
+    std::printf("  normal rounds  %d for every point, not %d, and none further (fine detail)\n",
+                r.base_rounds, o.params.filters.rounds.base);
   // Each count is of distinct points (docs/method.md §13), with its share of the cloud.
   const double all = double(std::max<std::size_t>(1, r.points));
   auto line = [&](const char* label, std::size_t count, const std::string& what) {

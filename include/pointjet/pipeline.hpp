@@ -147,9 +147,11 @@ struct Report {
   // points' residuals (0: not measured).
   int k_before_residuals = 0;
   double residual_coherence = 0;
-  // §12, fine detail: the normal rounds every point ran (§9 base rounds; fewer than the
-  // parameters' where the first pass read detail), 0 where no normal filter ran.
+  // §12, fine detail: the normal rounds every point ran (§9 base rounds), 0 where no normal
+  // filter ran; fewer_rounds: the first pass read detail, so the scan ran fewer base rounds
+  // than its parameters and no further ones.
   int base_rounds = 0;
+  bool fewer_rounds = false;
 };
 
 // Each preset replaces the cloud's positions (except `jets`) and sets normals, k1, k2,

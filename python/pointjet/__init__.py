@@ -128,8 +128,8 @@ class Report:
     ``k_before_residuals``: the one the noise and detail rules chose (the returned normals'
     where the residuals grew it); ``residual_coherence``: the coherence of ``denoise``'s residuals
     (1 or less is white; 0: not measured); ``base_rounds``: the normal rounds every point
-    ran (fewer than the parameters' where the scan has fine detail, docs/method.md §12; 0:
-    no normal filter ran).
+    ran (0: no normal filter ran); ``fewer_rounds``: the scan has fine detail, so it ran fewer
+    base rounds than its parameters and no further ones (docs/method.md §12).
     """
 
     backend: str
@@ -150,6 +150,7 @@ class Report:
     k_before_residuals: int = 0
     residual_coherence: float = 0.0
     base_rounds: int = 0
+    fewer_rounds: bool = False
 
     @classmethod
     def _from_dict(cls, d: Dict[str, Any]) -> "Report":
@@ -166,7 +167,8 @@ class Report:
                    timings=dict(d["timings"]), library_seconds=d["library_seconds"],
                    k=d.get("k", 0), k_before_residuals=d.get("k_before_residuals", 0),
                    residual_coherence=d.get("residual_coherence", 0.0),
-                   base_rounds=d.get("base_rounds", 0))
+                   base_rounds=d.get("base_rounds", 0),
+                   fewer_rounds=d.get("fewer_rounds", False))
 
 
 @dataclass

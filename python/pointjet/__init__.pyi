@@ -50,7 +50,9 @@ class Report:
     coherent residuals, grown where the residuals stay white, docs/method.md §12);
     ``k_before_residuals``: the one the noise and detail rules chose (the returned normals'
     where the residuals grew it); ``residual_coherence``: the coherence of ``denoise``'s residuals
-    (1 or less is white; 0: not measured).
+    (1 or less is white; 0: not measured); ``base_rounds``: the normal rounds every point
+    ran (0: no normal filter ran); ``fewer_rounds``: the scan has fine detail, so it ran fewer
+    base rounds than its parameters and no further ones (docs/method.md §12).
     """
     backend: str
     backend_kind: str
@@ -69,7 +71,9 @@ class Report:
     k: int
     k_before_residuals: int
     residual_coherence: float
-    def __init__(self, backend: str, backend_kind: str, device: str, note: str, points: int, passes: int, sd: float, sigma_n: float, noise_ratio: float, degenerate: int, underflowed: int, missed_rays: int, timings: Dict[str, float] = ..., library_seconds: float = 0.0, k: int = 0, k_before_residuals: int = 0, residual_coherence: float = 0.0) -> None: ...
+    base_rounds: int
+    fewer_rounds: bool
+    def __init__(self, backend: str, backend_kind: str, device: str, note: str, points: int, passes: int, sd: float, sigma_n: float, noise_ratio: float, degenerate: int, underflowed: int, missed_rays: int, timings: Dict[str, float] = ..., library_seconds: float = 0.0, k: int = 0, k_before_residuals: int = 0, residual_coherence: float = 0.0, base_rounds: int = 0, fewer_rounds: bool = False) -> None: ...
 
 class Result:
     """

@@ -165,6 +165,7 @@ nb::dict report_dict(const Report& r, double library_seconds) {
   d["k_before_residuals"] = r.k_before_residuals;
   d["residual_coherence"] = r.residual_coherence;
   d["base_rounds"] = r.base_rounds;
+  d["fewer_rounds"] = r.fewer_rounds;
   nb::dict times;
   for (const StageTime& t : r.timings) times[t.stage.c_str()] = t.seconds;
   d["timings"] = times;

@@ -53,6 +53,10 @@ def test_denoise_moves_points_to_the_sphere(backend):
     assert 0.5 < r.report.residual_coherence <= 1.0
     assert r.report.k_before_residuals > 0
     assert r.report.k_before_residuals <= r.report.k <= 2 * r.report.k_before_residuals
+    # A smooth sphere has no fine detail: every point ran at least one normal round, and
+    # the fine-detail rule (docs/method.md §12) took none off.
+    assert r.report.base_rounds >= 1
+    assert r.report.fewer_rounds is False
 
 
 def test_float32_input_gives_the_float64_result_of_its_values():

@@ -360,12 +360,21 @@ void PassRunner::run(const PassPlan& plan) {
       }
     }
     // §12, fine detail: fewer base rounds where the first pass read detail (every pass of
-    // the scan runs the first pass's count).
+    // the scan runs the first pass's count), and no further rounds: where the curvature
+    // changes faster than the noise explains, the predictor spread that marks crease
+    // points (§9) marks the detail too.
     FilterParams fr = fp;
-    fr.rounds.base = params_.fixed.base_rounds > 0
+    const int base = params_.fixed.base_rounds > 0
                          ? std::min(fp.rounds.base, params_.fixed.base_rounds)
                          : adapt_rounds_to_detail(params_, detail_ratio_, k_, fp.rounds.base);
-    if (first) report_.base_rounds = fr.rounds.base;
+    if (base < fp.rounds.base) {
+      fr.rounds.base = base;
+      fr.rounds.iterations = std::min(fp.rounds.iterations, base);
+    }
+    if (first) {
+      report_.base_rounds = fr.rounds.base;
+      report_.fewer_rounds = base < fp.rounds.base;
+    }
     t = clock::now();
     used.spread_median = backend_.filter_normals(fr, scales, plan.normals).median;
     add_time("normals", t);

@@ -150,7 +150,9 @@ TEST_P(FineDetailOn, BumpySphereGetsFewerRoundsAndComesNearer) {
   params.fixed.base_rounds = params.filters.rounds.base;
   const pjtest::DenoiseOutcome five = pjtest::denoise_outcome(*backend, *surface, c.noisy, params);
   EXPECT_EQ(five.report.base_rounds, 5);
+  EXPECT_FALSE(five.report.fewer_rounds);
   EXPECT_LT(with.report.base_rounds, 5);
+  EXPECT_TRUE(with.report.fewer_rounds);
   EXPECT_GE(with.report.base_rounds, 2);
   EXPECT_LT(with.rms, 0.98 * five.rms) << with.rms / c.sd << " vs " << five.rms / c.sd;
 }
@@ -161,10 +163,20 @@ TEST_P(FineDetailOn, PlainSphereAndPlaneKeepTheirRounds) {
   params.neighbors.adapt_to_residuals = false;
   NoisyShape sphere(make_sphere(1.0), 20000, 0.5, 11);
   Cloud cloud = sphere.cloud;
-  EXPECT_EQ(denoise(cloud, params, *backend).base_rounds, 5) << "sphere";
+  Report r = denoise(cloud, params, *backend);
+  EXPECT_EQ(r.base_rounds, 5) << "sphere";
+  EXPECT_FALSE(r.fewer_rounds) << "sphere";
   NoisyShape plane(make_plane(1.0), 20000, 0.5, 11);
   cloud = plane.cloud;
-  EXPECT_EQ(denoise(cloud, params, *backend).base_rounds, 5) << "plane";
+  r = denoise(cloud, params, *backend);
+  EXPECT_EQ(r.base_rounds, 5) << "plane";
+  EXPECT_FALSE(r.fewer_rounds) << "plane";
+  // A clean scan runs one round (§12), which is not the fine-detail rule's doing.
+  NoisyShape clean(make_sphere(1.0), 20000, 0.2, 11);
+  cloud = clean.cloud;
+  r = denoise(cloud, params, *backend);
+  EXPECT_EQ(r.base_rounds, 1) << "clean sphere";
+  EXPECT_FALSE(r.fewer_rounds) << "clean sphere";
 }
 
 INSTANTIATE_TEST_SUITE_P(Backends, FineDetailOn, pjtest::every_backend(),
