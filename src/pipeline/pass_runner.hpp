@@ -102,17 +102,17 @@ void validate_preset(const PointsView& points, const PresetParams& params);
 // (robust profile with params.filters.adaptive; else params.neighbors.k). docs/sweep.md.
 int adapt_neighbors_to_noise(const PresetParams& params, double scan_noise_ratio, std::size_t n);
 
-// §12, fine detail: the neighbourhood size for a scan whose first pass at k measured
-// noise_ratio = sigma_n / s_d and tensor_spread = the robust curvature filter's median
-// tensor difference x s_d: between round(k / 2) and k, k where the curvature changes no
-// faster than noise explains (robust profile with params.filters.adaptive and
-// params.neighbors.adapt_to_detail; else k). docs/sweep.md, "Fine detail and the size of k".
 // §12, fine detail: the robust curvature filter's median tensor difference x s_d
 // (tensor_spread) over the share that noise alone gives at k and noise_ratio = sigma_n /
 // s_d (0.12 noise_ratio (25 / k)^1.75): about 1 on smooth surfaces, more with detail. 0
 // where either input is not a positive finite number.
 double detail_ratio(double noise_ratio, double tensor_spread, int k);
 
+// §12, fine detail: the neighbourhood size for a scan whose first pass at k measured
+// noise_ratio = sigma_n / s_d and tensor_spread = the robust curvature filter's median
+// tensor difference x s_d: between round(k / 2) and k, k where the curvature changes no
+// faster than noise explains (robust profile with params.filters.adaptive and
+// params.neighbors.adapt_to_detail; else k). docs/sweep.md, "Fine detail and the size of k".
 int adapt_neighbors_to_detail(const PresetParams& params, double noise_ratio, double tensor_spread,
                               int k);
 
