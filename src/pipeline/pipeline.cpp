@@ -59,6 +59,17 @@ int adapt_neighbors_to_noise(const PresetParams& params, double scan_noise_ratio
   return std::max(k, int(std::min(grown, cap)));
 }
 
+namespace {
+
+// §12, fine detail: both of its rules (k, the normal rounds) need the robust profile with
+// adaptive filters and params.neighbors.adapt_to_detail.
+bool detail_rules_on(const PresetParams& params) {
+  return params.filters.adaptive && params.filters.profile == Profile::Robust &&
+         params.jets.profile == Profile::Robust && params.neighbors.adapt_to_detail;
+}
+
+}  // namespace
+
 double detail_ratio(double noise_ratio, double tensor_spread, int k) {
   if (!(noise_ratio > 0) || !(tensor_spread > 0) || !std::isfinite(noise_ratio) ||
       !std::isfinite(tensor_spread) || k <= 0)
@@ -69,9 +80,7 @@ double detail_ratio(double noise_ratio, double tensor_spread, int k) {
 
 int adapt_neighbors_to_detail(const PresetParams& params, double noise_ratio, double tensor_spread,
                               int k) {
-  if (!params.filters.adaptive || params.filters.profile != Profile::Robust ||
-      params.jets.profile != Profile::Robust || !params.neighbors.adapt_to_detail)
-    return k;
+  if (!detail_rules_on(params)) return k;
   const double ratio = detail_ratio(noise_ratio, tensor_spread, k);
   if (!(ratio > 1)) return k;
   // The spread that noise alone gives (a plane or a sphere at this noise and k), taken out
@@ -91,9 +100,7 @@ int adapt_neighbors_to_detail(const PresetParams& params, double noise_ratio, do
 }
 
 int adapt_rounds_to_detail(const PresetParams& params, double ratio, int k, int base) {
-  if (!params.filters.adaptive || params.filters.profile != Profile::Robust ||
-      params.jets.profile != Profile::Robust || !params.neighbors.adapt_to_detail)
-    return base;
+  if (!detail_rules_on(params)) return base;
   // Calibrated where k kept the preset's value: a k grown with the noise keeps the preset's
   // rows, so the floor's (25 / k)^1.75 no longer holds there (docs/sweep.md).
   if (k > params.neighbors.k || !(ratio > kDetailRoundsStart) || !std::isfinite(ratio)) return base;

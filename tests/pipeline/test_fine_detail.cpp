@@ -47,16 +47,20 @@ TEST(FineDetailRule, ShrinksWithTheDetailAndGrowsBackWithTheNoise) {
             detail::adapt_neighbors_to_detail(p, 0.2, 0.08, 25));
 }
 
-TEST(FineDetailRule, OffWhenAskedOrOutsideTheRobustAdaptiveProfile) {
-  PresetParams p = robust_denoise();
-  p.neighbors.adapt_to_detail = false;
-  EXPECT_EQ(detail::adapt_neighbors_to_detail(p, 0.2, 0.1, 25), 25);
-  p = robust_denoise();
-  p.filters.adaptive = false;
-  EXPECT_EQ(detail::adapt_neighbors_to_detail(p, 0.2, 0.1, 25), 25);
-  EXPECT_EQ(
-      detail::adapt_neighbors_to_detail(preset_params<DenoiseParams>(Profile::Paper), 0.2, 0.1, 25),
-      25);
+// Both rules of §12's fine detail (k, the normal rounds) share one switch and one profile.
+TEST(FineDetailRule, BothRulesOffWhenAskedOrOutsideTheRobustAdaptiveProfile) {
+  PresetParams off_switch = robust_denoise();
+  off_switch.neighbors.adapt_to_detail = false;
+  PresetParams fixed_filters = robust_denoise();
+  fixed_filters.filters.adaptive = false;
+  for (const PresetParams& p :
+       {off_switch, fixed_filters, preset_params<DenoiseParams>(Profile::Paper)}) {
+    EXPECT_EQ(detail::adapt_neighbors_to_detail(p, 0.2, 0.1, 25), 25);
+    EXPECT_EQ(detail::adapt_rounds_to_detail(p, 1.5, 25, 5), 5);
+  }
+  // The same inputs with the rules on: both act.
+  EXPECT_LT(detail::adapt_neighbors_to_detail(robust_denoise(), 0.2, 0.1, 25), 25);
+  EXPECT_LT(detail::adapt_rounds_to_detail(robust_denoise(), 1.5, 25, 5), 5);
   // No measure (clean data, or no curvature filter): nothing to go by.
   EXPECT_EQ(detail::adapt_neighbors_to_detail(robust_denoise(), 0.0, 0.1, 25), 25);
   EXPECT_EQ(detail::adapt_neighbors_to_detail(robust_denoise(), 0.2, 0.0, 25), 25);
@@ -86,17 +90,6 @@ TEST(FineDetailRounds, RatioIsOneWhereNoiseExplainsTheSpread) {
   EXPECT_NEAR(detail::detail_ratio(0.5, 0.06 * std::pow(25.0 / 15.0, 1.75), 15), 1.0, 1e-12);
   EXPECT_EQ(detail::detail_ratio(0.0, 0.1, 25), 0.0);
   EXPECT_EQ(detail::detail_ratio(0.5, std::nan(""), 25), 0.0);
-}
-
-TEST(FineDetailRounds, OffWhenAskedOrOutsideTheRobustAdaptiveProfile) {
-  PresetParams p = robust_denoise();
-  p.neighbors.adapt_to_detail = false;
-  EXPECT_EQ(detail::adapt_rounds_to_detail(p, 1.5, 25, 5), 5);
-  p = robust_denoise();
-  p.filters.adaptive = false;
-  EXPECT_EQ(detail::adapt_rounds_to_detail(p, 1.5, 25, 5), 5);
-  EXPECT_EQ(
-      detail::adapt_rounds_to_detail(preset_params<DenoiseParams>(Profile::Paper), 1.5, 25, 5), 5);
 }
 
 class FineDetailOn : public ::testing::TestWithParam<BackendKind> {};
