@@ -247,8 +247,47 @@ __kernel void pj_spread_active(int n_points, __global const float* spread, float
   active[i] = spread[i] > limit;
 }
 
-// §9, a later round: predictors are the neighbours' current normals (no curvature
-// extrapolation), position = distance of p_i from the plane (p_j, m_j). With use_list the
+// §9, the further rounds' second family of predictors: the neighbour's current normal
+// bent by its jet's curvature to p_i, normalize(n - 2 Gamma_j t), Gamma_j aligned to n and
+// t the tangential part of d = p_i - o_j in the jet's frame (jn its normal).
+inline v3 pj_bent_normal_v(v3 n, v3 d, v3 jn, vsym gamma) {
+  const vf s = pj_align_sign_v(jn, n);
+  const v3 nj = v3_scale(jn, s);
+  const v3 t = v3_sub(d, v3_scale(nj, v3_dot(d, nj)));
+  const v3 gt = vsym_mul(vsym_scale(gamma, s), t);
+  return v3_normalize(v3_sub(n, v3_scale(gt, (vf)(2.0f))));
+}
+
+// A later round's exponent of predictor m (turned to n_i's side) at p_i: the spatial term,
+// the angle to n_i, the distance of p_i from the plane (p_j, m), and the jet's term.
+inline vf pj_round_exponent_v(vf spatial, vf jet, v3 ni, v3 m, v3 pi, v3 pj, float angle_coef,
+                              int angle_paper, float position_coef) {
+  const vf dist = fabs(v3_dot(m, v3_sub(pi, pj)));
+  const vf raw = angle_paper ? 1.0f - fabs(v3_dot(ni, m)) : pj_angle_v(ni, m);
+  return spatial + angle_coef * raw * raw + position_coef * dist * dist + jet;
+}
+
+// The weighted sum of k predictors with exponents e (shifted by their smallest, emin),
+// and the sum of the weights.
+inline v3 pj_weighted_normals_v(const v3* pred, const vf* e, int k, vf* emin, vf* wsum) {
+  *emin = pj_min_exponent_v(e, k);
+  const vi summed = ~pj_empty_sum_v(*emin);
+  v3 sum = v3_splat(0.0f, 0.0f, 0.0f);
+  vf ws = 0.0f;
+  for (int m = 0; m < k; ++m) {
+    const vf w = select((vf)(0.0f), exp(*emin - e[m]), summed);
+    sum = v3_add(sum, v3_scale(pred[m], w));
+    ws += w;
+  }
+  *wsum = ws;
+  return sum;
+}
+
+// §9, a later round: predictors are the neighbours' current normals, position = distance
+// of p_i from the plane (p_j, m_j). The further rounds (model != 0) also form the bent
+// predictors (pj_bent_normal_v): model 1, the first further round, takes for each point
+// the family whose weighted predictions agree best (the longer resultant |sum w m| / sum
+// w) and records it in `bent`; model 2 uses the recorded family. With use_list the
 // work-items cover the points list[row0 ..] (§9: the active ones; the others keep their
 // normal in both buffers), else the rows row0 ..; n_rows counts either. marks
 // accumulate the underflows of all rounds.
@@ -258,8 +297,8 @@ __kernel void pj_normals_from_normals(__global const float4* pos, __global const
                                       __global const float8* gamma, WEIGHT_ARGS, float angle_coef,
                                       int angle_paper, float position_coef,
                                       __global const float4* current, __global const int* list,
-                                      int use_list, __global float4* normal_out,
-                                      __global int* marks) {
+                                      int use_list, int model, __global int* bent,
+                                      __global float4* normal_out, __global int* marks) {
   if ((int)get_global_id(0) * PJ_W >= n_rows) return;
   int pts[PJ_W], idx[PJ_W];
   __global const int* rows[PJ_W];
@@ -272,26 +311,48 @@ __kernel void pj_normals_from_normals(__global const float4* pos, __global const
   }
   const v3 pi = pj_gather3(pos, pts), ni = pj_gather3(current, pts);
   const vf ri = pj_gather_w(pos, pts);
-  vf e[PJ_KMAX];
-  v3 pred[PJ_KMAX];
+  vf e[PJ_KMAX], eb[PJ_KMAX];
+  v3 pred[PJ_KMAX], predb[PJ_KMAX];
   for (int m = 0; m < k; ++m) {
     pj_lane_column(rows, m, idx);
-    v3 mj = pj_gather3(current, idx);
-    mj = v3_scale(mj, select((vf)(1.0f), (vf)(-1.0f), v3_dot(mj, ni) < 0.0f));
-    pred[m] = mj;
+    const v3 nj = pj_gather3(current, idx);
+    const v3 pj = pj_gather3(pos, idx);
     const v3 d = v3_sub(pi, pj_gather3(origin, idx));
-    const vf dist =
-        fabs(v3_dot(mj, v3_sub(pi, pj_gather3(pos, idx))));  // p_i from the plane (p_j, m_j)
-    const vf raw = angle_paper ? 1.0f - fabs(v3_dot(ni, mj)) : pj_angle_v(ni, mj);
-    e[m] = pj_spatial_v(v3_dot(d, d), ri, spatial_scale, spatial_by_ri) + angle_coef * raw * raw +
-           position_coef * dist * dist +
-           pj_jet_exponent_at(normal, gamma, idx, shock_scale, use_quality);
+    const vf spatial = pj_spatial_v(v3_dot(d, d), ri, spatial_scale, spatial_by_ri);
+    const vf jet = pj_jet_exponent_at(normal, gamma, idx, shock_scale, use_quality);
+    const v3 mj = v3_scale(nj, pj_align_sign_v(nj, ni));
+    pred[m] = mj;
+    e[m] =
+        pj_round_exponent_v(spatial, jet, ni, mj, pi, pj, angle_coef, angle_paper, position_coef);
+    if (model) {
+      v3 b = pj_bent_normal_v(nj, d, pj_gather3(normal, idx), pj_gather_sym(gamma, idx));
+      b = v3_scale(b, pj_align_sign_v(b, ni));
+      predb[m] = b;
+      eb[m] =
+          pj_round_exponent_v(spatial, jet, ni, b, pi, pj, angle_coef, angle_paper, position_coef);
+    }
   }
-  const vf emin = pj_min_exponent_v(e, k);
-  const vi summed = ~pj_empty_sum_v(emin);
-  v3 sum = v3_splat(0.0f, 0.0f, 0.0f);
-  for (int m = 0; m < k; ++m)
-    sum = v3_add(sum, v3_scale(pred[m], select((vf)(0.0f), exp(emin - e[m]), summed)));
+  vf emin, wsum;
+  v3 sum = pj_weighted_normals_v(pred, e, k, &emin, &wsum);
+  if (model) {
+    vf eminb, wsumb;
+    const v3 sumb = pj_weighted_normals_v(predb, eb, k, &eminb, &wsumb);
+    vi use;
+    if (model == 1) {
+      // |sumb| / wsumb > |sum| / wsum, without the divisions (an empty sum has wsum 0).
+      use = (sqrt(v3_dot(sumb, sumb)) * wsum > sqrt(v3_dot(sum, sum)) * wsumb) &
+            ~pj_empty_sum_v(eminb);
+      int u[PJ_W];
+      pj_vstore(use, 0, u);
+      for (int l = 0; l < lanes; ++l) bent[pts[l]] = u[l] != 0;
+    } else {
+      int u[PJ_W];
+      for (int l = 0; l < PJ_W; ++l) u[l] = l < lanes && bent[pts[l]] ? -1 : 0;
+      use = pj_vload(0, u);
+    }
+    sum = v3_select(sum, sumb, use);
+    emin = select(emin, eminb, use);
+  }
   const vf len = sqrt(v3_dot(sum, sum));
   const vi under = pj_normal_sum_empty_v(emin, len);
   const v3 out = v3_select(v3_scale(sum, 1.0f / len), ni, under);

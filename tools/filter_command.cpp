@@ -138,6 +138,10 @@ void add_filter_options(CLI::App* sub, FilterParams& f, const char* group) {
   any("--crease-spread", f.rounds.crease_spread,
       "Further normal rounds only where the jets' predicted normals spread more than this x "
       "their median spread (<= 0: every point runs every round)");
+  add_bool(sub, "--curved-further-rounds", f.rounds.curved_further,
+           "In the further normal rounds each point may take its neighbours' normals bent "
+           "by their jets' curvature, where those agree better (false: as they are)")
+      ->group(group);
   add_bool(sub, "--adaptive", f.adaptive,
            "Derive the noise-dependent widths, normal rounds and k from the measured "
            "noise (sigma_n / s_d); false: use them as given")

@@ -149,6 +149,7 @@ NormalSetup normal_setup(const FilterParams& params, const PassScales& scales, i
   }
   s.base_rounds = params.rounds.base;
   s.crease_spread = params.rounds.crease_spread;
+  s.curved_further = params.profile == Profile::Robust && params.rounds.curved_further;
   return s;
 }
 

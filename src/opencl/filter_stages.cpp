@@ -203,6 +203,10 @@ StageReport OpenCLBackend::filter_normals(const FilterParams& params, const Pass
   // whole groups of PJ_W points for the few active ones among them. The list is
   // ascending, so each table chunk's points are one range of it.
   KernelHandle later = kernel("filters.cl", "pj_normals_from_normals");
+  // §9: the further rounds' family of predictors per point (bent or not), chosen in the
+  // first of them.
+  const bool choose_family = setup.curved_further && rounds > setup.base_rounds;
+  if (choose_family) bent_.reserve(n_ * sizeof(cl_int));
   std::vector<cl_int> listed;
   bool listing = false;
   for (int round = 1; round < rounds; ++round) {
@@ -248,6 +252,10 @@ StageReport OpenCLBackend::filter_normals(const FilterParams& params, const Pass
               .arg(filtered_[src])
               .arg(by_list ? scratch_ : active_)
               .arg(by_list ? 1 : 0)
+              .arg(!choose_family || round < setup.base_rounds ? 0
+                   : round == setup.base_rounds                ? 1
+                                                               : 2)
+              .arg(choose_family ? bent_ : active_)  // unread with model 0
               .arg(filtered_[dst])
               .arg(marks_)
               .enqueue_lanes(device_->queue(), std::size_t(count), lanes_, device_->info());
@@ -265,8 +273,9 @@ StageReport OpenCLBackend::filter_normals(const FilterParams& params, const Pass
   StageReport r;
   r.underflowed = std::size_t(read_counter(1));  // blocking: the queue has drained
   r.median = spread_median;
-  marks_.release();  // both only serve this stage
+  marks_.release();  // these only serve this stage
   active_.release();
+  bent_.release();
   return r;
 }
 

@@ -67,6 +67,7 @@ OpenCLBackend::OpenCLBackend(const BackendOptions& options)
       scratch_{device_, "scratch"},
       marks_{device_, "marks"},
       active_{device_, "active"},
+      bent_{device_, "bent"},
       pos_lo_{device_, "pos lo"},
       pos_{{device_, "pos"}, {device_, "pos"}},
       origin_{{device_, "origin"}, {device_, "origin"}},
@@ -242,7 +243,7 @@ void OpenCLBackend::release(Keep keep) {
   wide_k_ = 0;
   table_host_ = std::vector<Index>();
   table_released_ = true;
-  for (DeviceBuffer* b : {&jet_wide_, &pos_lo_, &scratch_, &marks_, &active_, &filtered_[0],
+  for (DeviceBuffer* b : {&jet_wide_, &pos_lo_, &scratch_, &marks_, &active_, &bent_, &filtered_[0],
                           &filtered_[1], &pos_[1 - pos_cur_], &origin_[1 - jet_cur_],
                           &normal_[1 - jet_cur_], &gamma_[1 - gamma_cur_]})
     b->release();

@@ -105,7 +105,7 @@ class OpenCLBackend final : public Backend {
   int pos_cur_ = 0, jet_cur_ = 0, gamma_cur_ = 0, nrm_cur_ = 0;
   // The table on the device: N_k(i) (base_k_ per row) in table_, the rest of each row in
   // table_wide_ (wide_k_ per row), freed once the pass's jets are fitted.
-  DeviceBuffer table_, table_wide_, jet_wide_, counters_, flags_, scratch_, marks_, active_;
+  DeviceBuffer table_, table_wide_, jet_wide_, counters_, flags_, scratch_, marks_, active_, bent_;
   // The part of each position that float dropped (jets read p = pos + pos_lo); zero once
   // a point filter has moved the points on the device.
   DeviceBuffer pos_lo_;

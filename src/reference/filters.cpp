@@ -255,27 +255,59 @@ double predictor_spread_at(std::size_t i, const Points& points, const NeighborTa
   return wsum > 0 ? std::sqrt(sum / wsum) : 0.0;
 }
 
-// §9, a later normal round at i: predictors are the neighbours' current normals
-// (first-order: no curvature extrapolation); the position term measures the distance of
-// p_i from the plane (o_j, n_j). `current` holds the previous round.
+// The further rounds' second family of predictors (§9): n_j bent by jet j's curvature from
+// o_j to p_i, the first round's extrapolation applied to the current normal instead of the
+// jet's: n_j - F (k1 x, k2 y, 0), with the jet aligned to n_j and (x, y) p_i's local
+// coordinates.
+Vec3 bent_normal(const Jet& jet, const Vec3& nj, const Vec3& pi) {
+  const Jet jj = jet.aligned_to(nj);
+  const Vec3 local = jj.frame.transpose() * (pi - jj.origin);
+  return (nj - jj.frame * Vec3(jj.k1 * local.x(), jj.k2 * local.y(), 0.0)).normalized();
+}
+
+// Which predictors a later round uses (§9): the current normals as they are; in the
+// further rounds, the family whose predictions agree best, chosen in the first of them.
+enum class RoundFamily { AsTheyAre, Choose, AsChosen };
+
+// §9, a later normal round at i: predictors are the neighbours' current normals; the
+// position term measures the distance of p_i from the plane (p_j, m_j). In the further
+// rounds the bent predictors (bent_normal) are the second family: `Choose` takes the one
+// with the longer resultant |sum w m| / sum w and records it in *bent, `AsChosen` reads
+// it. `current` holds the previous round.
 Vec3 normal_from_normals_at(std::size_t i, const Points& points, const NeighborTable& table,
-                            const std::vector<Jet>& jets, const Points& current,
-                            const WeightModel& w, const NormalRange& range, bool* underflow) {
+                            const std::vector<Jet>& jets, const Points& current, RoundFamily family,
+                            char* bent, const WeightModel& w, const NormalRange& range,
+                            bool* underflow) {
   const Vec3& ni = current[i];
   const Vec3& pi = points[i];
   const double ri = neighbourhood_radius(table, i);
   const Index* row = table.row(i);
-  WeightedSum<Vec3> acc(Vec3::Zero());
+  WeightedSum<Vec3> flat(Vec3::Zero()), curved(Vec3::Zero());
   for (int m = 0; m < table.base(); ++m) {
     const std::size_t j = std::size_t(row[m]);
     const Jet& jj = jets[j];
+    const double spatial = w.spatial((pi - jj.origin).squaredNorm(), ri);
+    const auto exponent = [&](const Vec3& m) {
+      return w.total_exponent(
+          jj, spatial + range.exponent(ni, m, std::abs(m.dot(pi - points[j]))) + w.shock(jj));
+    };
     Vec3 pred = current[j];
     if (pred.dot(ni) < 0) pred = -pred;
-    const double e = w.spatial((pi - jj.origin).squaredNorm(), ri) +
-                     range.exponent(ni, pred, std::abs(pred.dot(pi - points[j]))) + w.shock(jj);
-    acc.add(w.total_exponent(jj, e), pred);
+    flat.add(exponent(pred), pred);
+    if (family != RoundFamily::AsTheyAre) {
+      Vec3 b = bent_normal(jj, current[j], pi);
+      if (b.dot(ni) < 0) b = -b;
+      curved.add(exponent(b), b);
+    }
   }
-  return normalized_or_input(acc, ni, underflow);
+  bool use_bent = false;
+  if (family == RoundFamily::Choose) {
+    use_bent = !curved.empty() && curved.sum.norm() * flat.wsum > flat.sum.norm() * curved.wsum;
+    *bent = use_bent;
+  } else if (family == RoundFamily::AsChosen) {
+    use_bent = *bent != 0;
+  }
+  return normalized_or_input(use_bent ? curved : flat, ni, underflow);
 }
 
 // §8, drifting point filter at i: the weighted mean of the vertical projections
@@ -484,14 +516,21 @@ Filtered<Points> filter_normals(const Points& points, const NeighborTable& table
 
   // The second buffer only now: the spread array above is gone.
   Points next(rounds > 1 ? n : 0);
+  // §9: each point's family of predictors in the further rounds, chosen in the first.
+  const bool choose_family = setup.curved_further && rounds > setup.base_rounds;
+  std::vector<char> bent(choose_family ? n : 0, 0);
   for (int round = 1; round < rounds; ++round) {
+    const RoundFamily family = !choose_family || round < setup.base_rounds ? RoundFamily::AsTheyAre
+                               : round == setup.base_rounds                ? RoundFamily::Choose
+                                                                           : RoundFamily::AsChosen;
     for_each_point(n, run, stage, [&](std::size_t i, bool*, std::size_t*) {
       if (!active[i] && round >= setup.base_rounds) {
         next[i] = current[i];
         return;
       }
       bool under = false;
-      next[i] = normal_from_normals_at(i, points, table, jets.jets, current, w, range, &under);
+      next[i] = normal_from_normals_at(i, points, table, jets.jets, current, family,
+                                       choose_family ? &bent[i] : nullptr, w, range, &under);
       if (under) flags[i] = kFlagKeptInput;
     });
     current.swap(next);

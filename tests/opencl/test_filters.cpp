@@ -109,19 +109,25 @@ TEST(OpenCLFilters, NormalFiltersMatchReference) {
 }
 
 TEST(OpenCLFilters, FeatureAwareRoundsMatchReference) {
-  // The feature-aware rounds (predictor spread), with and without base rounds, and off.
+  // The feature-aware rounds (predictor spread), with and without base rounds, and off;
+  // the further rounds bent by the jets' curvature (the default) and first-order.
   const StageInput& in = input();
   struct Rule {
     const char* name;
     double spread;
     int base;
+    bool curved;
   };
-  const Rule rules[] = {
-      {"every round everywhere", 0, 1}, {"spread", 1.5, 5}, {"spread, base 2", 1.2, 2}};
+  const Rule rules[] = {{"every round everywhere", 0, 1, true},
+                        {"spread", 1.5, 5, true},
+                        {"spread, base 2", 1.2, 2, true},
+                        {"spread, first-order further rounds", 1.5, 5, false},
+                        {"every round everywhere, first-order", 0, 1, false}};
   for (const Rule& r : rules) {
     FilterParams fp;
     fp.rounds.crease_spread = r.spread;
     fp.rounds.base = r.base;
+    fp.rounds.curved_further = r.curved;
     const Points ref =
         filter_normals(in.c.points, in.c.table, in.jets, fp, in.scales, NormalFilter::LessNoisy)
             .value;

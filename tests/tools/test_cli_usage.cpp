@@ -70,6 +70,7 @@ TEST(CliUsage, FilterHelpShowsTheLibraryDefaults) {
       {"--adaptive", d.filters.adaptive ? "true" : "false"},
       {"--crease-spread", shown(d.filters.rounds.crease_spread)},
       {"--base-rounds", shown(d.filters.rounds.base)},
+      {"--curved-further-rounds", d.filters.rounds.curved_further ? "true" : "false"},
       {"--quality-in-point-filters", d.filters.quality_in_point_filters ? "true" : "false"},
       {"--normal-iterations", shown(d.filters.rounds.iterations)},
       {"--sigma-g-curvature", shown(d.filters.paper.curvature)},
