@@ -283,11 +283,21 @@ inline v3 pj_weighted_normals_v(const v3* pred, const vf* e, int k, vf* emin, vf
   return sum;
 }
 
+// §9, the share of the bent family from the two families' disagreements a = 1 - |sum w m|
+// / sum w: 1/2 where they agree as well, 1 (0) where the bent (flat) one's is smaller by
+// family_ramp of their sum or more, linear between; 0 where both are perfect.
+inline vf pj_bent_share_v(vf a_flat, vf a_bent, float family_ramp) {
+  const vf total = a_flat + a_bent;
+  const vf x = (a_flat - a_bent) / (2.0f * family_ramp * total);
+  return select((vf)(0.0f), clamp(0.5f + x, 0.0f, 1.0f), total > 0.0f);
+}
+
 // §9, a later round: predictors are the neighbours' current normals, position = distance
 // of p_i from the plane (p_j, m_j). The further rounds (model != 0) also form the bent
-// predictors (pj_bent_normal_v): model 1, the first further round, takes for each point
-// the family whose weighted predictions agree best (the longer resultant |sum w m| / sum
-// w) and records it in `bent`; model 2 uses the recorded family. With use_list the
+// predictors (pj_bent_normal_v), and the output is the blend (1 - s) mean_flat + s
+// mean_bent of the two families' weighted means: model 1, the first further round,
+// computes each point's share s of the bent family (pj_bent_share_v) and records it in
+// `bent`; model 2 uses the recorded share. With use_list the
 // work-items cover the points list[row0 ..] (§9: the active ones; the others keep their
 // normal in both buffers), else the rows row0 ..; n_rows counts either. marks
 // accumulate the underflows of all rounds.
@@ -297,8 +307,9 @@ __kernel void pj_normals_from_normals(__global const float4* pos, __global const
                                       __global const float8* gamma, WEIGHT_ARGS, float angle_coef,
                                       int angle_paper, float position_coef,
                                       __global const float4* current, __global const int* list,
-                                      int use_list, int model, __global int* bent,
-                                      __global float4* normal_out, __global int* marks) {
+                                      int use_list, int model, float family_ramp,
+                                      __global float* bent, __global float4* normal_out,
+                                      __global int* marks) {
   if ((int)get_global_id(0) * PJ_W >= n_rows) return;
   int pts[PJ_W], idx[PJ_W];
   __global const int* rows[PJ_W];
@@ -337,21 +348,24 @@ __kernel void pj_normals_from_normals(__global const float4* pos, __global const
   if (model) {
     vf eminb, wsumb;
     const v3 sumb = pj_weighted_normals_v(predb, eb, k, &eminb, &wsumb);
-    vi use;
+    const vi empty = pj_empty_sum_v(emin), emptyb = pj_empty_sum_v(eminb);
+    const vf wf = select(wsum, (vf)(1.0f), empty), wb = select(wsumb, (vf)(1.0f), emptyb);
+    vf share;
     if (model == 1) {
-      // |sumb| / wsumb > |sum| / wsum, without the divisions (an empty sum has wsum 0).
-      use = (sqrt(v3_dot(sumb, sumb)) * wsum > sqrt(v3_dot(sum, sum)) * wsumb) &
-            ~pj_empty_sum_v(eminb);
-      int u[PJ_W];
-      pj_vstore(use, 0, u);
-      for (int l = 0; l < lanes; ++l) bent[pts[l]] = u[l] != 0;
+      share = pj_bent_share_v(1.0f - sqrt(v3_dot(sum, sum)) / wf,
+                              1.0f - sqrt(v3_dot(sumb, sumb)) / wb, family_ramp);
+      float s[PJ_W];
+      pj_vstore(share, 0, s);
+      for (int l = 0; l < lanes; ++l) bent[pts[l]] = s[l];
     } else {
-      int u[PJ_W];
-      for (int l = 0; l < PJ_W; ++l) u[l] = l < lanes && bent[pts[l]] ? -1 : 0;
-      use = pj_vload(0, u);
+      float s[PJ_W];
+      for (int l = 0; l < PJ_W; ++l) s[l] = l < lanes ? bent[pts[l]] : 0.0f;
+      share = pj_vload(0, s);
     }
-    sum = v3_select(sum, sumb, use);
-    emin = select(emin, eminb, use);
+    // An empty family has no say; the blend is empty only where both are.
+    share = select(select(share, (vf)(0.0f), emptyb), (vf)(1.0f), empty & ~emptyb);
+    sum = v3_add(v3_scale(sum, (1.0f - share) / wf), v3_scale(sumb, share / wb));
+    emin = select(emin, eminb, empty);
   }
   const vf len = sqrt(v3_dot(sum, sum));
   const vi under = pj_normal_sum_empty_v(emin, len);

@@ -139,8 +139,8 @@ void add_filter_options(CLI::App* sub, FilterParams& f, const char* group) {
       "Further normal rounds only where the jets' predicted normals spread more than this x "
       "their median spread (<= 0: every point runs every round)");
   add_bool(sub, "--curved-further-rounds", f.rounds.curved_further,
-           "In the further normal rounds each point may take its neighbours' normals bent "
-           "by their jets' curvature, where those agree better (false: as they are)")
+           "In the further normal rounds blend the neighbours' normals with the same normals "
+           "bent by their jets' curvature, by how well each agrees (false: as they are)")
       ->group(group);
   add_bool(sub, "--adaptive", f.adaptive,
            "Derive the noise-dependent widths, normal rounds and k from the measured "

@@ -49,11 +49,14 @@ struct NormalRounds {
   // normal) exceeds crease_spread x the cloud's median spread runs the further rounds; the
   // others keep their normal. Scale- and noise-free. <= 0: off (every point runs them all).
   double crease_spread = 1.5;
-  // The further rounds' predictors (§9): each point chooses, in the first of them, between
-  // its neighbours' current normals as they are (two flat sides: a crease) and bent by
-  // their jets' curvature to p_i (a curved surface), whichever agree better, so that
-  // curved detail is not flattened. false: as they are, everywhere (first-order).
-  bool curved_further = true;
+  // The further rounds' predictors (§9): true blends, per point, its neighbours' current
+  // normals as they are (two flat sides: a crease) with the same normals bent by their
+  // jets' curvature to p_i (a curved surface), by how well each family agrees, so that
+  // curved detail is not flattened. Off by default: it brings the development set nearer
+  // the surface, but makes whole denoise runs more sensitive to float rounding than the
+  // backends' agreement tests allow, and costs a cube's crease normals (docs/sweep.md,
+  // "Bent predictors in the further rounds"). false: as they are (first-order).
+  bool curved_further = false;
 };
 
 // Widths and switches of the filters (§7-§9). Defaults: docs/sweep.md.

@@ -33,6 +33,18 @@ constexpr double kMaxUnseen = 0.5;
 // and 2 compared on the 0.2 s_d cases; the ramp keeps 1.5 as its middle.
 constexpr double kScaleFitLow = 1.25;
 constexpr double kScaleFitHigh = 1.75;
+// §9, the further rounds' two families: the bent family's share goes from 0 to 1 as the
+// flat family's disagreement exceeds the bent one's by -kFamilyRamp to +kFamilyRamp of
+// their sum (1/2 where they agree as well). A ramp, not a choice: a hard choice flips on
+// rounding, and the rounds and the point filter then carry the flip to the neighbours.
+constexpr double kFamilyRamp = 0.25;
+// The bent family's share from the disagreements 1 - |sum w m| / sum w of both families.
+inline double bent_share(double flat, double bent) {
+  const double total = flat + bent;
+  if (!(total > 0)) return 0.0;
+  const double s = 0.5 + (flat - bent) / (2 * kFamilyRamp * total);
+  return s <= 0 ? 0.0 : (s >= 1 ? 1.0 : s);
+}
 // The share t of the wider row at a residual variance of `ratio` sigma_n^2.
 inline double wide_share(double ratio) {
   const double t = (kScaleFitHigh - ratio) / (kScaleFitHigh - kScaleFitLow);

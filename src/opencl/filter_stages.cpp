@@ -5,6 +5,7 @@
 #include "opencl/kernel_call.hpp"
 #include "opencl/opencl_backend.hpp"
 
+#include "core/method_constants.hpp"
 #include "core/stage_setup.hpp"
 
 #include <pointjet/errors.hpp>
@@ -206,7 +207,7 @@ StageReport OpenCLBackend::filter_normals(const FilterParams& params, const Pass
   // §9: the further rounds' family of predictors per point (bent or not), chosen in the
   // first of them.
   const bool choose_family = setup.curved_further && rounds > setup.base_rounds;
-  if (choose_family) bent_.reserve(n_ * sizeof(cl_int));
+  if (choose_family) bent_.reserve(n_ * sizeof(cl_float));
   std::vector<cl_int> listed;
   bool listing = false;
   for (int round = 1; round < rounds; ++round) {
@@ -255,6 +256,7 @@ StageReport OpenCLBackend::filter_normals(const FilterParams& params, const Pass
               .arg(!choose_family || round < setup.base_rounds ? 0
                    : round == setup.base_rounds                ? 1
                                                                : 2)
+              .arg(float(kFamilyRamp))
               .arg(choose_family ? bent_ : active_)  // unread with model 0
               .arg(filtered_[dst])
               .arg(marks_)

@@ -8,6 +8,7 @@
 #include <pointjet/filters.hpp>
 
 #include "core/jet_geometry.hpp"
+#include "core/method_constants.hpp"
 #include "core/parallel.hpp"
 #include "core/stage_setup.hpp"
 
@@ -266,17 +267,18 @@ Vec3 bent_normal(const Jet& jet, const Vec3& nj, const Vec3& pi) {
 }
 
 // Which predictors a later round uses (§9): the current normals as they are; in the
-// further rounds, the family whose predictions agree best, chosen in the first of them.
-enum class RoundFamily { AsTheyAre, Choose, AsChosen };
+// further rounds, a blend of them and the bent ones, its share set in the first of them.
+enum class RoundFamily { AsTheyAre, SetShare, AsShared };
 
 // §9, a later normal round at i: predictors are the neighbours' current normals; the
 // position term measures the distance of p_i from the plane (p_j, m_j). In the further
-// rounds the bent predictors (bent_normal) are the second family: `Choose` takes the one
-// with the longer resultant |sum w m| / sum w and records it in *bent, `AsChosen` reads
-// it. `current` holds the previous round.
+// rounds the bent predictors (bent_normal) are the second family, and the output is the
+// blend (1 - s) mean_flat + s mean_bent of the two weighted means: `SetShare` computes s
+// from their disagreements (bent_share) and records it in *share, `AsShared` reads it.
+// `current` holds the previous round.
 Vec3 normal_from_normals_at(std::size_t i, const Points& points, const NeighborTable& table,
                             const std::vector<Jet>& jets, const Points& current, RoundFamily family,
-                            char* bent, const WeightModel& w, const NormalRange& range,
+                            float* share, const WeightModel& w, const NormalRange& range,
                             bool* underflow) {
   const Vec3& ni = current[i];
   const Vec3& pi = points[i];
@@ -300,14 +302,25 @@ Vec3 normal_from_normals_at(std::size_t i, const Points& points, const NeighborT
       curved.add(exponent(b), b);
     }
   }
-  bool use_bent = false;
-  if (family == RoundFamily::Choose) {
-    use_bent = !curved.empty() && curved.sum.norm() * flat.wsum > flat.sum.norm() * curved.wsum;
-    *bent = use_bent;
-  } else if (family == RoundFamily::AsChosen) {
-    use_bent = *bent != 0;
+  if (family == RoundFamily::AsTheyAre) return normalized_or_input(flat, ni, underflow);
+  if (family == RoundFamily::SetShare) {
+    const auto disagreement = [](const WeightedSum<Vec3>& f) {
+      return f.empty() ? 0.0 : 1.0 - f.sum.norm() / f.wsum;
+    };
+    // Kept in float, as the kernels keep it: both paths blend with the same share.
+    *share = float(detail::bent_share(disagreement(flat), disagreement(curved)));
   }
-  return normalized_or_input(use_bent ? curved : flat, ni, underflow);
+  // An empty family has no say; the blend is empty only where both are.
+  double s = *share;
+  if (curved.empty()) s = 0;
+  if (flat.empty() && !curved.empty()) s = 1;
+  WeightedSum<Vec3> blend(Vec3::Zero());
+  if (!flat.empty() || !curved.empty()) {
+    if (!flat.empty()) blend.sum += (1 - s) / flat.wsum * flat.sum;
+    if (!curved.empty()) blend.sum += s / curved.wsum * curved.sum;
+    blend.wsum = 1;
+  }
+  return normalized_or_input(blend, ni, underflow);
 }
 
 // §8, drifting point filter at i: the weighted mean of the vertical projections
@@ -516,13 +529,13 @@ Filtered<Points> filter_normals(const Points& points, const NeighborTable& table
 
   // The second buffer only now: the spread array above is gone.
   Points next(rounds > 1 ? n : 0);
-  // §9: each point's family of predictors in the further rounds, chosen in the first.
+  // §9: each point's share of the bent family in the further rounds, set in the first.
   const bool choose_family = setup.curved_further && rounds > setup.base_rounds;
-  std::vector<char> bent(choose_family ? n : 0, 0);
+  std::vector<float> share(choose_family ? n : 0, 0.0f);
   for (int round = 1; round < rounds; ++round) {
     const RoundFamily family = !choose_family || round < setup.base_rounds ? RoundFamily::AsTheyAre
-                               : round == setup.base_rounds                ? RoundFamily::Choose
-                                                                           : RoundFamily::AsChosen;
+                               : round == setup.base_rounds                ? RoundFamily::SetShare
+                                                                           : RoundFamily::AsShared;
     for_each_point(n, run, stage, [&](std::size_t i, bool*, std::size_t*) {
       if (!active[i] && round >= setup.base_rounds) {
         next[i] = current[i];
@@ -530,7 +543,7 @@ Filtered<Points> filter_normals(const Points& points, const NeighborTable& table
       }
       bool under = false;
       next[i] = normal_from_normals_at(i, points, table, jets.jets, current, family,
-                                       choose_family ? &bent[i] : nullptr, w, range, &under);
+                                       choose_family ? &share[i] : nullptr, w, range, &under);
       if (under) flags[i] = kFlagKeptInput;
     });
     current.swap(next);

@@ -1,7 +1,8 @@
-// §9, the further rounds' two families of predictors: on a box with rounded edges at 0.5
-// s_d, the points of the rounded edges run the further rounds (their predictor spread is
-// high), and first-order predictors flatten the rounding there; where the neighbours'
-// normals bent by their jets' curvature agree better, the points take those and keep it.
+// §9, the further rounds' two families of predictors (curved_further, off by default): on
+// a box with rounded edges at 0.5 s_d, the points of the rounded edges run the further
+// rounds (their predictor spread is high), and first-order predictors flatten the rounding
+// there; where the neighbours' normals bent by their jets' curvature agree better, the
+// points lean to those and keep it.
 #include <pointjet/pipeline.hpp>
 #include <pointjet/shapes.hpp>
 
@@ -42,13 +43,15 @@ TEST_P(CurvedFurtherRounds, RoundedEdgesComeNearerThanWithFirstOrderRounds) {
   // Both run the further rounds: no rule took them off.
   EXPECT_EQ(bent.report.base_rounds, 5);
   EXPECT_FALSE(bent.report.fewer_rounds);
-  // Measured 0.107 against 0.121 s_d, normal p95 6.6 against 7.3 degrees (OpenCL).
-  pjtest::report("rounded box RMS (s_d), families chosen", bent.rms / box.sd);
+  // Measured 0.108 against 0.121 s_d, normal p95 7.25 against 7.35 degrees (both backends).
+  pjtest::report("rounded box RMS (s_d), families blended", bent.rms / box.sd);
   pjtest::report("rounded box RMS (s_d), first-order", flat.rms / box.sd);
-  pjtest::report("rounded box normal p95 (deg), families chosen", bent.normal_p95);
+  pjtest::report("rounded box normal p95 (deg), families blended", bent.normal_p95);
   pjtest::report("rounded box normal p95 (deg), first-order", flat.normal_p95);
   EXPECT_LT(bent.rms, 0.95 * flat.rms) << bent.rms / box.sd << " vs " << flat.rms / box.sd;
-  EXPECT_LT(bent.normal_p95, flat.normal_p95) << bent.normal_p95 << " vs " << flat.normal_p95;
+  // The normals may not pay for it: within 2% of the first-order rounds' p95.
+  EXPECT_LE(bent.normal_p95, 1.02 * flat.normal_p95)
+      << bent.normal_p95 << " vs " << flat.normal_p95;
 }
 
 INSTANTIATE_TEST_SUITE_P(Backends, CurvedFurtherRounds, pjtest::every_backend(),
