@@ -71,7 +71,7 @@ struct NormalSetup {
   int rounds = 1;       // §9: robust rounds.iterations (at least 1); paper: 1
   int base_rounds = 1;
   double crease_spread = 0;     // > 0: feature-aware rounds after base_rounds
-  bool curved_further = false;  // rounds from base_rounds on bend the predictors (§9)
+  bool curved_further = false;  // rounds from base_rounds on blend in bent predictors (§9)
 };
 
 struct PointSetup {

@@ -204,8 +204,8 @@ StageReport OpenCLBackend::filter_normals(const FilterParams& params, const Pass
   // whole groups of PJ_W points for the few active ones among them. The list is
   // ascending, so each table chunk's points are one range of it.
   KernelHandle later = kernel("filters.cl", "pj_normals_from_normals");
-  // §9: the further rounds' family of predictors per point (bent or not), chosen in the
-  // first of them.
+  // §9, curved_further: each point's share of the bent family in the further rounds, set in
+  // the first of them.
   const bool choose_family = setup.curved_further && rounds > setup.base_rounds;
   if (choose_family) bent_.reserve(n_ * sizeof(cl_float));
   std::vector<cl_int> listed;

@@ -110,7 +110,7 @@ TEST(OpenCLFilters, NormalFiltersMatchReference) {
 
 TEST(OpenCLFilters, FeatureAwareRoundsMatchReference) {
   // The feature-aware rounds (predictor spread), with and without base rounds, and off;
-  // the further rounds bent by the jets' curvature (the default) and first-order.
+  // the further rounds with the bent family blended in (curved_further) and first-order.
   const StageInput& in = input();
   struct Rule {
     const char* name;
