@@ -149,6 +149,19 @@ inline v3 pj_gather3(__global const float4* a, const int* idx) {
   }
   return v3_make(pj_vload(0, x), pj_vload(0, y), pj_vload(0, z));
 }
+// pj_gather3 and the lanes' w in one pass over the float4s.
+inline v3 pj_gather3w(__global const float4* a, const int* idx, vf* w) {
+  float x[PJ_W], y[PJ_W], z[PJ_W], t[PJ_W];
+  for (int l = 0; l < PJ_W; ++l) {
+    const float4 v = a[idx[l]];
+    x[l] = v.x;
+    y[l] = v.y;
+    z[l] = v.z;
+    t[l] = v.w;
+  }
+  *w = pj_vload(0, t);
+  return v3_make(pj_vload(0, x), pj_vload(0, y), pj_vload(0, z));
+}
 inline vf pj_gather_w(__global const float4* a, const int* idx) {
   float x[PJ_W];
   for (int l = 0; l < PJ_W; ++l) x[l] = a[idx[l]].w;

@@ -36,13 +36,6 @@ inline vf pj_jet_exponent_v(vf log_q, vf g2, float shock_scale, int use_quality)
   return use_quality ? e - log_q : e;
 }
 
-// The lanes' -ln q_j + shock terms of the jets at idx (Gamma read only when shock is on).
-inline vf pj_jet_exponent_at(__global const float4* normal, __global const float8* gamma,
-                             const int* idx, float shock_scale, int use_quality) {
-  const vf g2 = shock_scale > 0.0f ? vsym_norm2(pj_gather_sym(gamma, idx)) : (vf)(0.0f);
-  return pj_jet_exponent_v(pj_gather_w(normal, idx), g2, shock_scale, use_quality);
-}
-
 // The smallest exponent of the neighbourhood, per lane.
 inline vf pj_min_exponent_v(const vf* e, int k) {
   vf m = INFINITY;
@@ -190,8 +183,11 @@ __kernel void pj_normals_from_jets(__global const float4* pos, __global const in
     sum = v3_add(sum, v3_scale(pred[m], select((vf)(0.0f), exp(emin - e[m]), summed)));
   const vf len = sqrt(v3_dot(sum, sum));
   const vi under = pj_normal_sum_empty_v(emin, len);
-  const float zero[PJ_W] = {0.0f};
-  pj_store3(normal_out, pts, lanes, v3_select(v3_scale(sum, 1.0f / len), ni, under), zero);
+  // w carries the point's ln q_i into the later rounds, which then read each neighbour's
+  // quality with its normal (one gather fewer per neighbour and round).
+  float log_q[PJ_W];
+  pj_vstore(pj_gather_w(normal, pts), 0, log_q);
+  pj_store3(normal_out, pts, lanes, v3_select(v3_scale(sum, 1.0f / len), ni, under), log_q);
   int u[PJ_W];
   pj_vstore(under, 0, u);
   for (int l = 0; l < lanes; ++l) marks[pts[l]] = u[l] != 0;
@@ -300,7 +296,8 @@ inline vf pj_bent_share_v(vf a_flat, vf a_bent, float family_ramp) {
 // `bent`; model 2 uses the recorded share. With use_list the
 // work-items cover the points list[row0 ..] (§9: the active ones; the others keep their
 // normal in both buffers), else the rows row0 ..; n_rows counts either. marks
-// accumulate the underflows of all rounds.
+// accumulate the underflows of all rounds. current[j].w is ln q_j (written by the first
+// round, passed on by each), so a neighbour's quality comes with its normal.
 __kernel void pj_normals_from_normals(__global const float4* pos, __global const int* table, int k,
                                       int row0, int table_row0, int n_rows,
                                       __global const float4* origin, __global const float4* normal,
@@ -320,17 +317,21 @@ __kernel void pj_normals_from_normals(__global const float4* pos, __global const
       rows[l] = table + (size_t)(pts[l] - table_row0) * k;
     }
   }
-  const v3 pi = pj_gather3(pos, pts), ni = pj_gather3(current, pts);
+  vf log_qi;
+  const v3 pi = pj_gather3(pos, pts), ni = pj_gather3w(current, pts, &log_qi);
   const vf ri = pj_gather_w(pos, pts);
   vf e[PJ_KMAX], eb[PJ_KMAX];
   v3 pred[PJ_KMAX], predb[PJ_KMAX];
   for (int m = 0; m < k; ++m) {
     pj_lane_column(rows, m, idx);
-    const v3 nj = pj_gather3(current, idx);
-    const v3 pj = pj_gather3(pos, idx);
+    vf log_qj;  // ln q_j, carried in w by the rounds (pj_normals_from_jets)
+    const v3 nj = pj_gather3w(current, idx, &log_qj);
+    // The position term is off by default: its gather is then skipped (dist 0, exact).
+    const v3 pj = position_coef > 0.0f ? pj_gather3(pos, idx) : pi;
     const v3 d = v3_sub(pi, pj_gather3(origin, idx));
     const vf spatial = pj_spatial_v(v3_dot(d, d), ri, spatial_scale, spatial_by_ri);
-    const vf jet = pj_jet_exponent_at(normal, gamma, idx, shock_scale, use_quality);
+    const vf g2 = shock_scale > 0.0f ? vsym_norm2(pj_gather_sym(gamma, idx)) : (vf)(0.0f);
+    const vf jet = pj_jet_exponent_v(log_qj, g2, shock_scale, use_quality);
     const v3 mj = v3_scale(nj, pj_align_sign_v(nj, ni));
     pred[m] = mj;
     e[m] =
@@ -376,8 +377,10 @@ __kernel void pj_normals_from_normals(__global const float4* pos, __global const
   pj_vstore(out.y, 0, oy);
   pj_vstore(out.z, 0, oz);
   pj_vstore(under, 0, ou);
+  float oq[PJ_W];
+  pj_vstore(log_qi, 0, oq);
   for (int l = 0; l < lanes; ++l) {
-    normal_out[pts[l]] = (float4)(ox[l], oy[l], oz[l], 0.0f);
+    normal_out[pts[l]] = (float4)(ox[l], oy[l], oz[l], oq[l]);
     marks[pts[l]] |= ou[l] != 0;
   }
 }
