@@ -94,8 +94,9 @@ __kernel void pj_filter_curvature(__global const float4* pos, __global const int
   vsym g[PJ_KMAX];
   for (int m = 0; m < k; ++m) {
     pj_lane_column(rows, m, idx);
-    const vsym gj =
-        vsym_scale(pj_gather_sym(gamma, idx), pj_align_sign_v(pj_gather3(normal, idx), ni));
+    vf log_q;
+    const v3 nj = pj_gather3w(normal, idx, &log_q);
+    const vsym gj = vsym_scale(pj_gather_sym(gamma, idx), pj_align_sign_v(nj, ni));
     g[m] = gj;
     vsym dg = gj;
     dg.xx -= gi.xx;
@@ -107,7 +108,7 @@ __kernel void pj_filter_curvature(__global const float4* pos, __global const int
     const v3 d = v3_sub(pi, pj_gather3(origin, idx));
     e[m] = pj_spatial_v(v3_dot(d, d), ri, spatial_scale, spatial_by_ri) +
            range_coef * vsym_norm2(dg) +
-           pj_jet_exponent_v(pj_gather_w(normal, idx), vsym_norm2(gj), shock_scale, use_quality);
+           pj_jet_exponent_v(log_q, vsym_norm2(gj), shock_scale, use_quality);
   }
   const vf emin = pj_min_exponent_v(e, k);
   const vi under = pj_empty_sum_v(emin);
@@ -159,8 +160,10 @@ __kernel void pj_normals_from_jets(__global const float4* pos, __global const in
   v3 pred[PJ_KMAX];
   for (int m = 0; m < k; ++m) {
     pj_lane_column(rows, m, idx);
-    const vf s = pj_align_sign_v(pj_gather3(normal, idx), ni);
-    const v3 nj = v3_scale(pj_gather3(normal, idx), s);
+    vf log_q;
+    const v3 jn = pj_gather3w(normal, idx, &log_q);
+    const vf s = pj_align_sign_v(jn, ni);
+    const v3 nj = v3_scale(jn, s);
     const vsym gj = vsym_scale(pj_gather_sym(gamma, idx), s);
     const v3 d = v3_sub(pi, pj_gather3(origin, idx));
     const v3 t = v3_sub(d, v3_scale(nj, v3_dot(d, nj)));
@@ -174,7 +177,7 @@ __kernel void pj_normals_from_jets(__global const float4* pos, __global const in
     const vf raw = angle_paper ? 1.0f - fabs(v3_dot(ni, mj)) : pj_angle_v(ni, mj);
     e[m] = pj_spatial_v(v3_dot(d, d), ri, spatial_scale, spatial_by_ri) + angle_coef * raw * raw +
            position_coef * dist * dist +
-           pj_jet_exponent_v(pj_gather_w(normal, idx), vsym_norm2(gj), shock_scale, use_quality);
+           pj_jet_exponent_v(log_q, vsym_norm2(gj), shock_scale, use_quality);
   }
   const vf emin = pj_min_exponent_v(e, k);
   const vi summed = ~pj_empty_sum_v(emin);
@@ -451,7 +454,8 @@ __kernel void pj_points_drifting(__global const float4* pos, __global const int*
   v3 off[PJ_KMAX];
   for (int m = 0; m < k; ++m) {
     pj_lane_column(rows, m, idx);
-    const v3 nj = pj_gather3(normal, idx);
+    vf log_q;
+    const v3 nj = pj_gather3w(normal, idx, &log_q);
     const vsym gj = pj_gather_sym(gamma, idx);
     const v3 d = v3_sub(pi, pj_gather3(origin, idx));
     const v3 t = v3_sub(d, v3_scale(nj, v3_dot(d, nj)));
@@ -460,7 +464,7 @@ __kernel void pj_points_drifting(__global const float4* pos, __global const int*
     off[m] = v3_sub(v3_add(t, v3_scale(nj, v3_dot(t, vsym_mul(gj, t)))), d);
     e[m] = pj_spatial_v(v3_dot(d, d), ri, spatial_scale, spatial_by_ri) +
            position_coef * v3_dot(off[m], off[m]) + pj_point_angle_v(ni, nj, angle_coef) +
-           pj_jet_exponent_v(pj_gather_w(normal, idx), vsym_norm2(gj), shock_scale, use_quality);
+           pj_jet_exponent_v(log_q, vsym_norm2(gj), shock_scale, use_quality);
   }
   const vf emin = pj_min_exponent_v(e, k);
   const vi under = pj_empty_sum_v(emin);
@@ -501,7 +505,8 @@ __kernel void pj_points_non_drifting(__global const float4* pos, __global const 
   vi any_miss = 0;
   for (int m = 0; m < k; ++m) {
     pj_lane_column(rows, m, idx);
-    const v3 nj = pj_gather3(normal, idx);
+    vf log_q;
+    const v3 nj = pj_gather3w(normal, idx, &log_q);
     const vsym gj = pj_gather_sym(gamma, idx);
     const v3 d = v3_sub(pi, pj_gather3(origin, idx));
     const v3 gn = vsym_mul(gj, ni);
@@ -516,7 +521,7 @@ __kernel void pj_points_non_drifting(__global const float4* pos, __global const 
         (vf)(INFINITY),
         pj_spatial_v(v3_dot(d, d), ri, spatial_scale, spatial_by_ri) + position_coef * t * t +
             pj_point_angle_v(ni, nj, angle_coef) +
-            pj_jet_exponent_v(pj_gather_w(normal, idx), vsym_norm2(gj), shock_scale, use_quality),
+            pj_jet_exponent_v(log_q, vsym_norm2(gj), shock_scale, use_quality),
         hit);
   }
   const int n_missed = pj_count_lanes(any_miss, lanes);
