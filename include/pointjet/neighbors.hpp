@@ -75,7 +75,8 @@ double tangent_sampling_distance(const Points& points, const NeighborTable& tabl
 
 // A permutation that sorts points along a Hilbert curve: order[r] = original index of
 // the point at rank r. Sorting first makes k-NN and the gather kernels cache-friendly.
-std::vector<Index> spatial_order(const Points& points);
-std::vector<Index> spatial_order(const PointsView& points);
+// O(N log N) on `threads` threads (0 = all cores); the same order for any count.
+std::vector<Index> spatial_order(const Points& points, int threads = 0);
+std::vector<Index> spatial_order(const PointsView& points, int threads = 0);
 
 }  // namespace pointjet

@@ -238,7 +238,7 @@ NeighborTable build_table(const Points& points, int k, int candidates, double mi
       std::iota(order.begin(), order.end(), Index(0));
       if (exponent != 0) copy = points;
     } else {
-      order = spatial_order(points);
+      order = spatial_order(points, threads);
       copy.resize(n);
       for (std::size_t r = 0; r < n; ++r) copy[r] = points[std::size_t(order[r])];
     }

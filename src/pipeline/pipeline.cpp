@@ -161,7 +161,7 @@ WorkingFrame frame_of(const PointsView& points) {
 PassRunner::PassRunner(const PointsView& points, const PresetParams& params, Backend& backend,
                        const RunOptions& run)
     : params_(params), backend_(backend), run_(run), input_(points) {
-  order_ = spatial_order(points);
+  order_ = spatial_order(points, run.threads);
   // A tile (tiles.hpp) runs in the whole cloud's frame, so that its float arithmetic is
   // the in-core run's.
   frame_ = params.fixed.has_frame ? params.fixed.frame : frame_of(points);

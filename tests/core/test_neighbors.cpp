@@ -3,11 +3,14 @@
 #include <pointjet/errors.hpp>
 #include <pointjet/neighbors.hpp>
 
+#include "core/spatial_order.hpp"
+
 #include "support/test_support.hpp"
 
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -350,6 +353,38 @@ TEST(SpatialOrder, IsAPermutationThatKeepsNeighboursClose) {
   pjtest::report("Hilbert order: median step / cell", pjtest::median(step) / cell);
   EXPECT_LT(pjtest::median(step), 1.5 * cell);
   EXPECT_EQ(spatial_order(p), order);  // deterministic
+}
+
+TEST(SpatialOrder, TheSameOrderOnAnyNumberOfThreads) {
+  // 200,000 points: the sort runs in up to 3 slices, merged.
+  const Points p = random_points(200000, 9);
+  const std::vector<Index> one = spatial_order(p, 1);
+  EXPECT_EQ(spatial_order(p, 2), one);
+  EXPECT_EQ(spatial_order(p, 3), one);
+}
+
+TEST(SpatialOrder, HilbertKeysWalkACubeOneCellAtATime) {
+  // The curve starts at the origin and fills each octant before the next, so the first
+  // 16^3 keys are the 16^3 cells of the cube at the origin, and consecutive keys are
+  // cells that share a face.
+  constexpr std::uint32_t side = 16;
+  std::vector<std::pair<std::uint64_t, std::array<int, 3>>> cells;
+  for (std::uint32_t x = 0; x < side; ++x)
+    for (std::uint32_t y = 0; y < side; ++y)
+      for (std::uint32_t z = 0; z < side; ++z) {
+        std::uint32_t c[3] = {x, y, z};
+        cells.push_back({detail::hilbert_key(c), {int(x), int(y), int(z)}});
+      }
+  std::sort(cells.begin(), cells.end());
+  std::size_t face_steps = 0;
+  for (std::size_t r = 0; r < cells.size(); ++r) {
+    ASSERT_EQ(cells[r].first, r);
+    if (r == 0) continue;
+    int l1 = 0;
+    for (int a = 0; a < 3; ++a) l1 += std::abs(cells[r].second[a] - cells[r - 1].second[a]);
+    face_steps += l1 == 1;
+  }
+  EXPECT_EQ(face_steps, cells.size() - 1);
 }
 
 TEST(Neighbors, ProgressAndCancellation) {
