@@ -1,11 +1,14 @@
 #include "core/float_kdtree.hpp"
 
+#include "core/parallel.hpp"
 #include "core/sheet_neighbors.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <exception>
 #include <limits>
+#include <thread>
 
 #if defined(__SSE2__)
 #include <emmintrin.h>
@@ -19,7 +22,7 @@ constexpr std::uint32_t kLeafSize = 16;
 constexpr std::uint32_t kLeaf = 3;  // Node::axis of a leaf
 }  // namespace
 
-FloatKdTree::FloatKdTree(const Points& points) : n_(points.size()) {
+FloatKdTree::FloatKdTree(const Points& points, int threads) : n_(points.size()) {
   if (points.empty()) return;
   Vec3 lo = points[0], hi = points[0];
   for (const Vec3& p : points) {
@@ -39,39 +42,25 @@ FloatKdTree::FloatKdTree(const Points& points) : n_(points.size()) {
     to_float(points[i], records[i].c);
     records[i].id = std::uint32_t(i);
   }
-  blocks_.reserve(n_ / 4 + n_ / (kLeafSize / 2) + 1);
-  nodes_.reserve(4 * (n_ / kLeafSize + 1));
-  build(records.data(), std::uint32_t(n_));
+  Part tree;
+  build_parallel(records.data(), std::uint32_t(n_), resolve_threads(threads), tree);
+  nodes_ = std::move(tree.nodes);
+  blocks_ = std::move(tree.blocks);
 }
 
 void FloatKdTree::to_float(const Vec3& p, float q[3]) const {
   for (int d = 0; d < 3; ++d) q[d] = float(std::ldexp(p[d] - origin_[d], -exponent_));
 }
 
+namespace {
+// Below this many points a subtree is built on the thread that reaches it.
+constexpr std::uint32_t kMinParallelPoints = 1u << 15;
+}  // namespace
+
 // Median splits along the widest axis: the depth stays log2(n / 16) for any cloud (also
-// with many equal coordinates). Left: coordinates <= split; right: >= split.
-std::uint32_t FloatKdTree::build(Record* r, std::uint32_t count) {
-  const std::uint32_t self = std::uint32_t(nodes_.size());
-  nodes_.push_back({});
-  if (count <= kLeafSize) {
-    const std::uint32_t a = std::uint32_t(blocks_.size());
-    // Padding: NaN distances, which no comparison takes.
-    const float nan = std::numeric_limits<float>::quiet_NaN();
-    for (std::uint32_t m = 0; m < count; m += 4) {
-      Block bl;
-      for (std::uint32_t i = 0; i < 4; ++i) {
-        const bool real = m + i < count;
-        const float* c = real ? r[m + i].c : nullptr;
-        bl.x[i] = real ? c[0] : nan;
-        bl.y[i] = real ? c[1] : nan;
-        bl.z[i] = real ? c[2] : nan;
-        bl.id[i] = real ? r[m + i].id : 0;
-      }
-      blocks_.push_back(bl);
-    }
-    nodes_[self] = {0.0f, kLeaf, a, std::uint32_t(blocks_.size())};
-    return self;
-  }
+// with many equal coordinates). Left: coordinates <= split; right: >= split. Returns the
+// split's axis and value, with the records partitioned at count / 2.
+std::pair<std::uint32_t, float> FloatKdTree::split(Record* r, std::uint32_t count) {
   float lo[3], hi[3];
   for (int d = 0; d < 3; ++d) lo[d] = hi[d] = r[0].c[d];
   for (std::uint32_t m = 1; m < count; ++m)
@@ -87,11 +76,87 @@ std::uint32_t FloatKdTree::build(Record* r, std::uint32_t count) {
   std::nth_element(r, r + mid, r + count, [axis](const Record& a, const Record& b) {
     return a.c[axis] != b.c[axis] ? a.c[axis] < b.c[axis] : a.id < b.id;
   });
-  const float split = r[mid].c[axis];
-  build(r, mid);
-  const std::uint32_t right = build(r + mid, count - mid);
-  nodes_[self] = {split, axis, right, 0};
-  return self;
+  return {axis, r[mid].c[axis]};
+}
+
+void FloatKdTree::build(Record* r, std::uint32_t count, Part& out) {
+  const std::uint32_t self = std::uint32_t(out.nodes.size());
+  out.nodes.push_back({});
+  if (count <= kLeafSize) {
+    const std::uint32_t a = std::uint32_t(out.blocks.size());
+    // Padding: NaN distances, which no comparison takes.
+    const float nan = std::numeric_limits<float>::quiet_NaN();
+    for (std::uint32_t m = 0; m < count; m += 4) {
+      Block bl;
+      for (std::uint32_t i = 0; i < 4; ++i) {
+        const bool real = m + i < count;
+        const float* c = real ? r[m + i].c : nullptr;
+        bl.x[i] = real ? c[0] : nan;
+        bl.y[i] = real ? c[1] : nan;
+        bl.z[i] = real ? c[2] : nan;
+        bl.id[i] = real ? r[m + i].id : 0;
+      }
+      out.blocks.push_back(bl);
+    }
+    out.nodes[self] = {0.0f, kLeaf, a, std::uint32_t(out.blocks.size())};
+    return;
+  }
+  const auto [axis, value] = split(r, count);
+  const std::uint32_t mid = count / 2;
+  build(r, mid, out);
+  const std::uint32_t right = std::uint32_t(out.nodes.size());
+  build(r + mid, count - mid, out);
+  out.nodes[self] = {value, axis, right, 0};
+}
+
+// The top levels' two subtrees are built at once, each into a Part of its own, and then
+// laid out as the serial build lays them out (root, left subtree, right subtree), their
+// indices shifted: the same arrays for any number of tasks.
+void FloatKdTree::build_parallel(Record* r, std::uint32_t count, int tasks, Part& out) {
+  if (tasks < 2 || count < kMinParallelPoints) {
+    out.blocks.reserve(count / 4 + count / (kLeafSize / 2) + 1);
+    out.nodes.reserve(4 * (count / kLeafSize + 1));
+    build(r, count, out);
+    return;
+  }
+  const auto [axis, value] = split(r, count);
+  const std::uint32_t mid = count / 2;
+  Part left, right;
+  std::exception_ptr failed;
+  std::thread other([&, tasks] {
+    try {
+      build_parallel(r + mid, count - mid, tasks / 2, right);
+    } catch (...) {
+      failed = std::current_exception();
+    }
+  });
+  try {
+    build_parallel(r, mid, tasks - tasks / 2, left);
+  } catch (...) {
+    other.join();
+    throw;
+  }
+  other.join();
+  if (failed) std::rethrow_exception(failed);
+  const std::uint32_t left_nodes = std::uint32_t(left.nodes.size());
+  const std::uint32_t left_blocks = std::uint32_t(left.blocks.size());
+  out.nodes.reserve(1 + left.nodes.size() + right.nodes.size());
+  out.nodes.push_back({value, axis, 1 + left_nodes, 0});
+  auto append = [&](const Part& part, std::uint32_t node_shift, std::uint32_t block_shift) {
+    for (Node nd : part.nodes) {
+      if (nd.axis == kLeaf) {
+        nd.a += block_shift;
+        nd.b += block_shift;
+      } else {
+        nd.a += node_shift;
+      }
+      out.nodes.push_back(nd);
+    }
+  };
+  append(left, 1, 0);
+  append(right, 1 + left_nodes, left_blocks);
+  out.blocks = std::move(left.blocks);
+  out.blocks.insert(out.blocks.end(), right.blocks.begin(), right.blocks.end());
 }
 
 // The result set: keys appended unsorted while they are nearer than `worst`; when the

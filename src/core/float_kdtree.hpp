@@ -14,7 +14,9 @@ namespace pointjet::detail {
 class FloatKdTree {
  public:
   // Copies the points, centred and scaled by a power of two into (-1, 1)^3, as float.
-  explicit FloatKdTree(const Points& points);
+  // The subtrees of the top levels are built on up to `threads` threads (0 = all
+  // cores): the same tree for any count.
+  explicit FloatKdTree(const Points& points, int threads = 1);
 
   // The point's coordinates in the tree's float frame (the query for point i).
   void to_float(const Vec3& p, float q[3]) const;
@@ -52,7 +54,6 @@ class FloatKdTree {
     float c[3];
     std::uint32_t id;
   };
-  std::uint32_t build(Record* records, std::uint32_t count);
 
   std::size_t n_ = 0;
   Vec3 origin_ = Vec3::Zero();
@@ -67,6 +68,15 @@ class FloatKdTree {
   };
   std::vector<Block> blocks_;
   std::vector<Node> nodes_;
+  // A subtree in preorder: its nodes (the root first) and its leaves' blocks, with indices
+  // relative to these arrays.
+  struct Part {
+    std::vector<Node> nodes;
+    std::vector<Block> blocks;
+  };
+  static std::pair<std::uint32_t, float> split(Record* records, std::uint32_t count);
+  static void build(Record* records, std::uint32_t count, Part& out);
+  static void build_parallel(Record* records, std::uint32_t count, int tasks, Part& out);
   std::size_t network_want_ = 0;
   std::vector<std::vector<std::pair<int, int>>> networks_;  // per 4 rows
   // Sorts the `count` keys and keeps the `want` smallest; returns how many were kept.

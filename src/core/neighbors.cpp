@@ -261,7 +261,7 @@ NeighborTable build_table(const Points& points, int k, int candidates, double mi
     std::unique_ptr<detail::FloatKdTree> tree;
     auto search = [&](bool watch) {
       if (!tree) {
-        tree = std::make_unique<detail::FloatKdTree>(sorted);
+        tree = std::make_unique<detail::FloatKdTree>(sorted, threads);
         tree->prepare(std::min(n, std::size_t(candidates) + kTieMargin));
       }
       detail::parallel_for(
@@ -343,7 +343,7 @@ NeighborTable build_table(const Points& points, int k, int candidates, double mi
       copy = Points{};  // the tree holds the unique positions only
       tree.reset();
       const std::size_t nu = groups.unique.size();
-      const detail::FloatKdTree unique_tree(groups.unique);
+      const detail::FloatKdTree unique_tree(groups.unique, threads);
       // need + 1 candidates serve every member of a group: each member's own entry is the
       // only one its row skips. A group contributes its need + 1 lowest indices at most.
       const std::size_t keep = need + 1;

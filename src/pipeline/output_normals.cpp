@@ -78,7 +78,7 @@ std::vector<float> plain_normal_share(const Points& points, const std::vector<fl
   }
   if (asks.empty()) return share;
   const std::size_t want = std::min(n, std::size_t(p.line_neighbors));
-  FloatKdTree tree(points);
+  FloatKdTree tree(points, threads);
   tree.prepare(want);
   parallel_for(
       asks.size(), threads,

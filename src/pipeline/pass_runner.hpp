@@ -155,6 +155,6 @@ struct GrowthTrialSample {
 };
 // 8 patches of the 8,000 points nearest to seeds spread through the caller's order, in
 // that order (each point once). O(N log N) for the tree; 28 bytes per scan point meanwhile.
-GrowthTrialSample growth_trial_sample(const PointsView& points);
+GrowthTrialSample growth_trial_sample(const PointsView& points, int threads = 1);
 
 }  // namespace pointjet::detail

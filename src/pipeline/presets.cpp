@@ -151,14 +151,14 @@ bool keeps_white(int k0, double c0, int k1, double c1) {
   return 1 - c1 >= kGrowWhiteShare * (double(k0) / double(k1)) * (1 - c0);
 }
 
-GrowthTrialSample growth_trial_sample(const PointsView& points) {
+GrowthTrialSample growth_trial_sample(const PointsView& points, int threads) {
   const std::size_t n = points.size();
   const std::size_t want = std::min(n, kTrialPatchPoints);
   Points all(n);
   for (std::size_t i = 0; i < n; ++i) all[i] = points[i];
   std::vector<std::uint8_t> member(n, 0);  // 1: in a patch, 2: measured
   {
-    FloatKdTree tree(all);
+    FloatKdTree tree(all, threads);
     FloatKdTree::Scratch scratch;
     float q[3];
     for (std::size_t p = 0; p < kTrialPatches; ++p) {
@@ -293,7 +293,7 @@ Report denoise(const PointsView& points, Cloud& out, const DenoiseParams& params
     // patches (the same points at both: their errors largely cancel), its level from the
     // whole scan (more points than the patches measure).
     keep_current();
-    const detail::GrowthTrialSample sample = detail::growth_trial_sample(points);
+    const detail::GrowthTrialSample sample = detail::growth_trial_sample(points, run.threads);
     const PointsView view(sample.points);
     auto trial = run_denoise_passes(view, at_k(scan, chosen), backend, run);
     double patches = trial->residual_coherence(sample.measured);

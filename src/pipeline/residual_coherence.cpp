@@ -43,7 +43,7 @@ double residual_coherence(const Points& output, const std::vector<Eigen::Vector3
   if (candidates < 10) return 0;
   // The candidates only: their float distances are enough to pick a partner, and a query
   // asks for one more than it needs (the point itself is among its own nearest).
-  FloatKdTree tree(output);
+  FloatKdTree tree(output, threads);
   tree.prepare(kPartnerCandidates + 1);
   const std::size_t stride = (candidates + kMeasuredPoints - 1) / kMeasuredPoints;
   const std::size_t count = (candidates + stride - 1) / stride;

@@ -157,7 +157,8 @@ TEST(Neighbors, NEqualsKUsesEveryPoint) {
 }
 
 TEST(Neighbors, SameTableForAnyThreadCount) {
-  const Points p = random_points(20000, 4);
+  // 100,000 points: the tree's top subtrees are built on their own threads too.
+  const Points p = random_points(100000, 4);
   const NeighborTable a = build_neighbors(p, 25, 1), b = build_neighbors(p, 25, 2),
                       c = build_neighbors(p, 25, 7);
   EXPECT_EQ(a.index, b.index);
