@@ -139,16 +139,35 @@ __kernel void pj_filter_curvature(__global const float4* pos, __global const int
   pj_flag_lanes(flags, pts, lanes, under, PJ_FLAG_KEPT_INPUT);
 }
 
+// §9 crease indicator: the spatially weighted RMS angle (unoriented) between a point's
+// first-round normal n and the normals its neighbours' aligned jets predict at p_i
+// (pred, any orientation), each weighted by its spatial term alone.
+inline vf pj_spread_of(v3 n, const v3* pred, const vf* spatial, int k) {
+  vf sum = 0.0f, wsum = 0.0f;
+  for (int m = 0; m < k; ++m) {
+    const v3 p = v3_scale(pred[m], select((vf)(1.0f), (vf)(-1.0f), v3_dot(pred[m], n) < 0.0f));
+    const vf a = pj_angle_v(n, p);
+    const vf w = exp(-spatial[m]);
+    sum += w * a * a;
+    wsum += w;
+  }
+  return select((vf)(0.0f), sqrt(sum / wsum), wsum > 0.0f);
+}
+
 // ---- §8, normal filter, first round: predictors from the neighbours' jets ----
 // The aligned jet j's normal at p_i, n_j - 2 Gamma_j t (t = tangential part of p_i - o_j),
 // flipped towards n_i. Range: angle_coef * raw^2 with raw = 1 - |n_i . m| (angle_paper)
 // or the angle (robust); position_coef * |p_i - pi_j(i)|^2 (0 = unused).
+// With with_spread, also the §9 crease indicator of each point (pj_spread_of below): the
+// spatially weighted RMS angle (unoriented) between the point's output normal and the
+// same predictors, which this round has at hand.
 __kernel void pj_normals_from_jets(__global const float4* pos, __global const int* table, int k,
                                    int row0, int table_row0, int n_rows,
                                    __global const float4* origin, __global const float4* normal,
                                    __global const float8* gamma, WEIGHT_ARGS, float angle_coef,
                                    int angle_paper, float position_coef,
-                                   __global float4* normal_out, __global int* marks) {
+                                   __global float4* normal_out, __global int* marks,
+                                   int with_spread, __global float* spread) {
   if ((int)get_global_id(0) * PJ_W >= n_rows) return;
   int pts[PJ_W], idx[PJ_W];
   __global const int* rows[PJ_W];
@@ -156,7 +175,7 @@ __kernel void pj_normals_from_jets(__global const float4* pos, __global const in
   const v3 pi = pj_gather3(pos, pts);
   const vf ri = pj_gather_w(pos, pts);
   const v3 ni = pj_gather3(normal, pts);
-  vf e[PJ_KMAX];
+  vf e[PJ_KMAX], spatial[PJ_KMAX];
   v3 pred[PJ_KMAX];
   for (int m = 0; m < k; ++m) {
     pj_lane_column(rows, m, idx);
@@ -175,8 +194,8 @@ __kernel void pj_normals_from_jets(__global const float4* pos, __global const in
     mj = v3_scale(mj, pj_align_sign_v(mj, ni));
     pred[m] = mj;
     const vf raw = angle_paper ? 1.0f - fabs(v3_dot(ni, mj)) : pj_angle_v(ni, mj);
-    e[m] = pj_spatial_v(v3_dot(d, d), ri, spatial_scale, spatial_by_ri) + angle_coef * raw * raw +
-           position_coef * dist * dist +
+    spatial[m] = pj_spatial_v(v3_dot(d, d), ri, spatial_scale, spatial_by_ri);
+    e[m] = spatial[m] + angle_coef * raw * raw + position_coef * dist * dist +
            pj_jet_exponent_v(log_q, vsym_norm2(gj), shock_scale, use_quality);
   }
   const vf emin = pj_min_exponent_v(e, k);
@@ -186,55 +205,19 @@ __kernel void pj_normals_from_jets(__global const float4* pos, __global const in
     sum = v3_add(sum, v3_scale(pred[m], select((vf)(0.0f), exp(emin - e[m]), summed)));
   const vf len = sqrt(v3_dot(sum, sum));
   const vi under = pj_normal_sum_empty_v(emin, len);
+  const v3 out = v3_select(v3_scale(sum, 1.0f / len), ni, under);
   // w carries the point's ln q_i into the later rounds, which then read each neighbour's
   // quality with its normal (one gather fewer per neighbour and round).
   float log_q[PJ_W];
   pj_vstore(pj_gather_w(normal, pts), 0, log_q);
-  pj_store3(normal_out, pts, lanes, v3_select(v3_scale(sum, 1.0f / len), ni, under), log_q);
+  pj_store3(normal_out, pts, lanes, out, log_q);
   int u[PJ_W];
   pj_vstore(under, 0, u);
   for (int l = 0; l < lanes; ++l) marks[pts[l]] = u[l] != 0;
-}
-
-// §9 crease indicator: the spatially weighted RMS angle (unoriented) between the point's
-// first-round normal and the normals its neighbours' aligned jets predict at p_i.
-__kernel void pj_predictor_spread(__global const float4* pos, __global const int* table, int k,
-                                  int row0, int table_row0, int n_rows,
-                                  __global const float4* origin, __global const float4* normal,
-                                  __global const float8* gamma, float spatial_scale,
-                                  int spatial_by_ri, __global const float4* current,
-                                  __global float* spread) {
-  if ((int)get_global_id(0) * PJ_W >= n_rows) return;
-  int pts[PJ_W], idx[PJ_W];
-  __global const int* rows[PJ_W];
-  const int lanes = pj_lanes(table, k, row0, table_row0, n_rows, pts, rows);
-  const v3 pi = pj_gather3(pos, pts), ni = pj_gather3(current, pts);
-  const vf ri = pj_gather_w(pos, pts);
-  vf sum = 0.0f, wsum = 0.0f;
-  for (int m = 0; m < k; ++m) {
-    pj_lane_column(rows, m, idx);
-    v3 nj = pj_gather3(normal, idx);
-    const vf s = select((vf)(1.0f), (vf)(-1.0f), v3_dot(nj, ni) < 0.0f);
-    nj = v3_scale(nj, s);
-    vsym gj = pj_gather_sym(gamma, idx);
-    gj.xx *= s;
-    gj.xy *= s;
-    gj.xz *= s;
-    gj.yy *= s;
-    gj.yz *= s;
-    gj.zz *= s;
-    const v3 d = v3_sub(pi, pj_gather3(origin, idx));
-    const v3 t = v3_sub(d, v3_scale(nj, v3_dot(d, nj)));
-    v3 pred = v3_normalize(v3_sub(nj, v3_scale(vsym_mul(gj, t), (vf)(2.0f))));
-    pred = v3_scale(pred, select((vf)(1.0f), (vf)(-1.0f), v3_dot(pred, ni) < 0.0f));
-    const vf a = pj_angle_v(ni, pred);
-    const vf w = exp(-pj_spatial_v(v3_dot(d, d), ri, spatial_scale, spatial_by_ri));
-    sum += w * a * a;
-    wsum += w;
-  }
-  float out[PJ_W];
-  pj_vstore(select((vf)(0.0f), sqrt(sum / wsum), wsum > 0.0f), 0, out);
-  for (int l = 0; l < lanes; ++l) spread[pts[l]] = out[l];
+  if (!with_spread) return;
+  float value[PJ_W];
+  pj_vstore(pj_spread_of(out, pred, spatial, k), 0, value);
+  for (int l = 0; l < lanes; ++l) spread[pts[l]] = value[l];
 }
 
 // §9 by spread: a point is active when its spread exceeds the limit (crease_spread x the

@@ -128,7 +128,12 @@ StageReport OpenCLBackend::filter_normals(const FilterParams& params, const Pass
   counters_.fill_zero(4 * sizeof(cl_int));
   const double share = 1.0 / double(rounds);
 
-  // Round 1 (§9): predictors from the jets.
+  // Round 1 (§9): predictors from the jets. With the feature-aware rounds it also
+  // measures each point's predictor spread (§9), from the same predictors.
+  const bool use_active = rounds > 1 && setup.crease_spread > 0;
+  double spread_median = -1;
+  active_.reserve(n_ * sizeof(cl_int));
+  if (use_active) scratch_.reserve(n_ * sizeof(cl_float));
   KernelHandle first = kernel("filters.cl", "pj_normals_from_jets");
   nrm_cur_ = 0;
   for_rows(
@@ -150,37 +155,15 @@ StageReport OpenCLBackend::filter_normals(const FilterParams& params, const Pass
             .arg(position)
             .arg(filtered_[0])
             .arg(marks_)
+            .arg(use_active ? 1 : 0)
+            .arg(use_active ? scratch_ : marks_)  // unwritten without the spread
             .enqueue_lanes(device_->queue(), std::size_t(rows), lanes_, device_->info());
       },
       0.0, share);
 
   // §9: every point runs base_rounds rounds; the further ones only the points whose
   // predictor spread marks them (as the reference).
-  const bool use_active = rounds > 1 && setup.crease_spread > 0;
-  double spread_median = -1;
-  active_.reserve(n_ * sizeof(cl_int));
   if (use_active) {
-    KernelHandle spread = kernel("filters.cl", "pj_predictor_spread");
-    for_rows(
-        stage,
-        [&](int row0, int rows, int table_row0) {
-          KernelCall(spread, "pj_predictor_spread")
-              .arg(pos_[pos_cur_])
-              .arg(table_)
-              .arg(base_k_)
-              .arg(row0)
-              .arg(table_row0)
-              .arg(rows)
-              .arg(origin_[jet_cur_])
-              .arg(normal_[jet_cur_])
-              .arg(gamma_[gamma_cur_])
-              .arg(w.spatial_scale)
-              .arg(w.spatial_by_ri)
-              .arg(filtered_[0])
-              .arg(scratch_)
-              .enqueue_lanes(device_->queue(), std::size_t(rows), lanes_, device_->info());
-        },
-        share, 0.0);
     if (scales.spread_median >= 0) {
       spread_median = scales.spread_median;
     } else {
