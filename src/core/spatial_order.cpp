@@ -1,5 +1,6 @@
 // Hilbert-curve order of a cloud: neighbours in space become neighbours in memory, which
-// is what makes k-NN queries and gather loops cache-friendly (3.3x on 1M points when it was introduced).
+// is what makes k-NN queries and gather loops cache-friendly (3.3x on 1M points when it was
+// introduced).
 #include "core/spatial_order.hpp"
 
 #include <pointjet/neighbors.hpp>
@@ -76,18 +77,21 @@ std::vector<std::uint64_t> detail::hilbert_keys(const PointsView& points, int th
   const double span = halves ? (0.5 * hi - 0.5 * lo).maxCoeff() : extent;
   const double top = double((1u << kBits) - 1);
   const double scale = span > 0 ? top / span : 0.0;
-  parallel_for(n, threads, [&](std::size_t begin, std::size_t end) {
-    for (std::size_t i = begin; i < end; ++i) {
-      std::uint32_t x[3];
-      const Vec3 p = points[i];
-      for (int a = 0; a < 3; ++a) {
-        const double d = halves ? 0.5 * p[a] - 0.5 * lo[a] : p[a] - lo[a];
-        const double v = d * scale;  // non-finite -> 0 below
-        x[a] = v > 0 ? std::uint32_t(std::min(v, top)) : 0u;
-      }
-      key[i] = hilbert_key(x);
-    }
-  }, {}, {}, 4096);
+  parallel_for(
+      n, threads,
+      [&](std::size_t begin, std::size_t end) {
+        for (std::size_t i = begin; i < end; ++i) {
+          std::uint32_t x[3];
+          const Vec3 p = points[i];
+          for (int a = 0; a < 3; ++a) {
+            const double d = halves ? 0.5 * p[a] - 0.5 * lo[a] : p[a] - lo[a];
+            const double v = d * scale;  // non-finite -> 0 below
+            x[a] = v > 0 ? std::uint32_t(std::min(v, top)) : 0u;
+          }
+          key[i] = hilbert_key(x);
+        }
+      },
+      {}, {}, 4096);
   return key;
 }
 
@@ -106,15 +110,17 @@ std::vector<Index> spatial_order(const PointsView& points, int threads) {
   std::vector<std::pair<std::uint64_t, Index>> keyed(n);
   for (std::size_t i = 0; i < n; ++i) keyed[i] = {key[i], Index(i)};
   constexpr std::size_t kMinSlice = 1 << 16;
-  const std::size_t slices =
-      std::max<std::size_t>(1, std::min<std::size_t>(detail::resolve_threads(threads), n / kMinSlice));
+  const std::size_t slices = std::max<std::size_t>(
+      1, std::min<std::size_t>(detail::resolve_threads(threads), n / kMinSlice));
   std::vector<std::size_t> bound(slices + 1);
   for (std::size_t s = 0; s <= slices; ++s) bound[s] = n * s / slices;
   {
     std::vector<std::thread> pool;
     for (std::size_t s = 1; s < slices; ++s)
-      pool.emplace_back([&, s] { std::sort(keyed.begin() + std::ptrdiff_t(bound[s]),
-                                           keyed.begin() + std::ptrdiff_t(bound[s + 1])); });
+      pool.emplace_back([&, s] {
+        std::sort(keyed.begin() + std::ptrdiff_t(bound[s]),
+                  keyed.begin() + std::ptrdiff_t(bound[s + 1]));
+      });
     std::sort(keyed.begin(), keyed.begin() + std::ptrdiff_t(bound[1]));
     for (auto& t : pool) t.join();
   }
