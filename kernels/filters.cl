@@ -500,12 +500,11 @@ __kernel void pj_points_non_drifting(__global const float4* pos, __global const 
     const vi hit = pj_smallest_root_v(A, B, C, &t);
     any_miss |= ~hit;
     tj[m] = select((vf)(0.0f), t, hit);
-    e[m] = select(
-        (vf)(INFINITY),
-        pj_spatial_v(v3_dot(d, d), ri, spatial_scale, spatial_by_ri) + position_coef * t * t +
-            pj_point_angle_v(ni, nj, angle_coef) +
-            pj_jet_exponent_v(log_q, vsym_norm2(gj), shock_scale, use_quality),
-        hit);
+    e[m] = select((vf)(INFINITY),
+                  pj_spatial_v(v3_dot(d, d), ri, spatial_scale, spatial_by_ri) +
+                      position_coef * t * t + pj_point_angle_v(ni, nj, angle_coef) +
+                      pj_jet_exponent_v(log_q, vsym_norm2(gj), shock_scale, use_quality),
+                  hit);
   }
   const int n_missed = pj_count_lanes(any_miss, lanes);
   if (n_missed) atomic_add(&counters[2], n_missed);
