@@ -158,7 +158,7 @@ inline vf pj_spread_of(v3 n, const v3* pred, const vf* spatial, int k) {
 // The aligned jet j's normal at p_i, n_j - 2 Gamma_j t (t = tangential part of p_i - o_j),
 // flipped towards n_i. Range: angle_coef * raw^2 with raw = 1 - |n_i . m| (angle_paper)
 // or the angle (robust); position_coef * |p_i - pi_j(i)|^2 (0 = unused).
-// With with_spread, also the §9 crease indicator of each point (pj_spread_of below): the
+// With with_spread, also the §9 crease indicator of each point (pj_spread_of above): the
 // spatially weighted RMS angle (unoriented) between the point's output normal and the
 // same predictors, which this round has at hand.
 __kernel void pj_normals_from_jets(__global const float4* pos, __global const int* table, int k,
