@@ -138,18 +138,7 @@ inline int pj_point_lanes(int n, int* pts) {
   return min(PJ_W, n - first);
 }
 
-// Lane l of a per-point float4 array at idx[l]: xyz, and w.
-inline v3 pj_gather3(__global const float4* a, const int* idx) {
-  float x[PJ_W], y[PJ_W], z[PJ_W];
-  for (int l = 0; l < PJ_W; ++l) {
-    const float4 v = a[idx[l]];
-    x[l] = v.x;
-    y[l] = v.y;
-    z[l] = v.z;
-  }
-  return v3_make(pj_vload(0, x), pj_vload(0, y), pj_vload(0, z));
-}
-// pj_gather3 and the lanes' w in one pass over the float4s.
+// Lane l of a per-point float4 array at idx[l]: xyz, and w in *w.
 inline v3 pj_gather3w(__global const float4* a, const int* idx, vf* w) {
   float x[PJ_W], y[PJ_W], z[PJ_W], t[PJ_W];
   for (int l = 0; l < PJ_W; ++l) {
@@ -161,6 +150,10 @@ inline v3 pj_gather3w(__global const float4* a, const int* idx, vf* w) {
   }
   *w = pj_vload(0, t);
   return v3_make(pj_vload(0, x), pj_vload(0, y), pj_vload(0, z));
+}
+inline v3 pj_gather3(__global const float4* a, const int* idx) {
+  vf w;  // unused: the compiler drops its loads
+  return pj_gather3w(a, idx, &w);
 }
 inline vf pj_gather_w(__global const float4* a, const int* idx) {
   float x[PJ_W];
